@@ -1,0 +1,23 @@
+# Qt Test suites, one executable per tests/<area>/test_*.cpp, registered with CTest.
+add_subdirectory(support)
+
+function(beltnav_add_test_folder folder)
+    cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+    file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp")
+    foreach(_src IN LISTS _tests)
+        get_filename_component(_stem "${_src}" NAME_WE)
+        string(REGEX REPLACE "^test_" "" _stem "${_stem}")
+        beltnav_add_qtest(${folder}_${_stem} SOURCES "${_src}" LIBS ${ARG_LIBS} LABELS ${folder})
+    endforeach()
+endfunction()
+
+beltnav_add_test_folder(core LIBS beltnav::core)
+if(TARGET beltnav::device)
+    beltnav_add_test_folder(device LIBS beltnav::device)
+endif()
+if(TARGET beltnav::widgets)
+    beltnav_add_test_folder(widgets LIBS beltnav::widgets)
+endif()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.extra.cmake")
+    include("${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.extra.cmake")
+endif()

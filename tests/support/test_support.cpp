@@ -1,0 +1,118 @@
+// Helpers shared by the beltnav test suites.
+#include "test_support.h"
+
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTextStream>
+
+namespace beltnav::test {
+
+QString sharedDataDir() {
+    return QDir::cleanPath(QStringLiteral(BELTNAV_SHARED_DATA_DIR));
+}
+
+QString mobgapDir() {
+    return sharedDataDir() + QStringLiteral("/mobgap-lowerback");
+}
+
+QString testOutputDir() {
+    QString dir = qEnvironmentVariable("BELTNAV_TEST_OUTPUT_DIR");
+    if (dir.isEmpty())
+        dir = QDir::tempPath() + QStringLiteral("/beltnav-test-output");
+    QDir().mkpath(dir);
+    return dir;
+}
+
+QString testDataDir() {
+    return QStringLiteral(BELTNAV_SOURCE_DIR) + QStringLiteral("/tests/data");
+}
+
+QStringList mobgapRecordings() {
+    QDir dir(mobgapDir());
+    QStringList out;
+    for (const QString& f : dir.entryList({QStringLiteral("*.csv")}, QDir::Files, QDir::Name))
+        out << dir.filePath(f);
+    return out;
+}
+
+static std::vector<double> toDoubles(const QJsonArray& a) {
+    std::vector<double> v;
+    v.reserve(static_cast<std::size_t>(a.size()));
+    for (const auto& x : a)
+        v.push_back(x.toDouble());
+    return v;
+}
+
+bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error) {
+    auto fail = [&](const QString& why) {
+        if (error)
+            *error = csv_path + QStringLiteral(": ") + why;
+        return false;
+    };
+    QFile csv(csv_path);
+    if (!csv.open(QIODevice::ReadOnly | QIODevice::Text))
+        return fail(csv.errorString());
+    QTextStream in(&csv);
+    const QString header = in.readLine().trimmed();
+    const QString expected =
+        QStringLiteral("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps");
+    if (header != expected)
+        return fail(QStringLiteral("unexpected header '%1'").arg(header));
+    walk = RealWalk{};
+    walk.name = QFileInfo(csv_path).completeBaseName();
+    while (!in.atEnd()) {
+        const QString line = in.readLine();
+        if (line.isEmpty())
+            continue;
+        const auto parts = QStringView(line).split(u',');
+        if (parts.size() != 7)
+            return fail(QStringLiteral("bad row '%1'").arg(line));
+        double v[7];
+        for (int i = 0; i < 7; ++i) {
+            bool ok = false;
+            v[i] = parts[i].toDouble(&ok);
+            if (!ok)
+                return fail(QStringLiteral("bad number in '%1'").arg(line));
+        }
+        core::ImuSample s;
+        s.t_s = v[0];
+        s.accel_mps2 = core::Vec3(v[1], v[2], v[3]);
+        s.gyro_radps = core::Vec3(v[4], v[5], v[6]);
+        walk.samples.push_back(s);
+    }
+    QString truth_path = csv_path;
+    truth_path.replace(QStringLiteral(".csv"), QStringLiteral(".truth.json"));
+    QFile tf(truth_path);
+    if (!tf.open(QIODevice::ReadOnly))
+        return fail(QStringLiteral("no reference file ") + truth_path);
+    QJsonParseError perr;
+    const QJsonDocument doc = QJsonDocument::fromJson(tf.readAll(), &perr);
+    if (doc.isNull())
+        return fail(perr.errorString());
+    const QJsonObject root = doc.object();
+    walk.rate_hz = root.value(QStringLiteral("sample_rate_hz")).toDouble();
+    const QJsonObject who = root.value(QStringLiteral("participant")).toObject();
+    walk.height_m = who.value(QStringLiteral("height_m")).toDouble();
+    walk.sensor_height_m = who.value(QStringLiteral("sensor_height_m")).toDouble();
+    for (const auto& b : root.value(QStringLiteral("walking_bouts")).toArray()) {
+        const QJsonObject o = b.toObject();
+        RealBout bout;
+        bout.start_s = o.value(QStringLiteral("start_s")).toDouble();
+        bout.end_s = o.value(QStringLiteral("end_s")).toDouble();
+        bout.length_m = o.value(QStringLiteral("length_m")).toDouble();
+        bout.speed_mps = o.value(QStringLiteral("walking_speed_mps")).toDouble();
+        bout.initial_contacts_s =
+            toDoubles(o.value(QStringLiteral("initial_contacts_s")).toArray());
+        bout.turn_angles_deg = toDoubles(o.value(QStringLiteral("turn_angles_deg")).toArray());
+        walk.bouts.push_back(std::move(bout));
+    }
+    if (walk.samples.empty())
+        return fail(QStringLiteral("no samples"));
+    return true;
+}
+
+}  // namespace beltnav::test

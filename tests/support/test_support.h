@@ -1,0 +1,64 @@
+// Helpers shared by the beltnav test suites: data locations, tolerance compares and a reader
+// for the real lower-back walks in ../shared/data/mobgap-lowerback.
+#pragma once
+
+#include <QString>
+#include <QStringList>
+#include <QTest>
+#include <vector>
+
+#include "beltnav/core/types.h"
+
+namespace beltnav::test {
+
+/// ../shared/data beside the source tree (fixed at configure time).
+QString sharedDataDir();
+/// ../shared/data/mobgap-lowerback; fails the calling test when it is missing.
+QString mobgapDir();
+/// A folder for files a test run leaves for people to look at (screenshots, reports).
+QString testOutputDir();
+/// The repository's tests/data folder.
+QString testDataDir();
+
+/// One reference walking bout of a real recording (INDIP reference system).
+struct RealBout {
+    double start_s = 0.0;
+    double end_s = 0.0;
+    double length_m = 0.0;
+    double speed_mps = 0.0;
+    std::vector<double> initial_contacts_s;
+    std::vector<double> turn_angles_deg;
+};
+
+/// A real recording with its reference.
+struct RealWalk {
+    QString name;
+    double rate_hz = 0.0;
+    double height_m = 0.0;
+    double sensor_height_m = 0.0;
+    std::vector<core::ImuSample> samples;
+    std::vector<RealBout> bouts;
+};
+
+/// The CSV recordings of the mobgap folder, sorted by name (full paths).
+QStringList mobgapRecordings();
+/// Reads NAME.csv and NAME.truth.json; returns false (with a message in `error`) on failure.
+bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error = nullptr);
+
+}  // namespace beltnav::test
+
+/// QCOMPARE with an absolute tolerance; prints both values and the difference on failure.
+#define BELTNAV_COMPARE_NEAR(actual, expected, tolerance)                            \
+    do {                                                                             \
+        const double bn_a_ = static_cast<double>(actual);                            \
+        const double bn_e_ = static_cast<double>(expected);                          \
+        const double bn_t_ = static_cast<double>(tolerance);                         \
+        if (!(std::abs(bn_a_ - bn_e_) <= bn_t_)) {                                   \
+            QFAIL(qPrintable(QStringLiteral("%1 = %2, expected %3 ± %4 (off by %5)") \
+                                 .arg(QStringLiteral(#actual))                       \
+                                 .arg(bn_a_, 0, 'g', 10)                             \
+                                 .arg(bn_e_, 0, 'g', 10)                             \
+                                 .arg(bn_t_, 0, 'g', 4)                              \
+                                 .arg(bn_a_ - bn_e_, 0, 'g', 4)));                   \
+        }                                                                            \
+    } while (false)
