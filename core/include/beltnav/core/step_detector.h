@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "beltnav/core/moving_average.h"
 #include "beltnav/core/types.h"
 
 namespace beltnav::core {
@@ -20,13 +21,134 @@ struct StepEvent {
     double t_min_s = 0.0;
 };
 
-// StepDetectorSettings, StepDetectorDiagnostics and class StepDetector are declared below by
-// the step-detection implementation. Contract the rest of core relies on:
-//   explicit StepDetector(const StepDetectorSettings& = {});
-//   void reset();
-//   std::optional<StepEvent> update(double t_s, const Vec3& accel_mps2);  // calibrated accel
-//   double filteredA3d_mps2() const;  // last filtered a3D
-//   const StepDetectorDiagnostics& diagnostics() const;
-//   const StepDetectorSettings& settings() const;
+/// Settings of StepDetector. Defaults are the "adaptive" configuration that also counts slow,
+/// small-amplitude walks and sensors whose 1 g reading is off by a few per cent; paperSettings()
+/// gives the paper's fixed-threshold, fixed-9.81 configuration.
+struct StepDetectorSettings {
+    /// Moving-average length (samples) on a3D. 15 samples = 0.15 s at 100 Hz: removes the
+    /// heel-strike spikes and sensor noise, yet a 2.5 Hz step is attenuated by only ~15 %.
+    int moving_average_samples = 15;
+
+    /// true: the zero-crossing level follows gravity as a slow low-pass of a3D (the mean of
+    /// |a| while walking is close to 1 g, and uncalibrated sensors read 9.5-9.7 m/s²).
+    /// false: fixed_zero_level_mps2, the paper's choice.
+    bool track_gravity = true;
+    /// The fixed zero level, and the tracked level's start value before the first sample.
+    double fixed_zero_level_mps2 = kPaperGravity_mps2;
+    /// Time constant of the gravity low-pass. 4 s spans several steps, so the step
+    /// oscillation leaves < 0.05 m/s² ripple, yet a drifting offset is followed within
+    /// seconds. The first samples are averaged with a growing window (initial-stand mean).
+    double gravity_time_constant_s = 4.0;
+
+    /// Max threshold = zero level + max(max_threshold_offset_mps2, adaptive part);
+    /// min threshold = zero level − max(min_threshold_offset_mps2, adaptive part).
+    /// 0.25 m/s² (≈ 6 LSB of the ADXL345 after averaging) is below the smallest real slow-walk
+    /// swing and well above filtered sensor noise.
+    double max_threshold_offset_mps2 = 0.25;
+    double min_threshold_offset_mps2 = 0.25;
+    /// Adaptive part = this fraction × the recent step amplitude (mean |a_max − zero| resp.
+    /// |a_min − zero| of accepted steps, an exponential average over step_amplitude_steps).
+    /// Rejects the secondary wiggles of a large step while still passing slow steps;
+    /// 0 disables adaptation (paper).
+    double adaptive_threshold_fraction = 0.3;
+    double step_amplitude_steps = 4.0;
+    /// The recent step amplitude decays with this time constant while no step is accepted, so
+    /// a switch from brisk to slow walking (or a new bout) is not locked out.
+    double amplitude_decay_time_constant_s = 2.0;
+
+    /// Hysteresis (m/s²) around the zero level: a lobe above (below) the level ends only when
+    /// the signal falls below level − h (rises above level + h). Stops noise chatter at the
+    /// crossing; the reported crossing time is still where the signal crossed the level itself.
+    double zero_hysteresis_mps2 = 0.05;
+
+    /// Peak-merge rule: two max (min) peaks closer than this keep the larger (smaller) one.
+    double peak_merge_time_s = 0.25;
+    /// Physiological step period limits: cadence above 4 steps/s (0.25 s) is not walking,
+    /// a max peak older than max_step_period_s at the crossing is dropped (slowest walkers
+    /// reach ~0.6 steps/s, 1.7 s).
+    double min_step_period_s = 0.25;
+    double max_step_period_s = 2.0;
+};
+
+/// The paper's configuration (IV.1): fixed zero level 9.81 m/s², fixed thresholds
+/// (±1 m/s² around it; the paper does not print its values), no adaptation, no period limits.
+StepDetectorSettings paperStepDetectorSettings();
+
+/// What the detector is waiting for.
+enum class StepDetectorState : std::uint8_t {
+    kSeekMax,  ///< waiting for a max peak above the max threshold
+    kSeekMin,  ///< have a max peak, waiting for a min peak below the min threshold
+};
+
+/// Internals for a live plot and for tests.
+struct StepDetectorDiagnostics {
+    double a3d_mps2 = 0.0;                  ///< last raw a3D
+    double filtered_a3d_mps2 = 0.0;         ///< last moving-average a3D
+    double zero_level_mps2 = 0.0;           ///< zero-crossing level in force
+    double max_threshold_mps2 = 0.0;        ///< max threshold in force
+    double min_threshold_mps2 = 0.0;        ///< min threshold in force
+    double step_amplitude_up_mps2 = 0.0;    ///< recent mean a_max − zero (undecayed)
+    double step_amplitude_down_mps2 = 0.0;  ///< recent mean zero − a_min (undecayed)
+    StepDetectorState state = StepDetectorState::kSeekMax;
+    bool above_zero = false;  ///< current lobe (with hysteresis)
+    /// The pending max peak (valid in kSeekMin) and the last accepted min peak.
+    double pending_max_mps2 = kNaN;
+    double pending_max_t_s = kNaN;
+    double last_min_mps2 = kNaN;
+    double last_min_t_s = kNaN;
+    double last_crossing_t_s = kNaN;  ///< last upward crossing of the zero level
+    double last_step_t_s = kNaN;
+    std::int64_t samples = 0;
+    std::int64_t steps = 0;
+    // Rejected candidates, by reason.
+    std::int64_t rejected_small_max = 0;  ///< lobe max not above the max threshold
+    std::int64_t rejected_small_min = 0;  ///< lobe min not below the min threshold
+    std::int64_t merged_max = 0;          ///< max peaks merged by the peak-merge rule
+    std::int64_t merged_min = 0;          ///< min peaks merged by the peak-merge rule
+    std::int64_t orphan_max = 0;          ///< max peak replaced before any min followed
+    std::int64_t orphan_min = 0;          ///< qualifying min with no max before it
+    std::int64_t rejected_too_soon = 0;   ///< step closer than min_step_period_s
+    std::int64_t rejected_stale = 0;      ///< max peak older than max_step_period_s
+};
+
+/// Peak + zero-crossing step detector on a3D = |a| (paper eq. 7, IV.1). O(1) per sample,
+/// no allocation after construction. A step is declared at the upward zero crossing that
+/// follows a max peak and then a min peak; the event is returned by the update() that confirms
+/// the crossing (once the signal clears the hysteresis band), with t_s the interpolated time
+/// at which the level was crossed.
+class StepDetector {
+  public:
+    explicit StepDetector(const StepDetectorSettings& settings = {});
+
+    void reset();
+    /// One calibrated accelerometer sample (any frame: only |a| is used).
+    std::optional<StepEvent> update(double t_s, const Vec3& accel_mps2);
+    /// Same, with a3D already computed.
+    std::optional<StepEvent> updateMagnitude(double t_s, double a3d_mps2);
+
+    double filteredA3d_mps2() const { return diag_.filtered_a3d_mps2; }
+    const StepDetectorDiagnostics& diagnostics() const { return diag_; }
+    const StepDetectorSettings& settings() const { return settings_; }
+
+  private:
+    void updateThresholds(double t_s);
+    void endAboveLobe();
+    std::optional<StepEvent> endBelowLobe();
+
+    StepDetectorSettings settings_;
+    MovingAverage filter_;
+    StepDetectorDiagnostics diag_;
+    double prev_t_s_ = kNaN;
+    double prev_x_ = kNaN;
+    double raw_crossing_t_s_ = kNaN;  // last time the filtered signal crossed the level upwards
+    double lobe_peak_mps2_ = kNaN;    // extreme of the current lobe
+    double lobe_peak_t_s_ = kNaN;
+    double last_accept_t_s_ = kNaN;  // time of the last accepted step (amplitude decay origin)
+    double amplitude_decay_ = 0.0;   // decay of the recent amplitude at the last lobe end
+    double up_offset_mps2_ = 0.0;    // threshold offsets in force (see updateThresholds)
+    double down_offset_mps2_ = 0.0;
+    double gravity_weight_ = 0.0;  // samples averaged so far, for the growing start window
+    std::int64_t next_index_ = 0;
+};
 
 }  // namespace beltnav::core

@@ -2,17 +2,76 @@
 // K fitted from walks of known distance, and a speed-adaptive K(step frequency).
 #pragma once
 
+#include <vector>
+
 #include "beltnav/core/step_detector.h"
 
 namespace beltnav::core {
 
-// Contract the rest of core relies on (declared by the step-length implementation):
-//   struct StepLengthSettings { ... };   // K, exponent, adaptive model coefficients
-//   class StepLengthModel {
-//     explicit StepLengthModel(const StepLengthSettings& = {});
-//     /// Length (m) of `step`; `step_period_s` is the time since the previous step
-//     /// (NaN for the first step of a walk).
-//     double length_m(const StepEvent& step, double step_period_s) const;
-//   };
+/// Weinberg step-length model with an optional linear dependence of K on step frequency:
+/// SL = K(f)·(a_max − a_min)^p, K(f) = k + k_per_hz·(f − reference_frequency_hz).
+struct StepLengthSettings {
+    /// K (m per (m/s²)^p). 0.475 is the paper's mean optimum over ten people (Table 2).
+    double k = 0.475;
+    /// Exponent p. 1/4 as in Weinberg's note (the printed square root is a misprint, see
+    /// ALGORITHMS.md).
+    double exponent = 0.25;
+    /// dK/df (m per (m/s²)^p per Hz). 0 = the paper's fixed K. The paper's centre-mount
+    /// optima (0.54 at 1 step/s, 0.425 fast) imply a negative slope.
+    double k_per_hz = 0.0;
+    /// Frequency (Hz) at which K(f) = k. 1.8 Hz is a typical adult cadence.
+    double reference_frequency_hz = 1.8;
+    /// The step frequency used in K(f) is clamped to this range (Hz), and a step period
+    /// outside it (or NaN, the first step of a walk) uses reference_frequency_hz: one odd
+    /// period (a pause, a missed step) must not produce an absurd K.
+    double min_frequency_hz = 0.5;
+    double max_frequency_hz = 3.5;
+};
+
+class StepLengthModel {
+  public:
+    explicit StepLengthModel(const StepLengthSettings& settings = {});
+
+    /// Length (m) of `step`; `step_period_s` is the time since the previous step
+    /// (NaN for the first step of a walk).
+    double length_m(const StepEvent& step, double step_period_s) const;
+    /// K(f) for a step period (s), following the rules above; never negative.
+    double gain(double step_period_s) const;
+    /// (a_max − a_min)^p, the part of the model that does not depend on K.
+    double amplitudeTerm(const StepEvent& step) const;
+
+    const StepLengthSettings& settings() const { return settings_; }
+
+  private:
+    StepLengthSettings settings_;
+};
+
+/// A walk of known distance for fitting: its detected steps (in time order) and the truth.
+struct KnownDistanceWalk {
+    std::vector<StepEvent> steps;
+    double distance_m = 0.0;
+};
+
+/// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i r_i − D_w)² with
+/// r_i = (a_max − a_min)^p, so K = Σ S_w·D_w / Σ S_w². Returns NaN when no walk has steps.
+double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent = 0.25);
+
+/// Result of fitStepLength().
+struct StepLengthFit {
+    StepLengthSettings settings;   ///< fitted model (k, k_per_hz, reference_frequency_hz)
+    bool adaptive = false;         ///< false: fell back to fixed K (k_per_hz = 0)
+    double rms_residual_m = kNaN;  ///< RMS over walks of predicted − true distance
+    int walks_used = 0;
+};
+
+/// Fits K(f) = k + k_per_hz·(f − f_ref) by linear least squares on the walks' distances
+/// (each step's f from its period within the walk, as length_m() sees it at run time).
+/// f_ref is set to the step-weighted mean frequency of the walks, which decorrelates k from
+/// k_per_hz. If the walks' mean frequencies span less than `min_frequency_spread_hz` (one
+/// speed only) the slope is not identifiable and a fixed K is fitted instead.
+/// `base` supplies the exponent and the frequency limits.
+StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
+                            const StepLengthSettings& base = {},
+                            double min_frequency_spread_hz = 0.2);
 
 }  // namespace beltnav::core

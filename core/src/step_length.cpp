@@ -1,0 +1,141 @@
+// Weinberg step length with speed-adaptive K, and its least-squares fits (see step_length.h).
+#include "beltnav/core/step_length.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace beltnav::core {
+
+StepLengthModel::StepLengthModel(const StepLengthSettings& settings) : settings_(settings) {}
+
+double StepLengthModel::amplitudeTerm(const StepEvent& step) const {
+    const double range = std::max(step.a_max_mps2 - step.a_min_mps2, 0.0);
+    return std::pow(range, settings_.exponent);
+}
+
+namespace {
+
+// The frequency K(f) uses for a period, shared by the model and the fit so they agree.
+double effectiveFrequency(const StepLengthSettings& s, double step_period_s) {
+    if (!(step_period_s > 0.0))
+        return s.reference_frequency_hz;
+    const double f = 1.0 / step_period_s;
+    if (f < s.min_frequency_hz || f > s.max_frequency_hz)
+        return s.reference_frequency_hz;
+    return f;
+}
+
+}  // namespace
+
+double StepLengthModel::gain(double step_period_s) const {
+    const double f = effectiveFrequency(settings_, step_period_s);
+    return std::max(0.0, settings_.k + settings_.k_per_hz * (f - settings_.reference_frequency_hz));
+}
+
+double StepLengthModel::length_m(const StepEvent& step, double step_period_s) const {
+    return gain(step_period_s) * amplitudeTerm(step);
+}
+
+double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent) {
+    StepLengthSettings s;
+    s.exponent = exponent;
+    const StepLengthModel unit(s);
+    double ss = 0.0;
+    double sd = 0.0;
+    for (const auto& w : walks) {
+        double sum_r = 0.0;
+        for (const auto& st : w.steps)
+            sum_r += unit.amplitudeTerm(st);
+        ss += sum_r * sum_r;
+        sd += sum_r * w.distance_m;
+    }
+    return ss > 0.0 ? sd / ss : kNaN;
+}
+
+StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
+                            const StepLengthSettings& base, double min_frequency_spread_hz) {
+    StepLengthFit fit;
+    fit.settings = base;
+    fit.settings.k_per_hz = 0.0;
+
+    // Reference frequency: step-weighted mean of the in-range step frequencies.
+    double f_sum = 0.0;
+    double f_count = 0.0;
+    double walk_f_min = 0.0;
+    double walk_f_max = 0.0;
+    bool first_walk = true;
+    for (const auto& w : walks) {
+        double wf = 0.0;
+        double wn = 0.0;
+        for (std::size_t i = 1; i < w.steps.size(); ++i) {
+            const double period = w.steps[i].t_s - w.steps[i - 1].t_s;
+            if (!(period > 0.0))
+                continue;
+            const double f = 1.0 / period;
+            if (f < base.min_frequency_hz || f > base.max_frequency_hz)
+                continue;
+            wf += f;
+            wn += 1.0;
+        }
+        if (wn == 0.0)
+            continue;
+        f_sum += wf;
+        f_count += wn;
+        const double mean = wf / wn;
+        walk_f_min = first_walk ? mean : std::min(walk_f_min, mean);
+        walk_f_max = first_walk ? mean : std::max(walk_f_max, mean);
+        first_walk = false;
+    }
+    if (f_count > 0.0)
+        fit.settings.reference_frequency_hz = f_sum / f_count;
+    const bool adaptive = f_count > 0.0 && walk_f_max - walk_f_min >= min_frequency_spread_hz;
+
+    // Predicted distance of walk w: k·A_w + k_per_hz·B_w with A_w = Σ r_i and
+    // B_w = Σ (f_i − f_ref)·r_i; solve the 2×2 (or 1×1) normal equations.
+    const StepLengthModel unit(fit.settings);
+    double aa = 0.0, ab = 0.0, bb = 0.0, ad = 0.0, bd = 0.0;
+    std::vector<double> a_w;
+    std::vector<double> b_w;
+    for (const auto& w : walks) {
+        double a = 0.0;
+        double b = 0.0;
+        for (std::size_t i = 0; i < w.steps.size(); ++i) {
+            const double period = i == 0 ? kNaN : w.steps[i].t_s - w.steps[i - 1].t_s;
+            const double r = unit.amplitudeTerm(w.steps[i]);
+            const double f = effectiveFrequency(fit.settings, period);
+            a += r;
+            b += (f - fit.settings.reference_frequency_hz) * r;
+        }
+        aa += a * a;
+        ab += a * b;
+        bb += b * b;
+        ad += a * w.distance_m;
+        bd += b * w.distance_m;
+        a_w.push_back(a);
+        b_w.push_back(b);
+        if (!w.steps.empty())
+            ++fit.walks_used;
+    }
+    if (aa <= 0.0) {
+        fit.settings.k = kNaN;
+        return fit;
+    }
+    const double det = aa * bb - ab * ab;
+    if (adaptive && det > 1e-12 * aa * bb) {
+        fit.settings.k = (ad * bb - bd * ab) / det;
+        fit.settings.k_per_hz = (aa * bd - ab * ad) / det;
+        fit.adaptive = true;
+    } else {
+        fit.settings.k = ad / aa;
+    }
+    double sq = 0.0;
+    for (std::size_t i = 0; i < walks.size(); ++i) {
+        const double e =
+            fit.settings.k * a_w[i] + fit.settings.k_per_hz * b_w[i] - walks[i].distance_m;
+        sq += e * e;
+    }
+    fit.rms_residual_m = walks.empty() ? kNaN : std::sqrt(sq / static_cast<double>(walks.size()));
+    return fit;
+}
+
+}  // namespace beltnav::core
