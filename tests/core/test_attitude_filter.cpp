@@ -1,0 +1,245 @@
+// Tests of the complementary roll/pitch filter against poses built from the Euler convention.
+#include <Eigen/Geometry>
+#include <QtTest>
+#include <random>
+
+#include "beltnav/core/attitude_filter.h"
+#include "beltnav/core/mounting.h"
+#include "test_support.h"
+
+using namespace beltnav::core;
+
+namespace {
+
+constexpr double kG = kStandardGravity_mps2;
+constexpr double kRate_hz = 100.0;
+
+// R_nav_from_body = Rz(ψ)·Ry(θ)·Rx(φ), built with Eigen independently of the filter's formulas.
+Mat3 navFromBody(double roll, double pitch, double yaw = 0.0) {
+    return (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch, Vec3::UnitY()) *
+            Eigen::AngleAxisd(roll, Vec3::UnitX()))
+        .toRotationMatrix();
+}
+
+// Specific force at rest seen in the body frame.
+Vec3 restForce(double roll, double pitch) {
+    return navFromBody(roll, pitch).transpose() * Vec3(0, 0, kG);
+}
+
+double angleDiff(double a, double b) {
+    return wrapAngle_rad(a - b);
+}
+
+struct Noise {
+    std::mt19937 rng{7};
+    std::normal_distribution<double> accel{0.0, 0.04};             // ~1 LSB
+    std::normal_distribution<double> gyro{0.0, 0.38 * kDegToRad};  // ITG3200 datasheet
+    Vec3 a() { return {accel(rng), accel(rng), accel(rng)}; }
+    Vec3 w() { return {gyro(rng), gyro(rng), gyro(rng)}; }
+};
+
+}  // namespace
+
+class TestAttitudeFilter : public QObject {
+    Q_OBJECT
+  private slots:
+    void accelAnglesOfTiltedPoses() {
+        // Closed-form poses away from gimbal lock, including roll beyond ±90°.
+        for (double roll_deg : {-170.0, -100.0, -30.0, 0.0, 25.0, 95.0, 179.0}) {
+            for (double pitch_deg : {-80.0, -35.0, 0.0, 10.0, 60.0, 85.0}) {
+                double roll = 0.0;
+                double pitch = 0.0;
+                const Vec3 f = restForce(roll_deg * kDegToRad, pitch_deg * kDegToRad);
+                QVERIFY(AttitudeFilter::accelAngles(f, roll, pitch));
+                BELTNAV_COMPARE_NEAR(angleDiff(roll, roll_deg * kDegToRad) * kRadToDeg, 0.0, 1e-9);
+                BELTNAV_COMPARE_NEAR(pitch * kRadToDeg, pitch_deg, 1e-9);
+            }
+        }
+    }
+
+    void sixStaticPoses_data() {
+        QTest::addColumn<Vec3>("up");  // the sensor axis pointing up (= specific force direction)
+        QTest::addColumn<double>("roll_deg");
+        QTest::addColumn<double>("pitch_deg");
+        QTest::addColumn<bool>("gimbal");
+        QTest::newRow("z up") << Vec3(0, 0, 1) << 0.0 << 0.0 << false;
+        QTest::newRow("z down") << Vec3(0, 0, -1) << 180.0 << 0.0 << false;
+        QTest::newRow("y up") << Vec3(0, 1, 0) << 90.0 << 0.0 << false;
+        QTest::newRow("y down") << Vec3(0, -1, 0) << -90.0 << 0.0 << false;
+        // Gimbal lock: roll is not observable and is held at 0 after the alignment.
+        QTest::newRow("x up") << Vec3(1, 0, 0) << 0.0 << -90.0 << true;
+        QTest::newRow("x down") << Vec3(-1, 0, 0) << 0.0 << 90.0 << true;
+    }
+
+    void sixStaticPoses() {
+        QFETCH(Vec3, up);
+        QFETCH(double, roll_deg);
+        QFETCH(double, pitch_deg);
+        QFETCH(bool, gimbal);
+        // The oracle: the pose's Euler angles reproduce the force through the convention.
+        if (!gimbal)
+            QVERIFY(restForce(roll_deg * kDegToRad, pitch_deg * kDegToRad).isApprox(kG * up));
+        else
+            BELTNAV_COMPARE_NEAR(restForce(0.0, pitch_deg * kDegToRad).dot(up), kG, 1e-9);
+
+        AttitudeFilter filter;
+        Noise noise;
+        for (int i = 0; i < 1000; ++i)
+            filter.update(i / kRate_hz, kG * up + noise.a(), noise.w());
+        const AttitudeDiagnostics& d = filter.diagnostics();
+        QVERIFY(d.aligned);
+        QCOMPARE(d.gimbal_lock, gimbal);
+        QVERIFY(!d.accel_gated);
+        BELTNAV_COMPARE_NEAR(filter.pitch_rad() * kRadToDeg, pitch_deg, 0.5);
+        BELTNAV_COMPARE_NEAR(angleDiff(filter.roll_rad(), roll_deg * kDegToRad) * kRadToDeg, 0.0,
+                             gimbal ? 1e-12 : 0.5);
+        if (!gimbal) {
+            QVERIFY(d.accel_roll_defined);
+            BELTNAV_COMPARE_NEAR(angleDiff(d.accel_roll_rad, roll_deg * kDegToRad) * kRadToDeg, 0.0,
+                                 1.0);
+        } else {
+            // Exactly ±1 g along x: the y, z components are pure noise.
+            QVERIFY(!d.accel_roll_defined);
+        }
+    }
+
+    void sixPosesLevelAfterAutoMounting() {
+        // Each up axis, tilted 4°: the detected axis-aligned mounting leaves only the 4° tilt,
+        // which the filter reports as roll/pitch; the levelled mounting leaves none.
+        for (const Vec3& up : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0),
+                               Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+            const Vec3 side = up.x() != 0.0 ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+            const Vec3 f = kG * (std::cos(4.0 * kDegToRad) * up + std::sin(4.0 * kDegToRad) * side);
+            const UpAxisDetection det = UpAxisDetector::detect(f);
+            QVERIFY(axisVector(det.up).isApprox(up));
+            for (int levelled = 0; levelled < 2; ++levelled) {
+                const Mounting& m = levelled ? det.levelled : det.mounting;
+                AttitudeFilter filter;
+                for (int i = 0; i < 300; ++i)
+                    filter.update(i / kRate_hz, m.toBody(f), Vec3::Zero());
+                const double tilt =
+                    std::acos(std::cos(filter.roll_rad()) * std::cos(filter.pitch_rad()));
+                BELTNAV_COMPARE_NEAR(tilt * kRadToDeg, levelled ? 0.0 : 4.0, 1e-6);
+            }
+        }
+    }
+
+    void rollRateIntegratesThroughEq9() {
+        // A rigid rotation about body x at 30°/s for 3 s from level, gravity turning with it;
+        // a huge tau leaves the gyro path alone.
+        AttitudeFilterSettings s;
+        s.tau_s = 1e9;
+        s.alignment_s = 0.0;
+        AttitudeFilter filter(s);
+        const double w = 30.0 * kDegToRad;
+        for (int i = 0; i <= 300; ++i) {
+            const double t = i / kRate_hz;
+            filter.update(t, restForce(w * t, 0.0), Vec3(w, 0, 0));
+        }
+        BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, 90.0, 1e-6);
+        BELTNAV_COMPARE_NEAR(filter.diagnostics().gyro_roll_rad * kRadToDeg, 90.0, 1e-6);
+        BELTNAV_COMPARE_NEAR(filter.pitch_rad(), 0.0, 1e-9);
+    }
+
+    void pitchAtRollCouplesThroughC() {
+        // Rolled 90° (y up), a rate about body z is a pitch change: θ̇ = cosφ·ωy − sinφ·ωz.
+        AttitudeFilterSettings s;
+        s.tau_s = 1e9;
+        s.alignment_s = 0.0;
+        AttitudeFilter filter(s);
+        const double w = -20.0 * kDegToRad;
+        for (int i = 0; i <= 100; ++i) {
+            const double t = i / kRate_hz;
+            filter.update(t, restForce(kPi / 2, -w * t), Vec3(0, 0, w));
+        }
+        BELTNAV_COMPARE_NEAR(filter.pitch_rad() * kRadToDeg, 20.0, 0.01);
+        BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, 90.0, 0.5);
+    }
+
+    void gyroBiasSteadyStateIsBiasTimesTau() {
+        // First-order complementary filter: a constant rate error b settles at b·tau, while the
+        // gyro-only angle grows as b·t.
+        const double b = 0.5 * kDegToRad;
+        for (double tau : {1.0, 2.0, 4.0}) {
+            AttitudeFilterSettings s;
+            s.tau_s = tau;
+            AttitudeFilter filter(s);
+            const double t_end = 1.0 + 20.0 * tau;
+            for (int i = 0; i / kRate_hz <= t_end; ++i)
+                filter.update(i / kRate_hz, Vec3(0, 0, kG), Vec3(b, 0, 0));
+            BELTNAV_COMPARE_NEAR(filter.roll_rad(), b * tau, 0.02 * b * tau);
+            BELTNAV_COMPARE_NEAR(filter.diagnostics().gyro_roll_rad, b * (t_end - 1.0), 1e-3);
+        }
+    }
+
+    void convergesToAccelWithTimeConstant() {
+        // Start aligned level; the body is then at 10° roll (gyro silent): the error decays as
+        // exp(−t/tau).
+        AttitudeFilterSettings s;
+        s.tau_s = 2.0;
+        s.alignment_s = 0.0;
+        AttitudeFilter filter(s);
+        filter.update(0.0, Vec3(0, 0, kG), Vec3::Zero());
+        const Vec3 f = restForce(10.0 * kDegToRad, 0.0);
+        int i = 1;
+        for (; i / kRate_hz <= 2.0; ++i)
+            filter.update(i / kRate_hz, f, Vec3::Zero());
+        const double expected = 10.0 * (1.0 - std::exp(-(i - 1) / kRate_hz / s.tau_s));
+        BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, expected, 0.05);
+    }
+
+    void gatesLinearAcceleration() {
+        AttitudeFilter filter;
+        for (int i = 0; i < 200; ++i)
+            filter.update(i / kRate_hz, Vec3(0, 0, kG), Vec3::Zero());
+        // 0.5 s of an 8 m/s² sideways push: |f| = 12.7 m/s², beyond the 2 m/s² gate.
+        for (int i = 200; i < 250; ++i) {
+            filter.update(i / kRate_hz, Vec3(0, 8.0, kG), Vec3::Zero());
+            QVERIFY(filter.diagnostics().accel_gated);
+        }
+        BELTNAV_COMPARE_NEAR(filter.roll_rad(), 0.0, 1e-12);
+        // Ungated, the same push would have rolled the estimate towards atan(8/9.8) = 39°.
+        AttitudeFilterSettings open;
+        open.accel_gate_mps2 = 1e9;
+        AttitudeFilter ungated(open);
+        for (int i = 0; i < 250; ++i)
+            ungated.update(i / kRate_hz, Vec3(0, i < 200 ? 0.0 : 8.0, kG), Vec3::Zero());
+        QVERIFY(ungated.roll_rad() > 3.0 * kDegToRad);
+    }
+
+    void alignmentUsesTheMeanOfTheStand() {
+        // Noisy stand at a known tilt: the alignment averages it, and the gyro is ignored
+        // meanwhile (a large rate during the stand leaves no trace).
+        Noise noise;
+        noise.accel = std::normal_distribution<double>(0.0, 0.5);
+        AttitudeFilter filter;
+        const Vec3 f = restForce(-12.0 * kDegToRad, 6.0 * kDegToRad);
+        for (int i = 0; i <= 100; ++i) {
+            QVERIFY(!filter.diagnostics().aligned);
+            filter.update(i / kRate_hz, f + noise.a(), Vec3(1.0, 1.0, 1.0));
+        }
+        QVERIFY(filter.diagnostics().aligned);
+        QCOMPARE(filter.diagnostics().alignment_samples, 101);
+        BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, -12.0, 0.5);
+        BELTNAV_COMPARE_NEAR(filter.pitch_rad() * kRadToDeg, 6.0, 0.5);
+    }
+
+    void replaysBitForBit() {
+        auto run = [] {
+            AttitudeFilter filter;
+            Noise noise;
+            double acc = 0.0;
+            for (int i = 0; i < 2000; ++i) {
+                const double t = i / kRate_hz;
+                filter.update(t, restForce(0.3 * std::sin(t), 0.2 * std::cos(2 * t)) + noise.a(),
+                              Vec3(0.3 * std::cos(t), -0.4 * std::sin(2 * t), 0.0) + noise.w());
+                acc += filter.roll_rad() * 1e3 + filter.pitch_rad();
+            }
+            return acc;
+        };
+        QCOMPARE(run(), run());
+    }
+};
+
+QTEST_APPLESS_MAIN(TestAttitudeFilter)
+#include "test_attitude_filter.moc"
