@@ -14,7 +14,6 @@ StepDetectorSettings paperStepDetectorSettings() {
     s.max_threshold_offset_mps2 = 1.0;
     s.min_threshold_offset_mps2 = 1.0;
     s.adaptive_threshold_fraction = 0.0;
-    s.zero_hysteresis_mps2 = 0.0;
     s.min_step_period_s = 0.0;
     s.max_step_period_s = std::numeric_limits<double>::infinity();
     return s;
@@ -29,17 +28,13 @@ void StepDetector::reset() {
     filter_.reset();
     diag_ = StepDetectorDiagnostics{};
     diag_.zero_level_mps2 = settings_.fixed_zero_level_mps2;
-    up_offset_mps2_ = settings_.max_threshold_offset_mps2;
-    down_offset_mps2_ = settings_.min_threshold_offset_mps2;
-    diag_.max_threshold_mps2 = diag_.zero_level_mps2 + up_offset_mps2_;
-    diag_.min_threshold_mps2 = diag_.zero_level_mps2 - down_offset_mps2_;
+    diag_.max_threshold_mps2 = diag_.zero_level_mps2 + settings_.max_threshold_offset_mps2;
+    diag_.min_threshold_mps2 = diag_.zero_level_mps2 - settings_.min_threshold_offset_mps2;
     prev_t_s_ = kNaN;
     prev_x_ = kNaN;
     raw_crossing_t_s_ = kNaN;
-    lobe_peak_mps2_ = kNaN;
-    lobe_peak_t_s_ = kNaN;
-    last_accept_t_s_ = kNaN;
-    amplitude_decay_ = 0.0;
+    decay_dt_s_ = kNaN;
+    decay_factor_ = 1.0;
     gravity_weight_ = 0.0;
     next_index_ = 0;
 }
@@ -48,105 +43,54 @@ std::optional<StepEvent> StepDetector::update(double t_s, const Vec3& accel_mps2
     return updateMagnitude(t_s, accel_mps2.norm());
 }
 
-void StepDetector::updateThresholds(double t_s) {
-    // Only evaluated at lobe ends, so the exponential costs nothing per sample.
-    amplitude_decay_ = 0.0;
-    if (!std::isnan(last_accept_t_s_)) {
-        const double tau = settings_.amplitude_decay_time_constant_s;
-        amplitude_decay_ = tau > 0.0 ? std::exp(-(t_s - last_accept_t_s_) / tau) : 1.0;
-    }
-    const double f = settings_.adaptive_threshold_fraction;
-    up_offset_mps2_ = std::max(settings_.max_threshold_offset_mps2,
-                               f * diag_.step_amplitude_up_mps2 * amplitude_decay_);
-    down_offset_mps2_ = std::max(settings_.min_threshold_offset_mps2,
-                                 f * diag_.step_amplitude_down_mps2 * amplitude_decay_);
-    diag_.max_threshold_mps2 = diag_.zero_level_mps2 + up_offset_mps2_;
-    diag_.min_threshold_mps2 = diag_.zero_level_mps2 - down_offset_mps2_;
-}
-
-void StepDetector::endAboveLobe() {
-    const double m = lobe_peak_mps2_;
-    const double tm = lobe_peak_t_s_;
-    if (!(m > diag_.max_threshold_mps2)) {
-        ++diag_.rejected_small_max;
-        return;
-    }
-    if (diag_.state == StepDetectorState::kSeekMax) {
-        diag_.pending_max_mps2 = m;
-        diag_.pending_max_t_s = tm;
-        diag_.state = StepDetectorState::kSeekMin;
-        return;
-    }
-    // A second max before any qualifying min: one step with two humps, or a stray peak.
-    if (tm - diag_.pending_max_t_s < settings_.peak_merge_time_s) {
-        ++diag_.merged_max;
-        if (m > diag_.pending_max_mps2) {
-            diag_.pending_max_mps2 = m;
-            diag_.pending_max_t_s = tm;
-        }
-    } else {
-        ++diag_.orphan_max;
-        diag_.pending_max_mps2 = m;
-        diag_.pending_max_t_s = tm;
-    }
-}
-
-std::optional<StepEvent> StepDetector::endBelowLobe() {
-    const double n = lobe_peak_mps2_;
-    const double tn = lobe_peak_t_s_;
-    const double tc = raw_crossing_t_s_;
+std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
+    // The crossing that completes the step is the last upward one of the min phase.
+    double tc = raw_crossing_t_s_;
+    if (std::isnan(tc) || tc < diag_.min_peak_t_s)
+        tc = t_s;
     diag_.last_crossing_t_s = tc;
-    if (!(n < diag_.min_threshold_mps2)) {
-        ++diag_.rejected_small_min;
-        return std::nullopt;
-    }
-    if (diag_.state == StepDetectorState::kSeekMax) {
-        // The step this min belongs to was already declared at an earlier crossing; the
-        // peak-merge rule for minima only updates the record, it cannot un-declare a step.
-        if (!std::isnan(diag_.last_min_t_s) &&
-            tn - diag_.last_min_t_s < settings_.peak_merge_time_s) {
-            ++diag_.merged_min;
-            if (n < diag_.last_min_mps2) {
-                diag_.last_min_mps2 = n;
-                diag_.last_min_t_s = tn;
-            }
-        } else {
-            ++diag_.orphan_min;
+    const bool had_max =
+        diag_.state == StepDetectorState::kMinPhase && !std::isnan(diag_.max_peak_t_s);
+    diag_.state = StepDetectorState::kMaxPhase;
+    std::optional<StepEvent> out;
+    if (!had_max) {
+        ++diag_.rejected_no_max;
+    } else if (tc - diag_.max_peak_t_s < settings_.peak_merge_time_s) {
+        // A double-humped step whose dip reached the min threshold: one step, keep the larger
+        // max, which the continuing max phase does by itself.
+        ++diag_.merged_max;
+        if (x > diag_.max_peak_mps2) {
+            diag_.max_peak_mps2 = x;
+            diag_.max_peak_t_s = t_s;
         }
-        return std::nullopt;
-    }
-    diag_.state = StepDetectorState::kSeekMax;
-    if (!std::isnan(diag_.last_step_t_s) &&
-        tc - diag_.last_step_t_s < settings_.min_step_period_s) {
+        return out;
+    } else if (tc - diag_.max_peak_t_s > settings_.max_step_period_s) {
+        ++diag_.rejected_stale;
+    } else if (!std::isnan(diag_.last_step_t_s) &&
+               tc - diag_.last_step_t_s < settings_.min_step_period_s) {
         ++diag_.rejected_too_soon;
-        return std::nullopt;
+    } else {
+        StepEvent ev;
+        ev.index = next_index_++;
+        ev.t_s = tc;
+        ev.a_max_mps2 = diag_.max_peak_mps2;
+        ev.t_max_s = diag_.max_peak_t_s;
+        ev.a_min_mps2 = diag_.min_peak_mps2;
+        ev.t_min_s = diag_.min_peak_t_s;
+        ++diag_.steps;
+        diag_.last_step_t_s = tc;
+        // Recent amplitude: exponential mean over accepted steps, growing window at first.
+        const double w = 1.0 / std::min(static_cast<double>(diag_.steps),
+                                        std::max(settings_.step_amplitude_steps, 1.0));
+        diag_.step_amplitude_up_mps2 +=
+            w * (ev.a_max_mps2 - diag_.zero_level_mps2 - diag_.step_amplitude_up_mps2);
+        diag_.step_amplitude_down_mps2 +=
+            w * (diag_.zero_level_mps2 - ev.a_min_mps2 - diag_.step_amplitude_down_mps2);
+        out = ev;
     }
-    StepEvent ev;
-    ev.index = next_index_++;
-    ev.t_s = tc;
-    ev.a_max_mps2 = diag_.pending_max_mps2;
-    ev.t_max_s = diag_.pending_max_t_s;
-    ev.a_min_mps2 = n;
-    ev.t_min_s = tn;
-
-    // Recent step amplitude: exponential mean over accepted steps, starting from the value
-    // decayed to now, with a growing window for the first steps.
-    ++diag_.steps;
-    const double w = 1.0 / std::min(static_cast<double>(diag_.steps),
-                                    std::max(settings_.step_amplitude_steps, 1.0));
-    const double up = ev.a_max_mps2 - diag_.zero_level_mps2;
-    const double down = diag_.zero_level_mps2 - ev.a_min_mps2;
-    double& amp_up = diag_.step_amplitude_up_mps2;
-    double& amp_down = diag_.step_amplitude_down_mps2;
-    amp_up = amp_up * amplitude_decay_ + w * (up - amp_up * amplitude_decay_);
-    amp_down = amp_down * amplitude_decay_ + w * (down - amp_down * amplitude_decay_);
-    last_accept_t_s_ = tc;
-    diag_.last_step_t_s = tc;
-    diag_.last_min_mps2 = n;
-    diag_.last_min_t_s = tn;
-    diag_.pending_max_mps2 = kNaN;
-    diag_.pending_max_t_s = kNaN;
-    return ev;
+    diag_.max_peak_mps2 = x;
+    diag_.max_peak_t_s = t_s;
+    return out;
 }
 
 std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mps2) {
@@ -154,63 +98,70 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
     diag_.a3d_mps2 = a3d_mps2;
     const double x = filter_.update(a3d_mps2);
     diag_.filtered_a3d_mps2 = x;
+    const double dt = std::isnan(prev_t_s_) ? 0.0 : t_s - prev_t_s_;
 
     if (settings_.track_gravity) {
         // Growing-window mean at start (the initial stand), then an exponential low-pass.
         gravity_weight_ += 1.0;
         double alpha = 1.0 / gravity_weight_;
-        if (!std::isnan(prev_t_s_) && settings_.gravity_time_constant_s > 0.0)
-            alpha = std::max(alpha,
-                             std::min(1.0, (t_s - prev_t_s_) / settings_.gravity_time_constant_s));
+        if (settings_.gravity_time_constant_s > 0.0)
+            alpha = std::max(alpha, std::min(1.0, dt / settings_.gravity_time_constant_s));
         diag_.zero_level_mps2 += alpha * (a3d_mps2 - diag_.zero_level_mps2);
     }
+    if (settings_.adaptive_threshold_fraction > 0.0 &&
+        settings_.amplitude_decay_time_constant_s > 0.0 && dt > 0.0) {
+        // The sample interval is nearly always the same, so exp() runs once, not per sample.
+        if (dt != decay_dt_s_) {
+            decay_dt_s_ = dt;
+            decay_factor_ = std::exp(-dt / settings_.amplitude_decay_time_constant_s);
+        }
+        diag_.step_amplitude_up_mps2 *= decay_factor_;
+        diag_.step_amplitude_down_mps2 *= decay_factor_;
+    }
     const double z = diag_.zero_level_mps2;
-    diag_.max_threshold_mps2 = z + up_offset_mps2_;
-    diag_.min_threshold_mps2 = z - down_offset_mps2_;
+    const double f = settings_.adaptive_threshold_fraction;
+    diag_.max_threshold_mps2 =
+        z + std::max(settings_.max_threshold_offset_mps2, f * diag_.step_amplitude_up_mps2);
+    diag_.min_threshold_mps2 =
+        z - std::max(settings_.min_threshold_offset_mps2, f * diag_.step_amplitude_down_mps2);
 
-    std::optional<StepEvent> out;
-    if (std::isnan(prev_x_)) {
-        diag_.above_zero = x >= z;
-        lobe_peak_mps2_ = x;
-        lobe_peak_t_s_ = t_s;
-    } else {
+    if (!std::isnan(prev_x_)) {
         const double d0 = prev_x_ - z;
         const double d1 = x - z;
         if (d0 < 0.0 && d1 >= 0.0)
-            raw_crossing_t_s_ = prev_t_s_ + (t_s - prev_t_s_) * (-d0 / (d1 - d0));
-        const double h = settings_.zero_hysteresis_mps2;
-        if (diag_.above_zero) {
-            if (x > lobe_peak_mps2_) {
-                lobe_peak_mps2_ = x;
-                lobe_peak_t_s_ = t_s;
-            }
-            if (x < z - h || (h <= 0.0 && d1 < 0.0)) {
-                updateThresholds(t_s);
-                endAboveLobe();
-                diag_.above_zero = false;
-                lobe_peak_mps2_ = x;
-                lobe_peak_t_s_ = t_s;
-            }
-        } else {
-            if (x < lobe_peak_mps2_) {
-                lobe_peak_mps2_ = x;
-                lobe_peak_t_s_ = t_s;
-            }
-            if (x > z + h || (h <= 0.0 && d1 >= 0.0)) {
-                updateThresholds(t_s);
-                out = endBelowLobe();
-                diag_.above_zero = true;
-                lobe_peak_mps2_ = x;
-                lobe_peak_t_s_ = t_s;
-            }
-        }
+            raw_crossing_t_s_ = prev_t_s_ + dt * (-d0 / (d1 - d0));
     }
-    if (diag_.state == StepDetectorState::kSeekMin &&
-        t_s - diag_.pending_max_t_s > settings_.max_step_period_s) {
-        ++diag_.rejected_stale;
-        diag_.state = StepDetectorState::kSeekMax;
-        diag_.pending_max_mps2 = kNaN;
-        diag_.pending_max_t_s = kNaN;
+
+    std::optional<StepEvent> out;
+    switch (diag_.state) {
+        case StepDetectorState::kStart:
+            if (x > diag_.max_threshold_mps2) {
+                out = enterMaxPhase(t_s, x);
+            } else if (x < diag_.min_threshold_mps2) {
+                diag_.state = StepDetectorState::kMinPhase;
+                diag_.min_peak_mps2 = x;
+                diag_.min_peak_t_s = t_s;
+            }
+            break;
+        case StepDetectorState::kMaxPhase:
+            if (x > diag_.max_peak_mps2) {
+                diag_.max_peak_mps2 = x;
+                diag_.max_peak_t_s = t_s;
+            }
+            if (x < diag_.min_threshold_mps2) {
+                diag_.state = StepDetectorState::kMinPhase;
+                diag_.min_peak_mps2 = x;
+                diag_.min_peak_t_s = t_s;
+            }
+            break;
+        case StepDetectorState::kMinPhase:
+            if (x < diag_.min_peak_mps2) {
+                diag_.min_peak_mps2 = x;
+                diag_.min_peak_t_s = t_s;
+            }
+            if (x > diag_.max_threshold_mps2)
+                out = enterMaxPhase(t_s, x);
+            break;
     }
     prev_t_s_ = t_s;
     prev_x_ = x;

@@ -25,9 +25,10 @@ struct StepEvent {
 /// small-amplitude walks and sensors whose 1 g reading is off by a few per cent; paperSettings()
 /// gives the paper's fixed-threshold, fixed-9.81 configuration.
 struct StepDetectorSettings {
-    /// Moving-average length (samples) on a3D. 15 samples = 0.15 s at 100 Hz: removes the
-    /// heel-strike spikes and sensor noise, yet a 2.5 Hz step is attenuated by only ~15 %.
-    int moving_average_samples = 15;
+    /// Moving-average length (samples) on a3D. 10 samples = 0.1 s at 100 Hz: removes the
+    /// heel-strike spikes and 1-LSB noise, yet a 2.5 Hz step is attenuated by < 10 %.
+    /// (Tuned on the mobgap walks: 10 beat 15 and 20, which blur slow walkers' peaks.)
+    int moving_average_samples = 10;
 
     /// true: the zero-crossing level follows gravity as a slow low-pass of a3D (the mean of
     /// |a| while walking is close to 1 g, and uncalibrated sensors read 9.5-9.7 m/s²).
@@ -42,10 +43,10 @@ struct StepDetectorSettings {
 
     /// Max threshold = zero level + max(max_threshold_offset_mps2, adaptive part);
     /// min threshold = zero level − max(min_threshold_offset_mps2, adaptive part).
-    /// 0.25 m/s² (≈ 6 LSB of the ADXL345 after averaging) is below the smallest real slow-walk
-    /// swing and well above filtered sensor noise.
-    double max_threshold_offset_mps2 = 0.25;
-    double min_threshold_offset_mps2 = 0.25;
+    /// 0.3 m/s² (≈ 8 LSB of the ADXL345) is below the smallest real slow-walk swing and far
+    /// above filtered sensor noise (tuned on the mobgap walks among 0.2 … 0.5).
+    double max_threshold_offset_mps2 = 0.3;
+    double min_threshold_offset_mps2 = 0.3;
     /// Adaptive part = this fraction × the recent step amplitude (mean |a_max − zero| resp.
     /// |a_min − zero| of accepted steps, an exponential average over step_amplitude_steps).
     /// Rejects the secondary wiggles of a large step while still passing slow steps;
@@ -55,11 +56,6 @@ struct StepDetectorSettings {
     /// The recent step amplitude decays with this time constant while no step is accepted, so
     /// a switch from brisk to slow walking (or a new bout) is not locked out.
     double amplitude_decay_time_constant_s = 2.0;
-
-    /// Hysteresis (m/s²) around the zero level: a lobe above (below) the level ends only when
-    /// the signal falls below level − h (rises above level + h). Stops noise chatter at the
-    /// crossing; the reported crossing time is still where the signal crossed the level itself.
-    double zero_hysteresis_mps2 = 0.05;
 
     /// Peak-merge rule: two max (min) peaks closer than this keep the larger (smaller) one.
     double peak_merge_time_s = 0.25;
@@ -74,10 +70,12 @@ struct StepDetectorSettings {
 /// (±1 m/s² around it; the paper does not print its values), no adaptation, no period limits.
 StepDetectorSettings paperStepDetectorSettings();
 
-/// What the detector is waiting for.
+/// Which side of the thresholds the filtered a3D was last on (a Schmitt trigger: the max
+/// phase lasts from rising above the max threshold until falling below the min threshold).
 enum class StepDetectorState : std::uint8_t {
-    kSeekMax,  ///< waiting for a max peak above the max threshold
-    kSeekMin,  ///< have a max peak, waiting for a min peak below the min threshold
+    kStart,     ///< neither threshold crossed since reset
+    kMaxPhase,  ///< above the max threshold last; tracking the max peak
+    kMinPhase,  ///< below the min threshold last; tracking the min peak
 };
 
 /// Internals for a live plot and for tests.
@@ -87,35 +85,36 @@ struct StepDetectorDiagnostics {
     double zero_level_mps2 = 0.0;           ///< zero-crossing level in force
     double max_threshold_mps2 = 0.0;        ///< max threshold in force
     double min_threshold_mps2 = 0.0;        ///< min threshold in force
-    double step_amplitude_up_mps2 = 0.0;    ///< recent mean a_max − zero (undecayed)
-    double step_amplitude_down_mps2 = 0.0;  ///< recent mean zero − a_min (undecayed)
-    StepDetectorState state = StepDetectorState::kSeekMax;
-    bool above_zero = false;  ///< current lobe (with hysteresis)
-    /// The pending max peak (valid in kSeekMin) and the last accepted min peak.
-    double pending_max_mps2 = kNaN;
-    double pending_max_t_s = kNaN;
-    double last_min_mps2 = kNaN;
-    double last_min_t_s = kNaN;
+    double step_amplitude_up_mps2 = 0.0;    ///< recent mean a_max − zero (decayed)
+    double step_amplitude_down_mps2 = 0.0;  ///< recent mean zero − a_min (decayed)
+    StepDetectorState state = StepDetectorState::kStart;
+    /// Peak of the current (or last) max phase and min phase.
+    double max_peak_mps2 = kNaN;
+    double max_peak_t_s = kNaN;
+    double min_peak_mps2 = kNaN;
+    double min_peak_t_s = kNaN;
     double last_crossing_t_s = kNaN;  ///< last upward crossing of the zero level
     double last_step_t_s = kNaN;
     std::int64_t samples = 0;
     std::int64_t steps = 0;
-    // Rejected candidates, by reason.
-    std::int64_t rejected_small_max = 0;  ///< lobe max not above the max threshold
-    std::int64_t rejected_small_min = 0;  ///< lobe min not below the min threshold
-    std::int64_t merged_max = 0;          ///< max peaks merged by the peak-merge rule
-    std::int64_t merged_min = 0;          ///< min peaks merged by the peak-merge rule
-    std::int64_t orphan_max = 0;          ///< max peak replaced before any min followed
-    std::int64_t orphan_min = 0;          ///< qualifying min with no max before it
-    std::int64_t rejected_too_soon = 0;   ///< step closer than min_step_period_s
-    std::int64_t rejected_stale = 0;      ///< max peak older than max_step_period_s
+    // Candidates that did not become steps, by reason.
+    std::int64_t merged_max = 0;       ///< max peaks merged by the peak-merge rule
+    std::int64_t rejected_no_max = 0;  ///< first max phase after reset or a long pause
+    std::int64_t rejected_too_soon =
+        0;                            ///< crossing closer than min_step_period_s to the last step
+    std::int64_t rejected_stale = 0;  ///< max peak older than max_step_period_s at the crossing
 };
 
 /// Peak + zero-crossing step detector on a3D = |a| (paper eq. 7, IV.1). O(1) per sample,
-/// no allocation after construction. A step is declared at the upward zero crossing that
-/// follows a max peak and then a min peak; the event is returned by the update() that confirms
-/// the crossing (once the signal clears the hysteresis band), with t_s the interpolated time
-/// at which the level was crossed.
+/// no allocation after construction. A max peak is the largest filtered a3D of a max phase,
+/// a min peak the smallest of the following min phase; the step is declared at the last
+/// upward crossing of the zero level before the signal next rises above the max threshold.
+/// Waiting for that rise ignores small bumps in the trough (slow walkers' mid-stance) that
+/// cross 1 g without being a heel strike. The event is returned by the update() at which the
+/// max threshold is reached (a few samples after the crossing), with t_s the interpolated
+/// crossing time. Peak merge: a min phase shorter than peak_merge_time_s between two max
+/// peaks is one step with a double hump, so the maxima merge (larger kept) and no step is
+/// declared; likewise a max phase shorter than peak_merge_time_s merges the minima around it.
 class StepDetector {
   public:
     explicit StepDetector(const StepDetectorSettings& settings = {});
@@ -131,9 +130,7 @@ class StepDetector {
     const StepDetectorSettings& settings() const { return settings_; }
 
   private:
-    void updateThresholds(double t_s);
-    void endAboveLobe();
-    std::optional<StepEvent> endBelowLobe();
+    std::optional<StepEvent> enterMaxPhase(double t_s, double x);
 
     StepDetectorSettings settings_;
     MovingAverage filter_;
@@ -141,13 +138,9 @@ class StepDetector {
     double prev_t_s_ = kNaN;
     double prev_x_ = kNaN;
     double raw_crossing_t_s_ = kNaN;  // last time the filtered signal crossed the level upwards
-    double lobe_peak_mps2_ = kNaN;    // extreme of the current lobe
-    double lobe_peak_t_s_ = kNaN;
-    double last_accept_t_s_ = kNaN;  // time of the last accepted step (amplitude decay origin)
-    double amplitude_decay_ = 0.0;   // decay of the recent amplitude at the last lobe end
-    double up_offset_mps2_ = 0.0;    // threshold offsets in force (see updateThresholds)
-    double down_offset_mps2_ = 0.0;
-    double gravity_weight_ = 0.0;  // samples averaged so far, for the growing start window
+    double decay_dt_s_ = kNaN;        // sample interval the cached decay factor is for
+    double decay_factor_ = 1.0;       // exp(-dt / amplitude_decay_time_constant_s)
+    double gravity_weight_ = 0.0;     // samples averaged so far, for the growing start window
     std::int64_t next_index_ = 0;
 };
 
