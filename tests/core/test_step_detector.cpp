@@ -1,0 +1,360 @@
+// Step detector against simulated walkers with known steps, hand-made peak sequences and the
+// paper's configuration.
+#include <QtTest>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "beltnav/core/moving_average.h"
+#include "beltnav/core/step_detector.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using core::kPi;
+
+namespace {
+
+constexpr double kRateHz = 100.0;
+constexpr double kLsb_mps2 = 0.004 * core::kStandardGravity_mps2;  // ADXL345 full resolution
+
+// A simulated belt walker: a3D = gravity level + one oscillation per step (starting with the
+// rise of heel strike) with an optional third harmonic (two humps per half cycle), 1-LSB
+// Gaussian noise and 1-LSB quantisation. Steps are counted at the crossing that starts the
+// next oscillation, so a bout of n oscillations holds n − 1 detectable steps; their true
+// times are the oscillation starts 2 … n.
+struct Walker {
+    double gravity_mps2 = 9.6;  // an uncalibrated sensor, as the mobgap one
+    double stand_before_s = 3.0;
+    double stand_after_s = 3.0;
+    double frequency_hz = 1.8;
+    int oscillations = 20;
+    double amplitude_mps2 = 2.0;
+    double third_harmonic = 0.0;   // relative amplitude of sin(3x): 0.4 gives two humps
+    double alternate_scale = 1.0;  // every second step's amplitude factor (off-centre mount)
+    double noise_lsb = 1.0;
+    unsigned seed = 1;
+
+    double duration_s() const {
+        return stand_before_s + oscillations / frequency_hz + stand_after_s;
+    }
+    // True step times (crossings that begin oscillations 2 … n).
+    std::vector<double> stepTimes() const {
+        std::vector<double> t;
+        for (int k = 1; k < oscillations; ++k)
+            t.push_back(stand_before_s + k / frequency_hz);
+        return t;
+    }
+    std::vector<std::pair<double, double>> samples() const {
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> noise(0.0, noise_lsb * kLsb_mps2);
+        std::vector<std::pair<double, double>> out;
+        const auto n = static_cast<int>(duration_s() * kRateHz);
+        for (int i = 0; i < n; ++i) {
+            const double t = i / kRateHz;
+            const double phase = (t - stand_before_s) * frequency_hz;  // in steps
+            double a = gravity_mps2;
+            if (phase >= 0.0 && phase < oscillations) {
+                const double x = 2.0 * kPi * phase;
+                const int step = static_cast<int>(std::floor(phase));
+                const double amp = amplitude_mps2 * (step % 2 == 1 ? alternate_scale : 1.0);
+                a += amp * (std::sin(x) + third_harmonic * std::sin(3.0 * x)) /
+                     (1.0 + third_harmonic);
+            }
+            a += noise(rng);
+            a = std::round(a / kLsb_mps2) * kLsb_mps2;
+            out.emplace_back(t, a);
+        }
+        return out;
+    }
+};
+
+struct Run {
+    std::vector<core::StepEvent> steps;
+    core::StepDetectorDiagnostics diag;
+};
+
+Run run(const std::vector<std::pair<double, double>>& samples,
+        const core::StepDetectorSettings& s = {}) {
+    core::StepDetector det(s);
+    Run r;
+    for (const auto& [t, a] : samples)
+        if (auto ev = det.updateMagnitude(t, a))
+            r.steps.push_back(*ev);
+    r.diag = det.diagnostics();
+    return r;
+}
+
+// Every true step has exactly one detection within ±tol_s and there are no others.
+void verifySteps(const Run& r, const std::vector<double>& truth, double delay_s, double tol_s) {
+    QCOMPARE(static_cast<int>(r.steps.size()), static_cast<int>(truth.size()));
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+        BELTNAV_COMPARE_NEAR(r.steps[i].t_s, truth[i] + delay_s, tol_s);
+        QCOMPARE(r.steps[i].index, static_cast<std::int64_t>(i));
+        QVERIFY(r.steps[i].t_max_s < r.steps[i].t_min_s);
+        QVERIFY(r.steps[i].t_min_s < r.steps[i].t_s);
+        QVERIFY(r.steps[i].a_max_mps2 > r.steps[i].a_min_mps2);
+    }
+}
+
+// The moving average of n samples delays a signal by (n − 1) / 2 samples.
+double filterDelay_s(const core::StepDetectorSettings& s) {
+    return (s.moving_average_samples - 1) / 2.0 / kRateHz;
+}
+
+}  // namespace
+
+class TestStepDetector : public QObject {
+    Q_OBJECT
+  private slots:
+    void movingAverageMatchesDirectMean();
+    void countsSimulatedWalks_data();
+    void countsSimulatedWalks();
+    void alternatingAmplitudeCountedExactly();
+    void noiseWithoutWalkingGivesNoSteps();
+    void standingPeriodGivesNoSteps();
+    void zeroLevelTracksGravity();
+    void peakMergeKeepsLargerMax();
+    void stepPeriodLimits();
+    void paperConfigurationCountsCalibratedWalk();
+    void replayIsBitIdenticalAndResetRestarts();
+};
+
+void TestStepDetector::movingAverageMatchesDirectMean() {
+    core::MovingAverage ma(4);
+    std::vector<double> xs;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1e3, 1e3);
+    for (int i = 0; i < 1000; ++i) {
+        const double x = u(rng);
+        xs.push_back(x);
+        const double got = ma.update(x);
+        const std::size_t n = std::min<std::size_t>(4, xs.size());
+        double sum = 0.0;
+        for (std::size_t k = xs.size() - n; k < xs.size(); ++k)
+            sum += xs[k];
+        BELTNAV_COMPARE_NEAR(got, sum / static_cast<double>(n), 1e-9);
+    }
+    QCOMPARE(ma.count(), 4);
+    ma.reset();
+    QCOMPARE(ma.count(), 0);
+    QCOMPARE(ma.update(2.0), 2.0);
+}
+
+void TestStepDetector::countsSimulatedWalks_data() {
+    QTest::addColumn<double>("frequency_hz");
+    QTest::addColumn<double>("amplitude_mps2");
+    QTest::addColumn<double>("third_harmonic");
+    QTest::addRow("slow 1 Hz, 1 m/s², sine") << 1.0 << 1.0 << 0.0;
+    QTest::addRow("slow 1 Hz, 1 m/s², double peak") << 1.0 << 1.0 << 0.4;
+    QTest::addRow("normal 1.8 Hz, 2.5 m/s², sine") << 1.8 << 2.5 << 0.0;
+    QTest::addRow("normal 1.8 Hz, 2.5 m/s², double peak") << 1.8 << 2.5 << 0.4;
+    QTest::addRow("fast 2.3 Hz, 4 m/s², sine") << 2.3 << 4.0 << 0.0;
+    QTest::addRow("fast 2.3 Hz, 4 m/s², double peak") << 2.3 << 4.0 << 0.4;
+}
+
+void TestStepDetector::countsSimulatedWalks() {
+    QFETCH(double, frequency_hz);
+    QFETCH(double, amplitude_mps2);
+    QFETCH(double, third_harmonic);
+    Walker w;
+    w.frequency_hz = frequency_hz;
+    w.amplitude_mps2 = amplitude_mps2;
+    w.third_harmonic = third_harmonic;
+    w.oscillations = 25;
+    const core::StepDetectorSettings s;
+    const Run r = run(w.samples(), s);
+    verifySteps(r, w.stepTimes(), filterDelay_s(s), 0.03);
+}
+
+void TestStepDetector::alternatingAmplitudeCountedExactly() {
+    // Off-centre mounting (paper Table 4): every second step has half the a3D swing; the
+    // paper's detector lost up to 21 % of slow steps this way.
+    for (const double f : {1.0, 1.8}) {
+        Walker w;
+        w.frequency_hz = f;
+        w.amplitude_mps2 = 1.5;
+        w.alternate_scale = 0.5;
+        w.oscillations = 24;
+        const core::StepDetectorSettings s;
+        const Run r = run(w.samples(), s);
+        verifySteps(r, w.stepTimes(), filterDelay_s(s), 0.03);
+    }
+}
+
+void TestStepDetector::noiseWithoutWalkingGivesNoSteps() {
+    // Two minutes of a still sensor, at 1 and at 3 LSB of noise.
+    for (const double lsb : {1.0, 3.0}) {
+        Walker w;
+        w.oscillations = 0;
+        w.stand_before_s = 60.0;
+        w.stand_after_s = 60.0;
+        w.noise_lsb = lsb;
+        const Run r = run(w.samples());
+        QCOMPARE(static_cast<int>(r.steps.size()), 0);
+    }
+}
+
+void TestStepDetector::standingPeriodGivesNoSteps() {
+    // Walk, stand 10 s, walk again: each bout holds its own n − 1 steps, none while standing.
+    Walker a;
+    a.oscillations = 12;
+    a.stand_after_s = 10.0;
+    Walker b = a;
+    b.stand_before_s = 0.0;
+    b.stand_after_s = 3.0;
+    b.seed = 2;
+    auto samples = a.samples();
+    const double offset = samples.back().first + 1.0 / kRateHz;
+    for (auto [t, v] : b.samples())
+        samples.emplace_back(t + offset, v);
+    std::vector<double> truth = a.stepTimes();
+    for (double t : b.stepTimes())
+        truth.push_back(t + offset);
+    const core::StepDetectorSettings s;
+    const Run r = run(samples, s);
+    verifySteps(r, truth, filterDelay_s(s), 0.03);
+}
+
+void TestStepDetector::zeroLevelTracksGravity() {
+    for (const double g : {9.45, 9.81, 10.1}) {
+        Walker w;
+        w.gravity_mps2 = g;
+        w.oscillations = 20;
+        core::StepDetector det;
+        for (const auto& [t, a] : w.samples()) {
+            det.updateMagnitude(t, a);
+            if (t > 1.0) {
+                // The initial-stand mean, then a slow low-pass through the walk; the worst
+                // moment is the first half step, whose integral (A/πf) over τ moves it ~0.1.
+                BELTNAV_COMPARE_NEAR(det.diagnostics().zero_level_mps2, g, 0.15);
+            }
+        }
+        const auto& d = det.diagnostics();
+        BELTNAV_COMPARE_NEAR(d.zero_level_mps2, g, 0.02);
+        QVERIFY(d.max_threshold_mps2 >= g + det.settings().max_threshold_offset_mps2 - 0.02);
+        QVERIFY(d.min_threshold_mps2 <= g - det.settings().min_threshold_offset_mps2 + 0.02);
+        QCOMPARE(d.steps, static_cast<std::int64_t>(w.oscillations - 1));
+    }
+}
+
+void TestStepDetector::peakMergeKeepsLargerMax() {
+    // Hand-made, unfiltered: a max of 11, a 0.1 s dip below the min threshold, a max of 12,
+    // a long trough to 8.5, a crossing, then the next rise. One step, with a_max = 12.
+    core::StepDetectorSettings s;
+    s.moving_average_samples = 1;
+    s.track_gravity = false;
+    s.fixed_zero_level_mps2 = 10.0;
+    s.adaptive_threshold_fraction = 0.0;
+    s.peak_merge_time_s = 0.25;
+    core::StepDetector det(s);
+    std::vector<core::StepEvent> events;
+    auto feed = [&](double t0, double t1, double v) {
+        for (double t = t0; t < t1 - 1e-9; t += 0.01)
+            if (auto ev = det.updateMagnitude(std::round(t * 100.0) / 100.0, v))
+                events.push_back(*ev);
+    };
+    feed(0.00, 0.50, 10.0);
+    feed(0.50, 0.60, 11.0);  // first hump
+    feed(0.60, 0.70, 9.0);   // dip below 9.7
+    feed(0.70, 0.80, 12.0);  // second, larger hump
+    feed(0.80, 1.20, 8.5);   // trough
+    feed(1.20, 1.30, 10.1);  // crossing of 10 at 1.195 … 1.20
+    feed(1.30, 1.40, 11.0);  // next heel strike confirms the step
+    QCOMPARE(static_cast<int>(events.size()), 1);
+    QCOMPARE(events[0].a_max_mps2, 12.0);
+    BELTNAV_COMPARE_NEAR(events[0].t_max_s, 0.70, 1e-9);
+    QCOMPARE(events[0].a_min_mps2, 8.5);
+    BELTNAV_COMPARE_NEAR(events[0].t_s, 1.20, 0.011);
+    QCOMPARE(det.diagnostics().merged_max, std::int64_t{1});
+
+    // With the merge rule off, the dip ends a step: two steps, the first with a_max = 11.
+    s.peak_merge_time_s = 0.0;
+    core::StepDetector det2(s);
+    int n = 0;
+    double first_max = 0.0;
+    for (int i = 0; i < 140; ++i) {
+        const double t = i / 100.0;
+        const double v = t < 0.5   ? 10.0
+                         : t < 0.6 ? 11.0
+                         : t < 0.7 ? 9.0
+                         : t < 0.8 ? 12.0
+                         : t < 1.2 ? 8.5
+                         : t < 1.3 ? 10.1
+                                   : 11.0;
+        if (auto ev = det2.updateMagnitude(t, v)) {
+            if (n++ == 0)
+                first_max = ev->a_max_mps2;
+        }
+    }
+    QCOMPARE(n, 2);
+    QCOMPARE(first_max, 11.0);
+}
+
+void TestStepDetector::stepPeriodLimits() {
+    // 5 Hz "steps" are faster than any walk: with min_step_period_s = 0.25 s at most every
+    // second crossing can be a step.
+    Walker w;
+    w.frequency_hz = 5.0;
+    w.amplitude_mps2 = 3.0;
+    w.oscillations = 30;
+    core::StepDetectorSettings s;
+    s.moving_average_samples = 3;  // keep the 5 Hz swing above the thresholds
+    s.peak_merge_time_s = 0.0;     // else the merge rule takes these first
+    const Run r = run(w.samples(), s);
+    QVERIFY(r.diag.rejected_too_soon > 0);
+    for (std::size_t i = 1; i < r.steps.size(); ++i)
+        QVERIFY(r.steps[i].t_s - r.steps[i - 1].t_s >= s.min_step_period_s);
+    // A max peak followed by a trough lasting longer than max_step_period_s is no step.
+    Walker slow;
+    slow.frequency_hz = 0.3;
+    slow.oscillations = 6;
+    const Run rs = run(slow.samples());
+    QCOMPARE(static_cast<int>(rs.steps.size()), 0);
+    QVERIFY(rs.diag.rejected_stale > 0);
+}
+
+void TestStepDetector::paperConfigurationCountsCalibratedWalk() {
+    const core::StepDetectorSettings paper = core::paperStepDetectorSettings();
+    QCOMPARE(paper.track_gravity, false);
+    QCOMPARE(paper.fixed_zero_level_mps2, core::kPaperGravity_mps2);
+    Walker w;
+    w.gravity_mps2 = core::kPaperGravity_mps2;
+    w.amplitude_mps2 = 2.5;
+    const Run r = run(w.samples(), paper);
+    verifySteps(r, w.stepTimes(), filterDelay_s(paper), 0.03);
+    QCOMPARE(r.diag.zero_level_mps2, core::kPaperGravity_mps2);
+    // The same walk on a sensor reading 9.5 m/s² at rest, slow and small, defeats the fixed
+    // level and thresholds; the default configuration counts it.
+    w.gravity_mps2 = 9.5;
+    w.frequency_hz = 1.0;
+    w.amplitude_mps2 = 1.0;
+    QVERIFY(run(w.samples(), paper).steps.size() != w.stepTimes().size());
+    QCOMPARE(run(w.samples()).steps.size(), w.stepTimes().size());
+}
+
+void TestStepDetector::replayIsBitIdenticalAndResetRestarts() {
+    Walker w;
+    w.third_harmonic = 0.4;
+    const auto samples = w.samples();
+    core::StepDetector det;
+    std::vector<core::StepEvent> first;
+    for (const auto& [t, a] : samples)
+        if (auto ev = det.updateMagnitude(t, a))
+            first.push_back(*ev);
+    det.reset();
+    QCOMPARE(det.diagnostics().steps, std::int64_t{0});
+    std::vector<core::StepEvent> second;
+    for (const auto& [t, a] : samples)
+        if (auto ev = det.update(t, core::Vec3(0.0, 0.0, a)))
+            second.push_back(*ev);
+    QCOMPARE(second.size(), first.size());
+    for (std::size_t i = 0; i < first.size(); ++i) {
+        QCOMPARE(second[i].t_s, first[i].t_s);
+        QCOMPARE(second[i].a_max_mps2, first[i].a_max_mps2);
+        QCOMPARE(second[i].a_min_mps2, first[i].a_min_mps2);
+        QCOMPARE(second[i].index, first[i].index);
+    }
+}
+
+QTEST_APPLESS_MAIN(TestStepDetector)
+#include "test_step_detector.moc"
