@@ -1,6 +1,7 @@
 // Calibration value type: applying eq. (5)/(6) and checking a calibration before it is used.
 #include "beltnav/core/calibration.h"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
