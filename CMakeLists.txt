@@ -19,6 +19,10 @@ option(BELTNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(BELTNAV_WERROR "Treat compiler warnings as errors" OFF)
 option(BELTNAV_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+# One reverse-DNS application id, used for the desktop file, AppStream metainfo, icons and
+# QGuiApplication::setDesktopFileName.
+set(BELTNAV_APP_ID "io.github.beltnav.Beltnav")
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(BeltnavOptions)
 

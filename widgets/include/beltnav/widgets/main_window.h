@@ -1,0 +1,72 @@
+// The beltnav main window: a page per task (calibrate, walk) in the centre, the connection and
+// link health in a dock, menus with shortcuts, a status bar, and window state kept in QSettings.
+// The window only arranges views; app/ wires them to the device link and the pipeline.
+#pragma once
+
+#include <QMainWindow>
+
+class QAction;
+class QLabel;
+class QTabWidget;
+
+namespace beltnav::widgets {
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+  public:
+    explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    /// Adds a central page; returns its index.
+    int addPage(QWidget* page, const QString& title, const QIcon& icon = {});
+    /// Shows the page at `index`.
+    void showPage(int index);
+    QTabWidget* pages() const { return pages_; }
+    /// Puts `widget` in a dock on the given side; the dock's toggle goes into the View menu.
+    QDockWidget* addDock(QWidget* widget, const QString& title, const QString& object_name,
+                         Qt::DockWidgetArea area);
+
+    /// Permanent status-bar texts: the link state and the current activity.
+    void setLinkStatus(const QString& text, bool healthy);
+    void setActivity(const QString& text);
+
+    /// Menu actions app/ connects to. Owned by the window.
+    struct Actions {
+        QAction* open_recording = nullptr;
+        QAction* import_calibration = nullptr;
+        QAction* export_calibration = nullptr;
+        QAction* export_path = nullptr;
+        QAction* quit = nullptr;
+        QAction* connect = nullptr;
+        QAction* disconnect = nullptr;
+        QAction* use_virtual = nullptr;
+        QAction* start_walk = nullptr;
+        QAction* stop_walk = nullptr;
+        QAction* record = nullptr;
+        QAction* user_guide = nullptr;
+        QAction* about = nullptr;
+    };
+    const Actions& actions() const { return actions_; }
+
+    /// Restores geometry and dock layout saved by a previous run (call after adding docks).
+    void restoreWindowState();
+
+  signals:
+    void closing();
+
+  protected:
+    void closeEvent(QCloseEvent* event) override;
+
+  private:
+    void createActions();
+    void createMenus();
+    void showAbout();
+
+    QTabWidget* pages_ = nullptr;
+    QMenu* view_menu_ = nullptr;
+    QLabel* link_label_ = nullptr;
+    QLabel* activity_label_ = nullptr;
+    Actions actions_;
+};
+
+}  // namespace beltnav::widgets

@@ -1,0 +1,168 @@
+// The beltnav main window shell.
+#include "beltnav/widgets/main_window.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDesktopServices>
+#include <QDockWidget>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QUrl>
+
+// Resources compiled into the static widgets library must be registered by name.
+static void initBeltnavResources() { Q_INIT_RESOURCE(beltnav); }
+
+namespace beltnav::widgets {
+
+namespace {
+constexpr auto kGeometryKey = "mainWindow/geometry";
+constexpr auto kStateKey = "mainWindow/state";
+constexpr auto kPageKey = "mainWindow/page";
+}  // namespace
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+    initBeltnavResources();
+    setWindowTitle(QStringLiteral("beltnav"));
+    setWindowIcon(QIcon(QStringLiteral(":/beltnav/icons/beltnav.svg")));
+    setObjectName(QStringLiteral("beltnavMainWindow"));
+    pages_ = new QTabWidget(this);
+    pages_->setDocumentMode(true);
+    pages_->setObjectName(QStringLiteral("pages"));
+    setCentralWidget(pages_);
+    setDockNestingEnabled(true);
+    createActions();
+    createMenus();
+
+    link_label_ = new QLabel(tr("Not connected"), this);
+    link_label_->setObjectName(QStringLiteral("linkStatus"));
+    activity_label_ = new QLabel(this);
+    activity_label_->setObjectName(QStringLiteral("activityStatus"));
+    statusBar()->addWidget(activity_label_, 1);
+    statusBar()->addPermanentWidget(link_label_);
+    resize(1280, 800);
+}
+
+MainWindow::~MainWindow() = default;
+
+int MainWindow::addPage(QWidget* page, const QString& title, const QIcon& icon) {
+    return pages_->addTab(page, icon, title);
+}
+
+void MainWindow::showPage(int index) {
+    pages_->setCurrentIndex(index);
+}
+
+QDockWidget* MainWindow::addDock(QWidget* widget, const QString& title, const QString& object_name,
+                                 Qt::DockWidgetArea area) {
+    auto* dock = new QDockWidget(title, this);
+    dock->setObjectName(object_name);
+    dock->setWidget(widget);
+    dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                      QDockWidget::DockWidgetClosable);
+    addDockWidget(area, dock);
+    view_menu_->addAction(dock->toggleViewAction());
+    return dock;
+}
+
+void MainWindow::setLinkStatus(const QString& text, bool healthy) {
+    link_label_->setText(text);
+    // A plain colour cue beside the words, so the state reads at a glance on any theme.
+    link_label_->setStyleSheet(healthy ? QStringLiteral("QLabel { color: #1b7a3a; }")
+                                       : QStringLiteral("QLabel { color: #b3261e; }"));
+}
+
+void MainWindow::setActivity(const QString& text) {
+    activity_label_->setText(text);
+}
+
+void MainWindow::createActions() {
+    auto make = [this](const QString& text, const QKeySequence& key, const char* name) {
+        auto* a = new QAction(text, this);
+        a->setObjectName(QString::fromLatin1(name));
+        if (!key.isEmpty())
+            a->setShortcut(key);
+        return a;
+    };
+    actions_.open_recording =
+        make(tr("&Open Recording…"), QKeySequence::Open, "actionOpenRecording");
+    actions_.import_calibration = make(tr("&Import Calibration…"), QKeySequence(tr("Ctrl+Shift+I")),
+                                       "actionImportCalibration");
+    actions_.export_calibration = make(tr("&Export Calibration…"), QKeySequence(tr("Ctrl+Shift+E")),
+                                       "actionExportCalibration");
+    actions_.export_path =
+        make(tr("Export &Path…"), QKeySequence(tr("Ctrl+Shift+P")), "actionExportPath");
+    actions_.quit = make(tr("&Quit"), QKeySequence::Quit, "actionQuit");
+    actions_.connect = make(tr("&Connect"), QKeySequence(tr("Ctrl+K")), "actionConnect");
+    actions_.disconnect =
+        make(tr("&Disconnect"), QKeySequence(tr("Ctrl+Shift+K")), "actionDisconnect");
+    actions_.use_virtual =
+        make(tr("Use &Virtual Module"), QKeySequence(tr("Ctrl+Shift+V")), "actionUseVirtual");
+    actions_.start_walk = make(tr("&Start Walk"), QKeySequence(tr("F5")), "actionStartWalk");
+    actions_.stop_walk = make(tr("S&top Walk"), QKeySequence(tr("Shift+F5")), "actionStopWalk");
+    actions_.record = make(tr("&Record"), QKeySequence(tr("Ctrl+R")), "actionRecord");
+    actions_.record->setCheckable(true);
+    actions_.user_guide = make(tr("&User Guide"), QKeySequence::HelpContents, "actionUserGuide");
+    actions_.about = make(tr("&About beltnav"), {}, "actionAbout");
+    connect(actions_.quit, &QAction::triggered, this, &QWidget::close);
+    connect(actions_.about, &QAction::triggered, this, &MainWindow::showAbout);
+}
+
+void MainWindow::createMenus() {
+    QMenu* file = menuBar()->addMenu(tr("&File"));
+    file->addAction(actions_.open_recording);
+    file->addSeparator();
+    file->addAction(actions_.import_calibration);
+    file->addAction(actions_.export_calibration);
+    file->addAction(actions_.export_path);
+    file->addSeparator();
+    file->addAction(actions_.quit);
+    QMenu* device = menuBar()->addMenu(tr("&Device"));
+    device->addAction(actions_.connect);
+    device->addAction(actions_.disconnect);
+    device->addAction(actions_.use_virtual);
+    QMenu* walk = menuBar()->addMenu(tr("&Walk"));
+    walk->addAction(actions_.start_walk);
+    walk->addAction(actions_.stop_walk);
+    walk->addAction(actions_.record);
+    view_menu_ = menuBar()->addMenu(tr("&View"));
+    QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(actions_.user_guide);
+    help->addAction(actions_.about);
+}
+
+void MainWindow::showAbout() {
+    QMessageBox::about(
+        this, tr("About beltnav"),
+        tr("<h3>beltnav %1</h3>"
+           "<p>Pedestrian dead reckoning with a belt-worn IMU (ADXL345 + ITG3200).</p>"
+           "<p>Step detection on the acceleration magnitude, Weinberg step length, "
+           "complementary-filter attitude and gyro heading with zero-angular-rate update, "
+           "after Kim et al. 2013.</p>"
+           "<p>Qt %2, QCustomPlot, Eigen.</p>")
+            .arg(QStringLiteral(BELTNAV_VERSION), QString::fromLatin1(qVersion())));
+}
+
+void MainWindow::restoreWindowState() {
+    QSettings settings;
+    restoreGeometry(settings.value(QLatin1String(kGeometryKey)).toByteArray());
+    restoreState(settings.value(QLatin1String(kStateKey)).toByteArray());
+    const int page = settings.value(QLatin1String(kPageKey), 0).toInt();
+    if (page >= 0 && page < pages_->count())
+        pages_->setCurrentIndex(page);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    QSettings settings;
+    settings.setValue(QLatin1String(kGeometryKey), saveGeometry());
+    settings.setValue(QLatin1String(kStateKey), saveState());
+    settings.setValue(QLatin1String(kPageKey), pages_->currentIndex());
+    emit closing();
+    event->accept();
+}
+
+}  // namespace beltnav::widgets
