@@ -1,0 +1,151 @@
+// Weinberg step length and its fits, against closed forms and synthetic walks with known K.
+#include <QtTest>
+#include <cmath>
+#include <random>
+
+#include "beltnav/core/step_length.h"
+#include "test_support.h"
+
+using namespace beltnav;
+
+namespace {
+
+core::StepEvent step(double t_s, double range_mps2) {
+    core::StepEvent e;
+    e.t_s = t_s;
+    e.a_max_mps2 = 9.8 + range_mps2 / 2.0;
+    e.a_min_mps2 = 9.8 - range_mps2 / 2.0;
+    return e;
+}
+
+// A walk of n steps at frequency f with random peak-to-peak ranges, its distance made by
+// the model K(f) = k_true + slope·(f − 1.8) with p = 1/4 (first step: K at 1.8 Hz).
+core::KnownDistanceWalk walkAt(double f_hz, int n, double k_true, double slope, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> range(1.5, 6.0);
+    core::KnownDistanceWalk w;
+    for (int i = 0; i < n; ++i) {
+        const double r = range(rng);
+        w.steps.push_back(step(i / f_hz, r));
+        const double k = i == 0 ? k_true : k_true + slope * (f_hz - 1.8);
+        w.distance_m += k * std::pow(r, 0.25);
+    }
+    return w;
+}
+
+}  // namespace
+
+class TestStepLength : public QObject {
+    Q_OBJECT
+  private slots:
+    void weinbergClosedForm();
+    void gainRules();
+    void fitKClosedForm();
+    void fitKRecoversTrueK();
+    void adaptiveFitRecoversSlope();
+    void oneSpeedFallsBackToFixedK();
+};
+
+void TestStepLength::weinbergClosedForm() {
+    const core::StepLengthModel m;  // K = 0.475, p = 1/4
+    // (12 − 8)^(1/4) = √2.
+    core::StepEvent e;
+    e.a_max_mps2 = 12.0;
+    e.a_min_mps2 = 8.0;
+    BELTNAV_COMPARE_NEAR(m.length_m(e, 0.55), 0.475 * std::sqrt(2.0), 1e-12);
+    BELTNAV_COMPARE_NEAR(m.length_m(e, core::kNaN), 0.475 * std::sqrt(2.0), 1e-12);
+    core::StepLengthSettings s;
+    s.k = 0.5;
+    s.exponent = 0.5;  // the printed square root
+    BELTNAV_COMPARE_NEAR(core::StepLengthModel(s).length_m(e, 0.5), 1.0, 1e-12);
+    // A degenerate event (max below min) gives zero, never NaN.
+    std::swap(e.a_max_mps2, e.a_min_mps2);
+    QCOMPARE(m.length_m(e, 0.5), 0.0);
+}
+
+void TestStepLength::gainRules() {
+    core::StepLengthSettings s;
+    s.k = 0.5;
+    s.k_per_hz = -0.1;
+    s.reference_frequency_hz = 1.8;
+    const core::StepLengthModel m(s);
+    BELTNAV_COMPARE_NEAR(m.gain(1.0), 0.5 - 0.1 * (1.0 - 1.8), 1e-12);  // 1 Hz
+    BELTNAV_COMPARE_NEAR(m.gain(1.0 / 2.3), 0.5 - 0.1 * (2.3 - 1.8), 1e-12);
+    QCOMPARE(m.gain(core::kNaN), 0.5);  // first step of a walk
+    QCOMPARE(m.gain(5.0), 0.5);         // 0.2 Hz: a pause, not a step period
+    QCOMPARE(m.gain(0.1), 0.5);         // 10 Hz
+    s.k_per_hz = -10.0;
+    QCOMPARE(core::StepLengthModel(s).gain(1.0 / 3.0), 0.0);  // never negative
+}
+
+void TestStepLength::fitKClosedForm() {
+    // Walk 1: Σr = 2 (two steps of range 1), 1.1 m; walk 2: Σr = 4, 1.9 m.
+    // K = (2·1.1 + 4·1.9) / (2² + 4²) = 9.8 / 20.
+    core::KnownDistanceWalk a{{step(0.0, 1.0), step(0.5, 1.0)}, 1.1};
+    core::KnownDistanceWalk b{{step(0.0, 1.0), step(0.5, 1.0), step(1.0, 1.0), step(1.5, 1.0)},
+                              1.9};
+    BELTNAV_COMPARE_NEAR(core::fitK({a, b}), 0.49, 1e-12);
+    QVERIFY(std::isnan(core::fitK({})));
+}
+
+void TestStepLength::fitKRecoversTrueK() {
+    const auto w = walkAt(1.8, 21, 0.47, 0.0, 3);
+    BELTNAV_COMPARE_NEAR(core::fitK({w}), 0.47, 1e-12);
+    // The fitted model reproduces the known distance.
+    core::StepLengthSettings s;
+    s.k = core::fitK({w});
+    const core::StepLengthModel m(s);
+    double d = 0.0;
+    for (std::size_t i = 0; i < w.steps.size(); ++i)
+        d += m.length_m(w.steps[i], i == 0 ? core::kNaN : w.steps[i].t_s - w.steps[i - 1].t_s);
+    BELTNAV_COMPARE_NEAR(d, w.distance_m, 1e-9);
+}
+
+void TestStepLength::adaptiveFitRecoversSlope() {
+    // The paper's centre-mount optima: 0.54 slow, 0.425 fast; a slope of −0.1 per Hz.
+    const double k18 = 0.47;
+    const double slope = -0.1;
+    std::vector<core::KnownDistanceWalk> walks;
+    unsigned seed = 10;
+    for (const double f : {1.0, 1.8, 2.3})
+        for (int rep = 0; rep < 2; ++rep)
+            walks.push_back(walkAt(f, 21, k18, slope, seed++));
+    // Each walk's first step has no period, so the model gives it K(f_ref), not the K the
+    // walk was made with: replace it by a zero-range step, which has no length either way.
+    for (auto& w : walks) {
+        const auto& s0 = w.steps[0];
+        w.distance_m -= k18 * std::pow(s0.a_max_mps2 - s0.a_min_mps2, 0.25);
+        w.steps[0] = step(s0.t_s, 0.0);
+    }
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(fit.adaptive);
+    QCOMPARE(fit.walks_used, 6);
+    const double f_ref = fit.settings.reference_frequency_hz;
+    BELTNAV_COMPARE_NEAR(f_ref, (1.0 + 1.8 + 2.3) / 3.0, 1e-9);
+    BELTNAV_COMPARE_NEAR(fit.settings.k_per_hz, slope, 1e-9);
+    BELTNAV_COMPARE_NEAR(fit.settings.k, k18 + slope * (f_ref - 1.8), 1e-9);
+    BELTNAV_COMPARE_NEAR(fit.rms_residual_m, 0.0, 1e-9);
+    // A fixed K cannot fit these walks: its residual is clearly larger.
+    const double k_fixed = core::fitK(walks);
+    double sq = 0.0;
+    for (const auto& w : walks) {
+        double s = 0.0;
+        for (const auto& st : w.steps)
+            s += std::pow(st.a_max_mps2 - st.a_min_mps2, 0.25);
+        sq += std::pow(k_fixed * s - w.distance_m, 2);
+    }
+    QVERIFY(std::sqrt(sq / 6.0) > 0.1);
+}
+
+void TestStepLength::oneSpeedFallsBackToFixedK() {
+    std::vector<core::KnownDistanceWalk> walks{walkAt(1.8, 21, 0.5, 0.0, 1),
+                                               walkAt(1.85, 15, 0.5, 0.0, 2)};
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(!fit.adaptive);
+    QCOMPARE(fit.settings.k_per_hz, 0.0);
+    BELTNAV_COMPARE_NEAR(fit.settings.k, core::fitK(walks), 1e-12);
+    BELTNAV_COMPARE_NEAR(fit.settings.k, 0.5, 1e-12);
+}
+
+QTEST_APPLESS_MAIN(TestStepLength)
+#include "test_step_length.moc"
