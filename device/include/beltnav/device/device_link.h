@@ -1,0 +1,177 @@
+// The host side of the belt-module link: decodes what any Transport delivers, keeps the
+// session's samples and health counters across link losses, sends commands one at a time
+// (with the protocol's 250 ms retry) and optionally records the good frames.
+#pragma once
+
+#include <QByteArray>
+#include <QElapsedTimer>
+#include <QObject>
+#include <QString>
+#include <QTimer>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "beltnav/core/types.h"
+#include "beltnav/device/frame_decoder.h"
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/protocol.h"
+#include "beltnav/device/transport.h"
+
+namespace beltnav::device {
+
+class RecordingWriter;
+
+struct DeviceLinkSettings {
+    double rate_window_s = 1.0;    ///< sliding window of the measured sample rates
+    int command_timeout_ms = 250;  ///< protocol: retry a command unanswered this long
+    int command_retries = 2;       ///< retries before a command is given up
+    int health_interval_ms = 100;  ///< health() refresh / recording flush timer
+    /// Sample period assumed when the device clock restarts (device reset), to splice the
+    /// session time line; the measured period is used once known.
+    double nominal_period_s = 0.01;
+};
+
+/// One decoded sample with its provenance.
+struct LinkSample {
+    core::RawSample raw;  ///< t_s: session time from device_time_us (see DeviceLink)
+    std::uint32_t sequence = 0;
+    std::uint64_t device_time_us = 0;
+    double arrival_s = 0.0;  ///< host monotonic clock at decoding (s since the link began)
+};
+
+struct LinkHealth {
+    Transport::State state = Transport::State::Closed;
+    double rate_arrival_hz = 0.0;  ///< samples that arrived within the last window, per second
+    double rate_device_hz = 0.0;   ///< from device timestamps over the last window
+    std::uint64_t bytes_received = 0;
+    std::uint64_t frames_ok = 0;
+    std::uint64_t crc_errors = 0;
+    std::uint64_t bytes_skipped = 0;   ///< incl. partial frames cut off by a link loss
+    std::uint64_t dropped_frames = 0;  ///< CRC valid but unknown type / version / length
+    std::uint64_t samples = 0;
+    std::uint64_t samples_lost = 0;  ///< sequence numbers missing, across link losses too
+    std::uint64_t sequence_gaps = 0;
+    std::uint64_t sequence_restarts = 0;  ///< device resets (sequence went back)
+    std::uint64_t link_losses = 0;
+    int reconnects = 0;
+    double last_frame_age_s = -1.0;  ///< -1 before the first frame
+    int commands_pending = 0;
+    std::uint64_t commands_failed = 0;  ///< unanswered after the retries
+};
+
+class DeviceLink : public QObject {
+    Q_OBJECT
+  public:
+    explicit DeviceLink(const DeviceLinkSettings& settings = {}, QObject* parent = nullptr);
+    ~DeviceLink() override;
+
+    /// Uses `transport` (not owned; may be null to detach). The session is kept: attach a
+    /// new transport and the time line, counters and samples continue.
+    void setTransport(Transport* transport);
+    Transport* transport() const { return transport_; }
+    /// Starts appending every good received frame to `writer` (not owned); null stops.
+    void setRecorder(RecordingWriter* writer);
+
+    /// Forgets samples, counters and the time line (a new session).
+    void resetSession();
+
+    // Commands, queued and sent one at a time, each awaiting its answer.
+    void startStreaming();
+    void stopStreaming();
+    void setRate(std::uint16_t rate_hz);
+    void getInfo();
+    /// Returns the token sent; the answer is pongReceived(token, round_trip_s).
+    std::uint32_t ping();
+    /// Splits the blob into chunks, each acked before the next; calibrationStored() ends it.
+    /// False when the blob is empty or too long.
+    bool storeCalibration(const QByteArray& blob);
+    /// Any message through the queue (awaits an Ack of its type).
+    void sendCommand(const Message& message);
+    /// Sends a message at once without waiting for an answer (simulator commands).
+    bool sendFrame(const Message& message);
+
+    /// All samples of the session, in arrival order. Pull with samplesSince() on a UI timer.
+    const std::vector<LinkSample>& samples() const { return samples_; }
+    /// Samples [index, end); index is typically the previous size.
+    std::vector<LinkSample> samplesSince(std::size_t index) const;
+    std::optional<DeviceInfo> deviceInfo() const { return device_info_; }
+    LinkHealth health() const;
+
+    /// For tests: the host monotonic clock (ns). Default: a QElapsedTimer.
+    void setClock(std::function<std::int64_t()> now_ns);
+
+  signals:
+    /// Samples decoded from one chunk of bytes (a natural batch: one read of the transport).
+    void samplesReceived(const std::vector<beltnav::device::LinkSample>& batch);
+    void deviceInfoReceived(const beltnav::device::DeviceInfo& info);
+    void ackReceived(const beltnav::device::Ack& ack);
+    void pongReceived(std::uint32_t token, double round_trip_s);
+    void simEventReceived(const QByteArray& payload);
+    /// A queued command got no answer after the retries.
+    void commandFailed(std::uint8_t command, const QString& reason);
+    void calibrationProgress(int bytes_sent, int bytes_total);
+    void calibrationStored(bool ok, const QString& message);
+    void linkLost(const QString& reason);
+    void stateChanged(beltnav::device::Transport::State state);
+    /// Emitted by the health timer.
+    void healthUpdated(const beltnav::device::LinkHealth& health);
+
+  private:
+    struct Pending {
+        std::vector<std::uint8_t> frame;
+        std::uint8_t type = 0;
+        int attempts = 0;
+        std::int64_t sent_ns = 0;
+        std::uint32_t ping_token = 0;
+        bool calibration_chunk = false;
+        bool last_chunk = false;
+        int chunk_end = 0;
+    };
+
+    void onBytes(const QByteArray& bytes);
+    void onFrame(const Frame& frame);
+    void onSample(const SampleFrame& s, std::int64_t now_ns);
+    void onLinkLost(const QString& reason);
+    void onState(Transport::State state);
+    void onTimeout();
+    void onHealthTimer();
+    void enqueue(const Message& message, std::uint32_t token = 0);
+    void sendHead();
+    void answered(std::uint8_t command, bool ok, const QString& why);
+    void flushDecoderTail();
+    std::int64_t now() const { return clock_(); }
+
+    DeviceLinkSettings settings_;
+    Transport* transport_ = nullptr;
+    RecordingWriter* recorder_ = nullptr;
+    FrameDecoder decoder_;
+    FrameEncoder encoder_;
+    std::function<std::int64_t()> clock_;
+    QElapsedTimer elapsed_;
+    QTimer command_timer_;
+    QTimer health_timer_;
+
+    // Counters from decoders retired at link losses (the decoder restarts per connection).
+    FrameDecoderDiagnostics retired_;
+    std::vector<LinkSample> samples_;
+    std::vector<LinkSample> batch_;
+    // Sequence and device time tracking over the whole session.
+    bool has_sequence_ = false;
+    std::uint32_t last_sequence_ = 0;
+    std::uint64_t last_device_us_ = 0;
+    double time_offset_s_ = 0.0;  // t_s = device_time_us·1e-6 + offset
+    bool has_time_ = false;
+    std::uint64_t samples_lost_ = 0, sequence_gaps_ = 0, sequence_restarts_ = 0;
+    std::uint64_t link_losses_ = 0, commands_failed_ = 0;
+    int reconnects_base_ = 0;
+    std::int64_t last_frame_ns_ = -1;
+    std::int64_t decode_ns_ = 0;  // clock reading for the chunk being decoded
+    std::optional<DeviceInfo> device_info_;
+    std::deque<Pending> queue_;
+    std::uint32_t next_token_ = 1;
+};
+
+}  // namespace beltnav::device

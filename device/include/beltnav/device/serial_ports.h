@@ -1,0 +1,19 @@
+// The serial ports a user can pick: what QSerialPortInfo lists plus the Bluetooth rfcomm
+// nodes it does not. Ptys and symlinks are never listed, so the GUI also takes a typed path.
+#pragma once
+
+#include <QString>
+#include <vector>
+
+namespace beltnav::device {
+
+struct SerialPortEntry {
+    QString path;         ///< full device path, e.g. /dev/ttyUSB0
+    QString description;  ///< for people: "CP2102 USB to UART (Silicon Labs)", "Bluetooth rfcomm"
+    bool listed_by_qt = false;
+};
+
+/// Ports sorted by path, without duplicates. `dev_dir` is for tests (default /dev).
+std::vector<SerialPortEntry> availableSerialPorts(const QString& dev_dir = QStringLiteral("/dev"));
+
+}  // namespace beltnav::device

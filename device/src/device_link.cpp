@@ -1,0 +1,372 @@
+// DeviceLink: decoding, session time line, health and the command queue over any Transport.
+#include "beltnav/device/device_link.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "beltnav/device/recording.h"
+
+namespace beltnav::device {
+
+namespace {
+
+void addCounters(FrameDecoderDiagnostics& into, const FrameDecoderDiagnostics& d) {
+    into.bytes_received += d.bytes_received;
+    into.frames_ok += d.frames_ok;
+    into.crc_errors += d.crc_errors;
+    into.bytes_skipped += d.bytes_skipped;
+    into.oversize_frames += d.oversize_frames;
+    into.unknown_types += d.unknown_types;
+    into.version_mismatches += d.version_mismatches;
+    into.malformed_payloads += d.malformed_payloads;
+}
+
+}  // namespace
+
+DeviceLink::DeviceLink(const DeviceLinkSettings& settings, QObject* parent)
+    : QObject(parent), settings_(settings), decoder_([this](const Frame& f) { onFrame(f); }) {
+    elapsed_.start();
+    clock_ = [this] { return elapsed_.nsecsElapsed(); };
+    command_timer_.setSingleShot(true);
+    connect(&command_timer_, &QTimer::timeout, this, &DeviceLink::onTimeout);
+    health_timer_.setInterval(settings_.health_interval_ms);
+    connect(&health_timer_, &QTimer::timeout, this, &DeviceLink::onHealthTimer);
+    health_timer_.start();
+    samples_.reserve(1 << 16);
+    batch_.reserve(256);
+}
+
+DeviceLink::~DeviceLink() = default;
+
+void DeviceLink::setClock(std::function<std::int64_t()> now_ns) {
+    clock_ = std::move(now_ns);
+}
+
+void DeviceLink::setTransport(Transport* transport) {
+    if (transport_ != nullptr) {
+        disconnect(transport_, nullptr, this, nullptr);
+        reconnects_base_ += transport_->reconnects();
+        flushDecoderTail();
+    }
+    transport_ = transport;
+    if (transport_ == nullptr)
+        return;
+    connect(transport_, &Transport::bytesReceived, this, &DeviceLink::onBytes);
+    connect(transport_, &Transport::linkLost, this, &DeviceLink::onLinkLost);
+    connect(transport_, &Transport::stateChanged, this, &DeviceLink::onState);
+    connect(transport_, &QObject::destroyed, this, [this](QObject* gone) {
+        if (gone == transport_)
+            transport_ = nullptr;
+    });
+}
+
+void DeviceLink::setRecorder(RecordingWriter* writer) {
+    recorder_ = writer;
+}
+
+void DeviceLink::resetSession() {
+    decoder_.reset();
+    retired_ = {};
+    samples_.clear();
+    has_sequence_ = false;
+    has_time_ = false;
+    time_offset_s_ = 0.0;
+    samples_lost_ = sequence_gaps_ = sequence_restarts_ = 0;
+    link_losses_ = commands_failed_ = 0;
+    reconnects_base_ = transport_ ? -transport_->reconnects() : 0;
+    last_frame_ns_ = -1;
+}
+
+void DeviceLink::flushDecoderTail() {
+    // The partial frame of a connection that ended never completes: count it as skipped and
+    // start the next connection's bytes on a clean decoder.
+    FrameDecoderDiagnostics d = decoder_.diagnostics();
+    d.bytes_skipped += decoder_.bufferedBytes();
+    addCounters(retired_, d);
+    decoder_.reset();
+}
+
+void DeviceLink::onBytes(const QByteArray& bytes) {
+    decode_ns_ = now();
+    decoder_.feed(reinterpret_cast<const std::uint8_t*>(bytes.constData()),
+                  static_cast<std::size_t>(bytes.size()));
+    if (!batch_.empty()) {
+        samples_.insert(samples_.end(), batch_.begin(), batch_.end());
+        emit samplesReceived(batch_);
+        batch_.clear();
+    }
+}
+
+void DeviceLink::onFrame(const Frame& frame) {
+    last_frame_ns_ = decode_ns_;
+    if (recorder_ != nullptr)
+        recorder_->appendFrame(frame.bytes);
+    switch (frame.frameType()) {
+        case FrameType::Sample:
+            if (auto s = parseSample(frame))
+                onSample(*s, decode_ns_);
+            return;
+        case FrameType::DeviceInfo:
+            if (auto m = parseMessage(frame)) {
+                device_info_ = std::get<DeviceInfo>(*m);
+                emit deviceInfoReceived(*device_info_);
+                answered(static_cast<std::uint8_t>(FrameType::GetInfo), true, {});
+            }
+            return;
+        case FrameType::Ack:
+            if (auto m = parseMessage(frame)) {
+                const Ack ack = std::get<Ack>(*m);
+                emit ackReceived(ack);
+                answered(ack.command, ack.ok(),
+                         QStringLiteral("nack status %1").arg(static_cast<int>(ack.status)));
+            }
+            return;
+        case FrameType::Pong:
+            if (auto m = parseMessage(frame)) {
+                const Pong pong = std::get<Pong>(*m);
+                double rtt = -1.0;
+                if (!queue_.empty() &&
+                    queue_.front().type == static_cast<std::uint8_t>(FrameType::Ping) &&
+                    queue_.front().ping_token == pong.token) {
+                    rtt = static_cast<double>(decode_ns_ - queue_.front().sent_ns) * 1e-9;
+                    answered(static_cast<std::uint8_t>(FrameType::Ping), true, {});
+                }
+                emit pongReceived(pong.token, rtt);
+            }
+            return;
+        case FrameType::SimEvent:
+            emit simEventReceived(QByteArray(reinterpret_cast<const char*>(frame.payload.data()),
+                                             static_cast<qsizetype>(frame.payload.size())));
+            return;
+        default:
+            return;  // host -> module types echoed back: nothing to do
+    }
+}
+
+void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
+    const double device_s = static_cast<double>(s.device_time_us) * 1e-6;
+    bool restart = false;
+    if (has_sequence_) {
+        const std::uint32_t step = s.sequence - last_sequence_;
+        if (step >= 2 && step <= 0x80000000u) {
+            ++sequence_gaps_;
+            samples_lost_ += step - 1;
+        } else if (step != 1) {
+            ++sequence_restarts_;
+            restart = true;
+        }
+    }
+    has_sequence_ = true;
+    last_sequence_ = s.sequence;
+    if (!has_time_) {
+        time_offset_s_ = -device_s;
+        has_time_ = true;
+    } else if (restart || s.device_time_us <= last_device_us_) {
+        // The module restarted its clock: continue the session one sample period on.
+        const LinkSample* prev =
+            batch_.empty() ? (samples_.empty() ? nullptr : &samples_.back()) : &batch_.back();
+        const double last_t = prev ? prev->raw.t_s : 0.0;
+        time_offset_s_ = last_t + settings_.nominal_period_s - device_s;
+    }
+    last_device_us_ = s.device_time_us;
+    LinkSample out;
+    out.sequence = s.sequence;
+    out.device_time_us = s.device_time_us;
+    out.arrival_s = static_cast<double>(now_ns) * 1e-9;
+    out.raw.t_s = device_s + time_offset_s_;
+    std::copy(std::begin(s.accel_lsb), std::end(s.accel_lsb), out.raw.accel_lsb);
+    std::copy(std::begin(s.gyro_lsb), std::end(s.gyro_lsb), out.raw.gyro_lsb);
+    out.raw.temperature_lsb = s.temperature_lsb;
+    batch_.push_back(out);
+}
+
+void DeviceLink::onLinkLost(const QString& reason) {
+    ++link_losses_;
+    flushDecoderTail();
+    emit linkLost(reason);
+}
+
+void DeviceLink::onState(Transport::State state) {
+    if (state == Transport::State::Open && !queue_.empty()) {
+        queue_.front().attempts = 0;
+        sendHead();
+    }
+    emit stateChanged(state);
+}
+
+std::vector<LinkSample> DeviceLink::samplesSince(std::size_t index) const {
+    if (index >= samples_.size())
+        return {};
+    return std::vector<LinkSample>(samples_.begin() + static_cast<std::ptrdiff_t>(index),
+                                   samples_.end());
+}
+
+LinkHealth DeviceLink::health() const {
+    LinkHealth h;
+    FrameDecoderDiagnostics d = retired_;
+    addCounters(d, decoder_.diagnostics());
+    h.state = transport_ ? transport_->state() : Transport::State::Closed;
+    h.bytes_received = d.bytes_received;
+    h.frames_ok = d.frames_ok;
+    h.crc_errors = d.crc_errors;
+    h.bytes_skipped = d.bytes_skipped;
+    h.dropped_frames = d.unknown_types + d.version_mismatches + d.malformed_payloads;
+    h.samples = samples_.size();
+    h.samples_lost = samples_lost_;
+    h.sequence_gaps = sequence_gaps_;
+    h.sequence_restarts = sequence_restarts_;
+    h.link_losses = link_losses_;
+    h.reconnects = reconnects_base_ + (transport_ ? transport_->reconnects() : 0);
+    h.commands_pending = static_cast<int>(queue_.size());
+    h.commands_failed = commands_failed_;
+    const std::int64_t t_ns = now();
+    if (last_frame_ns_ >= 0)
+        h.last_frame_age_s = static_cast<double>(t_ns - last_frame_ns_) * 1e-9;
+    const double window = settings_.rate_window_s;
+    const double t_now = static_cast<double>(t_ns) * 1e-9;
+    std::size_t arrived = 0;
+    for (auto it = samples_.rbegin(); it != samples_.rend() && it->arrival_s > t_now - window; ++it)
+        ++arrived;
+    h.rate_arrival_hz = static_cast<double>(arrived) / window;
+    if (samples_.size() >= 2) {
+        const double t_last = samples_.back().raw.t_s;
+        std::size_t n = 0;
+        double t_first = t_last;
+        for (auto it = samples_.rbegin(); it != samples_.rend() && it->raw.t_s > t_last - window;
+             ++it) {
+            ++n;
+            t_first = it->raw.t_s;
+        }
+        if (n >= 2 && t_last > t_first)
+            h.rate_device_hz = static_cast<double>(n - 1) / (t_last - t_first);
+    }
+    return h;
+}
+
+void DeviceLink::onHealthTimer() {
+    if (recorder_ != nullptr && recorder_->isOpen())
+        recorder_->flush();
+    emit healthUpdated(health());
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void DeviceLink::startStreaming() {
+    enqueue(StartStreaming{});
+}
+void DeviceLink::stopStreaming() {
+    enqueue(StopStreaming{});
+}
+void DeviceLink::setRate(std::uint16_t rate_hz) {
+    enqueue(SetRate{rate_hz});
+}
+void DeviceLink::getInfo() {
+    enqueue(GetInfo{});
+}
+
+std::uint32_t DeviceLink::ping() {
+    const std::uint32_t token = next_token_++;
+    enqueue(Ping{token}, token);
+    return token;
+}
+
+void DeviceLink::sendCommand(const Message& message) {
+    enqueue(message);
+}
+
+bool DeviceLink::storeCalibration(const QByteArray& blob) {
+    const std::span<const std::uint8_t> bytes(
+        reinterpret_cast<const std::uint8_t*>(blob.constData()),
+        static_cast<std::size_t>(blob.size()));
+    const std::vector<StoreCalibrationChunk> chunks = splitCalibrationBlob(bytes);
+    if (chunks.empty())
+        return false;
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+        Pending p;
+        p.type = static_cast<std::uint8_t>(FrameType::StoreCalibration);
+        encoder_.append(chunks[i], p.frame);  // the chunk's view is copied into the frame here
+        p.calibration_chunk = true;
+        p.last_chunk = i + 1 == chunks.size();
+        p.chunk_end = chunks[i].offset + static_cast<int>(chunks[i].data.size());
+        queue_.push_back(std::move(p));
+    }
+    if (queue_.size() == chunks.size())
+        sendHead();
+    return true;
+}
+
+bool DeviceLink::sendFrame(const Message& message) {
+    if (transport_ == nullptr)
+        return false;
+    const std::vector<std::uint8_t> f = encoder_.frame(message);
+    if (f.empty())
+        return false;
+    return transport_->write(
+        QByteArray(reinterpret_cast<const char*>(f.data()), static_cast<qsizetype>(f.size())));
+}
+
+void DeviceLink::enqueue(const Message& message, std::uint32_t token) {
+    Pending p;
+    p.type = static_cast<std::uint8_t>(frameTypeOf(message));
+    p.ping_token = token;
+    if (encoder_.append(message, p.frame) == 0) {
+        emit commandFailed(p.type, QStringLiteral("invalid command payload"));
+        return;
+    }
+    queue_.push_back(std::move(p));
+    if (queue_.size() == 1)
+        sendHead();
+}
+
+void DeviceLink::sendHead() {
+    if (queue_.empty() || transport_ == nullptr || transport_->state() != Transport::State::Open)
+        return;  // resent when the transport (re)opens
+    Pending& p = queue_.front();
+    ++p.attempts;
+    p.sent_ns = now();
+    transport_->write(QByteArray(reinterpret_cast<const char*>(p.frame.data()),
+                                 static_cast<qsizetype>(p.frame.size())));
+    command_timer_.start(settings_.command_timeout_ms);
+}
+
+void DeviceLink::onTimeout() {
+    if (queue_.empty())
+        return;
+    Pending& p = queue_.front();
+    if (p.attempts <= settings_.command_retries) {
+        sendHead();
+        return;
+    }
+    answered(p.type, false, QStringLiteral("no answer after %1 attempts").arg(p.attempts));
+}
+
+void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
+    if (queue_.empty() || queue_.front().type != command)
+        return;  // an unsolicited answer (DeviceInfo at power-up, a late duplicate)
+    command_timer_.stop();
+    const Pending done = std::move(queue_.front());
+    queue_.pop_front();
+    if (!ok) {
+        if (why.startsWith(QStringLiteral("no answer")))
+            ++commands_failed_;
+        emit commandFailed(command, why);
+    }
+    if (done.calibration_chunk) {
+        const int total = wire::getU16(done.frame.data() + kHeaderBytes);
+        if (!ok) {
+            // Drop the rest of this blob: the module expects offset 0 again.
+            while (!queue_.empty() && queue_.front().calibration_chunk)
+                queue_.pop_front();
+            emit calibrationStored(
+                false,
+                QStringLiteral("calibration chunk at %1 failed: %2").arg(done.chunk_end).arg(why));
+        } else {
+            emit calibrationProgress(done.chunk_end, total);
+            if (done.last_chunk)
+                emit calibrationStored(true, QStringLiteral("%1 bytes stored").arg(total));
+        }
+    }
+    sendHead();
+}
+
+}  // namespace beltnav::device
