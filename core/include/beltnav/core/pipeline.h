@@ -1,0 +1,167 @@
+// The whole PDR chain per calibrated sample (paper Fig. 2): mounting → ZARU/gyro bias →
+// attitude → heading → step detection → step length → dead reckoning.
+//
+// Frames as in mounting.h: body x forward, y left, z up; nav x, y horizontal, z up; ψ
+// counter-clockwise from nav x; x += SL·cos ψ, y += SL·sin ψ at each step.
+//
+// Which heading a step uses: the pelvis yaws several degrees back and forth within a stride, so
+// the instantaneous ψ at the zero crossing that completes a step sits near one extreme of that
+// oscillation. By default a step uses the time-weighted mean of ψ over the step period (since
+// the previous step, or at most max_step_period_s), which cancels the oscillation; the
+// instantaneous value is kept as an option. The step detector's moving average delays its
+// crossing times by (moving_average_samples − 1)/2 samples, so the heading averaged is delayed
+// by as much (heading_delay_samples), keeping each step's window on its own true period; in
+// a turn at 60 °/s the 70 ms of a 15-sample filter would otherwise lag every step by 4°.
+//
+// Deterministic: no clock, no randomness, fixed evaluation order; the same samples give
+// bit-identical outputs. No allocation per sample except one path point and one step record
+// per step (both reserved up front).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "beltnav/core/attitude_filter.h"
+#include "beltnav/core/dead_reckoner.h"
+#include "beltnav/core/heading_estimator.h"
+#include "beltnav/core/mounting.h"
+#include "beltnav/core/step_detector.h"
+#include "beltnav/core/step_length.h"
+
+namespace beltnav::core {
+
+enum class MountingMode : std::uint8_t {
+    kFixed,            ///< PipelineSettings::mounting as given
+    kAutoAxisAligned,  ///< the axis-aligned mounting of the initial stand's up axis
+    kAutoLevelled,     ///< the same plus the rotation that removes the stand's residual tilt
+};
+
+enum class StepHeadingMode : std::uint8_t {
+    kStepAverage,    ///< time-weighted mean ψ over the step period (default)
+    kInstantaneous,  ///< ψ at the step's zero crossing (delay-compensated)
+};
+
+struct PipelineSettings {
+    MountingMode mounting_mode = MountingMode::kAutoAxisAligned;
+    Mounting mounting;  ///< used by kFixed
+    /// Auto modes: the stand averaged to find up. Its samples are buffered and replayed
+    /// through the chain once the mounting is known, so nothing of the start is lost.
+    UpAxisDetectorSettings up_axis;
+    /// Highest sample rate expected (Hz); sizes the replay buffer of the auto mounting
+    /// (the detection ends early if the buffer fills).
+    double max_rate_hz = 1000.0;
+    AttitudeFilterSettings attitude;
+    HeadingEstimatorSettings heading;
+    StepDetectorSettings step_detector;
+    StepLengthSettings step_length;
+    DeadReckonerSettings dead_reckoner;
+    StepHeadingMode step_heading = StepHeadingMode::kStepAverage;
+    /// Longest step period (s): the heading average spans at most this long, and a step this
+    /// long after the previous one starts a new walk (step period NaN for the length model).
+    double max_step_period_s = 2.0;
+    /// Delay (samples) of the heading used for the steps; −1: the step detector's group
+    /// delay, (moving_average_samples − 1)/2. At most kMaxHeadingDelaySamples.
+    int heading_delay_samples = -1;
+};
+
+inline constexpr int kMaxHeadingDelaySamples = 63;
+
+/// One step of the dead-reckoned walk.
+struct PdrStep {
+    StepEvent event;
+    double period_s = kNaN;    ///< time since the previous step, NaN for a walk's first step
+    double length_m = 0.0;     ///< from the step-length model
+    double heading_rad = 0.0;  ///< heading the step was taken along (see the file comment)
+    double instantaneous_heading_rad = 0.0;  ///< ψ at the zero crossing, for comparison
+    double x_m = 0.0;                        ///< position after the step
+    double y_m = 0.0;
+};
+
+/// Current pose of the body in the nav frame.
+struct Pose {
+    double t_s = 0.0;
+    double x_m = 0.0;
+    double y_m = 0.0;
+    double heading_rad = 0.0;
+    double roll_rad = 0.0;
+    double pitch_rad = 0.0;
+};
+
+struct PipelineDiagnostics {
+    std::int64_t samples = 0;  ///< samples passed to update()
+    bool mounting_known = false;
+    UpAxisDetection up_axis;  ///< auto modes: the detection (valid once done)
+    AttitudeDiagnostics attitude;
+    HeadingDiagnostics heading;
+    StepDetectorDiagnostics step_detector;
+    DeadReckonerDiagnostics dead_reckoner;
+    Vec3 body_accel_mps2 = Vec3::Zero();  ///< last sample in the body frame
+    Vec3 body_rate_radps = Vec3::Zero();  ///< last bias-corrected body rate
+};
+
+class Pipeline {
+  public:
+    explicit Pipeline(const PipelineSettings& settings = {});
+    void reset();
+
+    /// One calibrated sensor-frame sample; returns how many steps it completed (the auto
+    /// mounting's replay can complete several at once), available through newSteps().
+    int update(const ImuSample& sample);
+    int update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps);
+
+    /// Steps completed by the last update().
+    std::span<const PdrStep> newSteps() const;
+    const std::vector<PdrStep>& steps() const { return steps_; }
+    const std::vector<PathPoint>& path() const { return dead_reckoner_.path(); }
+    const Pose& pose() const { return pose_; }
+    const Mounting& mounting() const { return mounting_; }
+    bool mountingKnown() const { return mounting_known_; }
+    /// Assembled on demand (a UI polls it, the hot path does not pay for it).
+    PipelineDiagnostics diagnostics() const;
+    const PipelineSettings& settings() const { return settings_; }
+
+    const AttitudeFilter& attitude() const { return attitude_; }
+    const HeadingEstimator& heading() const { return heading_; }
+    const StepDetector& stepDetector() const { return step_detector_; }
+    const StepLengthModel& stepLength() const { return step_length_; }
+    const DeadReckoner& deadReckoner() const { return dead_reckoner_; }
+
+  private:
+    void process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_sensor);
+    void startMounting(const Mounting& m);
+
+    PipelineSettings settings_;
+    Mounting mounting_;
+    bool mounting_known_ = false;
+    UpAxisDetector up_axis_;
+    std::vector<ImuSample> pending_;  // the stand, until the mounting is known
+
+    AttitudeFilter attitude_;
+    HeadingEstimator heading_;
+    StepDetector step_detector_;
+    StepLengthModel step_length_;
+    DeadReckoner dead_reckoner_;
+
+    std::vector<PdrStep> steps_;
+    std::size_t new_steps_begin_ = 0;
+    Pose pose_;
+    std::int64_t samples_ = 0;
+    Vec3 body_accel_ = Vec3::Zero();
+    Vec3 body_rate_ = Vec3::Zero();
+
+    // Delay line of unwrapped ψ (a ring of heading_delay_ + 1 values).
+    std::array<double, kMaxHeadingDelaySamples + 1> psi_ring_{};
+    int heading_delay_ = 0;
+    int ring_pos_ = 0;
+    std::int64_t processed_ = 0;
+    // Heading average over the current step period: ∫(ψ − ψ0) dt, unwrapped ψ.
+    double window_start_heading_ = 0.0;  // ψ0
+    double heading_sum_ = 0.0;
+    double heading_time_s_ = 0.0;
+    double t_prev_s_ = kNaN;
+    double last_step_t_s_ = kNaN;
+};
+
+}  // namespace beltnav::core

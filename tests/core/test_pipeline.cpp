@@ -1,0 +1,393 @@
+// Tests of the whole PDR chain on a synthetic walk built from closed-form kinematics, and on
+// the real mobgap recordings.
+#include <Eigen/Geometry>
+#include <QtTest>
+#include <cstring>
+#include <random>
+
+#include "beltnav/core/pipeline.h"
+#include "test_support.h"
+
+using namespace beltnav::core;
+
+namespace {
+
+constexpr double kG = kStandardGravity_mps2;
+
+// A stand, N steps straight along nav x, a 90° left turn with a raised-cosine rate, straight
+// again, a stand. The body is held at a constant tilt, its yaw oscillates about the walking
+// direction at stride frequency (extremes at the step crossings), a3D oscillates at step
+// frequency. Step k (k = 1..N) completes at the k-th upward 1 g crossing of the vertical
+// oscillation, when the body has walked exactly k·L along the path (see walkTruth()).
+struct SyntheticWalk {
+    double rate_hz = 100.0;
+    double stand_s = 5.0;  // before the walk (the initial alignment)
+    double end_stand_s = 3.0;
+    double step_hz = 2.0;
+    double step_length_m = 0.7;
+    int steps_before_turn = 16;
+    int steps = 36;
+    double turn_s = 3.0;
+    double vertical_amplitude_mps2 = 2.5;
+    double forward_amplitude_mps2 = 1.0;
+    double pelvis_yaw_rad = 5.0 * kDegToRad;
+    double roll_rad = 2.0 * kDegToRad;
+    double pitch_rad = 4.0 * kDegToRad;
+    Vec3 gyro_bias_radps = Vec3(0.3, -0.2, 0.4) * kDegToRad;  // sensor frame
+    double accel_noise_mps2 = 0.04;
+    double gyro_noise_radps = 0.38 * kDegToRad;
+    Mounting mounting = *Mounting::parse("+x-up+y-forward");  // like the mobgap sensor
+    unsigned seed = 3;
+
+    double period() const { return 1.0 / step_hz; }
+    double speed() const { return step_length_m * step_hz; }
+    // Walk time τ from the walk start; the body moves for τ ∈ [T/2, (N + 1/2)·T].
+    double moveStart() const { return 0.5 * period(); }
+    double moveEnd() const { return (steps + 0.5) * period(); }
+    double turnStart() const { return moveStart() + steps_before_turn * period(); }
+    double duration() const { return stand_s + (steps + 1) * period() + end_stand_s; }
+    double stepTime(int k) const { return stand_s + (k + 0.5) * period(); }
+
+    // Path heading and its rate at walk time τ.
+    void pathHeading(double tau, double& psi, double& rate) const {
+        const double u = (tau - turnStart()) / turn_s;
+        if (u <= 0.0) {
+            psi = 0.0;
+            rate = 0.0;
+        } else if (u >= 1.0) {
+            psi = kPi / 2;
+            rate = 0.0;
+        } else {
+            psi = kPi / 2 * (u - std::sin(2 * kPi * u) / (2 * kPi));
+            rate = kPi / 2 / turn_s * (1.0 - std::cos(2 * kPi * u));
+        }
+    }
+    bool moving(double tau) const { return tau >= moveStart() && tau < moveEnd(); }
+    double pathSpeed(double tau) const {
+        return moving(tau) ? speed() + forward_amplitude_mps2 / (2 * kPi * step_hz) *
+                                           std::sin(2 * kPi * step_hz * tau)
+                           : 0.0;
+    }
+
+    // Noise-free sensor sample at time t.
+    ImuSample sample(double t) const {
+        const double tau = t - stand_s;
+        const double w = 2 * kPi * step_hz;
+        const bool bobbing = tau >= 0.0 && tau < (steps + 1) * period();
+        double psi = 0.0;
+        double psi_rate = 0.0;
+        pathHeading(tau, psi, psi_rate);
+        // Nav acceleration: vertical bob, speed oscillation along the path, centripetal part.
+        Vec3 a_nav = Vec3::Zero();
+        if (bobbing)
+            a_nav.z() = -vertical_amplitude_mps2 * std::sin(w * tau);
+        if (moving(tau)) {
+            const double ds = forward_amplitude_mps2 * std::cos(w * tau);
+            const double s = pathSpeed(tau);
+            a_nav.x() = ds * std::cos(psi) - s * psi_rate * std::sin(psi);
+            a_nav.y() = ds * std::sin(psi) + s * psi_rate * std::cos(psi);
+        }
+        // Body yaw = path heading + pelvis oscillation (one period per stride = two steps).
+        double yaw = psi;
+        double yaw_rate = psi_rate;
+        if (bobbing) {
+            yaw += pelvis_yaw_rad * std::sin(0.5 * w * tau);
+            yaw_rate += pelvis_yaw_rad * 0.5 * w * std::cos(0.5 * w * tau);
+        }
+        const Mat3 r_nb =
+            (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()) *
+             Eigen::AngleAxisd(roll_rad, Vec3::UnitX()))
+                .toRotationMatrix();
+        const Vec3 f_body = r_nb.transpose() * (a_nav + Vec3(0, 0, kG));
+        // Constant roll and pitch: the body rate is the yaw rate about nav z, seen in body.
+        const Vec3 w_body = r_nb.transpose() * Vec3(0, 0, yaw_rate);
+        const Mat3 sensor_from_body = mounting.bodyFromSensor().transpose();
+        ImuSample s;
+        s.t_s = t;
+        s.accel_mps2 = sensor_from_body * f_body;
+        s.gyro_radps = sensor_from_body * w_body + gyro_bias_radps;
+        return s;
+    }
+
+    std::vector<ImuSample> samples() const {
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> na(0.0, accel_noise_mps2);
+        std::normal_distribution<double> ng(0.0, gyro_noise_radps);
+        std::vector<ImuSample> out;
+        const int n = static_cast<int>(std::lround(duration() * rate_hz));
+        out.reserve(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+            ImuSample s = sample(i / rate_hz);
+            if (accel_noise_mps2 > 0.0)
+                s.accel_mps2 += Vec3(na(rng), na(rng), na(rng));
+            if (gyro_noise_radps > 0.0)
+                s.gyro_radps += Vec3(ng(rng), ng(rng), ng(rng));
+            out.push_back(s);
+        }
+        return out;
+    }
+
+    // True position at walk time τ: ∫ speed·(cos ψ, sin ψ) dτ by Simpson's rule (the integrand
+    // is smooth on the moving interval; 2000 panels per second is exact to ~1e-9 m).
+    Eigen::Vector2d position(double tau) const {
+        const double a = moveStart();
+        const double b = std::min(tau, moveEnd());
+        if (b <= a)
+            return Eigen::Vector2d::Zero();
+        const int n = 2 * static_cast<int>(std::ceil((b - a) * 1000.0));
+        const double h = (b - a) / n;
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        for (int i = 0; i <= n; ++i) {
+            const double x = a + i * h;
+            double psi = 0.0;
+            double rate = 0.0;
+            pathHeading(x, psi, rate);
+            const double wgt = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+            sum += wgt * pathSpeed(x) * Eigen::Vector2d(std::cos(psi), std::sin(psi));
+        }
+        return sum * h / 3.0;
+    }
+};
+
+// The step length is the oracle's own: exponent 0 makes Weinberg's model the constant K.
+PipelineSettings settingsFor(const SyntheticWalk& walk) {
+    PipelineSettings s;
+    s.step_length.k = walk.step_length_m;
+    s.step_length.exponent = 0.0;
+    return s;
+}
+
+struct RunResult {
+    std::vector<PdrStep> steps;
+    Pose pose;
+};
+
+RunResult runPipeline(const PipelineSettings& settings, const std::vector<ImuSample>& samples) {
+    Pipeline p(settings);
+    RunResult r;
+    for (const ImuSample& s : samples) {
+        p.update(s);
+        for (const PdrStep& st : p.newSteps())
+            r.steps.push_back(st);
+    }
+    r.pose = p.pose();
+    return r;
+}
+
+}  // namespace
+
+class TestPipeline : public QObject {
+    Q_OBJECT
+  private slots:
+    void oracleIsConsistent() {
+        // The generator's own closed forms: the path turns by 90°, a step covers L, and a
+        // noise-free stand reads 1 g along the sensor's x.
+        const SyntheticWalk walk;
+        const Eigen::Vector2d p16 = walk.position(walk.stepTime(16) - walk.stand_s);
+        BELTNAV_COMPARE_NEAR(p16.x(), 16 * 0.7, 1e-6);
+        BELTNAV_COMPARE_NEAR(p16.y(), 0.0, 1e-9);
+        double psi = 0.0;
+        double rate = 0.0;
+        walk.pathHeading(walk.moveEnd(), psi, rate);
+        BELTNAV_COMPARE_NEAR(psi, kPi / 2, 1e-12);
+        const ImuSample s = walk.sample(1.0);
+        QVERIFY(s.accel_mps2.normalized().x() > std::cos(5.0 * kDegToRad));
+    }
+
+    void syntheticWalkTurnsLeft() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        Pipeline p(settingsFor(walk));
+        for (const ImuSample& s : samples)
+            p.update(s);
+        // The x-up mounting was found from the stand.
+        QVERIFY(p.mountingKnown());
+        QCOMPARE(QString::fromStdString(p.mounting().name()), QStringLiteral("+x-up+y-forward"));
+        // The body's constant tilt (2° roll, 4° pitch) comes out of the attitude filter.
+        BELTNAV_COMPARE_NEAR(p.pose().roll_rad * kRadToDeg, 2.0, 0.3);
+        BELTNAV_COMPARE_NEAR(p.pose().pitch_rad * kRadToDeg, 4.0, 0.3);
+
+        // Every step is counted: N complete bobs, each confirmed by the next lobe.
+        const auto& steps = p.steps();
+        QCOMPARE(static_cast<int>(steps.size()), walk.steps);
+        for (int k = 1; k <= walk.steps; ++k) {
+            // Each step completes near its true crossing, late by at most the filter delay.
+            const double late = steps[k - 1].event.t_s - walk.stepTime(k);
+            QVERIFY2(late > -0.02 && late < 0.12, qPrintable(QString::number(late)));
+        }
+
+        // Tolerances: gyro noise integrates to σ·√(dt·T) ≈ 0.2° over the 26 s and the
+        // 5 s alignment leaves a bias error σ/√500 ≈ 0.017 °/s (≈ 0.35° by the end), so the
+        // heading is within ~0.5° (1σ) and the lateral error ≤ 20 m · 0.5° ≈ 0.17 m; the
+        // chord-for-arc error in the turn is ≤ L·Δψ²/24 ≈ 8 mm per step. Allow 3σ.
+        const Eigen::Vector2d corner = walk.position(walk.stepTime(16) - walk.stand_s);
+        const PdrStep& at_corner = steps[15];
+        qInfo("corner: DR (%.3f, %.3f) m, truth (%.3f, %.3f) m", at_corner.x_m, at_corner.y_m,
+              corner.x(), corner.y());
+        BELTNAV_COMPARE_NEAR(at_corner.x_m, corner.x(), 0.1);
+        BELTNAV_COMPARE_NEAR(at_corner.y_m, corner.y(), 0.15);
+        const Eigen::Vector2d end = walk.position(walk.moveEnd());
+        qInfo("end: DR (%.3f, %.3f) m, truth (%.3f, %.3f) m, heading %.2f deg", p.pose().x_m,
+              p.pose().y_m, end.x(), end.y(), p.pose().heading_rad * kRadToDeg);
+        BELTNAV_COMPARE_NEAR(p.pose().x_m, end.x(), 0.5);
+        BELTNAV_COMPARE_NEAR(p.pose().y_m, end.y(), 0.3);
+        BELTNAV_COMPARE_NEAR(p.pose().heading_rad * kRadToDeg, 90.0, 1.5);
+        // Every intermediate step too (the whole path, not only its ends).
+        double worst = 0.0;
+        for (int k = 1; k <= walk.steps; ++k) {
+            const Eigen::Vector2d truth = walk.position(walk.stepTime(k) - walk.stand_s);
+            worst = std::max(
+                worst, std::hypot(steps[k - 1].x_m - truth.x(), steps[k - 1].y_m - truth.y()));
+        }
+        qInfo("worst step position error %.3f m", worst);
+        QVERIFY(worst < 0.5);
+        // The ZARU saw the stand and estimated the bias (in the body frame).
+        const PipelineDiagnostics d = p.diagnostics();
+        const Vec3 bias_body = p.mounting().toBody(walk.gyro_bias_radps);
+        QVERIFY((d.heading.bias_radps - bias_body).norm() < 0.1 * kDegToRad);
+        QVERIFY(d.heading.zaru_periods >= 2);  // the initial and the final stand
+        QVERIFY(d.heading.stationary);
+    }
+
+    void stepAverageHeadingBeatsInstantaneous() {
+        // The pelvis yaws ±5° within a stride, at its extremes at the step crossings. The
+        // average over the step period recovers the walking direction; the instantaneous ψ is
+        // off by about the oscillation amplitude.
+        SyntheticWalk walk;
+        walk.accel_noise_mps2 = 0.0;
+        walk.gyro_noise_radps = 0.0;
+        const auto samples = walk.samples();
+        const RunResult avg = runPipeline(settingsFor(walk), samples);
+        PipelineSettings inst_settings = settingsFor(walk);
+        inst_settings.step_heading = StepHeadingMode::kInstantaneous;
+        const RunResult inst = runPipeline(inst_settings, samples);
+        QCOMPARE(avg.steps.size(), inst.steps.size());
+        QCOMPARE(static_cast<int>(avg.steps.size()), walk.steps);
+        double worst_avg = 0.0;
+        double mean_inst = 0.0;
+        int n = 0;
+        // Straight legs, away from the first step (its window starts with the walk).
+        for (int k = 2; k <= walk.steps; ++k) {
+            if (k > walk.steps_before_turn && k <= walk.steps_before_turn + 7)
+                continue;
+            const double truth = k <= walk.steps_before_turn ? 0.0 : kPi / 2;
+            worst_avg =
+                std::max(worst_avg, std::abs(wrapAngle_rad(avg.steps[k - 1].heading_rad - truth)));
+            mean_inst += std::abs(wrapAngle_rad(inst.steps[k - 1].heading_rad - truth));
+            ++n;
+        }
+        mean_inst /= n;
+        qInfo(
+            "straight-leg step heading error: step average worst %.2f deg, instantaneous "
+            "mean %.2f deg",
+            worst_avg * kRadToDeg, mean_inst * kRadToDeg);
+        QVERIFY(worst_avg < 0.5 * kDegToRad);
+        QVERIFY(mean_inst > 3.0 * kDegToRad);
+        // The step average also keeps the walk straight: less lateral wander along leg one.
+        double wander_avg = 0.0;
+        double wander_inst = 0.0;
+        for (int k = 1; k <= walk.steps_before_turn; ++k) {
+            wander_avg = std::max(wander_avg, std::abs(avg.steps[k - 1].y_m));
+            wander_inst = std::max(wander_inst, std::abs(inst.steps[k - 1].y_m));
+        }
+        qInfo("leg-one lateral wander: %.3f m average, %.3f m instantaneous", wander_avg,
+              wander_inst);
+        QVERIFY(wander_avg < wander_inst);
+    }
+
+    void replaysBitForBit() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        const RunResult a = runPipeline(settingsFor(walk), samples);
+        const RunResult b = runPipeline(settingsFor(walk), samples);
+        QCOMPARE(a.steps.size(), b.steps.size());
+        QVERIFY(!a.steps.empty());
+        for (std::size_t i = 0; i < a.steps.size(); ++i) {
+            const PdrStep& x = a.steps[i];
+            const PdrStep& y = b.steps[i];
+            const double xv[] = {x.event.t_s, x.length_m, x.heading_rad, x.x_m, x.y_m};
+            const double yv[] = {y.event.t_s, y.length_m, y.heading_rad, y.x_m, y.y_m};
+            QVERIFY(std::memcmp(xv, yv, sizeof xv) == 0);
+        }
+        QVERIFY(std::memcmp(&a.pose, &b.pose, sizeof a.pose) == 0);
+        // reset() gives the same run again from one object.
+        Pipeline p(settingsFor(walk));
+        for (int round = 0; round < 2; ++round) {
+            p.reset();
+            for (const ImuSample& s : samples)
+                p.update(s);
+            QVERIFY(std::memcmp(&p.pose(), &a.pose, sizeof a.pose) == 0);
+        }
+    }
+
+    void fixedMountingSkipsDetection() {
+        SyntheticWalk walk;
+        PipelineSettings s = settingsFor(walk);
+        s.mounting_mode = MountingMode::kFixed;
+        s.mounting = walk.mounting;
+        const auto samples = walk.samples();
+        Pipeline fixed(s);
+        fixed.update(samples.front());
+        QVERIFY(fixed.mountingKnown());
+        for (std::size_t i = 1; i < samples.size(); ++i)
+            fixed.update(samples[i]);
+        // The auto mode finds the same mounting and replays the stand: identical results.
+        const RunResult autod = runPipeline(settingsFor(walk), samples);
+        QVERIFY(std::memcmp(&fixed.pose(), &autod.pose, sizeof autod.pose) == 0);
+        QCOMPARE(fixed.steps().size(), autod.steps.size());
+    }
+
+    void levelledMountingRemovesTilt() {
+        SyntheticWalk walk;
+        PipelineSettings s = settingsFor(walk);
+        s.mounting_mode = MountingMode::kAutoLevelled;
+        Pipeline p(s);
+        for (const ImuSample& x : walk.samples())
+            p.update(x);
+        BELTNAV_COMPARE_NEAR(p.pose().roll_rad * kRadToDeg, 0.0, 0.3);
+        BELTNAV_COMPARE_NEAR(p.pose().pitch_rad * kRadToDeg, 0.0, 0.3);
+        QCOMPARE(static_cast<int>(p.steps().size()), walk.steps);
+        BELTNAV_COMPARE_NEAR(p.pose().heading_rad * kRadToDeg, 90.0, 1.5);
+    }
+
+    void mobgapStandsAndStraightWalks() {
+        // Real lower-back walks: the stand gives x up; over a straight Test5 bout the heading
+        // barely changes and the path length follows the step count.
+        const QStringList files = beltnav::test::mobgapRecordings();
+        QVERIFY(!files.isEmpty());
+        for (const QString& path : files) {
+            beltnav::test::RealWalk walk;
+            QString error;
+            QVERIFY2(beltnav::test::loadRealWalk(path, walk, &error), qPrintable(error));
+            Pipeline p;
+            for (const ImuSample& s : walk.samples)
+                p.update(s);
+            QVERIFY2(p.mountingKnown(), qPrintable(walk.name));
+            QCOMPARE(p.mounting().upAxis(), SensorAxis::PosX);
+            QVERIFY(std::isfinite(p.pose().x_m) && std::isfinite(p.pose().heading_rad));
+            if (!walk.name.contains(QStringLiteral("Test5")))
+                continue;
+            const auto& bout = walk.bouts.front();
+            int in_bout = 0;
+            double first = kNaN;
+            double last = kNaN;
+            for (const PdrStep& st : p.steps()) {
+                if (st.event.t_s < bout.start_s - 0.5 || st.event.t_s > bout.end_s + 0.5)
+                    continue;
+                if (std::isnan(first))
+                    first = st.heading_rad;
+                last = st.heading_rad;
+                ++in_bout;
+            }
+            const double turn_deg = wrapAngle_rad(last - first) * kRadToDeg;
+            qInfo("%s: %d steps in the bout (reference %zu), heading change %.1f deg",
+                  qPrintable(walk.name), in_bout, bout.initial_contacts_s.size(), turn_deg);
+            QVERIFY(in_bout >= 4);
+            // A straight 5 m walk: within ±20° (pelvis yaw and a real walker's drift).
+            QVERIFY2(std::abs(turn_deg) < 20.0, qPrintable(walk.name));
+        }
+    }
+};
+
+QTEST_APPLESS_MAIN(TestPipeline)
+#include "test_pipeline.moc"
