@@ -65,7 +65,8 @@ RateTableResult RateTableSolver::solve(std::span<const RatePoint> points,
         return refuse(FitStatus::kDegenerate, why.str());
     }
 
-    const Eigen::JacobiSVD<MatX3> svd(v, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    // Thin U and V need a dynamic column count.
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(v, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Vec3 sv = svd.singularValues();
     RateTableResult r;
     r.condition_number = sv(2) > 0.0 ? sv(0) / sv(2) : std::numeric_limits<double>::infinity();

@@ -50,7 +50,8 @@ LinearFit fitPoses(std::span<const StaticPose> poses, double g, int skip) {
         y.row(row) = truth(poses[k], g).transpose();
         ++row;
     }
-    const Eigen::JacobiSVD<MatX4> svd(h, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    // Thin U and V need a dynamic column count.
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(h, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::Vector4d sv = svd.singularValues();
     fit.condition = sv(3) > 0.0 ? sv(0) / sv(3) : std::numeric_limits<double>::infinity();
     if (!(fit.condition < kLooMaxCondition)) {
