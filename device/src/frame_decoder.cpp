@@ -31,8 +31,10 @@ std::size_t FrameDecoder::feed(const std::uint8_t* data, std::size_t n) {
         const std::size_t consumed = scan(buffer_.data(), held_, delivered);
         if (consumed < old) {
             // Still inside the held bytes: all of `data` fitted (see buffer_), nothing left.
-            std::memmove(buffer_.data(), buffer_.data() + consumed, held_ - consumed);
-            held_ -= consumed;
+            if (consumed > 0) {
+                std::memmove(buffer_.data(), buffer_.data() + consumed, held_ - consumed);
+                held_ -= consumed;
+            }
             return delivered;
         }
         // The scan position moved into `data`; continue there in place.
