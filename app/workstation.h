@@ -6,9 +6,15 @@
 #include <QString>
 #include <memory>
 
+#include "beltnav/core/calibration.h"
+
 namespace beltnav::widgets {
 class MainWindow;
 }
+namespace beltnav::device {
+class DeviceLink;
+class Transport;
+}  // namespace beltnav::device
 
 namespace beltnav::app {
 
@@ -30,9 +36,25 @@ class Workstation : public QObject {
     /// Grabs the main window into a PNG; false when the file cannot be written.
     bool saveScreenshot(const QString& path) const;
 
+    device::DeviceLink* link() const { return link_.get(); }
+    device::Transport* transport() const { return transport_.get(); }
+    const core::Calibration& calibration() const { return calibration_; }
+    void setCalibration(const core::Calibration& calibration);
+
+  signals:
+    void calibrationChanged(const beltnav::core::Calibration& calibration);
+    void transportChanged(beltnav::device::Transport* transport);
+
   private:
+    /// Replaces the transport (the link keeps its session) and opens it.
+    void useTransport(std::unique_ptr<device::Transport> transport);
+    void updateLinkStatus();
+
     Options options_;
     std::unique_ptr<widgets::MainWindow> window_;
+    std::unique_ptr<device::DeviceLink> link_;
+    std::unique_ptr<device::Transport> transport_;
+    core::Calibration calibration_;
 };
 
 }  // namespace beltnav::app
