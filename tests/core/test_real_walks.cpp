@@ -17,6 +17,33 @@ constexpr double kToleranceS = 0.3;
 // that could match the bout's first or last contact is counted, any other one outside the
 // bout is not scored (the reference says nothing about the time between bouts).
 constexpr double kBoutMarginS = kToleranceS;
+// Reference contacts closer than this are one contact listed twice (76.42/76.43 s, 16.58/16.58 s,
+// 104.00/104.00 s): two initial contacts of alternate feet are separated by at least a swing
+// phase (> 0.2 s even in shuffling turns), so < 0.1 s cannot be two steps. The first of such a
+// run is kept; nothing else in the reference is changed.
+constexpr double kDuplicateContactS = 0.1;
+// Bouts slower than this are the turning, shuffling walks of the daily-life course.
+constexpr double kSlowBoutMps = 0.6;
+
+std::vector<double> mergeDuplicateContacts(const std::vector<double>& contacts_s) {
+    std::vector<double> out;
+    for (double t : contacts_s)
+        if (out.empty() || t - out.back() >= kDuplicateContactS)
+            out.push_back(t);
+    return out;
+}
+
+void add(core::StepMatchResult& sum, const core::StepMatchResult& m) {
+    sum.reference += m.reference;
+    sum.detected += m.detected;
+    sum.true_positives += m.true_positives;
+}
+
+void printRow(const char* label, core::StepMatchResult r) {
+    core::finishScores(r);
+    qInfo("%-22s %5d %5d %5d %9.3f %7.3f", label, r.reference, r.detected, r.true_positives,
+          r.precision, r.recall);
+}
 
 }  // namespace
 
@@ -31,7 +58,11 @@ void TestRealWalks::stepCountsMatchReference() {
     QCOMPARE(files.size(), 7);
     const core::StepDetectorSettings settings;  // the defaults, as the workstation runs them
     core::StepMatchResult total;
+    core::StepMatchResult slow;
+    core::StepMatchResult brisk;
     double offset_sum = 0.0;
+    double abs_offset_sum = 0.0;
+    int merged_contacts = 0;
     qInfo("%-22s %5s %5s %5s %9s %7s", "recording", "ref", "det", "TP", "precision", "recall");
     for (const QString& f : files) {
         test::RealWalk walk;
@@ -45,30 +76,33 @@ void TestRealWalks::stepCountsMatchReference() {
         }
         core::StepMatchResult rec;
         for (const auto& b : walk.bouts) {
+            const std::vector<double> ref = mergeDuplicateContacts(b.initial_contacts_s);
+            merged_contacts += static_cast<int>(b.initial_contacts_s.size() - ref.size());
             std::vector<double> in;
             for (double t : steps)
                 if (t >= b.start_s - kBoutMarginS && t <= b.end_s + kBoutMarginS)
                     in.push_back(t);
-            const auto m = core::matchSteps(b.initial_contacts_s, in, kToleranceS);
-            rec.reference += m.reference;
-            rec.detected += m.detected;
-            rec.true_positives += m.true_positives;
-            if (m.true_positives > 0)
+            const auto m = core::matchSteps(ref, in, kToleranceS);
+            add(rec, m);
+            add(b.speed_mps < kSlowBoutMps ? slow : brisk, m);
+            if (m.true_positives > 0) {
                 offset_sum += m.mean_offset_s * m.true_positives;
+                abs_offset_sum += m.mean_abs_offset_s * m.true_positives;
+            }
         }
-        core::finishScores(rec);
-        qInfo("%-22s %5d %5d %5d %9.3f %7.3f", qPrintable(walk.name), rec.reference, rec.detected,
-              rec.true_positives, rec.precision, rec.recall);
-        total.reference += rec.reference;
-        total.detected += rec.detected;
-        total.true_positives += rec.true_positives;
+        printRow(qPrintable(walk.name), rec);
+        add(total, rec);
     }
+    printRow("ALL", total);
+    printRow("bouts < 0.6 m/s", slow);
+    printRow("bouts >= 0.6 m/s", brisk);
     core::finishScores(total);
-    qInfo("%-22s %5d %5d %5d %9.3f %7.3f", "ALL", total.reference, total.detected,
-          total.true_positives, total.precision, total.recall);
-    // The zero crossing sits close to initial contact; report the lag, never fit it.
-    qInfo("mean lag of the detected crossing after initial contact: %.3f s",
-          offset_sum / total.true_positives);
+    qInfo("%d duplicate reference contacts (< %.1f s apart) merged", merged_contacts,
+          kDuplicateContactS);
+    // Signed and absolute offset of the matched detections from their contact; reported, never
+    // fitted or removed.
+    qInfo("detection - initial contact: mean %+.3f s, mean |.| %.3f s",
+          offset_sum / total.true_positives, abs_offset_sum / total.true_positives);
     QVERIFY2(total.precision >= 0.90, qPrintable(QString::number(total.precision)));
     QVERIFY2(total.recall >= 0.90, qPrintable(QString::number(total.recall)));
 }
