@@ -51,6 +51,8 @@ class Writer {
         return *this;
     }
     SimPayload done() const { return out_; }
+    // The longest payload (SetAttitude: opcode + four floats) must fit.
+    static_assert(SimPayload::kCapacity >= 17);
 
   private:
     SimPayload out_;

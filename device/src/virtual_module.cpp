@@ -419,7 +419,7 @@ void VirtualModule::emitSample(const SampleClock::Tick& tick) {
 // ---- motion ---------------------------------------------------------------------------------
 
 void VirtualModule::holdStill(const Mat3& world_from_sensor) {
-    simulator_.reset();
+    // simulator_ is kept: scenarioTruth() still describes the last run.
     scenario_waiting_ = false;
     mode_ = MotionMode::Still;
     attitude_ = world_from_sensor;

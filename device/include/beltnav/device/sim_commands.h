@@ -104,7 +104,7 @@ struct SimScenarioEnded {
 
 /// A SimCommand or SimEvent payload in a fixed buffer, so encoding never allocates.
 struct SimPayload {
-    static constexpr std::size_t kCapacity = 16;
+    static constexpr std::size_t kCapacity = 24;
     std::array<std::uint8_t, kCapacity> bytes{};
     std::size_t size = 0;
     std::span<const std::uint8_t> span() const { return {bytes.data(), size}; }
