@@ -196,7 +196,7 @@ class TestSixPoseSolver : public QObject {
         std::normal_distribution<double> noise(0.0, sigma);
         std::vector<Vec3> dirs = sixDirections();
         dirs.insert(dirs.end(), dirs.begin(), dirs.end());  // each pose twice
-        const int trials = 400;
+        const int trials = 2000;
         Vec3 err2_b = Vec3::Zero();
         Vec3 var_b = Vec3::Zero();
         Vec3 err2_diag = Vec3::Zero();
@@ -218,7 +218,7 @@ class TestSixPoseSolver : public QObject {
             const double ratio_b = std::sqrt(err2_b(i) / var_b(i));
             const double ratio_a = std::sqrt(err2_diag(i) / var_diag(i));
             std::printf("axis %d: actual/reported σ  b %.3f  A⁻¹ diag %.3f\n", i, ratio_b, ratio_a);
-            // 400 trials estimate an RMS to ~4 %; allow 15 %.
+            // 2000 trials estimate an RMS to ~2 %; allow 15 %.
             QVERIFY(std::abs(ratio_b - 1.0) < 0.15);
             QVERIFY(std::abs(ratio_a - 1.0) < 0.15);
         }
