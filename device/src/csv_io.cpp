@@ -53,6 +53,8 @@ bool mapColumn(std::string_view raw_name, Column& col, std::string& error) {
         return true;
     const std::string_view quantity = std::string_view(name).substr(0, cut);
     const std::string_view unit = std::string_view(name).substr(cut + 1);
+    if (unit == "lsb")
+        return true;  // raw register counts: no scale known here, so not imported
     auto unknownUnit = [&](const char* what, const char* expected) {
         error = "column '" + std::string(trim(raw_name)) + "': unknown " + what + " unit '" +
                 std::string(unit) + "' (expected " + expected + ")";

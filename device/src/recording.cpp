@@ -103,7 +103,7 @@ bool fromJson(const QJsonObject& o, RecordingHeader& h, QString* error) {
         return fail(QStringLiteral("software is not a string"));
     out.software = software.toString();
     const QJsonValue start = o.value(QStringLiteral("start_time_utc"));
-    if (!start.isUndefined()) {
+    if (!start.isUndefined() && !start.toString().isEmpty()) {
         out.start_time_utc = QDateTime::fromString(start.toString(), Qt::ISODateWithMs);
         if (!out.start_time_utc.isValid())
             return fail(QStringLiteral("start_time_utc is not an ISO 8601 time"));

@@ -34,17 +34,18 @@ void ReplayTransport::open() {
     RecordedFrame f;
     bool have_time = false;
     std::uint64_t last_us = 0;
-    double t = 0.0;
+    std::uint64_t elapsed_us = 0;  // integer, so a seek to a device time hits it exactly
+    const auto max_gap_us = static_cast<std::uint64_t>(settings_.max_gap_s * 1e6);
     while (reader.next(f)) {
         if (f.type == static_cast<std::uint8_t>(FrameType::Sample)) {
             if (auto s = parseSample(f.frame())) {
                 if (have_time && s->device_time_us > last_us)
-                    t += std::min(settings_.max_gap_s,
-                                  static_cast<double>(s->device_time_us - last_us) * 1e-6);
+                    elapsed_us += std::min(max_gap_us, s->device_time_us - last_us);
                 have_time = true;
                 last_us = s->device_time_us;
             }
         }
+        const double t = static_cast<double>(elapsed_us) / 1e6;
         offsets_.push_back(static_cast<std::size_t>(bytes_.size()));
         bytes_.append(reinterpret_cast<const char*>(f.bytes.data()),
                       static_cast<qsizetype>(f.bytes.size()));

@@ -104,7 +104,11 @@ void SerialTransport::onError(QSerialPort::SerialPortError error) {
         return;
     if (error == QSerialPort::ResourceError || error == QSerialPort::ReadError) {
         ++diag_.losses_on_error;
-        lose(QStringLiteral("%1: %2").arg(settings_.path, port_.errorString()));
+        lose(QStringLiteral("%1: link lost (%2: %3)")
+                 .arg(settings_.path,
+                      error == QSerialPort::ResourceError ? QStringLiteral("resource error")
+                                                          : QStringLiteral("read error"),
+                      port_.errorString()));
         return;
     }
     if (error == QSerialPort::TimeoutError)

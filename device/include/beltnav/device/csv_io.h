@@ -38,6 +38,7 @@ struct CsvImportReport {
 ///   acceleration: acc_x|y|z, accel_x|y|z       with mps2 or g (1 g = 9.80665 m/s²)
 ///   angular rate: gyr_x|y|z, gyro_x|y|z        with radps, dps or degps
 ///   temperature:  temp, temperature            with degc (optional)
+/// Columns in raw counts (`_lsb`, as the exporter writes them) are ignored.
 /// in any order; other columns are ignored (listed in the report). Fails with a message
 /// naming the column or line for an unknown unit, a missing or repeated column, a bad
 /// number or a time that goes back. Output is SI, times in seconds as written.

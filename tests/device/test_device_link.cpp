@@ -1,0 +1,305 @@
+// DeviceLink on an in-test transport: health counters for a stream with known CRC errors and
+// gaps fed in odd chunk sizes, the session surviving a link loss, the rates, the command queue
+// (ping, calibration chunks acked one by one, retry) and recording of the good frames.
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/frame_decoder.h"
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/recording.h"
+#include "test_support.h"
+
+using namespace beltnav::device;
+
+namespace {
+
+// A transport the test drives by hand; it keeps what the host writes.
+class FeedTransport : public Transport {
+  public:
+    QString kind() const override { return QStringLiteral("test"); }
+    QString description() const override { return QStringLiteral("test feed"); }
+    void open() override { setState(State::Open); }
+    void close() override { setState(State::Closed); }
+    bool write(const QByteArray& bytes) override {
+        if (state() != State::Open)
+            return false;
+        written += bytes;
+        return true;
+    }
+    void feed(const QByteArray& bytes) { emit bytesReceived(bytes); }
+    void feed(const std::vector<std::uint8_t>& bytes) {
+        feed(QByteArray(reinterpret_cast<const char*>(bytes.data()),
+                        static_cast<qsizetype>(bytes.size())));
+    }
+    void lose() {
+        setState(State::Reconnecting);
+        emit linkLost(QStringLiteral("test loss"));
+    }
+    void reconnect() {
+        countReconnect();
+        setState(State::Open);
+    }
+    QByteArray written;
+};
+
+SampleFrame sampleAt(std::uint32_t k) {
+    SampleFrame s;
+    s.sequence = k;
+    s.device_time_us = 7'000'000ull + 10'000ull * k;  // 100 Hz, clock not at zero
+    s.accel_lsb[0] = static_cast<std::int16_t>(k % 100);
+    s.accel_lsb[2] = 250;
+    s.gyro_lsb[1] = static_cast<std::int16_t>(-static_cast<int>(k % 77));
+    s.temperature_lsb = -13200;
+    return s;
+}
+
+std::vector<std::uint8_t> encode(const Message& m) {
+    return FrameEncoder().frame(m);
+}
+
+// Messages the host wrote, decoded.
+std::vector<std::vector<std::uint8_t>> hostFrames(const QByteArray& written,
+                                                  std::vector<std::uint8_t>* types) {
+    std::vector<std::vector<std::uint8_t>> payloads;
+    FrameDecoder d([&](const Frame& f) {
+        payloads.emplace_back(f.payload.begin(), f.payload.end());
+        types->push_back(f.type);
+    });
+    d.feed(reinterpret_cast<const std::uint8_t*>(written.constData()),
+           static_cast<std::size_t>(written.size()));
+    return payloads;
+}
+
+}  // namespace
+
+class TestDeviceLink : public QObject {
+    Q_OBJECT
+  private slots:
+    void countersForCorruptAndGappyStream() {
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        // 1000 samples; 5 damaged (one payload bit: a CRC error each), 7 never sent.
+        const std::vector<std::uint32_t> damaged = {17, 203, 404, 650, 901};
+        const std::vector<std::uint32_t> dropped = {50, 51, 52, 300, 777, 778, 990};
+        std::vector<std::uint8_t> stream = encode(DeviceInfo{});
+        for (std::uint32_t k = 0; k < 1000; ++k) {
+            if (std::find(dropped.begin(), dropped.end(), k) != dropped.end())
+                continue;
+            std::vector<std::uint8_t> f = encode(sampleAt(k));
+            if (std::find(damaged.begin(), damaged.end(), k) != damaged.end())
+                f[kHeaderBytes + 13] ^= 0x02;  // accel x high byte: no false sync possible
+            stream.insert(stream.end(), f.begin(), f.end());
+        }
+        QSignalSpy batches(&link, &DeviceLink::samplesReceived);
+        QSignalSpy infos(&link, &DeviceLink::deviceInfoReceived);
+        std::uint32_t lcg = 12345;
+        std::size_t pos = 0;
+        while (pos < stream.size()) {
+            lcg = lcg * 1664525u + 1013904223u;
+            const std::size_t n = std::min<std::size_t>(1 + (lcg >> 24) % 97, stream.size() - pos);
+            t.feed(
+                std::vector<std::uint8_t>(stream.begin() + static_cast<std::ptrdiff_t>(pos),
+                                          stream.begin() + static_cast<std::ptrdiff_t>(pos + n)));
+            pos += n;
+        }
+        const LinkHealth h = link.health();
+        QCOMPARE(h.samples, 988u);
+        QCOMPARE(h.frames_ok, 989u);  // + DeviceInfo
+        QCOMPARE(h.crc_errors, 5u);
+        QCOMPARE(h.bytes_skipped, 5 * kSampleFrameBytes);
+        QCOMPARE(h.samples_lost, 12u);
+        QCOMPARE(h.sequence_gaps,
+                 9u);  // 5 damaged + 4 dropped runs (50..52 and 777..778 are one each)
+        QCOMPARE(h.sequence_restarts, 0u);
+        QCOMPARE(h.bytes_received, static_cast<std::uint64_t>(stream.size()));
+        QCOMPARE(infos.count(), 1);
+        QVERIFY(link.deviceInfo().has_value());
+        // Batches carry every sample once, in order, with the device time line from zero.
+        std::size_t total = 0;
+        for (const auto& args : batches)
+            total += args.at(0).value<std::vector<LinkSample>>().size();
+        QCOMPARE(total, std::size_t{988});
+        for (const LinkSample& s : link.samples()) {
+            QCOMPARE(s.raw.t_s, static_cast<double>(s.device_time_us) * 1e-6 - 7.0);
+            const SampleFrame e = sampleAt(s.sequence);
+            QCOMPARE(s.raw.accel_lsb[0], e.accel_lsb[0]);
+            QCOMPARE(s.raw.gyro_lsb[1], e.gyro_lsb[1]);
+            QCOMPARE(s.raw.temperature_lsb, e.temperature_lsb);
+        }
+    }
+
+    void samplesSurviveALinkLoss() {
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        std::vector<std::uint8_t> first;
+        for (std::uint32_t k = 0; k < 500; ++k) {
+            const auto f = encode(sampleAt(k));
+            first.insert(first.end(), f.begin(), f.end());
+        }
+        const auto cut = encode(sampleAt(500));
+        first.insert(first.end(), cut.begin(), cut.begin() + 17);  // the link dies mid-frame
+        t.feed(first);
+        QSignalSpy lost(&link, &DeviceLink::linkLost);
+        t.lose();
+        QCOMPARE(lost.count(), 1);
+        QCOMPARE(link.samples().size(), std::size_t{500});
+        // Back after 20 samples' worth of time: the device kept streaming meanwhile.
+        t.reconnect();
+        std::vector<std::uint8_t> second;
+        for (std::uint32_t k = 520; k < 800; ++k) {
+            const auto f = encode(sampleAt(k));
+            second.insert(second.end(), f.begin(), f.end());
+        }
+        t.feed(second);
+        const LinkHealth h = link.health();
+        QCOMPARE(h.samples, 780u);
+        QCOMPARE(h.samples_lost, 20u);
+        QCOMPARE(h.sequence_gaps, 1u);
+        QCOMPARE(h.crc_errors, 0u);  // the stale half frame did not swallow a good one
+        QCOMPARE(h.bytes_skipped, 17u);
+        QCOMPARE(h.link_losses, 1u);
+        QCOMPARE(h.reconnects, 1);
+        QCOMPARE(link.samples()[499].sequence, 499u);
+        QCOMPARE(link.samples()[500].sequence, 520u);
+        QCOMPARE(link.samples()[500].raw.t_s, 5.2);
+
+        // A device reset (sequence and clock restart) continues the session time line.
+        std::vector<std::uint8_t> reset;
+        for (std::uint32_t k = 0; k < 10; ++k) {
+            SampleFrame s = sampleAt(k);
+            s.device_time_us = 100'000 + 10'000ull * k;
+            const auto f = encode(s);
+            reset.insert(reset.end(), f.begin(), f.end());
+        }
+        t.feed(reset);
+        QCOMPARE(link.health().sequence_restarts, 1u);
+        const auto& all = link.samples();
+        QCOMPARE(all.size(), std::size_t{790});
+        for (std::size_t i = 1; i < all.size(); ++i)
+            QVERIFY(all[i].raw.t_s > all[i - 1].raw.t_s);
+        BELTNAV_COMPARE_NEAR(all[780].raw.t_s - all[779].raw.t_s, 0.01, 1e-9);
+    }
+
+    void ratesFromArrivalAndDeviceTime() {
+        FeedTransport t;
+        DeviceLink link;
+        std::int64_t now_ns = 0;
+        link.setClock([&] { return now_ns; });
+        link.setTransport(&t);
+        t.open();
+        // 300 samples at a device rate of 100 Hz, delivered in pairs every 25 ms (80 Hz):
+        // a module whose clock runs off from the host's shows both.
+        for (std::uint32_t k = 0; k < 300; k += 2) {
+            auto f = encode(sampleAt(k));
+            const auto g = encode(sampleAt(k + 1));
+            f.insert(f.end(), g.begin(), g.end());
+            now_ns += 25'000'000;
+            t.feed(f);
+        }
+        const LinkHealth h = link.health();
+        BELTNAV_COMPARE_NEAR(h.rate_device_hz, 100.0, 1e-6);
+        BELTNAV_COMPARE_NEAR(h.rate_arrival_hz, 80.0, 1e-9);
+        BELTNAV_COMPARE_NEAR(h.last_frame_age_s, 0.0, 1e-12);
+        now_ns += 400'000'000;
+        BELTNAV_COMPARE_NEAR(link.health().last_frame_age_s, 0.4, 1e-9);
+        BELTNAV_COMPARE_NEAR(link.health().rate_arrival_hz, 48.0,
+                             1e-9);  // 24 pairs in the last 0.6 s of the window
+    }
+
+    void commandsOneAtATime() {
+        FeedTransport t;
+        DeviceLinkSettings settings;
+        settings.command_timeout_ms = 50;
+        settings.command_retries = 1;
+        DeviceLink link(settings);
+        link.setTransport(&t);
+        t.open();
+        QSignalSpy pongs(&link, &DeviceLink::pongReceived);
+        QSignalSpy stored(&link, &DeviceLink::calibrationStored);
+        QSignalSpy failed(&link, &DeviceLink::commandFailed);
+
+        const std::uint32_t token = link.ping();
+        link.startStreaming();
+        std::vector<std::uint8_t> types;
+        auto payloads = hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{1});  // StartStreaming waits for the Pong
+        QCOMPARE(types[0], std::uint8_t(FrameType::Ping));
+        QCOMPARE(wire::getU32(payloads[0].data()), token);
+        t.feed(encode(Pong{token}));
+        QCOMPARE(pongs.count(), 1);
+        QCOMPARE(pongs[0][0].value<std::uint32_t>(), token);
+        types.clear();
+        payloads = hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{2});
+        QCOMPARE(types[1], std::uint8_t(FrameType::StartStreaming));
+        t.feed(encode(Ack{std::uint8_t(FrameType::StartStreaming), AckStatus::Ok}));
+
+        // A 600-byte calibration blob: three chunks, each sent only after the previous Ack;
+        // reassembled here as the module would.
+        QByteArray blob(600, '\0');
+        for (int i = 0; i < blob.size(); ++i)
+            blob[i] = static_cast<char>((i * 37) & 0xFF);
+        QVERIFY(link.storeCalibration(blob));
+        QByteArray assembled;
+        for (int chunk = 0; chunk < 3; ++chunk) {
+            types.clear();
+            payloads = hostFrames(t.written, &types);
+            QCOMPARE(types.size(), std::size_t{3 + chunk});
+            const auto& p = payloads.back();
+            QCOMPARE(types.back(), std::uint8_t(FrameType::StoreCalibration));
+            QCOMPARE(int(wire::getU16(p.data())), 600);
+            QCOMPARE(int(wire::getU16(p.data() + 2)), assembled.size());
+            assembled.append(reinterpret_cast<const char*>(p.data() + 6),
+                             static_cast<qsizetype>(p.size() - 6));
+            t.feed(encode(Ack{std::uint8_t(FrameType::StoreCalibration), AckStatus::Ok}));
+        }
+        QCOMPARE(assembled, blob);
+        QCOMPARE(stored.count(), 1);
+        QCOMPARE(stored[0][0].toBool(), true);
+
+        // Unanswered: sent, retried once after the timeout, then given up.
+        t.written.clear();
+        link.getInfo();
+        QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 1, 2000);
+        types.clear();
+        hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{2});
+        QCOMPARE(link.health().commands_failed, 1u);
+    }
+
+    void recordsOnlyGoodFrames() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("link.bnrec"));
+        RecordingWriter writer;
+        QVERIFY(writer.open(path, RecordingHeader{}));
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        link.setRecorder(&writer);
+        t.open();
+        std::vector<std::uint8_t> stream = {0x00, 0xA5, 0x13};  // noise
+        for (std::uint32_t k = 0; k < 100; ++k) {
+            auto f = encode(sampleAt(k));
+            if (k == 40)
+                f[kHeaderBytes + 5] ^= 0x10;
+            stream.insert(stream.end(), f.begin(), f.end());
+        }
+        t.feed(stream);
+        writer.close();
+        RecordingReader r;
+        QVERIFY(r.open(path));
+        const auto samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{99});
+        QVERIFY(r.diagnostics().clean());
+        QCOMPARE(samples[40].sequence, 41u);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestDeviceLink)
+#include "test_device_link.moc"

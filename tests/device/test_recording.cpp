@@ -1,0 +1,272 @@
+// Recording format tests: header round trip, every kind of damaged header rejected clearly,
+// body corruption skipped without losing good frames, and a writer killed with SIGKILL read
+// back up to its last complete frame.
+#include <QDir>
+#include <QFile>
+#include <QJsonArray>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimeZone>
+
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/recording.h"
+#include "test_support.h"
+
+using namespace beltnav::device;
+
+namespace {
+
+// Must match sampleAt() in recording_writer_child.cpp.
+SampleFrame sampleAt(std::uint32_t k) {
+    SampleFrame s;
+    s.sequence = k;
+    s.device_time_us = 1'000'000ull + 10'000ull * k;
+    for (int a = 0; a < 3; ++a) {
+        s.accel_lsb[a] = static_cast<std::int16_t>((k * 7 + static_cast<unsigned>(a) * 13) % 500);
+        s.gyro_lsb[a] = static_cast<std::int16_t>(static_cast<int>(k % 300) - 150 + a);
+    }
+    s.temperature_lsb = static_cast<std::int16_t>(-13200 + static_cast<int>(k % 50));
+    return s;
+}
+
+RecordingHeader exampleHeader() {
+    RecordingHeader h;
+    h.software = QStringLiteral("beltnav test");
+    h.start_time_utc = QDateTime(QDate(2024, 5, 1), QTime(10, 22, 3, 120), QTimeZone::utc());
+    h.sample_rate_hz = 100.0;
+    DeviceInfo d;
+    d.serial_number = 4711;
+    d.firmware_major = 1;
+    d.firmware_minor = 2;
+    d.firmware_patch = 3;
+    d.sample_rate_hz = 100;
+    d.calibration_bytes = 321;
+    h.device = d;
+    h.calibration[QStringLiteral("accel_bias_mps2")] = QJsonArray{0.01, -0.02, 0.03};
+    h.notes = QStringLiteral("corridor walk, belt at L5 — ünïcode");
+    return h;
+}
+
+QByteArray fileBytes(const QString& path) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return f.readAll();
+}
+
+void writeBytes(const QString& path, const QByteArray& bytes) {
+    QFile f(path);
+    QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
+    f.write(bytes);
+}
+
+}  // namespace
+
+class TestRecording : public QObject {
+    Q_OBJECT
+  private slots:
+    void roundTrip() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("a.bnrec"));
+        RecordingWriter w;
+        QString error;
+        QVERIFY2(w.open(path, exampleHeader(), &error), qPrintable(error));
+        QVERIFY(w.appendMessage(exampleHeader().device.value()));
+        for (std::uint32_t k = 0; k < 500; ++k)
+            QVERIFY(w.appendMessage(sampleAt(k)));
+        QVERIFY(w.appendMessage(Ack{0x10, AckStatus::Ok}));
+        // Something that is not one good frame is refused.
+        std::vector<std::uint8_t> bad = FrameEncoder().frame(sampleAt(9));
+        bad[10] ^= 0x40;
+        QVERIFY(!w.appendFrame(bad));
+        QVERIFY(!w.appendFrame(std::span<const std::uint8_t>(bad).first(20)));
+        QCOMPARE(w.diagnostics().rejected_frames, 2u);
+        QCOMPARE(w.diagnostics().frames_written, 502u);
+        w.close();
+
+        RecordingReader r;
+        QVERIFY2(r.open(path, &error), qPrintable(error));
+        const RecordingHeader h = r.header();
+        const RecordingHeader e = exampleHeader();
+        QCOMPARE(h.software, e.software);
+        QCOMPARE(h.start_time_utc, e.start_time_utc);
+        QCOMPARE(h.sample_rate_hz, e.sample_rate_hz);
+        QVERIFY(h.device.has_value());
+        QVERIFY(*h.device == *e.device);
+        QCOMPARE(h.calibration, e.calibration);
+        QCOMPARE(h.notes, e.notes);
+        const std::vector<RecordedFrame> frames = r.readAll();
+        QCOMPARE(frames.size(), std::size_t{502});
+        QCOMPARE(frames.front().type, std::uint8_t(FrameType::DeviceInfo));
+        QCOMPARE(frames.back().type, std::uint8_t(FrameType::Ack));
+        const std::vector<SampleFrame> samples = sampleFrames(frames);
+        QCOMPARE(samples.size(), std::size_t{500});
+        for (std::uint32_t k = 0; k < 500; ++k)
+            QVERIFY(samples[k] == sampleAt(k));
+        QVERIFY(r.diagnostics().clean());
+        QCOMPARE(r.diagnostics().sample_frames, 500u);
+    }
+
+    void damagedHeadersAreRejectedClearly() {
+        QTemporaryDir dir;
+        const QString good = dir.filePath(QStringLiteral("good.bnrec"));
+        {
+            RecordingWriter w;
+            QVERIFY(w.open(good, exampleHeader()));
+            for (std::uint32_t k = 0; k < 3; ++k)
+                QVERIFY(w.appendMessage(sampleAt(k)));
+        }
+        const QByteArray bytes = fileBytes(good);
+        const qsizetype header_size = encodeRecordingHeader(exampleHeader()).size();
+        const QString bad = dir.filePath(QStringLiteral("bad.bnrec"));
+        RecordingReader r;
+        QString error;
+        // Every cut inside the header is a truncated header, never a recording with 0 frames.
+        for (qsizetype cut = 0; cut < header_size; ++cut) {
+            writeBytes(bad, bytes.left(cut));
+            QVERIFY2(!r.open(bad, &error), qPrintable(QString::number(cut)));
+            if (cut > 0)
+                QVERIFY2(error.contains(QStringLiteral("truncated header")), qPrintable(error));
+        }
+        // Cut exactly after the header: a valid recording with no frames.
+        writeBytes(bad, bytes.left(header_size));
+        QVERIFY2(r.open(bad, &error), qPrintable(error));
+        QCOMPARE(r.readAll().size(), std::size_t{0});
+
+        QByteArray flipped = bytes;
+        flipped[30] = static_cast<char>(flipped[30] ^ 0x04);  // inside the JSON
+        writeBytes(bad, flipped);
+        QVERIFY(!r.open(bad, &error));
+        QVERIFY2(error.contains(QStringLiteral("corrupt header (CRC mismatch)")),
+                 qPrintable(error));
+
+        QByteArray magic = bytes;
+        magic[0] = 'X';
+        writeBytes(bad, magic);
+        QVERIFY(!r.open(bad, &error));
+        QVERIFY2(error.contains(QStringLiteral("bad magic")), qPrintable(error));
+
+        QByteArray version = bytes;
+        version[8] = 2;
+        writeBytes(bad, version);
+        QVERIFY(!r.open(bad, &error));
+        QVERIFY2(error.contains(QStringLiteral("unsupported format version 2")), qPrintable(error));
+
+        writeBytes(bad, QByteArray("t_s,acc_x_mps2\n0,1\n"));
+        QVERIFY(!r.open(bad, &error));
+        QVERIFY2(error.contains(QStringLiteral("not a beltnav recording")), qPrintable(error));
+
+        QVERIFY(!r.open(dir.filePath(QStringLiteral("missing.bnrec")), &error));
+        QVERIFY(!error.isEmpty());
+    }
+
+    void corruptBodyKeepsTheGoodFrames() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("c.bnrec"));
+        {
+            RecordingWriter w;
+            QVERIFY(w.open(path, exampleHeader()));
+            for (std::uint32_t k = 0; k < 200; ++k)
+                QVERIFY(w.appendMessage(sampleAt(k)));
+        }
+        QByteArray bytes = fileBytes(path);
+        const qsizetype body = encodeRecordingHeader(exampleHeader()).size();
+        const auto frame = static_cast<qsizetype>(kSampleFrameBytes);
+        // Damage frames 10 and 150 (one payload byte each) and cut frame 199 in half.
+        bytes[body + 10 * frame + 14] = static_cast<char>(bytes[body + 10 * frame + 14] ^ 0x01);
+        bytes[body + 150 * frame + 20] = static_cast<char>(bytes[body + 150 * frame + 20] ^ 0x01);
+        bytes.chop(frame / 2);
+        writeBytes(path, bytes);
+
+        RecordingReader r;
+        QString error;
+        QVERIFY2(r.open(path, &error), qPrintable(error));
+        const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{197});  // 0..198 complete, two damaged
+        std::size_t i = 0;
+        for (std::uint32_t k = 0; k < 199; ++k) {
+            if (k == 10 || k == 150)
+                continue;
+            QVERIFY(samples[i++] == sampleAt(k));
+        }
+        QCOMPARE(r.diagnostics().crc_errors, 2u);
+        QCOMPARE(r.diagnostics().corrupt_bytes, 2 * kSampleFrameBytes);
+        QCOMPARE(r.diagnostics().truncated_tail_bytes, kSampleFrameBytes - kSampleFrameBytes / 2);
+        QVERIFY(r.describe().contains(QStringLiteral("truncated tail")));
+    }
+
+    void writerKilledWhileWriting() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("killed.bnrec"));
+        QProcess child;
+        child.start(QStringLiteral(BELTNAV_RECORDING_WRITER_CHILD), {path, QStringLiteral("free")});
+        QVERIFY(child.waitForStarted());
+        // Let it write a few thousand frames, then kill it wherever it is.
+        long reported = 0;
+        QByteArray pending;
+        while (reported < 3000 && child.waitForReadyRead(5000)) {
+            pending += child.readAllStandardOutput();
+            const qsizetype nl = pending.lastIndexOf('\n');
+            if (nl < 0)
+                continue;
+            const QList<QByteArray> lines = pending.left(nl).split('\n');
+            reported = lines.back().toLong();
+            pending.remove(0, nl + 1);
+        }
+        child.kill();  // SIGKILL
+        QVERIFY(child.waitForFinished(5000));
+        QCOMPARE(child.exitStatus(), QProcess::CrashExit);
+        // The last numbers on the pipe may not have been read yet.
+        pending += child.readAllStandardOutput();
+        for (const QByteArray& line : pending.split('\n'))
+            if (!line.isEmpty())
+                reported = line.toLong();
+        QVERIFY(reported >= 3000);
+
+        RecordingReader r;
+        QString error;
+        QVERIFY2(r.open(path, &error), qPrintable(error));
+        const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
+        // Every reported frame is there; at most one more was written before its report.
+        QVERIFY2(
+            static_cast<long>(samples.size()) >= reported &&
+                static_cast<long>(samples.size()) <= reported + 1,
+            qPrintable(
+                QStringLiteral("%1 frames read, %2 reported").arg(samples.size()).arg(reported)));
+        for (std::uint32_t k = 0; k < samples.size(); ++k)
+            QVERIFY(samples[k] == sampleAt(k));
+        QCOMPARE(r.diagnostics().corrupt_bytes, 0u);
+        qInfo("killed after %ld reported frames; read back %zu (%s)", reported, samples.size(),
+              qPrintable(r.describe()));
+    }
+
+    void writerKilledMidFrame() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("partial.bnrec"));
+        QProcess child;
+        child.start(QStringLiteral(BELTNAV_RECORDING_WRITER_CHILD),
+                    {path, QStringLiteral("partial"), QStringLiteral("1234")});
+        QVERIFY(child.waitForStarted());
+        QByteArray out;
+        while (!out.contains("partial") && child.waitForReadyRead(5000))
+            out += child.readAllStandardOutput();
+        QVERIFY(out.contains("partial"));
+        child.kill();
+        QVERIFY(child.waitForFinished(5000));
+
+        RecordingReader r;
+        QString error;
+        QVERIFY2(r.open(path, &error), qPrintable(error));
+        const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{1234});
+        for (std::uint32_t k = 0; k < samples.size(); ++k)
+            QVERIFY(samples[k] == sampleAt(k));
+        QVERIFY(r.diagnostics().truncated());
+        QCOMPARE(r.diagnostics().truncated_tail_bytes, kSampleFrameBytes / 2);
+        QCOMPARE(r.diagnostics().corrupt_bytes, 0u);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestRecording)
+#include "test_recording.moc"

@@ -1,0 +1,197 @@
+// SerialTransport over a pty pair made here (the test plays the module on the master side):
+// 10 s of 100 Hz samples arrive without a gap, closing the master is a link loss within 1 s,
+// and a new pty behind the same symlink is reconnected to and the stream resumes.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <QElapsedTimer>
+#include <QFile>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <cstdlib>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/serial_ports.h"
+#include "beltnav/device/serial_transport.h"
+#include "test_support.h"
+
+using namespace beltnav::device;
+
+namespace {
+
+// Opens a pty master; returns its fd and the slave's path (-1 on failure).
+int openMaster(QString& slave_path) {
+    const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
+    if (fd < 0)
+        return -1;
+    if (::grantpt(fd) != 0 || ::unlockpt(fd) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    slave_path = QString::fromLocal8Bit(::ptsname(fd));
+    return fd;
+}
+
+bool pointLink(const QString& link, const QString& target) {
+    QFile::remove(link);
+    return QFile::link(target, link);
+}
+
+SampleFrame sampleAt(std::uint32_t k) {
+    SampleFrame s;
+    s.sequence = k;
+    s.device_time_us = 10'000ull * k;
+    s.accel_lsb[2] = 250;
+    s.gyro_lsb[0] = static_cast<std::int16_t>(k % 1000);
+    s.temperature_lsb = -13200;
+    return s;
+}
+
+// Writes samples [from, to) into the master at `rate_hz`, in real time.
+void stream(int master, std::uint32_t from, std::uint32_t to, double rate_hz) {
+    const FrameEncoder enc;
+    QElapsedTimer clock;
+    clock.start();
+    for (std::uint32_t k = from; k < to; ++k) {
+        const double due_ms = 1000.0 * (k - from) / rate_hz;
+        while (static_cast<double>(clock.elapsed()) < due_ms)
+            QTest::qWait(1);  // the transport reads in this event loop
+        std::uint8_t frame[kMaxFrameBytes];
+        const std::size_t n = enc.encode(sampleAt(k), frame);
+        QVERIFY(::write(master, frame, n) == static_cast<ssize_t>(n));
+    }
+}
+
+}  // namespace
+
+class TestSerialTransport : public QObject {
+    Q_OBJECT
+  private slots:
+    void streamLossAndReconnectThroughASymlink() {
+        QTemporaryDir dir;
+        const QString link_path = dir.filePath(QStringLiteral("belt0"));
+        QString slave;
+        int master = openMaster(slave);
+        QVERIFY(master >= 0);
+        QVERIFY(pointLink(link_path, slave));
+
+        SerialTransportSettings settings;
+        settings.path = link_path;
+        settings.reconnect_initial_ms = 100;
+        settings.reconnect_max_ms = 400;
+        SerialTransport serial(settings);
+        DeviceLink link;
+        link.setTransport(&serial);
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Open);
+
+        stream(master, 0, 1000, 100.0);  // 10 s at 100 Hz
+        QTRY_COMPARE_WITH_TIMEOUT(link.samples().size(), std::size_t{1000}, 2000);
+        LinkHealth h = link.health();
+        QCOMPARE(h.samples_lost, 0u);
+        QCOMPARE(h.crc_errors, 0u);
+        QCOMPARE(h.bytes_skipped, 0u);
+        for (std::uint32_t k = 0; k < 1000; ++k)
+            QCOMPARE(link.samples()[k].sequence, k);
+        BELTNAV_COMPARE_NEAR(h.rate_device_hz, 100.0, 1e-6);
+        qInfo("arrival rate %.1f Hz over the last second", h.rate_arrival_hz);
+
+        // The module goes away: reported as a link loss well before the 2 s silence watchdog.
+        QSignalSpy lost(&serial, &Transport::linkLost);
+        ::close(master);
+        QTRY_COMPARE_WITH_TIMEOUT(lost.count(), 1, 1000);
+        QCOMPARE(serial.diagnostics().losses_on_error, 1);
+        QCOMPARE(serial.diagnostics().losses_on_silence, 0);
+        QCOMPARE(serial.state(), Transport::State::Reconnecting);
+        qInfo("loss reported as: %s", qPrintable(lost[0][0].toString()));
+
+        // Retries fail while the symlink points at nothing; then a new module appears there.
+        QTest::qWait(500);
+        QCOMPARE(serial.state(), Transport::State::Reconnecting);
+        QVERIFY(serial.diagnostics().open_attempts >= 3);
+        master = openMaster(slave);
+        QVERIFY(master >= 0);
+        QVERIFY(pointLink(link_path, slave));
+        QTRY_COMPARE_WITH_TIMEOUT(serial.state(), Transport::State::Open, 2000);
+        QCOMPARE(serial.reconnects(), 1);
+
+        // The module kept counting while away: 100 samples are lost, the rest resume.
+        stream(master, 1100, 1300, 100.0);
+        QTRY_COMPARE_WITH_TIMEOUT(link.samples().size(), std::size_t{1200}, 2000);
+        h = link.health();
+        QCOMPARE(h.samples_lost, 100u);
+        QCOMPARE(h.link_losses, 1u);
+        QCOMPARE(h.reconnects, 1);
+        QCOMPARE(link.samples()[1000].sequence, 1100u);
+        QCOMPARE(link.samples()[1000].raw.t_s, 11.0);
+
+        // Host commands reach the module side.
+        link.getInfo();
+        ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+        QByteArray got;
+        auto drain = [&] {
+            char buf[64];
+            for (ssize_t n; (n = ::read(master, buf, sizeof buf)) > 0;)
+                got.append(buf, n);
+            return got.size();
+        };
+        const std::vector<std::uint8_t> expected = FrameEncoder().frame(GetInfo{});
+        QTRY_VERIFY_WITH_TIMEOUT(drain() >= 8, 1000);
+        QCOMPARE(got, QByteArray(reinterpret_cast<const char*>(expected.data()), 8));
+        serial.close();
+        QCOMPARE(serial.state(), Transport::State::Closed);
+        ::close(master);
+    }
+
+    void silenceWatchdog() {
+        QString slave;
+        const int master = openMaster(slave);
+        QVERIFY(master >= 0);
+        SerialTransportSettings settings;
+        settings.path = slave;
+        settings.silence_timeout_ms = 300;
+        settings.reconnect = false;
+        SerialTransport serial(settings);
+        QSignalSpy lost(&serial, &Transport::linkLost);
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Open);
+        QTest::qWait(500);
+        QCOMPARE(lost.count(), 0);  // silent before any byte: an idle module, not a loss
+        stream(master, 0, 5, 1000.0);
+        QTRY_COMPARE_WITH_TIMEOUT(lost.count(), 1, 2000);
+        QCOMPARE(serial.diagnostics().losses_on_silence, 1);
+        QCOMPARE(serial.state(), Transport::State::Failed);
+        ::close(master);
+    }
+
+    void badPathFailsFast() {
+        SerialTransportSettings settings;
+        settings.path = QStringLiteral("/nonexistent/ttyBELT");
+        SerialTransport serial(settings);
+        QSignalSpy errors(&serial, &Transport::errorOccurred);
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Failed);
+        QCOMPARE(errors.count(), 1);
+        QVERIFY(serial.lastError().contains(settings.path));
+    }
+
+    void portListIncludesRfcomm() {
+        QTemporaryDir dir;
+        QFile f(dir.filePath(QStringLiteral("rfcomm3")));
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.close();
+        const auto ports = availableSerialPorts(dir.path());
+        const auto it = std::find_if(ports.begin(), ports.end(), [&](const SerialPortEntry& e) {
+            return e.path == dir.filePath(QStringLiteral("rfcomm3"));
+        });
+        QVERIFY(it != ports.end());
+        QVERIFY(!it->listed_by_qt);
+        QVERIFY(it->description.contains(QStringLiteral("rfcomm")));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestSerialTransport)
+#include "test_serial_transport.moc"
