@@ -1,37 +1,106 @@
 // Workstation wiring.
 #include "workstation.h"
 
+#include <QAction>
 #include <QDir>
+#include <QFileDialog>
 #include <QFileInfo>
+#include <QMessageBox>
 #include <QPixmap>
+#include <QSettings>
+#include <QTabWidget>
 
 #include "beltnav/device/device_link.h"
+#include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
 #include "beltnav/device/virtual_transport.h"
+#include "beltnav/widgets/calibration_wizard.h"
+#include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/main_window.h"
 
 namespace beltnav::app {
+
+namespace {
+constexpr auto kLastPortKey = "connection/lastPort";
+constexpr auto kCalibrationKey = "calibration/current";
+}  // namespace
 
 Workstation::Workstation(const Options& options, QObject* parent)
     : QObject(parent),
       options_(options),
       window_(std::make_unique<widgets::MainWindow>()),
       link_(std::make_unique<device::DeviceLink>()) {
+    // The calibration in effect survives restarts as its file; a bad stored one is ignored.
+    {
+        QSettings settings;
+        const QByteArray stored = settings.value(QLatin1String(kCalibrationKey)).toByteArray();
+        if (!stored.isEmpty()) {
+            QString error;
+            if (auto file = device::parseCalibrationFile(stored, &error)) {
+                calibration_file_ = *file;
+                calibration_ = file->calibration;
+            }
+        }
+    }
+
+    connection_panel_ = new widgets::ConnectionPanel;
+    window_->addDock(connection_panel_, tr("Connection"), QStringLiteral("connectionDock"),
+                     Qt::LeftDockWidgetArea);
+    connect(connection_panel_, &widgets::ConnectionPanel::connectRequested, this,
+            &Workstation::connectTo);
+    connect(connection_panel_, &widgets::ConnectionPanel::disconnectRequested, this,
+            &Workstation::disconnectLink);
+    connect(connection_panel_, &widgets::ConnectionPanel::refreshRequested, this,
+            &Workstation::refreshPorts);
+    const auto& actions = window_->actions();
+    connect(actions.connect, &QAction::triggered, this,
+            [this] { connectTo(connection_panel_->selectedPort()); });
+    connect(actions.disconnect, &QAction::triggered, this, &Workstation::disconnectLink);
+    connect(actions.use_virtual, &QAction::triggered, this,
+            [this] { connectTo(widgets::ConnectionPanel::virtualPort()); });
+    connect(actions.import_calibration, &QAction::triggered, this, &Workstation::importCalibration);
+    connect(actions.export_calibration, &QAction::triggered, this, &Workstation::exportCalibration);
+
+    wizard_ = new widgets::CalibrationWizard(options_.wizard);
+    wizard_->setPreviousCalibration(calibration_file_);
+    calibrate_page_ = window_->addPage(wizard_, tr("Calibrate"));
+    connect(wizard_, &widgets::CalibrationWizard::calibrationAccepted, this,
+            &Workstation::setCalibrationFile);
+    connect(wizard_, &widgets::CalibrationWizard::activity, window_.get(),
+            &widgets::MainWindow::setActivity);
+    connect(this, &Workstation::transportChanged, this, [this](device::Transport* t) {
+        wizard_->setLink(link_.get(), t && t->kind() == QLatin1String("virtual"));
+    });
+
     connect(link_.get(), &device::DeviceLink::healthUpdated, this,
             [this](const device::LinkHealth&) { updateLinkStatus(); });
+    connect(link_.get(), &device::DeviceLink::stateChanged, this,
+            [this](device::Transport::State) { updateLinkStatus(); });
+    connect(link_.get(), &device::DeviceLink::deviceInfoReceived, this,
+            [this](const device::DeviceInfo& info) { connection_panel_->setDeviceInfo(info); });
 
     // BEGIN walk page
     // END walk page
 
     window_->restoreWindowState();
+    refreshPorts();
 
-    if (!options_.port.isEmpty() && !options_.force_virtual) {
-        device::SerialTransportSettings serial;
-        serial.path = options_.port;
-        useTransport(std::make_unique<device::SerialTransport>(serial));
-    } else {
-        useTransport(std::make_unique<device::VirtualTransport>());
+    // Hardware when asked for or remembered and present; otherwise the virtual module.
+    QString port;
+    if (!options_.force_virtual) {
+        port = options_.port;
+        if (port.isEmpty()) {
+            const QString last = QSettings().value(QLatin1String(kLastPortKey)).toString();
+            for (const auto& p : device::availableSerialPorts())
+                if (p.path == last)
+                    port = last;
+        }
     }
+    if (port.isEmpty())
+        port = widgets::ConnectionPanel::virtualPort();
+    connectTo(port);
+    if (options_.page == QLatin1String("calibrate") && calibrate_page_ >= 0)
+        window_->showPage(calibrate_page_);
 }
 
 Workstation::~Workstation() {
@@ -49,7 +118,16 @@ bool Workstation::saveScreenshot(const QString& path) const {
 }
 
 void Workstation::setCalibration(const core::Calibration& calibration) {
-    calibration_ = calibration;
+    device::CalibrationFile file = calibration_file_;
+    file.calibration = calibration;
+    setCalibrationFile(file);
+}
+
+void Workstation::setCalibrationFile(const device::CalibrationFile& file) {
+    calibration_file_ = file;
+    calibration_ = file.calibration;
+    if (calibration_.validate().empty())
+        QSettings().setValue(QLatin1String(kCalibrationKey), device::toJson(file, true));
     emit calibrationChanged(calibration_);
 }
 
@@ -61,18 +139,98 @@ void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
     transport_->open();
     link_->getInfo();
     link_->startStreaming();
+    connection_panel_->setDeviceInfo(link_->deviceInfo());
     updateLinkStatus();
+}
+
+void Workstation::connectTo(const QString& port) {
+    const QString chosen = port.trimmed();
+    if (chosen.isEmpty() || chosen == widgets::ConnectionPanel::virtualPort()) {
+        useTransport(std::make_unique<device::VirtualTransport>());
+        connection_panel_->setSelectedPort(widgets::ConnectionPanel::virtualPort());
+        QSettings().remove(QLatin1String(kLastPortKey));
+        return;
+    }
+    device::SerialTransportSettings serial;
+    serial.path = chosen;
+    useTransport(std::make_unique<device::SerialTransport>(serial));
+    connection_panel_->setSelectedPort(chosen);
+    QSettings().setValue(QLatin1String(kLastPortKey), chosen);
+}
+
+void Workstation::disconnectLink() {
+    if (transport_)
+        transport_->close();
+    updateLinkStatus();
+}
+
+void Workstation::refreshPorts() {
+    connection_panel_->setPorts(device::availableSerialPorts());
 }
 
 void Workstation::updateLinkStatus() {
     const device::LinkHealth h = link_->health();
     const bool open = h.state == device::Transport::State::Open;
-    QString text = transport_ ? transport_->description() : tr("No link");
+    const QString description = transport_ ? transport_->description() : tr("No link");
+    QString text = description;
     if (open)
         text += tr(" · %1 Hz · lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost);
     else
         text += tr(" · not connected");
     window_->setLinkStatus(text, open);
+    connection_panel_->setConnection(description, h.state);
+    connection_panel_->setHealth(h);
+}
+
+bool Workstation::importCalibrationFrom(const QString& path, QString* error) {
+    QString why;
+    const auto file = device::readCalibrationFile(path, &why);
+    if (!file) {
+        window_->setActivity(tr("%1 not imported: %2").arg(QFileInfo(path).fileName(), why));
+        if (error)
+            *error = why;
+        return false;
+    }
+    setCalibrationFile(*file);
+    wizard_->setPreviousCalibration(*file);
+    window_->setActivity(tr("Calibration imported from %1").arg(QFileInfo(path).fileName()));
+    return true;
+}
+
+void Workstation::importCalibration() {
+    const QString path = QFileDialog::getOpenFileName(window_.get(), tr("Import calibration"),
+                                                      QString(), tr("Calibration files (*.json)"));
+    if (path.isEmpty())
+        return;
+    QString error;
+    if (!importCalibrationFrom(path, &error))
+        QMessageBox::warning(window_.get(), tr("Import calibration"),
+                             tr("%1 was not imported: %2.\nThe current calibration is unchanged.")
+                                 .arg(QFileInfo(path).fileName(), error));
+}
+
+void Workstation::exportCalibration() {
+    const QString path = QFileDialog::getSaveFileName(window_.get(), tr("Export calibration"),
+                                                      QStringLiteral("calibration.json"),
+                                                      tr("Calibration files (*.json)"));
+    if (path.isEmpty())
+        return;
+    QString error;
+    // A fresh wizard result is exported with its report; otherwise the file in effect.
+    bool ok = false;
+    if (wizard_->solution()) {
+        ok = wizard_->exportTo(path, &error);
+        const QString report = QFileInfo(path).path() + QLatin1Char('/') +
+                               QFileInfo(path).completeBaseName() + QStringLiteral("-report.pdf");
+        if (ok)
+            wizard_->saveReport(report, &error);
+    } else {
+        ok = device::writeCalibrationFile(path, calibration_file_, &error);
+    }
+    if (!ok)
+        QMessageBox::warning(window_.get(), tr("Export calibration"), error);
+    else
+        window_->setActivity(tr("Calibration exported to %1").arg(QFileInfo(path).fileName()));
 }
 
 }  // namespace beltnav::app

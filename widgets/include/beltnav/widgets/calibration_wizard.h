@@ -1,0 +1,165 @@
+// The guided calibration page: one page per step (temperature, six poses, rate table,
+// results, verify, save), any step can be redone. The capture logic is
+// device::CalibrationCapture; this view feeds it the link's samples on a ~30 Hz timer, shows
+// its state, and on the virtual module places the module for the operator (SimCommands).
+#pragma once
+
+#include <QWidget>
+#include <deque>
+#include <optional>
+
+#include "beltnav/device/calibration_capture.h"
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/sim_commands.h"
+
+class QCustomPlot;
+class QLabel;
+class QLineEdit;
+class QListWidget;
+class QProgressBar;
+class QPushButton;
+class QDoubleSpinBox;
+class QStackedWidget;
+class QTableWidget;
+class QTextBrowser;
+class QTimer;
+
+namespace beltnav::widgets {
+
+class PosePicture;
+class StillnessMeter;
+
+struct CalibrationWizardSettings {
+    device::CalibrationCaptureSettings capture;
+    double warmup_duration_s = 1200.0;  ///< default of the temperature step
+    // What the wizard asks of the virtual module's warm-up.
+    double sim_ambient_degc = 22.0;
+    double sim_operating_degc = 35.0;
+    double sim_time_constant_s = 600.0;
+    int refresh_ms = 33;  ///< UI and capture pump period
+};
+
+class CalibrationWizard : public QWidget {
+    Q_OBJECT
+  public:
+    enum Step { kTemperature, kPoses, kRateTable, kResults, kVerify, kSave, kStepCount };
+
+    explicit CalibrationWizard(const CalibrationWizardSettings& settings = {},
+                               QWidget* parent = nullptr);
+    ~CalibrationWizard() override;
+
+    /// The link observed (not owned). `is_virtual`: the wizard places the module itself.
+    void setLink(device::DeviceLink* link, bool is_virtual);
+    /// The calibration in effect before this session (for the difference).
+    void setPreviousCalibration(const device::CalibrationFile& file);
+
+    void showStep(int step);
+    int currentStep() const;
+    QWidget* page(int step) const;
+
+    // Operator actions (the buttons call these; tests may too).
+    void startTemperature();
+    void stopTemperature();
+    void skipTemperature();
+    void capturePose(int pose);
+    /// Virtual module: every pose not captured yet, in turn. Hardware: the detected pose.
+    void captureAllPoses();
+    void captureRest();
+    void captureRate(int step);
+    /// Rest, then every step of the table, in turn.
+    void runRateTable();
+    void computeResults();
+    void verifyPose(int pose);
+    void verifyAllPoses();
+    bool exportTo(const QString& path, QString* error);
+    bool saveReport(const QString& path, QString* error);
+    void storeOnDevice();
+    /// Makes the new calibration the one in effect (calibrationAccepted).
+    void applyCalibration();
+
+    device::CalibrationCapture& capture() { return capture_; }
+    const std::optional<device::CalibrationSolution>& solution() const { return solution_; }
+    /// The file the Save step writes (valid once results exist).
+    device::CalibrationFile resultFile() const;
+    /// True while a capture or a queue of them runs.
+    bool busy() const;
+    /// The status line of a step's page ("refused: motion ..."), for tests.
+    QString statusText(int step) const;
+    QTableWidget* rateTable() const { return rate_table_; }
+    QLineEdit* operatorEdit() const { return operator_edit_; }
+    QDoubleSpinBox* warmupMinutes() const { return warmup_minutes_; }
+
+  signals:
+    void calibrationAccepted(const beltnav::device::CalibrationFile& file);
+    void activity(const QString& text);
+
+  private:
+    struct Job {
+        device::CaptureKind kind = device::CaptureKind::None;
+        int target = -1;
+    };
+
+    QWidget* buildTemperaturePage();
+    QWidget* buildPosesPage();
+    QWidget* buildRatePage();
+    QWidget* buildResultsPage();
+    QWidget* buildVerifyPage();
+    QWidget* buildSavePage();
+    void pump();
+    void refresh();
+    void startJob(const Job& job);
+    void jobEnded();
+    void readRateTable();
+    void fillRateTable();
+    void sendSim(const device::SimCommandMessage& command);
+    void placeForJob(const Job& job);
+    void updateTemperaturePlot();
+    void updateResults();
+    void setStatus(int step, const QString& text, bool error = false);
+
+    CalibrationWizardSettings settings_;
+    device::CalibrationCapture capture_;
+    device::DeviceLink* link_ = nullptr;
+    bool virtual_ = false;
+    std::size_t next_sample_ = 0;
+    int seen_finished_ = 0;
+    std::deque<Job> queue_;
+    Job running_;
+    std::optional<device::CalibrationSolution> solution_;
+    device::CalibrationFile previous_;
+    QTimer* timer_ = nullptr;
+
+    QListWidget* steps_ = nullptr;
+    QStackedWidget* stack_ = nullptr;
+    QPushButton* back_ = nullptr;
+    QPushButton* next_ = nullptr;
+    QLabel* status_[kStepCount] = {};
+    QProgressBar* progress_[kStepCount] = {};
+
+    // Temperature.
+    QDoubleSpinBox* warmup_minutes_ = nullptr;
+    QLabel* temperature_live_ = nullptr;
+    QLabel* temperature_warning_ = nullptr;
+    QCustomPlot* temperature_plot_ = nullptr;
+    std::size_t plotted_blocks_ = 0;
+    // Poses.
+    PosePicture* pictures_[6] = {};
+    QLabel* pose_labels_[6] = {};
+    StillnessMeter* meter_ = nullptr;
+    QLabel* detected_label_ = nullptr;
+    // Rate table.
+    QTableWidget* rate_table_ = nullptr;
+    QLabel* rest_label_ = nullptr;
+    // Results.
+    QTextBrowser* results_view_ = nullptr;
+    QLabel* verdict_label_ = nullptr;
+    // Verify.
+    QTableWidget* verify_table_ = nullptr;
+    QLabel* verify_live_ = nullptr;
+    // Save.
+    QLineEdit* operator_edit_ = nullptr;
+    QLabel* save_summary_ = nullptr;
+};
+
+}  // namespace beltnav::widgets

@@ -1,0 +1,60 @@
+// The connection dock: choose the virtual module, a serial port found on the system (rfcomm,
+// USB) or type any path; connect and disconnect; live link health and device information.
+#pragma once
+
+#include <QWidget>
+#include <optional>
+#include <vector>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/serial_ports.h"
+
+class QComboBox;
+class QLabel;
+class QPushButton;
+
+namespace beltnav::widgets {
+
+class LinkHealthView;
+
+class ConnectionPanel : public QWidget {
+    Q_OBJECT
+  public:
+    /// The port value meaning "the virtual belt module".
+    static QString virtualPort() { return QStringLiteral("virtual"); }
+
+    explicit ConnectionPanel(QWidget* parent = nullptr);
+
+    /// Lists the virtual module first, then `ports`; keeps a typed path.
+    void setPorts(const std::vector<device::SerialPortEntry>& ports);
+    /// Selects `port` (virtualPort() or a path; an unknown path is typed in).
+    void setSelectedPort(const QString& port);
+    /// The chosen port: virtualPort() or the path shown or typed.
+    QString selectedPort() const;
+
+    /// What the link is connected to now ("Virtual belt module", a path) and whether open.
+    void setConnection(const QString& description, device::Transport::State state);
+    void setHealth(const device::LinkHealth& health);
+    void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
+
+    QComboBox* portCombo() const { return port_combo_; }
+    QPushButton* connectButton() const { return connect_button_; }
+    QPushButton* disconnectButton() const { return disconnect_button_; }
+    QPushButton* refreshButton() const { return refresh_button_; }
+    LinkHealthView* healthView() const { return health_view_; }
+
+  signals:
+    void connectRequested(const QString& port);
+    void disconnectRequested();
+    void refreshRequested();
+
+  private:
+    QComboBox* port_combo_ = nullptr;
+    QPushButton* refresh_button_ = nullptr;
+    QPushButton* connect_button_ = nullptr;
+    QPushButton* disconnect_button_ = nullptr;
+    QLabel* connection_label_ = nullptr;
+    LinkHealthView* health_view_ = nullptr;
+};
+
+}  // namespace beltnav::widgets

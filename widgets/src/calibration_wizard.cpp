@@ -1,0 +1,1100 @@
+// Calibration wizard pages and their wiring to CalibrationCapture.
+#include "beltnav/widgets/calibration_wizard.h"
+
+#include <qcustomplot.h>
+
+#include <QBuffer>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QFileInfo>
+#include <QFontDatabase>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QImage>
+#include <QLabel>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QPrinter>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QStackedWidget>
+#include <QTableWidget>
+#include <QTextBrowser>
+#include <QTextDocument>
+#include <QTimer>
+#include <QUrl>
+#include <QVBoxLayout>
+#include <algorithm>
+
+#include "beltnav/device/calibration_report.h"
+#include "beltnav/device/sim_commands.h"
+#include "beltnav/widgets/pose_picture.h"
+#include "beltnav/widgets/stillness_meter.h"
+
+namespace beltnav::widgets {
+
+namespace {
+
+using device::CaptureKind;
+using device::CaptureState;
+constexpr double kMg = 1000.0 / core::kStandardGravity_mps2;
+const char* const kPoseNames[] = {"+X up", "−X up", "+Y up", "−Y up", "+Z up", "−Z up"};
+const char* const kAxisNames[] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+const QColor kAxisColours[] = {QColor(0xc6, 0x28, 0x28), QColor(0x2e, 0x7d, 0x32),
+                               QColor(0x15, 0x65, 0xc0)};
+
+QLabel* makeStatus(QWidget* parent) {
+    auto* l = new QLabel(parent);
+    l->setWordWrap(true);
+    l->setMinimumHeight(22);
+    return l;
+}
+
+QLabel* makeIntro(const QString& text, QWidget* parent) {
+    auto* l = new QLabel(text, parent);
+    l->setWordWrap(true);
+    l->setStyleSheet(QStringLiteral("QLabel { color: #4a5a6a; }"));
+    return l;
+}
+
+QFont monospace() {
+    return QFontDatabase::systemFont(QFontDatabase::FixedFont);
+}
+
+}  // namespace
+
+CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, QWidget* parent)
+    : QWidget(parent), settings_(settings), capture_(settings.capture) {
+    setObjectName(QStringLiteral("calibrationWizard"));
+    auto* outer = new QHBoxLayout(this);
+    outer->setContentsMargins(12, 12, 12, 12);
+    outer->setSpacing(12);
+
+    steps_ = new QListWidget(this);
+    steps_->setObjectName(QStringLiteral("calibrationSteps"));
+    const QString names[] = {tr("1  Temperature"), tr("2  Six poses"), tr("3  Rate table"),
+                             tr("4  Results"),     tr("5  Verify"),    tr("6  Save")};
+    for (const QString& n : names)
+        steps_->addItem(n);
+    steps_->setFixedWidth(170);
+    steps_->setSpacing(3);
+    outer->addWidget(steps_);
+
+    auto* right = new QVBoxLayout;
+    stack_ = new QStackedWidget(this);
+    stack_->addWidget(buildTemperaturePage());
+    stack_->addWidget(buildPosesPage());
+    stack_->addWidget(buildRatePage());
+    stack_->addWidget(buildResultsPage());
+    stack_->addWidget(buildVerifyPage());
+    stack_->addWidget(buildSavePage());
+    right->addWidget(stack_, 1);
+    auto* nav = new QHBoxLayout;
+    nav->addStretch(1);
+    back_ = new QPushButton(tr("◀ Back"), this);
+    next_ = new QPushButton(tr("Next ▶"), this);
+    nav->addWidget(back_);
+    nav->addWidget(next_);
+    right->addLayout(nav);
+    outer->addLayout(right, 1);
+
+    connect(steps_, &QListWidget::currentRowChanged, stack_, &QStackedWidget::setCurrentIndex);
+    connect(steps_, &QListWidget::currentRowChanged, this, [this](int row) {
+        back_->setEnabled(row > 0);
+        next_->setEnabled(row < kStepCount - 1);
+    });
+    connect(back_, &QPushButton::clicked, this, [this] { showStep(currentStep() - 1); });
+    connect(next_, &QPushButton::clicked, this, [this] { showStep(currentStep() + 1); });
+    steps_->setCurrentRow(0);
+
+    timer_ = new QTimer(this);
+    timer_->setInterval(settings_.refresh_ms);
+    connect(timer_, &QTimer::timeout, this, [this] {
+        pump();
+        refresh();
+    });
+    timer_->start();
+}
+
+CalibrationWizard::~CalibrationWizard() = default;
+
+void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
+    if (link_)
+        disconnect(link_, nullptr, this, nullptr);
+    link_ = link;
+    virtual_ = is_virtual;
+    next_sample_ = link_ ? link_->samples().size() : 0;
+    if (!link_)
+        return;
+    // Samples before a loss belong before the pause: drain them first.
+    connect(link_, &device::DeviceLink::linkLost, this, [this](const QString& reason) {
+        pump();
+        capture_.linkLost();
+        emit activity(tr("Link lost (%1): capture paused").arg(reason));
+    });
+    connect(link_, &device::DeviceLink::stateChanged, this, [this](device::Transport::State s) {
+        if (s == device::Transport::State::Open) {
+            pump();
+            capture_.linkRestored();
+        }
+    });
+}
+
+void CalibrationWizard::setPreviousCalibration(const device::CalibrationFile& file) {
+    previous_ = file;
+}
+
+void CalibrationWizard::showStep(int step) {
+    if (step >= 0 && step < kStepCount)
+        steps_->setCurrentRow(step);
+}
+
+int CalibrationWizard::currentStep() const {
+    return steps_->currentRow();
+}
+
+QWidget* CalibrationWizard::page(int step) const {
+    return stack_->widget(step);
+}
+
+QString CalibrationWizard::statusText(int step) const {
+    return step >= 0 && step < kStepCount && status_[step] ? status_[step]->text() : QString();
+}
+
+void CalibrationWizard::setStatus(int step, const QString& text, bool error) {
+    status_[step]->setText(text);
+    status_[step]->setStyleSheet(error ? QStringLiteral("QLabel { color: #b3261e; }")
+                                       : QStringLiteral("QLabel { color: #1f2a36; }"));
+}
+
+// ---------------------------------------------------------------- pages
+
+QWidget* CalibrationWizard::buildTemperaturePage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("temperaturePage"));
+    auto* l = new QVBoxLayout(page);
+    l->addWidget(makeIntro(
+        tr("Leave the module at rest while it warms up. The bias of each axis is fitted "
+           "against the die temperature with a 2nd-order curve. Accept once the span is wide "
+           "enough (at least %1 °C), or skip: then only a constant bias is calibrated.")
+            .arg(settings_.capture.min_temperature_span_degc, 0, 'f', 0),
+        page));
+    auto* box = new QGroupBox(tr("Warm-up capture"), page);
+    auto* row = new QHBoxLayout(box);
+    row->addWidget(new QLabel(tr("Duration"), box));
+    warmup_minutes_ = new QDoubleSpinBox(box);
+    warmup_minutes_->setObjectName(QStringLiteral("warmupMinutes"));
+    warmup_minutes_->setRange(0.1, 240.0);
+    warmup_minutes_->setDecimals(1);
+    warmup_minutes_->setSuffix(tr(" min"));
+    warmup_minutes_->setValue(settings_.warmup_duration_s / 60.0);
+    row->addWidget(warmup_minutes_);
+    auto* start = new QPushButton(tr("Start warm-up"), box);
+    start->setObjectName(QStringLiteral("startTemperature"));
+    auto* stop = new QPushButton(tr("Stop and accept"), box);
+    stop->setObjectName(QStringLiteral("stopTemperature"));
+    auto* skip = new QPushButton(tr("Skip (bias only)"), box);
+    skip->setObjectName(QStringLiteral("skipTemperature"));
+    row->addWidget(start);
+    row->addWidget(stop);
+    row->addWidget(skip);
+    row->addStretch(1);
+    temperature_live_ = new QLabel(box);
+    temperature_live_->setFont(monospace());
+    row->addWidget(temperature_live_);
+    l->addWidget(box);
+    progress_[kTemperature] = new QProgressBar(page);
+    l->addWidget(progress_[kTemperature]);
+    status_[kTemperature] = makeStatus(page);
+    l->addWidget(status_[kTemperature]);
+    temperature_warning_ = new QLabel(page);
+    temperature_warning_->setWordWrap(true);
+    temperature_warning_->setStyleSheet(
+        QStringLiteral("QLabel { background: #fff4ce; color: #5c4400; border: 1px solid #e0c060; "
+                       "border-radius: 4px; padding: 6px; }"));
+    temperature_warning_->hide();
+    l->addWidget(temperature_warning_);
+
+    temperature_plot_ = new QCustomPlot(page);
+    temperature_plot_->setObjectName(QStringLiteral("temperaturePlot"));
+    temperature_plot_->setMinimumHeight(260);
+    temperature_plot_->xAxis->setLabel(tr("Die temperature (°C)"));
+    temperature_plot_->yAxis->setLabel(tr("Gyro bias at rest (°/s)"));
+    temperature_plot_->legend->setVisible(true);
+    temperature_plot_->axisRect()->insetLayout()->setInsetAlignment(0,
+                                                                    Qt::AlignTop | Qt::AlignRight);
+    for (int axis = 0; axis < 3; ++axis) {
+        QCPGraph* g = temperature_plot_->addGraph();
+        g->setName(tr("%1 measured").arg(QChar(u'x' + axis)));
+        g->setLineStyle(QCPGraph::lsNone);
+        g->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDisc, kAxisColours[axis], 4));
+        g->setAdaptiveSampling(true);
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+        QCPGraph* g = temperature_plot_->addGraph();
+        g->setName(tr("%1 fit").arg(QChar(u'x' + axis)));
+        g->setPen(QPen(kAxisColours[axis].darker(130), 2));
+    }
+    temperature_plot_->xAxis->setRange(20, 40);
+    temperature_plot_->yAxis->setRange(-5, 5);
+    l->addWidget(temperature_plot_, 1);
+
+    connect(start, &QPushButton::clicked, this, &CalibrationWizard::startTemperature);
+    connect(stop, &QPushButton::clicked, this, &CalibrationWizard::stopTemperature);
+    connect(skip, &QPushButton::clicked, this, &CalibrationWizard::skipTemperature);
+    setStatus(kTemperature, tr("Not captured yet."));
+    return page;
+}
+
+QWidget* CalibrationWizard::buildPosesPage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("posesPage"));
+    auto* l = new QVBoxLayout(page);
+    l->addWidget(makeIntro(
+        tr("Place the module still with each axis pointing up in turn, in any order. The pose "
+           "the module is in now is framed in blue. A capture with motion or missing samples "
+           "is refused; redo any pose without losing the others."),
+        page));
+    auto* grid_box = new QGroupBox(tr("Poses"), page);
+    auto* grid = new QGridLayout(grid_box);
+    grid->setSpacing(10);
+    for (int i = 0; i < 6; ++i) {
+        auto* cell = new QVBoxLayout;
+        pictures_[i] = new PosePicture(i, grid_box);
+        pictures_[i]->setObjectName(QStringLiteral("posePicture%1").arg(i));
+        cell->addWidget(pictures_[i], 1);
+        pose_labels_[i] = new QLabel(tr("not captured"), grid_box);
+        pose_labels_[i]->setAlignment(Qt::AlignCenter);
+        pose_labels_[i]->setFont(monospace());
+        cell->addWidget(pose_labels_[i]);
+        auto* b = new QPushButton(tr("Capture %1").arg(QString::fromUtf8(kPoseNames[i])), grid_box);
+        b->setObjectName(QStringLiteral("capturePose%1").arg(i));
+        connect(b, &QPushButton::clicked, this, [this, i] { capturePose(i); });
+        cell->addWidget(b);
+        grid->addLayout(cell, i / 3, i % 3);
+    }
+    l->addWidget(grid_box, 1);
+
+    auto* live = new QGroupBox(tr("Now"), page);
+    auto* ll = new QHBoxLayout(live);
+    detected_label_ = new QLabel(live);
+    detected_label_->setFont(monospace());
+    detected_label_->setMinimumWidth(260);
+    ll->addWidget(detected_label_);
+    meter_ = new StillnessMeter(live);
+    ll->addWidget(meter_, 1);
+    auto* all = new QPushButton(tr("Capture remaining poses"), live);
+    all->setObjectName(QStringLiteral("captureAllPoses"));
+    all->setToolTip(tr("On the virtual module the wizard places it in each pose"));
+    connect(all, &QPushButton::clicked, this, &CalibrationWizard::captureAllPoses);
+    ll->addWidget(all);
+    l->addWidget(live);
+    progress_[kPoses] = new QProgressBar(page);
+    l->addWidget(progress_[kPoses]);
+    status_[kPoses] = makeStatus(page);
+    l->addWidget(status_[kPoses]);
+    setStatus(kPoses, tr("No pose captured yet."));
+    return page;
+}
+
+QWidget* CalibrationWizard::buildRatePage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("ratePage"));
+    auto* l = new QVBoxLayout(page);
+    l->addWidget(makeIntro(
+        tr("Capture the gyro bias at rest, then run each plateau of the rate table: the axis "
+           "named points up, the table turns at the rate given (°/s, counter-clockwise seen "
+           "from above is positive). Edit the steps as your table allows."),
+        page));
+    auto* rest_box = new QGroupBox(tr("Bias at rest"), page);
+    auto* rl = new QHBoxLayout(rest_box);
+    auto* rest = new QPushButton(tr("Capture rest"), rest_box);
+    rest->setObjectName(QStringLiteral("captureRest"));
+    connect(rest, &QPushButton::clicked, this, &CalibrationWizard::captureRest);
+    rl->addWidget(rest);
+    rest_label_ = new QLabel(tr("not captured"), rest_box);
+    rest_label_->setFont(monospace());
+    rl->addWidget(rest_label_, 1);
+    l->addWidget(rest_box);
+
+    auto* table_box = new QGroupBox(tr("Rate table steps"), page);
+    auto* tl = new QVBoxLayout(table_box);
+    rate_table_ = new QTableWidget(0, 5, table_box);
+    rate_table_->setObjectName(QStringLiteral("rateSteps"));
+    rate_table_->setHorizontalHeaderLabels({tr("Axis up"), tr("Rate (°/s)"), tr("Duration (s)"),
+                                            tr("Mean reading (°/s)"), tr("Status")});
+    rate_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    rate_table_->verticalHeader()->setDefaultSectionSize(26);
+    fillRateTable();
+    tl->addWidget(rate_table_);
+    auto* buttons = new QHBoxLayout;
+    auto* add = new QPushButton(tr("Add step"), table_box);
+    auto* remove = new QPushButton(tr("Remove step"), table_box);
+    auto* defaults = new QPushButton(tr("Defaults"), table_box);
+    auto* one = new QPushButton(tr("Capture selected"), table_box);
+    one->setObjectName(QStringLiteral("captureRateStep"));
+    auto* all = new QPushButton(tr("Run whole table"), table_box);
+    all->setObjectName(QStringLiteral("runRateTable"));
+    for (auto* b : {add, remove, defaults})
+        buttons->addWidget(b);
+    buttons->addStretch(1);
+    buttons->addWidget(one);
+    buttons->addWidget(all);
+    tl->addLayout(buttons);
+    l->addWidget(table_box, 1);
+    connect(add, &QPushButton::clicked, this, [this] {
+        auto steps = capture_.rateSteps();
+        steps.push_back(device::RatePlateau{});
+        capture_.setRateSteps(steps);
+        fillRateTable();
+    });
+    connect(remove, &QPushButton::clicked, this, [this] {
+        auto steps = capture_.rateSteps();
+        const int row = rate_table_->currentRow();
+        if (row >= 0 && row < static_cast<int>(steps.size())) {
+            steps.erase(steps.begin() + row);
+            capture_.setRateSteps(steps);
+            fillRateTable();
+        }
+    });
+    connect(defaults, &QPushButton::clicked, this, [this] {
+        capture_.setRateSteps(device::defaultRateSteps());
+        fillRateTable();
+    });
+    connect(one, &QPushButton::clicked, this,
+            [this] { captureRate(std::max(0, rate_table_->currentRow())); });
+    connect(all, &QPushButton::clicked, this, &CalibrationWizard::runRateTable);
+    progress_[kRateTable] = new QProgressBar(page);
+    l->addWidget(progress_[kRateTable]);
+    status_[kRateTable] = makeStatus(page);
+    l->addWidget(status_[kRateTable]);
+    setStatus(kRateTable, tr("Not captured yet."));
+    return page;
+}
+
+QWidget* CalibrationWizard::buildResultsPage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("resultsPage"));
+    auto* l = new QVBoxLayout(page);
+    auto* row = new QHBoxLayout;
+    auto* compute = new QPushButton(tr("Compute calibration"), page);
+    compute->setObjectName(QStringLiteral("computeResults"));
+    connect(compute, &QPushButton::clicked, this, &CalibrationWizard::computeResults);
+    row->addWidget(compute);
+    verdict_label_ = new QLabel(tr("Not computed yet."), page);
+    verdict_label_->setObjectName(QStringLiteral("verdictLabel"));
+    verdict_label_->setWordWrap(true);
+    row->addWidget(verdict_label_, 1);
+    l->addLayout(row);
+    results_view_ = new QTextBrowser(page);
+    results_view_->setObjectName(QStringLiteral("resultsView"));
+    l->addWidget(results_view_, 1);
+    progress_[kResults] = nullptr;
+    status_[kResults] = makeStatus(page);
+    l->addWidget(status_[kResults]);
+    return page;
+}
+
+QWidget* CalibrationWizard::buildVerifyPage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("verifyPage"));
+    auto* l = new QVBoxLayout(page);
+    l->addWidget(makeIntro(tr("With the new calibration applied, |a| should read 1 g within a "
+                              "few mg in every pose and the gyro about 0 °/s at rest."),
+                           page));
+    auto* live_box = new QGroupBox(tr("Live, calibrated"), page);
+    auto* ll = new QHBoxLayout(live_box);
+    verify_live_ = new QLabel(tr("compute the results first"), live_box);
+    verify_live_->setFont(monospace());
+    ll->addWidget(verify_live_, 1);
+    auto* all = new QPushButton(tr("Verify all poses"), live_box);
+    all->setObjectName(QStringLiteral("verifyAllPoses"));
+    connect(all, &QPushButton::clicked, this, &CalibrationWizard::verifyAllPoses);
+    ll->addWidget(all);
+    l->addWidget(live_box);
+    verify_table_ = new QTableWidget(6, 4, page);
+    verify_table_->setObjectName(QStringLiteral("verifyTable"));
+    verify_table_->setHorizontalHeaderLabels(
+        {tr("Pose"), tr("|a| (g)"), tr("|a| − 1 g (mg)"), tr("|ω| at rest (°/s)")});
+    verify_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    verify_table_->verticalHeader()->hide();
+    for (int i = 0; i < 6; ++i) {
+        verify_table_->setItem(i, 0, new QTableWidgetItem(QString::fromUtf8(kPoseNames[i])));
+        for (int c = 1; c < 4; ++c) {
+            auto* item = new QTableWidgetItem(QStringLiteral("—"));
+            item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+            item->setFont(monospace());
+            verify_table_->setItem(i, c, item);
+        }
+    }
+    verify_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    l->addWidget(verify_table_, 1);
+    progress_[kVerify] = new QProgressBar(page);
+    l->addWidget(progress_[kVerify]);
+    status_[kVerify] = makeStatus(page);
+    l->addWidget(status_[kVerify]);
+    return page;
+}
+
+QWidget* CalibrationWizard::buildSavePage() {
+    auto* page = new QWidget;
+    page->setObjectName(QStringLiteral("savePage"));
+    auto* l = new QVBoxLayout(page);
+    auto* who = new QGroupBox(tr("Calibration file"), page);
+    auto* wl = new QGridLayout(who);
+    wl->addWidget(new QLabel(tr("Operator"), who), 0, 0);
+    operator_edit_ = new QLineEdit(who);
+    operator_edit_->setObjectName(QStringLiteral("operatorEdit"));
+    operator_edit_->setPlaceholderText(tr("Your name"));
+    wl->addWidget(operator_edit_, 0, 1);
+    save_summary_ = new QLabel(who);
+    save_summary_->setWordWrap(true);
+    save_summary_->setFont(monospace());
+    wl->addWidget(save_summary_, 1, 0, 1, 2);
+    l->addWidget(who);
+    auto* actions = new QGroupBox(tr("Save"), page);
+    auto* al = new QHBoxLayout(actions);
+    auto* apply = new QPushButton(tr("Use this calibration"), actions);
+    apply->setObjectName(QStringLiteral("applyCalibration"));
+    auto* store = new QPushButton(tr("Store on the device"), actions);
+    store->setObjectName(QStringLiteral("storeOnDevice"));
+    al->addWidget(apply);
+    al->addWidget(store);
+    al->addStretch(1);
+    l->addWidget(actions);
+    l->addWidget(makeIntro(tr("Export the file and a printable report with File ▸ Export "
+                              "Calibration, or from here with the buttons of the main window."),
+                           page));
+    l->addStretch(1);
+    connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyCalibration);
+    connect(store, &QPushButton::clicked, this, &CalibrationWizard::storeOnDevice);
+    progress_[kSave] = new QProgressBar(page);
+    l->addWidget(progress_[kSave]);
+    status_[kSave] = makeStatus(page);
+    l->addWidget(status_[kSave]);
+    return page;
+}
+
+// ---------------------------------------------------------------- capture control
+
+void CalibrationWizard::sendSim(const device::SimCommandMessage& command) {
+    if (!link_ || !virtual_)
+        return;
+    const device::SimPayload payload = device::encodeSimCommand(command);
+    link_->sendFrame(device::Message{device::SimCommand{payload.span()}});
+}
+
+void CalibrationWizard::placeForJob(const Job& job) {
+    if (!virtual_)
+        return;
+    switch (job.kind) {
+        case CaptureKind::Pose:
+        case CaptureKind::Verify:
+            sendSim(device::SimSetPose{static_cast<device::CalibrationPose>(job.target)});
+            break;
+        case CaptureKind::Rest:
+            sendSim(device::SimSetPose{device::CalibrationPose::ZUp});
+            break;
+        case CaptureKind::Rate: {
+            const auto& step = capture_.rateSteps()[static_cast<std::size_t>(job.target)];
+            sendSim(device::SimSetRateTable{static_cast<device::CalibrationPose>(step.axis),
+                                            step.rate_dps});
+            break;
+        }
+        case CaptureKind::Temperature:
+            sendSim(device::SimSetPose{device::CalibrationPose::ZUp});
+            sendSim(device::SimStartWarmup{settings_.sim_ambient_degc, settings_.sim_operating_degc,
+                                           settings_.sim_time_constant_s});
+            break;
+        case CaptureKind::None:
+            break;
+    }
+}
+
+void CalibrationWizard::startJob(const Job& job) {
+    pump();
+    running_ = job;
+    placeForJob(job);
+    // Samples already received were taken before the module moved: skip them.
+    if (link_)
+        next_sample_ = link_->samples().size();
+    switch (job.kind) {
+        case CaptureKind::Temperature:
+            capture_.startTemperature(warmup_minutes_->value() * 60.0);
+            break;
+        case CaptureKind::Pose:
+            capture_.startPose(static_cast<core::AxisPose>(job.target));
+            break;
+        case CaptureKind::Rest:
+            capture_.startRest();
+            break;
+        case CaptureKind::Rate:
+            capture_.startRate(job.target);
+            break;
+        case CaptureKind::Verify:
+            if (solution_)
+                capture_.startVerify(static_cast<core::AxisPose>(job.target),
+                                     solution_->calibration);
+            break;
+        case CaptureKind::None:
+            break;
+    }
+    seen_finished_ = capture_.finishedCount();
+}
+
+bool CalibrationWizard::busy() const {
+    const CaptureState s = capture_.state();
+    return !queue_.empty() || s == CaptureState::Settling || s == CaptureState::Capturing ||
+           s == CaptureState::Paused;
+}
+
+void CalibrationWizard::startTemperature() {
+    queue_.clear();
+    capture_.clearTemperature();
+    plotted_blocks_ = 0;
+    for (int g = 0; g < 6; ++g)
+        temperature_plot_->graph(g)->data()->clear();
+    temperature_warning_->hide();
+    startJob({CaptureKind::Temperature, -1});
+}
+
+void CalibrationWizard::stopTemperature() {
+    if (capture_.kind() == CaptureKind::Temperature)
+        capture_.cancel();
+}
+
+void CalibrationWizard::skipTemperature() {
+    if (capture_.kind() == CaptureKind::Temperature && busy())
+        capture_.cancel();
+    capture_.setTemperatureSkipped(true);
+    temperature_warning_->setText(
+        tr("⚠ Temperature step skipped: only a constant bias will be calibrated, valid near "
+           "the temperature of the other captures."));
+    temperature_warning_->show();
+    setStatus(kTemperature, tr("Skipped."));
+}
+
+void CalibrationWizard::capturePose(int pose) {
+    queue_.clear();
+    capture_.clearPose(static_cast<core::AxisPose>(pose));
+    startJob({CaptureKind::Pose, pose});
+}
+
+void CalibrationWizard::captureAllPoses() {
+    queue_.clear();
+    if (virtual_) {
+        for (int i = 0; i < 6; ++i)
+            if (!capture_.poses()[static_cast<std::size_t>(i)].valid)
+                queue_.push_back({CaptureKind::Pose, i});
+    } else {
+        const core::PoseEstimate est = capture_.livePose();
+        if (est.valid)
+            queue_.push_back({CaptureKind::Pose, static_cast<int>(est.pose)});
+    }
+    if (!queue_.empty()) {
+        const Job j = queue_.front();
+        queue_.pop_front();
+        startJob(j);
+    }
+}
+
+void CalibrationWizard::captureRest() {
+    queue_.clear();
+    startJob({CaptureKind::Rest, -1});
+}
+
+void CalibrationWizard::captureRate(int step) {
+    readRateTable();
+    queue_.clear();
+    startJob({CaptureKind::Rate, step});
+}
+
+void CalibrationWizard::runRateTable() {
+    readRateTable();
+    queue_.clear();
+    for (int i = 0; i < static_cast<int>(capture_.rateSteps().size()); ++i)
+        queue_.push_back({CaptureKind::Rate, i});
+    startJob({CaptureKind::Rest, -1});
+}
+
+void CalibrationWizard::verifyPose(int pose) {
+    if (!solution_)
+        computeResults();
+    queue_.clear();
+    startJob({CaptureKind::Verify, pose});
+}
+
+void CalibrationWizard::verifyAllPoses() {
+    if (!solution_)
+        computeResults();
+    queue_.clear();
+    if (virtual_) {
+        for (int i = 1; i < 6; ++i)
+            queue_.push_back({CaptureKind::Verify, i});
+        startJob({CaptureKind::Verify, 0});
+    } else {
+        const core::PoseEstimate est = capture_.livePose();
+        startJob({CaptureKind::Verify, est.valid ? static_cast<int>(est.pose) : 4});
+    }
+}
+
+void CalibrationWizard::jobEnded() {
+    const CaptureState s = capture_.state();
+    const int step = running_.kind == CaptureKind::Temperature ? kTemperature
+                     : running_.kind == CaptureKind::Pose      ? kPoses
+                     : running_.kind == CaptureKind::Verify    ? kVerify
+                                                               : kRateTable;
+    const QString what = running_.kind == CaptureKind::Pose || running_.kind == CaptureKind::Verify
+                             ? QString::fromUtf8(kPoseNames[running_.target])
+                         : running_.kind == CaptureKind::Rate
+                             ? tr("step %1").arg(running_.target + 1)
+                             : QString::fromLatin1(device::toString(running_.kind));
+    if (s == CaptureState::Refused) {
+        queue_.clear();
+        setStatus(step, tr("%1 refused: %2").arg(what, QString::fromStdString(capture_.message())),
+                  true);
+        if (running_.kind == CaptureKind::Pose)
+            pictures_[running_.target]->setStatus(PosePicture::Status::Refused);
+    } else {
+        setStatus(step,
+                  tr("%1 captured (%2).").arg(what, QString::fromStdString(capture_.message())));
+        if (running_.kind == CaptureKind::Temperature && !capture_.temperatureSpanEnough()) {
+            temperature_warning_->setText(
+                tr("⚠ The temperature spanned only %1 °C (needs %2 °C): only a constant bias "
+                   "will be calibrated.")
+                    .arg(capture_.temperatureSpan_degc(), 0, 'f', 1)
+                    .arg(settings_.capture.min_temperature_span_degc, 0, 'f', 0));
+            temperature_warning_->show();
+        }
+    }
+    emit activity(statusText(step));
+    if (!queue_.empty() && s == CaptureState::Done) {
+        const Job j = queue_.front();
+        queue_.pop_front();
+        startJob(j);
+    } else if (running_.kind == CaptureKind::Rate || running_.kind == CaptureKind::Rest) {
+        if (virtual_)
+            sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // table stops
+    }
+}
+
+void CalibrationWizard::pump() {
+    if (!link_)
+        return;
+    const auto& samples = link_->samples();
+    if (next_sample_ > samples.size())
+        next_sample_ = samples.size();
+    for (; next_sample_ < samples.size(); ++next_sample_) {
+        capture_.addSample(samples[next_sample_]);
+        if (capture_.finishedCount() != seen_finished_) {
+            seen_finished_ = capture_.finishedCount();
+            ++next_sample_;
+            jobEnded();
+            // A new job skips what came before it; stop draining this batch.
+            return;
+        }
+    }
+}
+
+// ---------------------------------------------------------------- display
+
+void CalibrationWizard::refresh() {
+    const int step = currentStep();
+    const CaptureState st = capture_.state();
+    const bool active =
+        st == CaptureState::Settling || st == CaptureState::Capturing || st == CaptureState::Paused;
+    if (active) {
+        const int pstep = running_.kind == CaptureKind::Temperature ? kTemperature
+                          : running_.kind == CaptureKind::Pose      ? kPoses
+                          : running_.kind == CaptureKind::Verify    ? kVerify
+                                                                    : kRateTable;
+        if (progress_[pstep])
+            progress_[pstep]->setValue(static_cast<int>(capture_.progress() * 100.0));
+        const QString msg = QString::fromStdString(capture_.message());
+        status_[pstep]->setText(st == CaptureState::Paused ? tr("⏸ %1").arg(msg) : msg);
+        status_[pstep]->setStyleSheet(st == CaptureState::Paused
+                                          ? QStringLiteral("QLabel { color: #9a6700; }")
+                                          : QStringLiteral("QLabel { color: #1f2a36; }"));
+    }
+    const auto& diag = capture_.stillness();
+    const core::PoseEstimate est = capture_.livePose();
+    if (step == kTemperature) {
+        temperature_live_->setText(tr("%1 °C · span %2 °C")
+                                       .arg(capture_.liveTemperature_degc(), 5, 'f', 2)
+                                       .arg(capture_.temperatureSpan_degc(), 4, 'f', 1));
+        updateTemperaturePlot();
+    } else if (step == kPoses) {
+        for (int i = 0; i < 6; ++i) {
+            pictures_[i]->setDetected(est.in_pose && static_cast<int>(est.pose) == i);
+            const auto& p = capture_.poses()[static_cast<std::size_t>(i)];
+            if (active && running_.kind == CaptureKind::Pose && running_.target == i)
+                pictures_[i]->setStatus(PosePicture::Status::Capturing);
+            else if (p.valid)
+                pictures_[i]->setStatus(PosePicture::Status::Captured);
+            else if (pictures_[i]->status() != PosePicture::Status::Refused)
+                pictures_[i]->setStatus(PosePicture::Status::Empty);
+            pose_labels_[i]->setText(
+                p.valid ? tr("|V| %1 g · %2 °C")
+                              .arg(p.accel_mps2.norm() / core::kStandardGravity_mps2, 0, 'f', 4)
+                              .arg(p.temperature_degc, 0, 'f', 1)
+                        : tr("not captured"));
+        }
+        detected_label_->setText(
+            est.valid ? tr("Detected %1 · tilt %2° · |V| %3 g")
+                            .arg(QLatin1String(core::poseName(est.pose)))
+                            .arg(est.angle_deg, 4, 'f', 1)
+                            .arg(est.magnitude_mps2 / core::kStandardGravity_mps2, 6, 'f', 4)
+                      : tr("No reading"));
+        meter_->setLevels(diag.stillness, diag.hold_progress, diag.still,
+                          tr("accel %1 m/s² · gyro %2 °/s")
+                              .arg(diag.accel_spread_mps2, 0, 'f', 3)
+                              .arg(diag.gyro_level_radps * core::kRadToDeg, 0, 'f', 2));
+    } else if (step == kRateTable) {
+        const auto& rest = capture_.rest();
+        rest_label_->setText(rest.valid
+                                 ? tr("bias %1 °/s at %2 °C")
+                                       .arg(device::vectorText(rest.gyro_radps, core::kRadToDeg, 3))
+                                       .arg(rest.temperature_degc, 0, 'f', 1)
+                                 : tr("not captured"));
+        const auto& rates = capture_.rates();
+        for (int r = 0; r < rate_table_->rowCount() && r < static_cast<int>(rates.size()); ++r) {
+            const auto& m = rates[static_cast<std::size_t>(r)];
+            const bool running =
+                active && running_.kind == CaptureKind::Rate && running_.target == r;
+            rate_table_->item(r, 3)->setText(
+                m.valid ? device::vectorText(m.gyro_radps, core::kRadToDeg, 2)
+                        : QStringLiteral("—"));
+            rate_table_->item(r, 4)->setText(
+                running   ? tr("capturing %1 %").arg(static_cast<int>(capture_.progress() * 100))
+                : m.valid ? tr("captured")
+                          : tr("—"));
+        }
+    } else if (step == kVerify) {
+        if (solution_) {
+            const core::Calibration& c = solution_->calibration;
+            const double t = capture_.liveTemperature_degc();
+            const double a = c.applyAccel(capture_.liveAccel_mps2(), t).norm();
+            const double w = c.applyGyro(capture_.liveGyro_radps(), t).norm();
+            verify_live_->setText(tr("|a| %1 g (%2 mg) · |ω| %3 °/s")
+                                      .arg(a / core::kStandardGravity_mps2, 0, 'f', 4)
+                                      .arg((a - core::kStandardGravity_mps2) * kMg, 5, 'f', 1)
+                                      .arg(w * core::kRadToDeg, 0, 'f', 3));
+        }
+        for (int i = 0; i < 6; ++i) {
+            const auto& v = capture_.verification()[static_cast<std::size_t>(i)];
+            if (!v.valid)
+                continue;
+            verify_table_->item(i, 1)->setText(
+                QString::number(v.accel_norm_mps2 / core::kStandardGravity_mps2, 'f', 5));
+            verify_table_->item(i, 2)->setText(
+                QString::number((v.accel_norm_mps2 - core::kStandardGravity_mps2) * kMg, 'f', 2));
+            verify_table_->item(i, 3)->setText(
+                QString::number(v.gyro_norm_radps * core::kRadToDeg, 'f', 3));
+        }
+    }
+}
+
+void CalibrationWizard::updateTemperaturePlot() {
+    const auto& blocks = capture_.temperatureBlocks();
+    if (blocks.size() == plotted_blocks_)
+        return;
+    QVector<double> t, y[3];
+    for (std::size_t i = plotted_blocks_; i < blocks.size(); ++i) {
+        t.push_back(blocks[i].temperature_degc);
+        for (int a = 0; a < 3; ++a)
+            y[a].push_back(blocks[i].gyro_radps[a] * core::kRadToDeg);
+    }
+    for (int a = 0; a < 3; ++a)
+        temperature_plot_->graph(a)->addData(t, y[a], false);
+    plotted_blocks_ = blocks.size();
+    // The fitted curves once enough span is there (the same fit the results use).
+    if (capture_.temperatureSpanEnough()) {
+        std::vector<core::TemperatureSample> samples;
+        for (const auto& b : blocks)
+            samples.push_back({b.temperature_degc, b.gyro_radps});
+        const core::TemperatureFitResult fit = core::TemperatureFit().fit(samples);
+        if (fit.ok()) {
+            QVector<double> ft, fy[3];
+            for (int k = 0; k <= 40; ++k) {
+                const double tt = fit.min_degc + (fit.max_degc - fit.min_degc) * k / 40.0;
+                ft.push_back(tt);
+                const core::Vec3 b = fit.bias.at(tt - fit.reference_degc);
+                for (int a = 0; a < 3; ++a)
+                    fy[a].push_back(b[a] * core::kRadToDeg);
+            }
+            for (int a = 0; a < 3; ++a)
+                temperature_plot_->graph(3 + a)->setData(ft, fy[a], true);
+        }
+    }
+    temperature_plot_->rescaleAxes();
+    temperature_plot_->xAxis->scaleRange(1.1);
+    temperature_plot_->yAxis->scaleRange(1.2);
+    temperature_plot_->replot(QCustomPlot::rpQueuedReplot);
+}
+
+void CalibrationWizard::fillRateTable() {
+    const auto& steps = capture_.rateSteps();
+    rate_table_->setRowCount(static_cast<int>(steps.size()));
+    for (int r = 0; r < static_cast<int>(steps.size()); ++r) {
+        const auto& s = steps[static_cast<std::size_t>(r)];
+        auto* axis = new QComboBox(rate_table_);
+        for (const char* n : kAxisNames)
+            axis->addItem(QString::fromLatin1(n));
+        axis->setCurrentIndex(static_cast<int>(s.axis));
+        rate_table_->setCellWidget(r, 0, axis);
+        auto set = [this, r](int c, const QString& text, bool editable) {
+            auto* item = new QTableWidgetItem(text);
+            item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+            item->setFont(monospace());
+            if (!editable)
+                item->setFlags(item->flags() & ~Qt::ItemIsEditable);
+            rate_table_->setItem(r, c, item);
+        };
+        set(1, QString::number(s.rate_dps, 'f', 1), true);
+        set(2, QString::number(s.duration_s, 'f', 1), true);
+        set(3, QStringLiteral("—"), false);
+        set(4, QStringLiteral("—"), false);
+    }
+}
+
+void CalibrationWizard::readRateTable() {
+    std::vector<device::RatePlateau> steps;
+    for (int r = 0; r < rate_table_->rowCount(); ++r) {
+        device::RatePlateau s;
+        if (auto* axis = qobject_cast<QComboBox*>(rate_table_->cellWidget(r, 0)))
+            s.axis = static_cast<core::AxisPose>(axis->currentIndex());
+        bool ok1 = false, ok2 = false;
+        s.rate_dps = rate_table_->item(r, 1)->text().toDouble(&ok1);
+        s.duration_s = rate_table_->item(r, 2)->text().toDouble(&ok2);
+        if (!ok1 || !ok2 || s.duration_s <= 0.0)
+            continue;
+        steps.push_back(s);
+    }
+    // Keep what was captured when the table did not change.
+    bool same = steps.size() == capture_.rateSteps().size();
+    for (std::size_t i = 0; same && i < steps.size(); ++i) {
+        const auto& a = steps[i];
+        const auto& b = capture_.rateSteps()[i];
+        same = a.axis == b.axis && a.rate_dps == b.rate_dps && a.duration_s == b.duration_s;
+    }
+    if (!same)
+        capture_.setRateSteps(steps);
+}
+
+void CalibrationWizard::computeResults() {
+    solution_ = capture_.solve(previous_.calibration);
+    updateResults();
+}
+
+void CalibrationWizard::updateResults() {
+    if (!solution_)
+        return;
+    const device::CalibrationSolution& s = *solution_;
+    const core::Calibration& c = s.calibration;
+    const QString verdict = QString::fromLatin1(device::toString(s.verdict)).toUpper();
+    const QString colour = s.verdict == device::Verdict::Pass   ? QStringLiteral("#1b7a3a")
+                           : s.verdict == device::Verdict::Warn ? QStringLiteral("#9a6700")
+                                                                : QStringLiteral("#b3261e");
+    verdict_label_->setText(
+        QStringLiteral("<b style='color:%1; font-size:13pt'>%2</b> — %3")
+            .arg(colour, verdict, QString::fromStdString(s.verdict_reason).toHtmlEscaped()));
+    QString h = QStringLiteral(
+        "<style>td{padding:1px 8px} h3{margin-top:10px} table.m td{font-family:monospace}"
+        "</style>");
+    h += QStringLiteral(
+             "<table><tr><td valign='top'><h3>Accelerometer A⁻¹</h3>%1"
+             "<p>b = <tt>%2</tt> mg<br>k1 = <tt>%3</tt> mg/°C<br>k2 = <tt>%4</tt> "
+             "mg/°C²</p></td>")
+             .arg(device::matrixHtml(c.accel_inv_a), device::vectorText(c.accel_bias_mps2, kMg, 2),
+                  device::vectorText(c.accel_temperature.k1, kMg, 3),
+                  device::vectorText(c.accel_temperature.k2, kMg, 4));
+    h += QStringLiteral(
+             "<td valign='top'><h3>Gyroscope A⁻¹</h3>%1<p>k0 = <tt>%2</tt> °/s<br>"
+             "k1 = <tt>%3</tt> °/s/°C<br>k2 = <tt>%4</tt> °/s/°C²</p></td></tr></table>")
+             .arg(device::matrixHtml(c.gyro_inv_a),
+                  device::vectorText(c.gyro_temperature.k0, core::kRadToDeg, 3),
+                  device::vectorText(c.gyro_temperature.k1, core::kRadToDeg, 4),
+                  device::vectorText(c.gyro_temperature.k2, core::kRadToDeg, 5));
+    h += QStringLiteral("<p>Temperature model: %1, %2 – %3 °C, reference %4 °C</p>")
+             .arg(s.temperature_calibrated ? tr("2nd order") : tr("bias only"))
+             .arg(c.temperature_min_degc, 0, 'f', 1)
+             .arg(c.temperature_max_degc, 0, 'f', 1)
+             .arg(c.temperature_ref_degc, 0, 'f', 1);
+    h += QStringLiteral(
+        "<h3>Residuals</h3><table><tr><td><b>Pose</b></td><td><b>mg</b></td>"
+        "<td><b>left out: others RMS (mg)</b></td><td><b>left out: miss "
+        "(mg)</b></td></tr>");
+    for (std::size_t i = 0; i < s.six_pose.residual_mg.size(); ++i) {
+        const double loo_rms = i < s.six_pose.loo_rms_residual_mg.size()
+                                   ? s.six_pose.loo_rms_residual_mg[i]
+                                   : core::kNaN;
+        const double loo_miss = i < s.six_pose.loo_predicted_residual_mg.size()
+                                    ? s.six_pose.loo_predicted_residual_mg[i]
+                                    : core::kNaN;
+        h += QStringLiteral(
+                 "<tr><td>%1</td><td align='right'><tt>%2</tt></td><td "
+                 "align='right'><tt>%3</tt></td><td align='right'><tt>%4</tt></td></tr>")
+                 .arg(i < 6 ? QString::fromUtf8(kPoseNames[i]) : QString::number(i))
+                 .arg(s.six_pose.residual_mg[i], 0, 'f', 2)
+                 .arg(loo_rms, 0, 'f', 2)
+                 .arg(loo_miss, 0, 'f', 2);
+    }
+    h += QStringLiteral("</table><p>Condition number %1 · RMS %2 mg · leave-one-out: %3</p>")
+             .arg(s.six_pose.condition_number, 0, 'f', 2)
+             .arg(s.six_pose.rms_residual_mg, 0, 'f', 2)
+             .arg(QString::fromStdString(s.leave_one_out).toHtmlEscaped());
+    h += QStringLiteral("<table><tr><td><b>Rate step</b></td><td><b>°/s</b></td></tr>");
+    for (std::size_t i = 0; i < s.rate_table.residual_dps.size(); ++i)
+        h += QStringLiteral("<tr><td>%1</td><td align='right'><tt>%2</tt></td></tr>")
+                 .arg(i + 1)
+                 .arg(s.rate_table.residual_dps[i], 0, 'f', 3);
+    h += QStringLiteral("</table><p>Condition number %1 · RMS %2 °/s</p>")
+             .arg(s.rate_table.condition_number, 0, 'f', 2)
+             .arg(s.rate_table.rms_residual_dps, 0, 'f', 3);
+    h += QStringLiteral(
+             "<h3>Difference from the calibration before</h3><p>accelerometer A⁻¹ "
+             "%1 % · b %2 mg · gyroscope A⁻¹ %3 % · gyro bias %4 °/s</p>")
+             .arg(s.accel_inv_a_change_rel * 100.0, 0, 'f', 3)
+             .arg(s.accel_bias_change_mg, 0, 'f', 2)
+             .arg(s.gyro_inv_a_change_rel * 100.0, 0, 'f', 3)
+             .arg(s.gyro_bias_change_dps, 0, 'f', 3);
+    results_view_->setHtml(h);
+    const device::CalibrationFile f = resultFile();
+    save_summary_->setText(tr("Device %1 · firmware %2 · %3 · verdict %4")
+                               .arg(f.device_serial, 8, 16, QLatin1Char('0'))
+                               .arg(f.firmware.isEmpty() ? tr("unknown") : f.firmware)
+                               .arg(f.created_utc.toString(Qt::ISODate), verdict));
+}
+
+device::CalibrationFile CalibrationWizard::resultFile() const {
+    device::CalibrationFile f;
+    if (!solution_)
+        return f;
+    const device::CalibrationSolution& s = *solution_;
+    f.calibration = s.calibration;
+    if (link_ && link_->deviceInfo()) {
+        const device::DeviceInfo info = *link_->deviceInfo();
+        f.device_serial = info.serial_number;
+        f.firmware = QStringLiteral("%1.%2.%3")
+                         .arg(info.firmware_major)
+                         .arg(info.firmware_minor)
+                         .arg(info.firmware_patch);
+    }
+    f.created_utc = QDateTime::currentDateTimeUtc();
+    f.created_utc.setTime(QTime(f.created_utc.time().hour(), f.created_utc.time().minute(),
+                                f.created_utc.time().second()));
+    f.operator_name = operator_edit_->text();
+    device::CalibrationQuality& q = f.quality;
+    q.verdict = QString::fromLatin1(device::toString(s.verdict));
+    q.reason = QString::fromStdString(s.verdict_reason);
+    q.temperature_calibrated = s.temperature_calibrated;
+    q.accel_rms_residual_mg = s.six_pose.rms_residual_mg;
+    q.accel_condition = s.six_pose.condition_number;
+    q.pose_residual_mg = s.six_pose.residual_mg;
+    q.leave_one_out = QString::fromStdString(s.leave_one_out);
+    q.gyro_rms_residual_dps = s.rate_table.rms_residual_dps;
+    q.gyro_condition = s.rate_table.condition_number;
+    q.rate_residual_dps = s.rate_table.residual_dps;
+    return f;
+}
+
+bool CalibrationWizard::exportTo(const QString& path, QString* error) {
+    if (!solution_) {
+        if (error)
+            *error = tr("compute the results first");
+        return false;
+    }
+    const bool ok = device::writeCalibrationFile(path, resultFile(), error);
+    setStatus(kSave,
+              ok ? tr("Exported to %1.").arg(QFileInfo(path).fileName())
+                 : tr("Export failed: %1").arg(error ? *error : QString()),
+              !ok);
+    return ok;
+}
+
+bool CalibrationWizard::saveReport(const QString& path, QString* error) {
+    if (!solution_) {
+        if (error)
+            *error = tr("compute the results first");
+        return false;
+    }
+    std::vector<device::ReportFigure> figures;
+    {
+        QBuffer buffer;
+        buffer.open(QIODevice::WriteOnly);
+        temperature_plot_->toPixmap(800, 400).save(&buffer, "PNG");
+        figures.push_back({tr("Gyro bias against die temperature"), buffer.data()});
+    }
+    const bool pdf = path.endsWith(QLatin1String(".pdf"), Qt::CaseInsensitive);
+    const QString html = device::calibrationReportHtml(resultFile(), *solution_, figures, !pdf);
+    bool ok = true;
+    if (pdf) {
+        QTextDocument doc;
+        for (std::size_t i = 0; i < figures.size(); ++i) {
+            QImage image;
+            image.loadFromData(figures[i].png, "PNG");
+            doc.addResource(QTextDocument::ImageResource, QUrl(QStringLiteral("figure%1").arg(i)),
+                            QVariant::fromValue(image));
+        }
+        doc.setHtml(html);
+        QPrinter printer(QPrinter::HighResolution);
+        printer.setOutputFormat(QPrinter::PdfFormat);
+        printer.setOutputFileName(path);
+        doc.print(&printer);
+        ok = QFileInfo(path).size() > 0;
+    } else {
+        QFile file(path);
+        ok = file.open(QIODevice::WriteOnly) && file.write(html.toUtf8()) > 0;
+    }
+    if (!ok && error)
+        *error = tr("cannot write %1").arg(path);
+    setStatus(kSave,
+              ok ? tr("Report saved to %1.").arg(QFileInfo(path).fileName()) : tr("Report failed."),
+              !ok);
+    return ok;
+}
+
+void CalibrationWizard::storeOnDevice() {
+    if (!solution_ || !link_) {
+        setStatus(kSave, tr("Compute the results first."), true);
+        return;
+    }
+    disconnect(link_, &device::DeviceLink::calibrationProgress, this, nullptr);
+    disconnect(link_, &device::DeviceLink::calibrationStored, this, nullptr);
+    connect(link_, &device::DeviceLink::calibrationProgress, this, [this](int sent, int total) {
+        progress_[kSave]->setValue(total > 0 ? sent * 100 / total : 0);
+    });
+    connect(link_, &device::DeviceLink::calibrationStored, this,
+            [this](bool ok, const QString& message) {
+                setStatus(kSave,
+                          ok ? tr("Stored on the device.")
+                             : tr("Storing on the device failed: %1").arg(message),
+                          !ok);
+            });
+    const QByteArray blob = device::deviceBlob(resultFile());
+    if (!link_->storeCalibration(blob))
+        setStatus(kSave, tr("The calibration does not fit the device (%1 bytes).").arg(blob.size()),
+                  true);
+    else
+        setStatus(kSave, tr("Storing %1 bytes on the device…").arg(blob.size()));
+}
+
+void CalibrationWizard::applyCalibration() {
+    if (!solution_) {
+        setStatus(kSave, tr("Compute the results first."), true);
+        return;
+    }
+    if (solution_->verdict == device::Verdict::Fail) {
+        setStatus(kSave, tr("A failed calibration is not applied."), true);
+        return;
+    }
+    const device::CalibrationFile f = resultFile();
+    previous_ = f;
+    emit calibrationAccepted(f);
+    setStatus(kSave, tr("This calibration is now in effect."));
+}
+
+}  // namespace beltnav::widgets

@@ -1,0 +1,118 @@
+// Connection dock.
+#include "beltnav/widgets/connection_panel.h"
+
+#include <QComboBox>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+#include "beltnav/widgets/link_health_view.h"
+
+namespace beltnav::widgets {
+
+ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
+    setObjectName(QStringLiteral("connectionPanel"));
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(8, 8, 8, 8);
+    layout->setSpacing(8);
+
+    auto* box = new QGroupBox(tr("Belt module"), this);
+    auto* box_layout = new QVBoxLayout(box);
+    auto* row = new QHBoxLayout;
+    port_combo_ = new QComboBox(box);
+    port_combo_->setObjectName(QStringLiteral("portCombo"));
+    port_combo_->setEditable(true);
+    port_combo_->setInsertPolicy(QComboBox::NoInsert);
+    port_combo_->setMinimumContentsLength(18);
+    port_combo_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    port_combo_->lineEdit()->setPlaceholderText(tr("/dev/rfcomm0"));
+    port_combo_->setToolTip(
+        tr("The virtual module, a port found on this computer, or any "
+           "serial path typed in (pty, symlink)"));
+    row->addWidget(port_combo_, 1);
+    refresh_button_ = new QPushButton(tr("Rescan"), box);
+    refresh_button_->setObjectName(QStringLiteral("refreshPorts"));
+    refresh_button_->setToolTip(tr("Look for serial ports again"));
+    row->addWidget(refresh_button_);
+    box_layout->addLayout(row);
+
+    auto* buttons = new QHBoxLayout;
+    connect_button_ = new QPushButton(tr("Connect"), box);
+    connect_button_->setObjectName(QStringLiteral("connectButton"));
+    connect_button_->setDefault(true);
+    disconnect_button_ = new QPushButton(tr("Disconnect"), box);
+    disconnect_button_->setObjectName(QStringLiteral("disconnectButton"));
+    buttons->addWidget(connect_button_);
+    buttons->addWidget(disconnect_button_);
+    box_layout->addLayout(buttons);
+    connection_label_ = new QLabel(tr("Not connected"), box);
+    connection_label_->setObjectName(QStringLiteral("connectionLabel"));
+    connection_label_->setWordWrap(true);
+    box_layout->addWidget(connection_label_);
+    layout->addWidget(box);
+
+    health_view_ = new LinkHealthView(this);
+    layout->addWidget(health_view_);
+    layout->addStretch(1);
+
+    connect(connect_button_, &QPushButton::clicked, this,
+            [this] { emit connectRequested(selectedPort()); });
+    connect(disconnect_button_, &QPushButton::clicked, this, &ConnectionPanel::disconnectRequested);
+    connect(refresh_button_, &QPushButton::clicked, this, &ConnectionPanel::refreshRequested);
+    setPorts({});
+}
+
+void ConnectionPanel::setPorts(const std::vector<device::SerialPortEntry>& ports) {
+    const QString keep = port_combo_->count() > 0 ? selectedPort() : virtualPort();
+    port_combo_->clear();
+    port_combo_->addItem(tr("Virtual belt module"), virtualPort());
+    for (const auto& p : ports) {
+        const QString text =
+            p.description.isEmpty() ? p.path : QStringLiteral("%1 — %2").arg(p.path, p.description);
+        port_combo_->addItem(text, p.path);
+    }
+    setSelectedPort(keep);
+}
+
+void ConnectionPanel::setSelectedPort(const QString& port) {
+    const int index = port_combo_->findData(port);
+    if (index >= 0) {
+        port_combo_->setCurrentIndex(index);
+    } else {
+        port_combo_->setCurrentIndex(-1);
+        port_combo_->setEditText(port);
+    }
+}
+
+QString ConnectionPanel::selectedPort() const {
+    const QString text = port_combo_->currentText().trimmed();
+    const int index = port_combo_->currentIndex();
+    // An item's label differs from its data; a typed path is taken as written.
+    if (index >= 0 && port_combo_->itemText(index) == port_combo_->currentText())
+        return port_combo_->itemData(index).toString();
+    const int typed = port_combo_->findText(text);
+    if (typed >= 0)
+        return port_combo_->itemData(typed).toString();
+    return text;
+}
+
+void ConnectionPanel::setConnection(const QString& description, device::Transport::State state) {
+    using S = device::Transport::State;
+    const bool active = state == S::Open || state == S::Opening || state == S::Reconnecting;
+    connection_label_->setText(active ? tr("%1 — %2").arg(description, transportStateName(state))
+                                      : tr("Not connected (%1)").arg(transportStateName(state)));
+    disconnect_button_->setEnabled(active);
+}
+
+void ConnectionPanel::setHealth(const device::LinkHealth& health) {
+    health_view_->setHealth(health);
+}
+
+void ConnectionPanel::setDeviceInfo(const std::optional<device::DeviceInfo>& info) {
+    health_view_->setDeviceInfo(info);
+}
+
+}  // namespace beltnav::widgets
