@@ -250,7 +250,7 @@ class TestDeviceLink : public QObject {
         for (int chunk = 0; chunk < 3; ++chunk) {
             types.clear();
             payloads = hostFrames(t.written, &types);
-            QCOMPARE(types.size(), std::size_t{3 + chunk});
+            QCOMPARE(types.size(), static_cast<std::size_t>(3 + chunk));
             const auto& p = payloads.back();
             QCOMPARE(types.back(), std::uint8_t(FrameType::StoreCalibration));
             QCOMPARE(int(wire::getU16(p.data())), 600);
