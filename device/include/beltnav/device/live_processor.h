@@ -1,0 +1,178 @@
+// Live processing of a session for the walk views: raw samples from a DeviceLink (live or a
+// replayed recording) are calibrated, run through core::Pipeline, and what the plots and the
+// floor plan draw is kept in bounded rings (the recording itself goes to disk, not here).
+#pragma once
+
+#include <QObject>
+#include <QString>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "beltnav/core/calibration.h"
+#include "beltnav/core/pipeline.h"
+#include "beltnav/device/device_link.h"
+
+namespace beltnav::device {
+
+class ReplayTransport;
+
+/// Fixed-capacity ring: push never allocates; the oldest element is dropped when full.
+/// Elements are addressed by their sequence number (0 = first ever pushed) so a view can
+/// ask for what arrived since it last looked.
+template <typename T>
+class RingBuffer {
+  public:
+    explicit RingBuffer(std::size_t capacity = 1) : data_(capacity > 0 ? capacity : 1) {}
+    void clear() {
+        begin_ = 0;
+        end_ = 0;
+    }
+    void push(const T& value) {
+        data_[end_ % data_.size()] = value;
+        ++end_;
+        if (end_ - begin_ > data_.size())
+            ++begin_;
+    }
+    std::size_t capacity() const { return data_.size(); }
+    std::size_t size() const { return static_cast<std::size_t>(end_ - begin_); }
+    bool empty() const { return end_ == begin_; }
+    /// Sequence number of the oldest element kept, and one past the newest.
+    std::uint64_t beginSeq() const { return begin_; }
+    std::uint64_t endSeq() const { return end_; }
+    /// Element by sequence number, beginSeq() <= seq < endSeq().
+    const T& at(std::uint64_t seq) const { return data_[seq % data_.size()]; }
+    const T& back() const { return at(end_ - 1); }
+
+  private:
+    std::vector<T> data_;
+    std::uint64_t begin_ = 0;
+    std::uint64_t end_ = 0;
+};
+
+/// What the plots draw for one sample.
+struct LiveSample {
+    double t_s = 0.0;        ///< session time (s)
+    double arrival_s = 0.0;  ///< host time the sample was decoded (s since the link began)
+    double raw_a3d_mps2 = 0.0;
+    /// Step detector internals; NaN while the mounting is still being found (the detector
+    /// sees the stand only when it is replayed, see core::Pipeline).
+    double filtered_a3d_mps2 = core::kNaN;
+    double zero_level_mps2 = core::kNaN;
+    double max_threshold_mps2 = core::kNaN;
+    double min_threshold_mps2 = core::kNaN;
+    double rate3d_radps = 0.0;  ///< ω3D, bias-corrected
+    bool stationary = false;    ///< zero-angular-rate update active
+    double heading_rad = 0.0;   ///< current ψ, wrapped
+};
+
+/// One step as the views show it: the pipeline's step and the zero level it crossed.
+struct LiveStep {
+    core::PdrStep step;
+    double zero_level_mps2 = core::kNaN;
+};
+
+struct LiveProcessorSettings {
+    core::PipelineSettings pipeline;
+    /// Samples kept for the plots (s of history at max_rate_hz): covers the longest rolling
+    /// window (60 s) twice.
+    double history_s = 120.0;
+    double max_rate_hz = 200.0;
+    /// Steps kept for the markers and the floor plan (~90 min of walking).
+    std::size_t max_steps = 10000;
+    /// Steps the cadence is averaged over.
+    int cadence_steps = 6;
+};
+
+struct LiveProcessorDiagnostics {
+    std::uint64_t samples = 0;  ///< processed since reset()
+    std::uint64_t steps = 0;
+    double first_t_s = core::kNaN;  ///< first sample since reset()
+    double last_t_s = core::kNaN;
+    double elapsed_s = 0.0;  ///< last − first
+    double distance_m = 0.0;
+    double cadence_spm = 0.0;  ///< steps per minute over the last cadence_steps periods
+    double last_step_length_m = core::kNaN;
+    double heading_rad = 0.0;
+    double x_m = 0.0;
+    double y_m = 0.0;
+    bool mounting_known = false;
+    bool stationary = false;
+    std::size_t buffered_samples = 0;
+    std::size_t sample_capacity = 0;
+    bool replaying = false;
+    double replay_position_s = 0.0;
+    double replay_duration_s = 0.0;
+};
+
+class LiveProcessor : public QObject {
+    Q_OBJECT
+  public:
+    explicit LiveProcessor(const LiveProcessorSettings& settings = {}, QObject* parent = nullptr);
+    ~LiveProcessor() override;
+
+    /// New settings; resets.
+    void setSettings(const LiveProcessorSettings& settings);
+    const LiveProcessorSettings& settings() const { return settings_; }
+    /// The calibration applied to every raw sample from now on.
+    void setCalibration(const core::Calibration& calibration);
+    const core::Calibration& calibration() const { return calibration_; }
+    /// Start point and initial heading in the nav frame (the floor plan's alignment);
+    /// takes effect at the next reset().
+    void setStart(double x0_m, double y0_m, double heading_rad);
+    void setStepLength(const core::StepLengthSettings& step_length);
+
+    /// Processes the samples of `link` (not owned; null detaches). Ends a replay.
+    void attach(DeviceLink* link);
+    DeviceLink* attachedLink() const { return link_; }
+    /// A new walk: fresh pipeline, empty rings.
+    void reset();
+
+    /// One raw sample; what attach() does for every sample of a batch.
+    void processRaw(const core::RawSample& raw, double arrival_s);
+    void processBatch(const std::vector<LinkSample>& batch);
+
+    /// Replays a recording through the same chain at `speed` (1, 4, ..., 0 = as fast as the
+    /// event loop goes), detached from the live link meanwhile. Uses the calibration stored in
+    /// the recording's header when it has one, else the one in effect. False with a message
+    /// when the file cannot be read.
+    bool startReplay(const QString& path, double speed, QString* error = nullptr);
+    void setReplaySpeed(double speed);
+    void stopReplay();
+    bool replaying() const { return replay_ != nullptr; }
+    ReplayTransport* replayTransport() const { return replay_.get(); }
+
+    const RingBuffer<LiveSample>& samples() const { return samples_; }
+    const RingBuffer<LiveStep>& steps() const { return steps_; }
+    const core::Pipeline& pipeline() const { return *pipeline_; }
+    LiveProcessorDiagnostics diagnostics() const;
+
+  signals:
+    /// After each batch (views still redraw on their own timer).
+    void processed();
+    void stepsDetected(int count);
+    void replayProgress(double position_s, double duration_s);
+    void replayFinished();
+    void resetDone();
+
+  private:
+    void connectLink(DeviceLink* link);
+    void endReplay();
+
+    LiveProcessorSettings settings_;
+    core::Calibration calibration_;
+    std::unique_ptr<core::Pipeline> pipeline_;
+    RingBuffer<LiveSample> samples_;
+    RingBuffer<LiveStep> steps_;
+    DeviceLink* link_ = nullptr;
+    QMetaObject::Connection link_connection_;
+    std::unique_ptr<DeviceLink> replay_link_;
+    std::unique_ptr<ReplayTransport> replay_;
+    DeviceLink* live_link_before_replay_ = nullptr;
+    std::uint64_t processed_ = 0;
+    double first_t_s_ = core::kNaN;
+    double last_t_s_ = core::kNaN;
+};
+
+}  // namespace beltnav::device

@@ -1,0 +1,46 @@
+// Export of a walk: the dead-reckoned path as CSV (units in the header) and a session report
+// as a self-contained HTML page (figures, settings, optional images of the views).
+#pragma once
+
+#include <QString>
+#include <QStringList>
+#include <span>
+#include <vector>
+
+#include "beltnav/core/pipeline.h"
+
+namespace beltnav::device {
+
+/// Header: t_s,x_m,y_m,heading_rad,step_length_m; one row per step, 9 significant digits.
+QString pathCsv(std::span<const core::PdrStep> steps);
+bool exportPathCsv(const QString& path, std::span<const core::PdrStep> steps,
+                   QString* error = nullptr);
+
+/// What the report shows.
+struct SessionReport {
+    QString title = QStringLiteral("beltnav walk");
+    QString walker;
+    QString source;  ///< "virtual module", a serial port or a recording's name
+    QString started;
+    double duration_s = 0.0;
+    int steps = 0;
+    double distance_m = 0.0;
+    double cadence_spm = 0.0;
+    double mean_step_length_m = 0.0;
+    double final_heading_rad = 0.0;
+    double end_x_m = 0.0;
+    double end_y_m = 0.0;
+    core::StepLengthSettings step_length;
+    /// Against a known truth (NaN when there is none).
+    double rms_error_m = core::kNaN;
+    double true_distance_m = core::kNaN;
+    /// PNG files written beside the report, shown inline (file names relative to it).
+    QStringList images;
+    QString notes;
+};
+
+QString sessionReportHtml(const SessionReport& report);
+bool exportSessionReport(const QString& path, const SessionReport& report,
+                         QString* error = nullptr);
+
+}  // namespace beltnav::device

@@ -1,0 +1,78 @@
+// A walking session around a LiveProcessor: start (fresh pipeline and the initial stand's
+// countdown, timed by sample time so replays count down the same), stop, and recording the
+// link's frames to disk while walking. Also simulates a scenario straight into a recording,
+// for demos and tests that must run faster than real time.
+#pragma once
+
+#include <QObject>
+#include <QString>
+#include <memory>
+
+#include "beltnav/device/recording.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/truth.h"
+
+namespace beltnav::device {
+
+class DeviceLink;
+class LiveProcessor;
+
+enum class WalkState {
+    kIdle,       ///< no walk yet (the processor still shows the live signals)
+    kCountdown,  ///< standing still for the heading alignment
+    kWalking,
+    kStopped,
+};
+const char* toString(WalkState state);
+
+struct WalkSessionSettings {
+    /// The initial stand (s): the heading estimator's alignment (paper: 5 s).
+    double stand_s = 5.0;
+};
+
+class WalkSession : public QObject {
+    Q_OBJECT
+  public:
+    WalkSession(LiveProcessor* processor, const WalkSessionSettings& settings = {},
+                QObject* parent = nullptr);
+    ~WalkSession() override;
+
+    /// Resets the processor and starts the countdown.
+    void start();
+    /// Ends the walk (and the recording).
+    void stop();
+    WalkState state() const { return state_; }
+    /// Seconds of the stand still to go (0 once walking).
+    double countdown_s() const;
+    /// Sample time since start() (s).
+    double elapsed_s() const;
+
+    /// Records every good frame of `link` to `path` until stopRecording() or stop().
+    bool startRecording(DeviceLink* link, const QString& path, const RecordingHeader& header,
+                        QString* error = nullptr);
+    void stopRecording();
+    bool recording() const { return writer_ != nullptr && writer_->isOpen(); }
+    QString recordingPath() const { return recording_path_; }
+    const RecordingWriter* writer() const { return writer_.get(); }
+
+  signals:
+    void stateChanged(beltnav::device::WalkState state);
+
+  private:
+    void onProcessed();
+    void setState(WalkState state);
+
+    LiveProcessor* processor_;
+    WalkSessionSettings settings_;
+    WalkState state_ = WalkState::kIdle;
+    std::unique_ptr<RecordingWriter> writer_;
+    DeviceLink* recorded_link_ = nullptr;
+    QString recording_path_;
+};
+
+/// Simulates `scenario` into a recording at `path` (DeviceInfo, then every sample frame, the
+/// device clock = scenario time), returning its truth. False with a message on failure.
+bool recordScenario(const Scenario& scenario, const QString& path, Truth* truth = nullptr,
+                    QString* error = nullptr, const RecordingHeader& header = {});
+
+}  // namespace beltnav::device

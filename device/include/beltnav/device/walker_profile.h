@@ -1,0 +1,51 @@
+// Walker profiles: who is walking and their step-length model (fixed K or the speed-adaptive
+// K(f)), kept as a JSON file, and the fit of a profile from walks of known distance.
+#pragma once
+
+#include <QJsonObject>
+#include <QString>
+#include <optional>
+#include <vector>
+
+#include "beltnav/core/step_length.h"
+
+namespace beltnav::device {
+
+struct WalkerProfile {
+    QString name = QStringLiteral("Default walker");
+    /// false: fixed K (step_length.k_per_hz is ignored and used as 0).
+    bool speed_adaptive = false;
+    core::StepLengthSettings step_length;
+    double leg_length_m = 0.90;  ///< hip height standing (for people; the model does not use it)
+    /// How the model was obtained, for people ("fitted on 2 walks, RMS 0.31 m").
+    QString fit_note;
+
+    /// The step-length settings the pipeline uses (k_per_hz = 0 unless speed adaptive).
+    core::StepLengthSettings effectiveStepLength() const;
+};
+
+QJsonObject toJson(const WalkerProfile& profile);
+/// Missing fields keep their defaults; false with a message for a wrong type or a
+/// non-positive K or leg length.
+bool fromJson(const QJsonObject& object, WalkerProfile& profile, QString* error = nullptr);
+
+/// {"profiles": [...], "current": name} on disk.
+struct WalkerProfileList {
+    std::vector<WalkerProfile> profiles;
+    QString current;
+    const WalkerProfile* find(const QString& name) const;
+    /// Replaces the profile of the same name or appends it.
+    void upsert(const WalkerProfile& profile);
+};
+bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path,
+                        QString* error = nullptr);
+std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error = nullptr);
+
+/// Fits `base`'s model from known-distance walks: fixed K (core::fitK) unless
+/// `speed_adaptive` and the walks span enough speeds (core::fitStepLength). Returns nullopt
+/// when no walk has steps.
+std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
+                                              const std::vector<core::KnownDistanceWalk>& walks,
+                                              bool speed_adaptive);
+
+}  // namespace beltnav::device

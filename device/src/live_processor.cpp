@@ -1,0 +1,220 @@
+// LiveProcessor: calibrate, run the pipeline, keep what the views draw in bounded rings.
+#include "beltnav/device/live_processor.h"
+
+#include <QJsonDocument>
+#include <algorithm>
+#include <cmath>
+
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/replay_transport.h"
+
+namespace beltnav::device {
+
+namespace {
+std::size_t sampleCapacity(const LiveProcessorSettings& s) {
+    return static_cast<std::size_t>(std::ceil(std::max(1.0, s.history_s * s.max_rate_hz)));
+}
+}  // namespace
+
+LiveProcessor::LiveProcessor(const LiveProcessorSettings& settings, QObject* parent)
+    : QObject(parent),
+      settings_(settings),
+      pipeline_(std::make_unique<core::Pipeline>(settings.pipeline)),
+      samples_(sampleCapacity(settings)),
+      steps_(std::max<std::size_t>(1, settings.max_steps)) {}
+
+LiveProcessor::~LiveProcessor() {
+    if (replay_link_)
+        replay_link_->setTransport(nullptr);
+}
+
+void LiveProcessor::setSettings(const LiveProcessorSettings& settings) {
+    settings_ = settings;
+    samples_ = RingBuffer<LiveSample>(sampleCapacity(settings_));
+    steps_ = RingBuffer<LiveStep>(std::max<std::size_t>(1, settings_.max_steps));
+    reset();
+}
+
+void LiveProcessor::setCalibration(const core::Calibration& calibration) {
+    calibration_ = calibration;
+}
+
+void LiveProcessor::setStart(double x0_m, double y0_m, double heading_rad) {
+    settings_.pipeline.dead_reckoner.x0_m = x0_m;
+    settings_.pipeline.dead_reckoner.y0_m = y0_m;
+    settings_.pipeline.heading.initial_heading_rad = heading_rad;
+}
+
+void LiveProcessor::setStepLength(const core::StepLengthSettings& step_length) {
+    settings_.pipeline.step_length = step_length;
+}
+
+void LiveProcessor::reset() {
+    pipeline_ = std::make_unique<core::Pipeline>(settings_.pipeline);
+    samples_.clear();
+    steps_.clear();
+    processed_ = 0;
+    first_t_s_ = core::kNaN;
+    last_t_s_ = core::kNaN;
+    emit resetDone();
+}
+
+void LiveProcessor::connectLink(DeviceLink* link) {
+    if (link_connection_)
+        disconnect(link_connection_);
+    link_ = link;
+    if (link_)
+        link_connection_ =
+            connect(link_, &DeviceLink::samplesReceived, this, &LiveProcessor::processBatch);
+}
+
+void LiveProcessor::attach(DeviceLink* link) {
+    if (replay_)
+        endReplay();
+    live_link_before_replay_ = nullptr;
+    connectLink(link);
+}
+
+void LiveProcessor::processBatch(const std::vector<LinkSample>& batch) {
+    const std::uint64_t steps_before = steps_.endSeq();
+    for (const LinkSample& s : batch)
+        processRaw(s.raw, s.arrival_s);
+    const auto new_steps = static_cast<int>(steps_.endSeq() - steps_before);
+    if (new_steps > 0)
+        emit stepsDetected(new_steps);
+    emit processed();
+}
+
+void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
+    const core::ImuSample sample = calibration_.apply(raw);
+    const int completed = pipeline_->update(sample);
+
+    const core::Pipeline& p = *pipeline_;
+    LiveSample out;
+    out.t_s = sample.t_s;
+    out.arrival_s = arrival_s;
+    out.raw_a3d_mps2 = sample.accel_mps2.norm();
+    const core::StepDetectorDiagnostics& sd = p.stepDetector().diagnostics();
+    if (p.mountingKnown()) {
+        out.filtered_a3d_mps2 = sd.filtered_a3d_mps2;
+        out.zero_level_mps2 = sd.zero_level_mps2;
+        out.max_threshold_mps2 = sd.max_threshold_mps2;
+        out.min_threshold_mps2 = sd.min_threshold_mps2;
+    }
+    const core::HeadingDiagnostics& hd = p.heading().diagnostics();
+    out.rate3d_radps = hd.rate3d_radps;
+    out.stationary = hd.stationary;
+    out.heading_rad = p.pose().heading_rad;
+    samples_.push(out);
+
+    for (const core::PdrStep& step : p.newSteps())
+        steps_.push(LiveStep{step, sd.zero_level_mps2});
+    (void)completed;
+
+    if (processed_ == 0)
+        first_t_s_ = sample.t_s;
+    last_t_s_ = sample.t_s;
+    ++processed_;
+}
+
+LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
+    LiveProcessorDiagnostics d;
+    const core::Pipeline& p = *pipeline_;
+    d.samples = processed_;
+    d.steps = static_cast<std::uint64_t>(p.steps().size());
+    d.first_t_s = first_t_s_;
+    d.last_t_s = last_t_s_;
+    d.elapsed_s = processed_ > 0 ? last_t_s_ - first_t_s_ : 0.0;
+    d.distance_m = p.deadReckoner().diagnostics().distance_m;
+    if (!p.steps().empty())
+        d.last_step_length_m = p.steps().back().length_m;
+    // Cadence over the last few steps of the current walk (a long pause starts a new one).
+    const auto& all = p.steps();
+    const std::size_t n = all.size();
+    const auto want = static_cast<std::size_t>(std::max(1, settings_.cadence_steps));
+    if (n >= 2) {
+        std::size_t first = n - 1;
+        while (first > 0 && n - 1 - first < want && std::isfinite(all[first].period_s))
+            --first;
+        const double span_s = all[n - 1].event.t_s - all[first].event.t_s;
+        const auto periods = static_cast<double>(n - 1 - first);
+        if (span_s > 0.0 && periods > 0.0)
+            d.cadence_spm = 60.0 * periods / span_s;
+    }
+    d.heading_rad = p.pose().heading_rad;
+    d.x_m = p.pose().x_m;
+    d.y_m = p.pose().y_m;
+    d.mounting_known = p.mountingKnown();
+    d.stationary = p.heading().stationary();
+    d.buffered_samples = samples_.size();
+    d.sample_capacity = samples_.capacity();
+    d.replaying = replay_ != nullptr;
+    if (replay_) {
+        d.replay_position_s = replay_->position_s();
+        d.replay_duration_s = replay_->duration_s();
+    }
+    return d;
+}
+
+bool LiveProcessor::startReplay(const QString& path, double speed, QString* error) {
+    if (replay_)
+        endReplay();
+    ReplaySettings rs;
+    rs.path = path;
+    rs.speed = speed;
+    auto replay = std::make_unique<ReplayTransport>(rs);
+    // ReplayTransport reads the file at open(); a bad file ends in Failed at once.
+    replay->pause();
+    replay->open();
+    if (replay->state() == Transport::State::Failed || replay->frameCount() == 0) {
+        if (error)
+            *error = replay->lastError().isEmpty() ? tr("%1 holds no frames").arg(path)
+                                                   : replay->lastError();
+        return false;
+    }
+    const QJsonObject stored = replay->header().calibration;
+    if (!stored.isEmpty()) {
+        QString ignored;
+        if (auto file = parseCalibrationFile(QJsonDocument(stored).toJson(), &ignored);
+            file && file->calibration.validate().empty())
+            calibration_ = file->calibration;
+    }
+
+    live_link_before_replay_ = link_;
+    replay_link_ = std::make_unique<DeviceLink>();
+    replay_ = std::move(replay);
+    connectLink(replay_link_.get());
+    replay_link_->setTransport(replay_.get());
+    connect(replay_.get(), &ReplayTransport::progress, this, &LiveProcessor::replayProgress);
+    connect(replay_.get(), &ReplayTransport::finished, this, [this] {
+        // The link decodes what the transport handed over synchronously; nothing is pending.
+        emit replayProgress(replay_->duration_s(), replay_->duration_s());
+        emit replayFinished();
+    });
+    reset();
+    replay_->resume();
+    return true;
+}
+
+void LiveProcessor::setReplaySpeed(double speed) {
+    if (replay_)
+        replay_->setSpeed(speed);
+}
+
+void LiveProcessor::stopReplay() {
+    if (replay_)
+        endReplay();
+}
+
+void LiveProcessor::endReplay() {
+    DeviceLink* back = live_link_before_replay_;
+    live_link_before_replay_ = nullptr;
+    connectLink(back);
+    if (replay_link_)
+        replay_link_->setTransport(nullptr);
+    // The transport may be inside its own signal (finished); delete it later.
+    replay_.release()->deleteLater();
+    replay_link_.release()->deleteLater();
+}
+
+}  // namespace beltnav::device

@@ -1,0 +1,93 @@
+// Path CSV and session report HTML.
+#include "beltnav/device/path_export.h"
+
+#include <QSaveFile>
+#include <cmath>
+
+namespace beltnav::device {
+
+namespace {
+bool writeText(const QString& path, const QString& text, QString* error) {
+    QSaveFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Text) || f.write(text.toUtf8()) < 0 ||
+        !f.commit()) {
+        if (error)
+            *error = f.errorString();
+        return false;
+    }
+    return true;
+}
+QString num(double v, int precision = 9) {
+    return QString::number(v, 'g', precision);
+}
+QString fixed(double v, int decimals) {
+    return std::isfinite(v) ? QString::number(v, 'f', decimals) : QStringLiteral("–");
+}
+}  // namespace
+
+QString pathCsv(std::span<const core::PdrStep> steps) {
+    QString out = QStringLiteral("t_s,x_m,y_m,heading_rad,step_length_m\n");
+    for (const auto& s : steps) {
+        out += num(s.event.t_s) + ',' + num(s.x_m) + ',' + num(s.y_m) + ',' + num(s.heading_rad) +
+               ',' + num(s.length_m) + '\n';
+    }
+    return out;
+}
+
+bool exportPathCsv(const QString& path, std::span<const core::PdrStep> steps, QString* error) {
+    return writeText(path, pathCsv(steps), error);
+}
+
+QString sessionReportHtml(const SessionReport& r) {
+    auto row = [](const QString& k, const QString& v) {
+        return QStringLiteral("<tr><th>%1</th><td>%2</td></tr>\n").arg(k.toHtmlEscaped(), v);
+    };
+    QString h;
+    h += QStringLiteral(
+             "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>%1</title>\n"
+             "<style>body{font-family:sans-serif;margin:2em;color:#222}"
+             "table{border-collapse:collapse}th{text-align:left;padding:3px 12px 3px 0;"
+             "font-weight:normal;color:#555}td{font-variant-numeric:tabular-nums;padding:3px 0}"
+             "img{max-width:100%;border:1px solid #ccc;margin:8px 0}</style></head><body>\n"
+             "<h1>%1</h1>\n<table>\n")
+             .arg(r.title.toHtmlEscaped());
+    h += row(QStringLiteral("Walker"), r.walker.toHtmlEscaped());
+    h += row(QStringLiteral("Source"), r.source.toHtmlEscaped());
+    h += row(QStringLiteral("Started"), r.started.toHtmlEscaped());
+    h += row(QStringLiteral("Duration"), fixed(r.duration_s, 1) + QStringLiteral(" s"));
+    h += row(QStringLiteral("Steps"), QString::number(r.steps));
+    h += row(QStringLiteral("Distance"), fixed(r.distance_m, 2) + QStringLiteral(" m"));
+    h += row(QStringLiteral("Cadence"), fixed(r.cadence_spm, 1) + QStringLiteral(" steps/min"));
+    h += row(QStringLiteral("Mean step length"),
+             fixed(r.mean_step_length_m, 3) + QStringLiteral(" m"));
+    h += row(QStringLiteral("Final heading"),
+             fixed(r.final_heading_rad * core::kRadToDeg, 1) + QStringLiteral(" °"));
+    h += row(QStringLiteral("End position"),
+             QStringLiteral("x %1 m, y %2 m").arg(fixed(r.end_x_m, 2), fixed(r.end_y_m, 2)));
+    h += row(QStringLiteral("Step-length model"),
+             QStringLiteral("K %1, p %2, dK/df %3 per Hz")
+                 .arg(fixed(r.step_length.k, 4), fixed(r.step_length.exponent, 3),
+                      fixed(r.step_length.k_per_hz, 4)));
+    if (std::isfinite(r.true_distance_m))
+        h += row(QStringLiteral("True distance"), fixed(r.true_distance_m, 2) + " m");
+    if (std::isfinite(r.rms_error_m)) {
+        QString v = fixed(r.rms_error_m, 3) + QStringLiteral(" m");
+        if (std::isfinite(r.true_distance_m) && r.true_distance_m > 0.0)
+            v += QStringLiteral(" (%1 % of the distance)")
+                     .arg(fixed(100.0 * r.rms_error_m / r.true_distance_m, 2));
+        h += row(QStringLiteral("RMS position error"), v);
+    }
+    h += QStringLiteral("</table>\n");
+    if (!r.notes.isEmpty())
+        h += QStringLiteral("<p>%1</p>\n").arg(r.notes.toHtmlEscaped());
+    for (const QString& img : r.images)
+        h += QStringLiteral("<p><img src=\"%1\" alt=\"%1\"></p>\n").arg(img.toHtmlEscaped());
+    h += QStringLiteral("</body></html>\n");
+    return h;
+}
+
+bool exportSessionReport(const QString& path, const SessionReport& report, QString* error) {
+    return writeText(path, sessionReportHtml(report), error);
+}
+
+}  // namespace beltnav::device

@@ -1,0 +1,129 @@
+// WalkSession: countdown by sample time, recording through the link's recorder hook.
+#include "beltnav/device/walk_session.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+
+namespace beltnav::device {
+
+const char* toString(WalkState state) {
+    switch (state) {
+        case WalkState::kIdle:
+            return "idle";
+        case WalkState::kCountdown:
+            return "countdown";
+        case WalkState::kWalking:
+            return "walking";
+        case WalkState::kStopped:
+            return "stopped";
+    }
+    return "?";
+}
+
+WalkSession::WalkSession(LiveProcessor* processor, const WalkSessionSettings& settings,
+                         QObject* parent)
+    : QObject(parent), processor_(processor), settings_(settings) {
+    connect(processor_, &LiveProcessor::processed, this, &WalkSession::onProcessed);
+}
+
+WalkSession::~WalkSession() {
+    stopRecording();
+}
+
+void WalkSession::start() {
+    processor_->reset();
+    setState(WalkState::kCountdown);
+}
+
+void WalkSession::stop() {
+    stopRecording();
+    if (state_ == WalkState::kCountdown || state_ == WalkState::kWalking)
+        setState(WalkState::kStopped);
+}
+
+double WalkSession::elapsed_s() const {
+    return processor_->diagnostics().elapsed_s;
+}
+
+double WalkSession::countdown_s() const {
+    if (state_ != WalkState::kCountdown)
+        return 0.0;
+    return std::max(0.0, settings_.stand_s - elapsed_s());
+}
+
+void WalkSession::onProcessed() {
+    if (state_ == WalkState::kCountdown && elapsed_s() >= settings_.stand_s)
+        setState(WalkState::kWalking);
+}
+
+void WalkSession::setState(WalkState state) {
+    if (state == state_)
+        return;
+    state_ = state;
+    emit stateChanged(state_);
+}
+
+bool WalkSession::startRecording(DeviceLink* link, const QString& path,
+                                 const RecordingHeader& header, QString* error) {
+    stopRecording();
+    auto writer = std::make_unique<RecordingWriter>();
+    if (!writer->open(path, header, error))
+        return false;
+    writer_ = std::move(writer);
+    recorded_link_ = link;
+    recording_path_ = path;
+    recorded_link_->setRecorder(writer_.get());
+    return true;
+}
+
+void WalkSession::stopRecording() {
+    if (recorded_link_)
+        recorded_link_->setRecorder(nullptr);
+    recorded_link_ = nullptr;
+    if (writer_)
+        writer_->close();
+    writer_.reset();
+}
+
+bool recordScenario(const Scenario& scenario, const QString& path, Truth* truth, QString* error,
+                    const RecordingHeader& header) {
+    RecordingHeader h = header;
+    if (h.software.isEmpty())
+        h.software = QStringLiteral("beltnav simulator");
+    if (h.sample_rate_hz <= 0.0)
+        h.sample_rate_hz = scenario.rate_hz;
+    RecordingWriterSettings ws;
+    ws.sync_to_disk = false;
+    RecordingWriter writer(ws);
+    if (!writer.open(path, h, error))
+        return false;
+    ScenarioSimulator sim(scenario);
+    DeviceInfo info;
+    info.sample_rate_hz = static_cast<std::uint16_t>(std::lround(scenario.rate_hz));
+    info.flags = DeviceInfo::kFlagStreaming;
+    writer.appendMessage(info);
+    core::RawSample raw;
+    std::uint32_t sequence = 0;
+    while (sim.next(raw)) {
+        SampleFrame f;
+        f.sequence = sequence++;
+        f.device_time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, raw.t_s) * 1e6));
+        std::copy(std::begin(raw.accel_lsb), std::end(raw.accel_lsb), f.accel_lsb);
+        std::copy(std::begin(raw.gyro_lsb), std::end(raw.gyro_lsb), f.gyro_lsb);
+        f.temperature_lsb = raw.temperature_lsb;
+        if (!writer.appendMessage(f)) {
+            if (error)
+                *error = writer.lastError();
+            return false;
+        }
+    }
+    writer.close();
+    if (truth)
+        *truth = sim.truth();
+    return true;
+}
+
+}  // namespace beltnav::device

@@ -1,0 +1,181 @@
+// Walker profile JSON and the known-distance fit.
+#include "beltnav/device/walker_profile.h"
+
+#include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QSaveFile>
+#include <cmath>
+
+namespace beltnav::device {
+
+core::StepLengthSettings WalkerProfile::effectiveStepLength() const {
+    core::StepLengthSettings s = step_length;
+    if (!speed_adaptive)
+        s.k_per_hz = 0.0;
+    return s;
+}
+
+QJsonObject toJson(const WalkerProfile& p) {
+    QJsonObject o;
+    o["name"] = p.name;
+    o["model"] = p.speed_adaptive ? QStringLiteral("speed-adaptive") : QStringLiteral("fixed-k");
+    o["k"] = p.step_length.k;
+    o["exponent"] = p.step_length.exponent;
+    o["k_per_hz"] = p.step_length.k_per_hz;
+    o["reference_frequency_hz"] = p.step_length.reference_frequency_hz;
+    o["leg_length_m"] = p.leg_length_m;
+    if (!p.fit_note.isEmpty())
+        o["fit_note"] = p.fit_note;
+    return o;
+}
+
+bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
+    auto fail = [error](const QString& why) {
+        if (error)
+            *error = why;
+        return false;
+    };
+    WalkerProfile p;
+    auto number = [&](const char* key, double& field) {
+        const QJsonValue v = o.value(QLatin1String(key));
+        if (v.isUndefined())
+            return true;
+        if (!v.isDouble())
+            return false;
+        field = v.toDouble();
+        return true;
+    };
+    if (o.contains("name")) {
+        if (!o.value("name").isString())
+            return fail(QStringLiteral("\"name\" is not a string"));
+        p.name = o.value("name").toString();
+    }
+    if (o.contains("model")) {
+        const QString m = o.value("model").toString();
+        if (m == QLatin1String("speed-adaptive"))
+            p.speed_adaptive = true;
+        else if (m == QLatin1String("fixed-k"))
+            p.speed_adaptive = false;
+        else
+            return fail(QStringLiteral("unknown model \"%1\"").arg(m));
+    }
+    for (auto [key, field] :
+         {std::pair{"k", &p.step_length.k}, std::pair{"exponent", &p.step_length.exponent},
+          std::pair{"k_per_hz", &p.step_length.k_per_hz},
+          std::pair{"reference_frequency_hz", &p.step_length.reference_frequency_hz},
+          std::pair{"leg_length_m", &p.leg_length_m}}) {
+        if (!number(key, *field))
+            return fail(QStringLiteral("\"%1\" is not a number").arg(QLatin1String(key)));
+    }
+    if (!(p.step_length.k > 0.0) || !std::isfinite(p.step_length.k))
+        return fail(QStringLiteral("K must be positive"));
+    if (!(p.leg_length_m > 0.0))
+        return fail(QStringLiteral("the leg length must be positive"));
+    p.fit_note = o.value("fit_note").toString();
+    out = p;
+    return true;
+}
+
+const WalkerProfile* WalkerProfileList::find(const QString& name) const {
+    for (const auto& p : profiles)
+        if (p.name == name)
+            return &p;
+    return nullptr;
+}
+
+void WalkerProfileList::upsert(const WalkerProfile& profile) {
+    for (auto& p : profiles) {
+        if (p.name == profile.name) {
+            p = profile;
+            return;
+        }
+    }
+    profiles.push_back(profile);
+}
+
+bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path, QString* error) {
+    QJsonArray arr;
+    for (const auto& p : list.profiles)
+        arr.append(toJson(p));
+    QJsonObject root{{"format", "beltnav-walkers"},
+                     {"version", 1},
+                     {"profiles", arr},
+                     {"current", list.current}};
+    QSaveFile f(path);
+    if (!f.open(QIODevice::WriteOnly) || f.write(QJsonDocument(root).toJson()) < 0 || !f.commit()) {
+        if (error)
+            *error = f.errorString();
+        return false;
+    }
+    return true;
+}
+
+std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly)) {
+        if (error)
+            *error = f.errorString();
+        return std::nullopt;
+    }
+    QJsonParseError pe;
+    const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &pe);
+    if (!doc.isObject()) {
+        if (error)
+            *error = pe.errorString();
+        return std::nullopt;
+    }
+    WalkerProfileList list;
+    for (const QJsonValue& v : doc.object().value("profiles").toArray()) {
+        WalkerProfile p;
+        if (!fromJson(v.toObject(), p, error))
+            return std::nullopt;
+        list.profiles.push_back(p);
+    }
+    list.current = doc.object().value("current").toString();
+    return list;
+}
+
+std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
+                                              const std::vector<core::KnownDistanceWalk>& walks,
+                                              bool speed_adaptive) {
+    std::size_t steps = 0;
+    for (const auto& w : walks)
+        steps += w.steps.size();
+    if (steps == 0)
+        return std::nullopt;
+    WalkerProfile p = base;
+    if (speed_adaptive) {
+        const core::StepLengthFit fit = core::fitStepLength(walks, base.step_length);
+        if (!std::isfinite(fit.settings.k))
+            return std::nullopt;
+        p.step_length = fit.settings;
+        p.speed_adaptive = fit.adaptive;
+        p.fit_note = QStringLiteral("%1 fitted on %2 walk(s), RMS %3 m")
+                         .arg(fit.adaptive ? QStringLiteral("K(f)") : QStringLiteral("K"))
+                         .arg(fit.walks_used)
+                         .arg(fit.rms_residual_m, 0, 'f', 2);
+        return p;
+    }
+    const double k = core::fitK(walks, base.step_length.exponent);
+    if (!std::isfinite(k))
+        return std::nullopt;
+    p.step_length.k = k;
+    p.step_length.k_per_hz = 0.0;
+    p.speed_adaptive = false;
+    // Residual of the fitted model on the walks, for the note.
+    const core::StepLengthModel model(p.step_length);
+    double sq = 0.0;
+    for (const auto& w : walks) {
+        double d = 0.0;
+        for (const auto& s : w.steps)
+            d += model.length_m(s, core::kNaN);
+        sq += (d - w.distance_m) * (d - w.distance_m);
+    }
+    p.fit_note = QStringLiteral("K fitted on %1 walk(s), RMS %2 m")
+                     .arg(walks.size())
+                     .arg(std::sqrt(sq / static_cast<double>(walks.size())), 0, 'f', 2);
+    return p;
+}
+
+}  // namespace beltnav::device

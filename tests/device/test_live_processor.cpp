@@ -1,0 +1,227 @@
+// LiveProcessor against the simulator's truth: a 25.2 m × 7 m rectangle through the live chain
+// (with K fitted on a separate known-distance walk), bounded rings, the recording replayed
+// through the same chain giving the same steps, and the walk session's countdown.
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cmath>
+
+#include "beltnav/core/metrics.h"
+#include "beltnav/core/step_length.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/replay_transport.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/walk_session.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using namespace beltnav::device;
+
+namespace {
+
+/// Feeds a scenario through `p` as the DeviceLink would time it (µs device clock, session time
+/// from the first sample), returning the truth.
+Truth runDirect(LiveProcessor& p, const Scenario& scenario) {
+    ScenarioSimulator sim(scenario);
+    core::RawSample raw;
+    bool first = true;
+    double offset_s = 0.0;
+    while (sim.next(raw)) {
+        const auto us = static_cast<std::uint64_t>(std::llround(std::max(0.0, raw.t_s) * 1e6));
+        const double device_s = static_cast<double>(us) * 1e-6;
+        if (first)
+            offset_s = -device_s;
+        first = false;
+        raw.t_s = device_s + offset_s;
+        p.processRaw(raw, raw.t_s);
+    }
+    return sim.truth();
+}
+
+/// Body position of the truth trajectory at `t_s` (linear between its points).
+Eigen::Vector2d truthAt(const Truth& truth, double t_s) {
+    const auto& tr = truth.trajectory;
+    if (t_s <= tr.front().t_s)
+        return tr.front().position_m.head<2>();
+    for (std::size_t i = 1; i < tr.size(); ++i) {
+        if (tr[i].t_s >= t_s) {
+            const double u = (t_s - tr[i - 1].t_s) / (tr[i].t_s - tr[i - 1].t_s);
+            return ((1.0 - u) * tr[i - 1].position_m + u * tr[i].position_m).head<2>();
+        }
+    }
+    return tr.back().position_m.head<2>();
+}
+
+/// RMS of |estimated − true| over the steps kept by `p`, each at its step time.
+double rmsPositionError_m(const LiveProcessor& p, const Truth& truth) {
+    std::vector<Eigen::Vector2d> est, ref;
+    for (auto s = p.steps().beginSeq(); s < p.steps().endSeq(); ++s) {
+        const core::PdrStep& step = p.steps().at(s).step;
+        est.emplace_back(step.x_m, step.y_m);
+        ref.push_back(truthAt(truth, step.event.t_s));
+    }
+    return core::rmsPairedError_m(est, ref);
+}
+
+LiveProcessorSettings alignedTo(const Truth& truth) {
+    LiveProcessorSettings s;
+    s.pipeline.dead_reckoner.x0_m = truth.trajectory.front().position_m.x();
+    s.pipeline.dead_reckoner.y0_m = truth.trajectory.front().position_m.y();
+    s.pipeline.heading.initial_heading_rad = truth.trajectory.front().heading_rad;
+    return s;
+}
+
+/// K from a straight known-distance walk of another seed (the "walk a known distance" fit).
+double fittedK(const core::Calibration& calibration) {
+    LiveProcessor p;
+    p.setCalibration(calibration);
+    const Truth t = runDirect(p, straightWalkScenario(30.0, 11));
+    core::KnownDistanceWalk walk;
+    for (const auto& s : p.pipeline().steps())
+        walk.steps.push_back(s.event);
+    walk.distance_m = t.distance_m;
+    return core::fitK({walk});
+}
+
+}  // namespace
+
+class TestLiveProcessor : public QObject {
+    Q_OBJECT
+  private slots:
+    void ringKeepsTheNewestAndCountsAll() {
+        RingBuffer<int> r(3);
+        QVERIFY(r.empty());
+        for (int i = 0; i < 5; ++i)
+            r.push(i);
+        QCOMPARE(r.size(), std::size_t(3));
+        QCOMPARE(r.beginSeq(), std::uint64_t(2));
+        QCOMPARE(r.endSeq(), std::uint64_t(5));
+        QCOMPARE(r.at(2), 2);
+        QCOMPARE(r.at(4), 4);
+        QCOMPARE(r.back(), 4);
+        r.clear();
+        QCOMPARE(r.size(), std::size_t(0));
+    }
+
+    void rectangleWalkFollowsTheTruth() {
+        const Scenario scenario = rectangleWalkScenario(25.2, 7.0, 3);
+        ScenarioSimulator probe(scenario);
+        const core::Calibration cal = toCoreCalibration(probe.unitErrors());
+        const double k = fittedK(cal);
+        QVERIFY(std::isfinite(k));
+        Truth truth = probe.truth();
+
+        LiveProcessorSettings settings = alignedTo(truth);
+        settings.pipeline.step_length.k = k;
+        LiveProcessor p(settings);
+        p.setCalibration(cal);
+        truth = runDirect(p, scenario);
+
+        const LiveProcessorDiagnostics d = p.diagnostics();
+        const double rms = rmsPositionError_m(p, truth);
+        const double closure = std::hypot(d.x_m - truth.trajectory.back().position_m.x(),
+                                          d.y_m - truth.trajectory.back().position_m.y());
+        qInfo(
+            "rectangle: K %.4f, %d of %zu true steps, distance %.2f m (true %.2f), RMS %.3f m "
+            "(%.2f %%), end error %.3f m, cadence %.1f /min (true %.1f)",
+            k, int(d.steps), truth.steps.size(), d.distance_m, truth.distance_m, rms,
+            100.0 * rms / truth.distance_m, closure, d.cadence_spm, 60.0 * truth.step_frequency_hz);
+        QVERIFY(d.mounting_known);
+        QVERIFY(std::abs(double(d.steps) - double(truth.steps.size())) <= 2.0);
+        QVERIFY2(rms <= 0.02 * truth.distance_m, qPrintable(QString::number(rms)));
+        BELTNAV_COMPARE_NEAR(d.distance_m, truth.distance_m, 0.03 * truth.distance_m);
+        BELTNAV_COMPARE_NEAR(d.cadence_spm, 60.0 * truth.step_frequency_hz,
+                             0.05 * 60.0 * truth.step_frequency_hz);
+        // The rings hold what the plots need, each sample with its detector internals.
+        QCOMPARE(p.steps().size(), p.pipeline().steps().size());
+        const LiveSample& last = p.samples().back();
+        QVERIFY(std::isfinite(last.filtered_a3d_mps2));
+        QVERIFY(last.max_threshold_mps2 > last.zero_level_mps2);
+        QVERIFY(last.min_threshold_mps2 < last.zero_level_mps2);
+        BELTNAV_COMPARE_NEAR(last.zero_level_mps2, core::kStandardGravity_mps2, 0.3);
+        QVERIFY(last.stationary);  // the closing stand
+    }
+
+    void ringsStayBounded() {
+        LiveProcessorSettings s;
+        s.history_s = 2.0;
+        s.max_rate_hz = 100.0;
+        s.max_steps = 10;
+        LiveProcessor p(s);
+        runDirect(p, straightWalkScenario(30.0, 5));
+        QCOMPARE(p.samples().size(), std::size_t(200));
+        QCOMPARE(p.steps().size(), std::size_t(10));
+        QVERIFY(p.diagnostics().samples > 3000);
+        // The newest step kept is the pipeline's last.
+        QCOMPARE(p.steps().back().step.event.t_s, p.pipeline().steps().back().event.t_s);
+    }
+
+    void replayGivesTheSameSteps() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("rect.bnrec");
+        const Scenario scenario = rectangleWalkScenario(25.2, 7.0, 3);
+        Truth truth;
+        QString error;
+        QVERIFY2(recordScenario(scenario, path, &truth, &error), qPrintable(error));
+
+        LiveProcessor direct(alignedTo(truth));
+        direct.setCalibration(toCoreCalibration(truth.calibration));
+        runDirect(direct, scenario);
+
+        LiveProcessor p(alignedTo(truth));
+        p.setCalibration(toCoreCalibration(truth.calibration));
+        QSignalSpy finished(&p, &LiveProcessor::replayFinished);
+        QSignalSpy progress(&p, &LiveProcessor::replayProgress);
+        QVERIFY2(p.startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(p.replaying());
+        QVERIFY(finished.wait(20000));
+        QVERIFY(progress.count() >= 2);
+        QCOMPARE(progress.last().at(0).toDouble(), progress.last().at(1).toDouble());
+
+        const auto& a = direct.pipeline().steps();
+        const auto& b = p.pipeline().steps();
+        qInfo("replay: %zu steps (direct %zu), %llu samples", b.size(), a.size(),
+              static_cast<unsigned long long>(p.diagnostics().samples));
+        QCOMPARE(b.size(), a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(b[i].event.t_s, a[i].event.t_s);
+            QCOMPARE(b[i].x_m, a[i].x_m);
+            QCOMPARE(b[i].y_m, a[i].y_m);
+        }
+        QVERIFY(!p.startReplay(dir.filePath("missing.bnrec"), 0.0, &error));
+        QVERIFY(!error.isEmpty());
+    }
+
+    void sessionCountsDownTheStand() {
+        LiveProcessor p;
+        WalkSession session(&p);
+        QCOMPARE(session.state(), WalkState::kIdle);
+        session.start();
+        QCOMPARE(session.state(), WalkState::kCountdown);
+        ScenarioSimulator sim(straightWalkScenario(10.0, 2));
+        core::RawSample raw;
+        std::vector<LinkSample> batch(1);
+        double walking_at = -1.0;
+        connect(&session, &WalkSession::stateChanged, this, [&](WalkState s) {
+            if (s == WalkState::kWalking)
+                walking_at = p.diagnostics().elapsed_s;
+        });
+        while (sim.next(raw) && raw.t_s < 4.0) {
+            batch[0].raw = raw;
+            p.processBatch(batch);
+        }
+        QCOMPARE(session.state(), WalkState::kCountdown);
+        BELTNAV_COMPARE_NEAR(session.countdown_s(), 1.0, 0.05);
+        while (sim.next(raw) && raw.t_s < 6.0) {
+            batch[0].raw = raw;
+            p.processBatch(batch);
+        }
+        QCOMPARE(session.state(), WalkState::kWalking);
+        BELTNAV_COMPARE_NEAR(walking_at, 5.0, 0.02);
+        session.stop();
+        QCOMPARE(session.state(), WalkState::kStopped);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestLiveProcessor)
+#include "test_live_processor.moc"

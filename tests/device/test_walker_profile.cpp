@@ -1,0 +1,134 @@
+// Walker profiles: JSON round trip and refusals, the profile file, and the known-distance
+// fit recovering K (and K(f)) from synthetic steps whose true model is known in closed form.
+#include <QJsonObject>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cmath>
+
+#include "beltnav/device/walker_profile.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using namespace beltnav::device;
+
+namespace {
+/// A walk of `n` steps with amplitude a_max − a_min = `swing` at period `period_s`, whose
+/// true length follows K(f) = k + slope·(f − f_ref) with p = 1/4.
+core::KnownDistanceWalk syntheticWalk(int n, double swing, double period_s, double k, double slope,
+                                      double f_ref) {
+    core::KnownDistanceWalk w;
+    double t = 0.0;
+    for (int i = 0; i < n; ++i) {
+        core::StepEvent e;
+        e.index = i;
+        t += period_s;
+        e.t_s = t;
+        e.a_max_mps2 = 9.81 + 0.6 * swing;
+        e.a_min_mps2 = 9.81 - 0.4 * swing;
+        w.steps.push_back(e);
+        // The first step of a walk has no period: the model uses f_ref for it.
+        const double f = i == 0 ? f_ref : 1.0 / period_s;
+        w.distance_m += (k + slope * (f - f_ref)) * std::pow(swing, 0.25);
+    }
+    return w;
+}
+}  // namespace
+
+class TestWalkerProfile : public QObject {
+    Q_OBJECT
+  private slots:
+    void jsonRoundTrip() {
+        WalkerProfile p;
+        p.name = QStringLiteral("Ana");
+        p.speed_adaptive = true;
+        p.step_length.k = 0.51;
+        p.step_length.k_per_hz = -0.07;
+        p.step_length.reference_frequency_hz = 1.9;
+        p.leg_length_m = 0.93;
+        p.fit_note = QStringLiteral("by hand");
+        WalkerProfile back;
+        QString error;
+        QVERIFY2(fromJson(toJson(p), back, &error), qPrintable(error));
+        QCOMPARE(back.name, p.name);
+        QCOMPARE(back.speed_adaptive, true);
+        QCOMPARE(back.step_length.k, 0.51);
+        QCOMPARE(back.step_length.k_per_hz, -0.07);
+        QCOMPARE(back.step_length.reference_frequency_hz, 1.9);
+        QCOMPARE(back.leg_length_m, 0.93);
+        QCOMPARE(back.fit_note, p.fit_note);
+        // A fixed-K profile never passes a slope to the pipeline.
+        back.speed_adaptive = false;
+        QCOMPARE(back.effectiveStepLength().k_per_hz, 0.0);
+
+        QVERIFY(!fromJson(QJsonObject{{"k", -1.0}}, back, &error));
+        QVERIFY(error.contains("K"));
+        QVERIFY(!fromJson(QJsonObject{{"k", "big"}}, back, &error));
+        QVERIFY(!fromJson(QJsonObject{{"model", "magic"}}, back, &error));
+        QVERIFY(!fromJson(QJsonObject{{"leg_length_m", 0.0}}, back, &error));
+    }
+
+    void profileFile() {
+        QTemporaryDir dir;
+        WalkerProfileList list;
+        WalkerProfile a;
+        a.name = QStringLiteral("A");
+        WalkerProfile b;
+        b.name = QStringLiteral("B");
+        b.step_length.k = 0.6;
+        list.upsert(a);
+        list.upsert(b);
+        b.step_length.k = 0.62;
+        list.upsert(b);  // replaces, does not append
+        list.current = QStringLiteral("B");
+        const QString path = dir.filePath("walkers.json");
+        QString error;
+        QVERIFY2(saveWalkerProfiles(list, path, &error), qPrintable(error));
+        const auto back = loadWalkerProfiles(path, &error);
+        QVERIFY2(back, qPrintable(error));
+        QCOMPARE(back->profiles.size(), std::size_t(2));
+        QCOMPARE(back->current, QStringLiteral("B"));
+        QVERIFY(back->find("B"));
+        QCOMPARE(back->find("B")->step_length.k, 0.62);
+        QVERIFY(!back->find("C"));
+        QVERIFY(!loadWalkerProfiles(dir.filePath("none.json"), &error));
+    }
+
+    void fitRecoversFixedK() {
+        const double k_true = 0.4321;
+        const std::vector<core::KnownDistanceWalk> walks = {
+            syntheticWalk(40, 4.0, 0.55, k_true, 0.0, 1.8),
+            syntheticWalk(25, 2.5, 0.70, k_true, 0.0, 1.8)};
+        const auto p = fitWalkerProfile(WalkerProfile{}, walks, false);
+        QVERIFY(p);
+        BELTNAV_COMPARE_NEAR(p->step_length.k, k_true, 1e-12);
+        QCOMPARE(p->step_length.k_per_hz, 0.0);
+        QVERIFY(!p->speed_adaptive);
+        QVERIFY(p->fit_note.contains("0.00 m"));
+        QVERIFY(!fitWalkerProfile(WalkerProfile{}, {core::KnownDistanceWalk{}}, false));
+    }
+
+    void fitRecoversSpeedAdaptiveK() {
+        // Three speeds, the model's own form: the slope is identifiable.
+        const double k = 0.5, slope = -0.06, f_ref = 1.8;
+        std::vector<core::KnownDistanceWalk> walks = {
+            syntheticWalk(30, 2.0, 1.0 / 1.3, k, slope, f_ref),
+            syntheticWalk(30, 3.5, 1.0 / 1.8, k, slope, f_ref),
+            syntheticWalk(30, 5.0, 1.0 / 2.3, k, slope, f_ref)};
+        const auto p = fitWalkerProfile(WalkerProfile{}, walks, true);
+        QVERIFY(p);
+        QVERIFY(p->speed_adaptive);
+        const core::StepLengthModel fitted(p->effectiveStepLength());
+        // The fitted K(f) reproduces the true one at each speed, whatever its f_ref.
+        for (double f : {1.3, 1.8, 2.3}) {
+            const double truth = k + slope * (f - f_ref);
+            BELTNAV_COMPARE_NEAR(fitted.gain(1.0 / f), truth, 2e-3);
+        }
+        // One speed only: the fit falls back to a fixed K.
+        const auto one = fitWalkerProfile(WalkerProfile{}, {walks[1], walks[1]}, true);
+        QVERIFY(one);
+        QVERIFY(!one->speed_adaptive);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestWalkerProfile)
+#include "test_walker_profile.moc"
