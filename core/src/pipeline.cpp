@@ -135,9 +135,9 @@ void Pipeline::process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_se
         step.period_s = since > 0.0 && since <= settings_.max_step_period_s ? since : kNaN;
         step.length_m = step_length_.length_m(*event, step.period_s);
         step.instantaneous_heading_rad = wrapAngle_rad(psi_delayed);
-        // The detector confirms a crossing a little after it happened: the stretch from the
-        // crossing to this sample belongs to the next step's window, not to this one.
-        const double over = std::clamp(t_s - event->t_s, 0.0, heading_time_s_);
+        // The detector emits a step after its cycle ended (the next crossing, or a stop): the
+        // stretch from that end to this sample belongs to the next step's window.
+        const double over = std::clamp(t_s - event->t_end_s, 0.0, heading_time_s_);
         const double own_sum = heading_sum_ - (psi_delayed - window_start_heading_) * over;
         const double own_time = heading_time_s_ - over;
         const double mean =

@@ -33,6 +33,8 @@ void StepDetector::reset() {
     prev_t_s_ = kNaN;
     prev_x_ = kNaN;
     raw_crossing_t_s_ = kNaN;
+    calm_since_t_s_ = kNaN;
+    foot_t_s_ = kNaN;
     decay_dt_s_ = kNaN;
     decay_factor_ = 1.0;
     gravity_weight_ = 0.0;
@@ -43,42 +45,31 @@ std::optional<StepEvent> StepDetector::update(double t_s, const Vec3& accel_mps2
     return updateMagnitude(t_s, accel_mps2.norm());
 }
 
-std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
-    // The crossing that completes the step is the last upward one of the min phase.
-    double tc = raw_crossing_t_s_;
-    if (std::isnan(tc) || tc < diag_.min_peak_t_s)
-        tc = t_s;
-    diag_.last_crossing_t_s = tc;
-    const bool had_max =
-        diag_.state == StepDetectorState::kMinPhase && !std::isnan(diag_.max_peak_t_s);
-    diag_.state = StepDetectorState::kMaxPhase;
+std::optional<StepEvent> StepDetector::closeStep(double t_end_s, bool flushed) {
+    // The open step (start crossing, max and min peaks) is complete: emit it unless a period
+    // rule rejects it. Either way no step is open afterwards.
+    const double t0 = diag_.step_start_t_s;
+    diag_.step_start_t_s = kNaN;
     std::optional<StepEvent> out;
-    if (!had_max) {
-        ++diag_.rejected_no_max;
-    } else if (tc - diag_.max_peak_t_s < settings_.peak_merge_time_s) {
-        // A double-humped step whose dip reached the min threshold: one step, keep the larger
-        // max, which the continuing max phase does by itself.
-        ++diag_.merged_max;
-        if (x > diag_.max_peak_mps2) {
-            diag_.max_peak_mps2 = x;
-            diag_.max_peak_t_s = t_s;
-        }
-        return out;
-    } else if (tc - diag_.max_peak_t_s > settings_.max_step_period_s) {
+    if (t_end_s - diag_.max_peak_t_s > settings_.max_step_period_s) {
         ++diag_.rejected_stale;
     } else if (!std::isnan(diag_.last_step_t_s) &&
-               tc - diag_.last_step_t_s < settings_.min_step_period_s) {
+               t0 - diag_.last_step_t_s < settings_.min_step_period_s) {
         ++diag_.rejected_too_soon;
     } else {
         StepEvent ev;
         ev.index = next_index_++;
-        ev.t_s = tc;
+        ev.t_s = t0;
+        ev.t_end_s = t_end_s;
+        ev.flushed = flushed;
         ev.a_max_mps2 = diag_.max_peak_mps2;
         ev.t_max_s = diag_.max_peak_t_s;
         ev.a_min_mps2 = diag_.min_peak_mps2;
         ev.t_min_s = diag_.min_peak_t_s;
         ++diag_.steps;
-        diag_.last_step_t_s = tc;
+        if (flushed)
+            ++diag_.flushed;
+        diag_.last_step_t_s = t0;
         // Recent amplitude: exponential mean over accepted steps, growing window at first.
         const double w = 1.0 / std::min(static_cast<double>(diag_.steps),
                                         std::max(settings_.step_amplitude_steps, 1.0));
@@ -88,6 +79,40 @@ std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
             w * (diag_.zero_level_mps2 - ev.a_min_mps2 - diag_.step_amplitude_down_mps2);
         out = ev;
     }
+    return out;
+}
+
+std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
+    // The crossing that starts this max phase is the last upward one of the min phase.
+    double tc = raw_crossing_t_s_;
+    if (std::isnan(tc) || tc < diag_.min_peak_t_s)
+        tc = t_s;
+    const bool open =
+        diag_.state == StepDetectorState::kMinPhase && !std::isnan(diag_.step_start_t_s);
+    // Rising out of a stand the filtered signal hovers at the level and may not cross it at
+    // the onset (noise keeps it just above): the rise then starts at its foot, the last sample
+    // before the monotone climb.
+    if (!open && !std::isnan(foot_t_s_) && (std::isnan(raw_crossing_t_s_) || foot_t_s_ > tc))
+        tc = foot_t_s_;
+    diag_.state = StepDetectorState::kMaxPhase;
+    calm_since_t_s_ = kNaN;
+    std::optional<StepEvent> out;
+    if (open && tc - diag_.max_peak_t_s < settings_.peak_merge_time_s) {
+        // A double-humped step whose dip reached the min threshold: one step, keep the larger
+        // max, which the continuing max phase does by itself.
+        ++diag_.merged_max;
+        if (x > diag_.max_peak_mps2) {
+            diag_.max_peak_mps2 = x;
+            diag_.max_peak_t_s = t_s;
+        }
+        return out;
+    }
+    if (open)
+        out = closeStep(tc, false);
+    else
+        ++diag_.walk_starts;
+    diag_.last_crossing_t_s = tc;
+    diag_.step_start_t_s = tc;
     diag_.max_peak_mps2 = x;
     diag_.max_peak_t_s = t_s;
     return out;
@@ -130,6 +155,8 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
         const double d1 = x - z;
         if (d0 < 0.0 && d1 >= 0.0)
             raw_crossing_t_s_ = prev_t_s_ + dt * (-d0 / (d1 - d0));
+        if (x <= prev_x_)
+            foot_t_s_ = t_s;
     }
 
     std::optional<StepEvent> out;
@@ -152,6 +179,7 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
                 diag_.state = StepDetectorState::kMinPhase;
                 diag_.min_peak_mps2 = x;
                 diag_.min_peak_t_s = t_s;
+                calm_since_t_s_ = kNaN;
             }
             break;
         case StepDetectorState::kMinPhase:
@@ -159,8 +187,17 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
                 diag_.min_peak_mps2 = x;
                 diag_.min_peak_t_s = t_s;
             }
-            if (x > diag_.max_threshold_mps2)
+            if (x > diag_.max_threshold_mps2) {
                 out = enterMaxPhase(t_s, x);
+            } else if (x < diag_.min_threshold_mps2) {
+                calm_since_t_s_ = kNaN;
+            } else if (std::isnan(calm_since_t_s_)) {
+                calm_since_t_s_ = t_s;
+            } else if (!std::isnan(diag_.step_start_t_s) &&
+                       t_s - calm_since_t_s_ >= settings_.end_of_walk_timeout_s) {
+                // No next rise: the walker has stopped after this step.
+                out = closeStep(calm_since_t_s_, true);
+            }
             break;
     }
     prev_t_s_ = t_s;

@@ -104,12 +104,15 @@ void TestRealWalks::stepCountsMatchReference() {
     qInfo("detection - initial contact: mean %+.3f s, mean |.| %.3f s",
           offset_sum / total.true_positives, abs_offset_sum / total.true_positives);
     // The Foundation issue asks for >= 0.90 overall. The detector does not reach it on the
-    // slow turning bouts (0.86/0.87 overall, measured; a sweep of filters, thresholds and the
-    // vertical component instead of |a| stayed below 0.89, see docs/decisions.md), so these
-    // gates hold what is achieved and catch regressions; the shortfall is reported, not hidden.
+    // slow turning bouts (0.849/0.885 overall, 0.760/0.814 on bouts < 0.6 m/s, measured; a
+    // sweep of filters, thresholds and the vertical component instead of |a| stayed below
+    // 0.89, see docs/decisions.md), so these gates hold what is achieved and catch
+    // regressions; the shortfall is reported, not hidden. Timing steps at their own heel
+    // strike and emitting a bout's last step after the stop raised recall (0.872 -> 0.885)
+    // and cost a little precision (0.858 -> 0.849).
     core::finishScores(brisk);
-    QVERIFY2(total.precision >= 0.85, qPrintable(QString::number(total.precision)));
-    QVERIFY2(total.recall >= 0.85, qPrintable(QString::number(total.recall)));
+    QVERIFY2(total.precision >= 0.84, qPrintable(QString::number(total.precision)));
+    QVERIFY2(total.recall >= 0.87, qPrintable(QString::number(total.recall)));
     QVERIFY2(brisk.precision >= 0.92, qPrintable(QString::number(brisk.precision)));
     QVERIFY2(brisk.recall >= 0.92, qPrintable(QString::number(brisk.recall)));
 }

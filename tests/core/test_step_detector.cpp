@@ -19,9 +19,9 @@ constexpr double kLsb_mps2 = 0.004 * core::kStandardGravity_mps2;  // ADXL345 fu
 
 // A simulated belt walker: a3D = gravity level + one oscillation per step (starting with the
 // rise of heel strike) with an optional third harmonic (two humps per half cycle), 1-LSB
-// Gaussian noise and 1-LSB quantisation. Steps are counted at the crossing that starts the
-// next oscillation, so a bout of n oscillations holds n − 1 detectable steps; their true
-// times are the oscillation starts 2 … n.
+// Gaussian noise and 1-LSB quantisation. Each oscillation is one step (its heel strike is the
+// 1 g crossing that starts it), so a bout of n oscillations holds n steps, timed at the
+// oscillation starts 1 … n; the last one is confirmed by the stand after it.
 struct Walker {
     double gravity_mps2 = 9.6;  // an uncalibrated sensor, as the mobgap one
     double stand_before_s = 3.0;
@@ -37,10 +37,10 @@ struct Walker {
     double duration_s() const {
         return stand_before_s + oscillations / frequency_hz + stand_after_s;
     }
-    // True step times (crossings that begin oscillations 2 … n).
+    // True step times (crossings that begin oscillations 1 … n).
     std::vector<double> stepTimes() const {
         std::vector<double> t;
-        for (int k = 1; k < oscillations; ++k)
+        for (int k = 0; k < oscillations; ++k)
             t.push_back(stand_before_s + k / frequency_hz);
         return t;
     }
@@ -84,15 +84,25 @@ Run run(const std::vector<std::pair<double, double>>& samples,
     return r;
 }
 
-// Every true step has exactly one detection within ±tol_s and there are no others.
+// Every true step has exactly one detection within ±tol_s and there are no others; a step
+// that another one follows within the bout ends where that one starts.
 void verifySteps(const Run& r, const std::vector<double>& truth, double delay_s, double tol_s) {
     QCOMPARE(static_cast<int>(r.steps.size()), static_cast<int>(truth.size()));
     for (std::size_t i = 0; i < truth.size(); ++i) {
-        BELTNAV_COMPARE_NEAR(r.steps[i].t_s, truth[i] + delay_s, tol_s);
-        QCOMPARE(r.steps[i].index, static_cast<std::int64_t>(i));
-        QVERIFY(r.steps[i].t_max_s < r.steps[i].t_min_s);
-        QVERIFY(r.steps[i].t_min_s < r.steps[i].t_s);
-        QVERIFY(r.steps[i].a_max_mps2 > r.steps[i].a_min_mps2);
+        const core::StepEvent& e = r.steps[i];
+        // A crossing of a running oscillation is late by the filter delay; the onset out of
+        // a flat stand is not delayed (the average moves at its first rising sample).
+        if (i == 0 || r.steps[i - 1].flushed)
+            BELTNAV_COMPARE_NEAR(e.t_s, truth[i] + 0.5 * delay_s, 0.5 * delay_s + tol_s);
+        else
+            BELTNAV_COMPARE_NEAR(e.t_s, truth[i] + delay_s, tol_s);
+        QCOMPARE(e.index, static_cast<std::int64_t>(i));
+        QVERIFY(e.t_s < e.t_max_s);
+        QVERIFY(e.t_max_s < e.t_min_s);
+        QVERIFY(e.t_min_s < e.t_end_s);
+        QVERIFY(e.a_max_mps2 > e.a_min_mps2);
+        if (!e.flushed)
+            QCOMPARE(e.t_end_s, r.steps[i + 1].t_s);
     }
 }
 
@@ -109,6 +119,7 @@ class TestStepDetector : public QObject {
     void movingAverageMatchesDirectMean();
     void countsSimulatedWalks_data();
     void countsSimulatedWalks();
+    void lastStepWaitsForTheTimeout();
     void alternatingAmplitudeCountedExactly();
     void noiseWithoutWalkingGivesNoSteps();
     void standingPeriodGivesNoSteps();
@@ -164,6 +175,39 @@ void TestStepDetector::countsSimulatedWalks() {
     const core::StepDetectorSettings s;
     const Run r = run(w.samples(), s);
     verifySteps(r, w.stepTimes(), filterDelay_s(s), 0.03);
+    // Only the last step waits for the stand; it ends where the last oscillation does.
+    QCOMPARE(r.diag.flushed, std::int64_t{1});
+    QVERIFY(r.steps.back().flushed);
+    const double walk_end_s = w.stand_before_s + w.oscillations / frequency_hz;
+    BELTNAV_COMPARE_NEAR(r.steps.back().t_end_s, walk_end_s, 0.2);
+}
+
+void TestStepDetector::lastStepWaitsForTheTimeout() {
+    // One oscillation of 1 s from a stand: one step, emitted end_of_walk_timeout_s after the
+    // signal settled between the thresholds, not earlier.
+    Walker w;
+    w.frequency_hz = 1.0;
+    w.oscillations = 1;
+    const core::StepDetectorSettings s;
+    core::StepDetector det(s);
+    std::vector<std::pair<double, core::StepEvent>> got;
+    for (const auto& [t, a] : w.samples())
+        if (auto ev = det.updateMagnitude(t, a))
+            got.emplace_back(t, *ev);
+    QCOMPARE(static_cast<int>(got.size()), 1);
+    const auto& [t_emit, ev] = got[0];
+    QVERIFY(ev.flushed);
+    BELTNAV_COMPARE_NEAR(ev.t_s, w.stand_before_s, 0.03);
+    QVERIFY(ev.t_end_s > ev.t_min_s);
+    BELTNAV_COMPARE_NEAR(t_emit - ev.t_end_s, s.end_of_walk_timeout_s, 0.011);
+    // Without the stand after it (the recording stops) the step stays pending.
+    core::StepDetector cut(s);
+    int n = 0;
+    for (const auto& [t, a] : w.samples())
+        if (t < t_emit - 0.05 && cut.updateMagnitude(t, a))
+            ++n;
+    QCOMPARE(n, 0);
+    QVERIFY(!std::isnan(cut.diagnostics().step_start_t_s));
 }
 
 void TestStepDetector::alternatingAmplitudeCountedExactly() {
@@ -195,7 +239,7 @@ void TestStepDetector::noiseWithoutWalkingGivesNoSteps() {
 }
 
 void TestStepDetector::standingPeriodGivesNoSteps() {
-    // Walk, stand 10 s, walk again: each bout holds its own n − 1 steps, none while standing.
+    // Walk, stand 10 s, walk again: each bout holds its own n steps, none while standing.
     Walker a;
     a.oscillations = 12;
     a.stand_after_s = 10.0;
@@ -233,13 +277,14 @@ void TestStepDetector::zeroLevelTracksGravity() {
         BELTNAV_COMPARE_NEAR(d.zero_level_mps2, g, 0.02);
         QVERIFY(d.max_threshold_mps2 >= g + det.settings().max_threshold_offset_mps2 - 0.02);
         QVERIFY(d.min_threshold_mps2 <= g - det.settings().min_threshold_offset_mps2 + 0.02);
-        QCOMPARE(d.steps, static_cast<std::int64_t>(w.oscillations - 1));
+        QCOMPARE(d.steps, static_cast<std::int64_t>(w.oscillations));
     }
 }
 
 void TestStepDetector::peakMergeKeepsLargerMax() {
     // Hand-made, unfiltered: a max of 11, a 0.1 s dip below the min threshold, a max of 12,
-    // a long trough to 8.5, a crossing, then the next rise. One step, with a_max = 12.
+    // a long trough to 8.5, a crossing, then the next rise. One step, from the first rise to
+    // the crossing before the next one, with a_max = 12.
     core::StepDetectorSettings s;
     s.moving_average_samples = 1;
     s.track_gravity = false;
@@ -264,11 +309,15 @@ void TestStepDetector::peakMergeKeepsLargerMax() {
     QCOMPARE(events[0].a_max_mps2, 12.0);
     BELTNAV_COMPARE_NEAR(events[0].t_max_s, 0.70, 1e-9);
     QCOMPARE(events[0].a_min_mps2, 8.5);
-    BELTNAV_COMPARE_NEAR(events[0].t_s, 1.20, 0.011);
+    BELTNAV_COMPARE_NEAR(events[0].t_s, 0.50, 0.011);
+    BELTNAV_COMPARE_NEAR(events[0].t_end_s, 1.20, 0.011);
+    QVERIFY(!events[0].flushed);
     QCOMPARE(det.diagnostics().merged_max, std::int64_t{1});
 
-    // With the merge rule off, the dip ends a step: two steps, the first with a_max = 11.
+    // With the merge rule off, the dip ends a step: two steps, the first with a_max = 11
+    // (the period rule is off too: the two starts are only 0.19 s apart).
     s.peak_merge_time_s = 0.0;
+    s.min_step_period_s = 0.0;
     core::StepDetector det2(s);
     int n = 0;
     double first_max = 0.0;

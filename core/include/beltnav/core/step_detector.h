@@ -1,6 +1,6 @@
 // Step detection on the acceleration magnitude a3D, eq. (7) and section IV.1 of the paper:
-// moving-average filter, max/min peak thresholds with the peak-merge time rule, and a step
-// declared at the zero crossing (around 1 g) that follows a max and a min peak.
+// moving-average filter, max/min peak thresholds with the peak-merge time rule; a step is a
+// max and a min peak, timed at the zero crossing (around 1 g) that started its max phase.
 #pragma once
 
 #include <cstdint>
@@ -13,8 +13,14 @@ namespace beltnav::core {
 
 /// One detected step. Times are sample times (s) as passed to StepDetector::update().
 struct StepEvent {
-    std::int64_t index = 0;   ///< 0-based count of steps since reset
-    double t_s = 0.0;         ///< time of the zero crossing that completed the step
+    std::int64_t index = 0;  ///< 0-based count of steps since reset
+    /// Upward zero-level crossing that started the step's max phase: its heel strike (for
+    /// the first step of a walk, the rise out of the stand), late by the filter delay.
+    double t_s = 0.0;
+    /// End of the step's cycle: the upward crossing that started the next max phase, or, for
+    /// a walk's last step, the moment the signal settled between the thresholds.
+    double t_end_s = 0.0;
+    bool flushed = false;     ///< emitted by the end-of-walk timeout, not by a next step
     double a_max_mps2 = 0.0;  ///< filtered a3D at the step's max peak
     double t_max_s = 0.0;
     double a_min_mps2 = 0.0;  ///< filtered a3D at the step's min peak
@@ -64,6 +70,12 @@ struct StepDetectorSettings {
     /// reach ~0.6 steps/s, 1.7 s).
     double min_step_period_s = 0.25;
     double max_step_period_s = 2.0;
+    /// A walk's last step has no next rise to confirm it: it is emitted once the filtered
+    /// signal has stayed between the thresholds this long after its min phase. While walking
+    /// the signal leaves that band at least twice per step (max and min), so half the longest
+    /// step period of calm means the walker has stopped; firing early mid-walk (a very slow
+    /// step) only emits the step sooner, the next rise then begins the next step.
+    double end_of_walk_timeout_s = 1.0;
 };
 
 /// The paper's configuration (IV.1): fixed zero level 9.81 m/s², fixed thresholds
@@ -93,28 +105,30 @@ struct StepDetectorDiagnostics {
     double max_peak_t_s = kNaN;
     double min_peak_mps2 = kNaN;
     double min_peak_t_s = kNaN;
-    double last_crossing_t_s = kNaN;  ///< last upward crossing of the zero level
+    double last_crossing_t_s = kNaN;  ///< crossing that started the last max phase
+    double step_start_t_s = kNaN;     ///< start of the step not yet emitted (NaN: none open)
     double last_step_t_s = kNaN;
     std::int64_t samples = 0;
     std::int64_t steps = 0;
     // Candidates that did not become steps, by reason.
-    std::int64_t merged_max = 0;       ///< max peaks merged by the peak-merge rule
-    std::int64_t rejected_no_max = 0;  ///< first max phase after reset or a long pause
+    std::int64_t merged_max = 0;   ///< max peaks merged by the peak-merge rule
+    std::int64_t walk_starts = 0;  ///< max phases that began with no step open (first step)
+    std::int64_t flushed = 0;      ///< steps emitted by the end-of-walk timeout
     std::int64_t rejected_too_soon =
         0;                            ///< crossing closer than min_step_period_s to the last step
     std::int64_t rejected_stale = 0;  ///< max peak older than max_step_period_s at the crossing
 };
 
 /// Peak + zero-crossing step detector on a3D = |a| (paper eq. 7, IV.1). O(1) per sample,
-/// no allocation after construction. A max peak is the largest filtered a3D of a max phase,
-/// a min peak the smallest of the following min phase; the step is declared at the last
-/// upward crossing of the zero level before the signal next rises above the max threshold.
-/// Waiting for that rise ignores small bumps in the trough (slow walkers' mid-stance) that
-/// cross 1 g without being a heel strike. The event is returned by the update() at which the
-/// max threshold is reached (a few samples after the crossing), with t_s the interpolated
-/// crossing time. Peak merge: a min phase shorter than peak_merge_time_s between two max
-/// peaks is one step with a double hump, so the maxima merge (larger kept) and no step is
-/// declared; likewise a max phase shorter than peak_merge_time_s merges the minima around it.
+/// no allocation after construction. A step begins at the last upward crossing of the zero
+/// level before the signal rises above the max threshold (heel strike); its max peak is the
+/// largest filtered a3D of that max phase, its min peak the smallest of the following min
+/// phase. Waiting for the threshold rather than the crossing ignores small bumps in the trough
+/// (slow walkers' mid-stance) that cross 1 g without being a heel strike. The step is returned
+/// by the update() at which the next max phase begins (its cycle is complete), or, after the
+/// walk's last step, end_of_walk_timeout_s after the signal settled; so a walk of N heel
+/// strikes gives N steps. Peak merge: a min phase shorter than peak_merge_time_s between two
+/// max peaks is one step with a double hump, so the maxima merge (larger kept).
 class StepDetector {
   public:
     explicit StepDetector(const StepDetectorSettings& settings = {});
@@ -131,6 +145,7 @@ class StepDetector {
 
   private:
     std::optional<StepEvent> enterMaxPhase(double t_s, double x);
+    std::optional<StepEvent> closeStep(double t_end_s, bool flushed);
 
     StepDetectorSettings settings_;
     MovingAverage filter_;
@@ -138,6 +153,8 @@ class StepDetector {
     double prev_t_s_ = kNaN;
     double prev_x_ = kNaN;
     double raw_crossing_t_s_ = kNaN;  // last time the filtered signal crossed the level upwards
+    double calm_since_t_s_ = kNaN;    // min phase: since when between the thresholds
+    double foot_t_s_ = kNaN;          // last sample not above its predecessor
     double decay_dt_s_ = kNaN;        // sample interval the cached decay factor is for
     double decay_factor_ = 1.0;       // exp(-dt / amplitude_decay_time_constant_s)
     double gravity_weight_ = 0.0;     // samples averaged so far, for the growing start window
