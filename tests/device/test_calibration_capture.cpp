@@ -1,0 +1,243 @@
+// CalibrationCapture against the virtual module driven directly (faster than real time):
+// the full capture and solve recover the simulator's true calibration; motion, sequence gaps
+// and a wrong pose are refused or waited out with a reason; a lost link pauses and resumes.
+#include <QTest>
+#include <cmath>
+
+#include "beltnav/device/calibration_capture.h"
+#include "beltnav/device/frame_decoder.h"
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/virtual_module.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using core::AxisPose;
+using device::CaptureState;
+
+namespace {
+
+device::CalibrationPose simPose(AxisPose p) {
+    return static_cast<device::CalibrationPose>(static_cast<int>(p));  // same order
+}
+
+// The module, a decoder and the capture: advance() moves module time and feeds every sample.
+struct Bench {
+    device::VirtualModule module;
+    device::CalibrationCapture capture;
+    device::FrameDecoder decoder;
+    bool link_up = true;
+    double t_s = 0.0;
+    int samples = 0;
+
+    explicit Bench(const device::CalibrationCaptureSettings& s = fastSettings())
+        : capture(s), decoder([this](const device::Frame& f) { onFrame(f); }) {
+        std::uint8_t buf[device::kMaxFrameBytes];
+        const std::size_t n =
+            device::FrameEncoder().encode(device::Message{device::StartStreaming{}}, buf);
+        module.receive(buf, n);
+        module.takeOutput();
+    }
+    static device::CalibrationCaptureSettings fastSettings() {
+        device::CalibrationCaptureSettings s;
+        s.pose_duration_s = 3.0;
+        s.rest_duration_s = 5.0;
+        return s;
+    }
+    void onFrame(const device::Frame& f) {
+        const auto s = device::parseSample(f);
+        if (!s)
+            return;
+        device::LinkSample ls;
+        ls.sequence = s->sequence;
+        ls.device_time_us = s->device_time_us;
+        ls.raw.t_s = static_cast<double>(s->device_time_us) * 1e-6;
+        for (int i = 0; i < 3; ++i) {
+            ls.raw.accel_lsb[i] = s->accel_lsb[i];
+            ls.raw.gyro_lsb[i] = s->gyro_lsb[i];
+        }
+        ls.raw.temperature_lsb = s->temperature_lsb;
+        ++samples;
+        capture.addSample(ls);
+    }
+    void advance(double seconds) {
+        const double end = t_s + seconds;
+        while (t_s < end - 1e-9) {
+            t_s += 0.01;
+            module.advance(t_s);
+            auto bytes = module.takeOutput();
+            if (link_up)
+                decoder.feed(bytes.data(), bytes.size());
+        }
+    }
+    // Runs until the capture ends (done or refused) or `limit_s` passes.
+    bool runCapture(double limit_s) {
+        const double end = t_s + limit_s;
+        while (t_s < end) {
+            advance(0.1);
+            if (capture.state() == CaptureState::Done || capture.state() == CaptureState::Refused)
+                return capture.state() == CaptureState::Done;
+        }
+        return false;
+    }
+};
+
+double relFrob(const core::Mat3& a, const core::Mat3& b) {
+    return (a - b).norm() / b.norm();
+}
+
+}  // namespace
+
+class TestCalibrationCapture : public QObject {
+    Q_OBJECT
+  private slots:
+    void fullCaptureRecoversTruth();
+    void motionIsRefused();
+    void sequenceGapIsRefused();
+    void wrongPoseWaitsAndNamesIt();
+    void lostLinkPausesAndResumes();
+    void tooNarrowWarmupIsBiasOnly();
+};
+
+void TestCalibrationCapture::fullCaptureRecoversTruth() {
+    Bench b;
+    const core::Calibration truth = b.module.trueCalibration();
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.module.startWarmup(22.0, 35.0, 30.0);
+    b.capture.startTemperature(240.0);
+    QVERIFY(b.runCapture(300.0));
+    QVERIFY2(b.capture.temperatureSpan_degc() > 10.0,
+             qPrintable(QString::number(b.capture.temperatureSpan_degc())));
+
+    for (int i = 0; i < core::kAxisPoseCount; ++i) {
+        const auto pose = static_cast<AxisPose>(i);
+        b.module.setPose(simPose(pose));
+        b.capture.startPose(pose);
+        QVERIFY2(b.runCapture(20.0), b.capture.message().c_str());
+        QCOMPARE(b.capture.poses()[static_cast<std::size_t>(i)].samples, 300);
+    }
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startRest();
+    QVERIFY(b.runCapture(20.0));
+    for (int i = 0; i < static_cast<int>(b.capture.rateSteps().size()); ++i) {
+        const auto& step = b.capture.rateSteps()[static_cast<std::size_t>(i)];
+        b.module.setRateTable(simPose(step.axis), step.rate_dps);
+        b.capture.startRate(i);
+        QVERIFY2(b.runCapture(20.0), b.capture.message().c_str());
+    }
+
+    const device::CalibrationSolution sol = b.capture.solve(core::Calibration{});
+    QVERIFY2(sol.verdict == device::Verdict::Pass, sol.verdict_reason.c_str());
+    QVERIFY(sol.temperature_calibrated);
+    const core::Calibration& c = sol.calibration;
+    const double inv_a_err = relFrob(c.accel_inv_a, truth.accel_inv_a);
+    qInfo("accel A^-1 rel Frobenius error %.2e", inv_a_err);
+    QVERIFY(inv_a_err < 1e-3);
+    // Total accelerometer bias at the operating temperature the poses saw.
+    const double t_op = b.capture.poses()[0].temperature_degc;
+    const core::Vec3 b_est = c.accel_bias_mps2 + c.accel_temperature.at(c.tauDegc(t_op));
+    const core::Vec3 b_true =
+        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
+    const double b_err_mg = (b_est - b_true).norm() / core::kStandardGravity_mps2 * 1000.0;
+    qInfo("accel bias error %.3f mg at %.2f degC", b_err_mg, t_op);
+    QVERIFY(b_err_mg < 2.0);
+    // Gyro scale: the diagonal of A⁻¹.
+    double worst_scale = 0.0;
+    for (int i = 0; i < 3; ++i)
+        worst_scale =
+            std::max(worst_scale, std::abs(c.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1.0));
+    qInfo("gyro scale worst error %.4f %%, A^-1 rel Frobenius %.2e", worst_scale * 100.0,
+          relFrob(c.gyro_inv_a, truth.gyro_inv_a));
+    QVERIFY(worst_scale < 0.002);
+    // Gyro temperature bias over the captured range.
+    double worst_dps = 0.0;
+    for (int k = 0; k <= 20; ++k) {
+        const double t =
+            c.temperature_min_degc + (c.temperature_max_degc - c.temperature_min_degc) * k / 20.0;
+        const core::Vec3 est = c.gyro_temperature.at(c.tauDegc(t));
+        const core::Vec3 tru = truth.gyro_temperature.at(t - truth.temperature_ref_degc);
+        worst_dps = std::max(worst_dps, (est - tru).cwiseAbs().maxCoeff() * core::kRadToDeg);
+    }
+    qInfo("gyro temperature bias worst error %.4f deg/s over %.1f..%.1f degC", worst_dps,
+          c.temperature_min_degc, c.temperature_max_degc);
+    QVERIFY(worst_dps < 0.05);
+}
+
+void TestCalibrationCapture::motionIsRefused() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kPlusZ);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    // Someone tips the module over onto its side mid-window.
+    b.module.setPose(device::CalibrationPose::XUp);
+    QVERIFY(!b.runCapture(10.0));
+    QVERIFY(b.capture.state() == CaptureState::Refused);
+    QVERIFY2(b.capture.message().find("motion") == 0, b.capture.message().c_str());
+    QVERIFY(!b.capture.poses()[static_cast<int>(AxisPose::kPlusZ)].valid);
+}
+
+void TestCalibrationCapture::sequenceGapIsRefused() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::XUp);
+    b.capture.startPose(AxisPose::kPlusX);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    b.module.setLinkFaults(0.0, 0.0, 0.2);
+    QVERIFY(!b.runCapture(10.0));
+    QVERIFY2(b.capture.message().find("sequence gap") == 0, b.capture.message().c_str());
+}
+
+void TestCalibrationCapture::wrongPoseWaitsAndNamesIt() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kMinusY);
+    b.advance(3.0);
+    QVERIFY(b.capture.state() == CaptureState::Settling);
+    QVERIFY2(b.capture.message().find("-Y (now +Z)") != std::string::npos,
+             b.capture.message().c_str());
+    b.module.setPose(device::CalibrationPose::YDown);
+    QVERIFY(b.runCapture(10.0));
+    // −Y up: the mean reads about −1 g on y.
+    QVERIFY(b.capture.poses()[static_cast<int>(AxisPose::kMinusY)].accel_mps2.y() < -9.0);
+}
+
+void TestCalibrationCapture::lostLinkPausesAndResumes() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startRest();  // 5 s = 500 samples
+    b.advance(3.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    const int before = b.capture.capturedSamples();
+    QVERIFY(before > 100 && before < 500);
+    b.capture.linkLost();
+    b.link_up = false;
+    b.advance(2.0);  // the module runs on, its output is lost
+    QVERIFY(b.capture.state() == CaptureState::Paused);
+    QCOMPARE(b.capture.capturedSamples(), before);
+    b.link_up = true;
+    b.decoder.reset();
+    b.capture.linkRestored();
+    QVERIFY2(b.runCapture(10.0), b.capture.message().c_str());
+    QCOMPARE(b.capture.rest().samples, 500);
+    // The mean is that of a still module: the true gyro bias (within noise).
+    const core::Calibration truth = b.module.trueCalibration();
+    const double t = b.capture.rest().temperature_degc;
+    const core::Vec3 tru = truth.gyro_temperature.at(t - truth.temperature_ref_degc);
+    const core::Vec3 est = b.capture.rest().gyro_radps;
+    BELTNAV_COMPARE_NEAR((est - tru).norm() * core::kRadToDeg, 0.0, 0.08);
+}
+
+void TestCalibrationCapture::tooNarrowWarmupIsBiasOnly() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startTemperature(30.0);  // warmed up: flat temperature
+    QVERIFY(b.runCapture(40.0));
+    QVERIFY(!b.capture.temperatureSpanEnough());
+    const auto sol = b.capture.solve(core::Calibration{});
+    QVERIFY(!sol.temperature_calibrated);
+    QVERIFY(sol.verdict == device::Verdict::Fail);  // no poses, no rate table
+    QVERIFY(sol.verdict_reason.find("six-pose") != std::string::npos);
+}
+
+QTEST_GUILESS_MAIN(TestCalibrationCapture)
+#include "test_calibration_capture.moc"

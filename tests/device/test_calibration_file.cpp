@@ -1,0 +1,161 @@
+// Calibration file JSON: a round trip keeps every field bit for bit, the device blob fits the
+// protocol, and each file of the bad corpus in tests/data/calibration is refused with its own
+// message (listed in expected-messages.json beside the files).
+#include <QDir>
+#include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QSet>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/protocol.h"
+#include "test_support.h"
+
+using namespace beltnav;
+
+namespace {
+QString corpusDir() {
+    return test::testDataDir() + QStringLiteral("/calibration");
+}
+
+device::CalibrationFile sample() {
+    device::CalibrationFile f;
+    core::Calibration& c = f.calibration;
+    c.accel_inv_a << 0.98, 0.012, -0.005, -0.0087, 1.021, 0.0164, 0.0049, -0.0113, 0.99;
+    c.accel_bias_mps2 = core::Vec3(0.312, -0.187, 0.405);
+    c.accel_temperature.k1 = core::Vec3(0.0061, -0.0042, 0.0088);
+    c.accel_temperature.k2 = core::Vec3(1.2e-4, -0.9e-4, 0.5e-4);
+    c.gyro_inv_a << 1.018, -0.0102, 0.0066, 0.0141, 0.9817, -0.0123, -0.0071, 0.0092, 1.0252;
+    c.gyro_temperature.k0 = core::Vec3(0.0349, -0.0412, 0.0237);
+    c.gyro_temperature.k1 = core::Vec3(0.00121, -0.00087, 0.00164);
+    c.gyro_temperature.k2 = core::Vec3(2.1e-5, -1.4e-5, 3.0e-5);
+    c.temperature_ref_degc = 28.75;
+    c.temperature_min_degc = 22.1;
+    c.temperature_max_degc = 34.9;
+    f.device_serial = 0x5EB17000;
+    f.firmware = QStringLiteral("1.0.0");
+    f.created_utc = QDateTime(QDate(2024, 5, 14), QTime(9, 30, 0), Qt::UTC);
+    f.operator_name = QStringLiteral("A. Field Engineer");
+    f.quality.verdict = QStringLiteral("pass");
+    f.quality.reason = QStringLiteral("fine");
+    f.quality.temperature_calibrated = true;
+    f.quality.accel_rms_residual_mg = 0.41;
+    f.quality.pose_residual_mg = {0.3, 0.5, 0.4, 0.2, 0.6, 0.3};
+    f.quality.rate_residual_dps = {0.02, 0.01};
+    f.quality.gyro_condition = 1.03;
+    return f;
+}
+}  // namespace
+
+class TestCalibrationFile : public QObject {
+    Q_OBJECT
+  private slots:
+    void roundTripKeepsEveryField();
+    void writeRefusesUnusable();
+    void deviceBlobFitsTheProtocol();
+    void goodCorpusFileLoads();
+    void badCorpus_data();
+    void badCorpus();
+    void badCorpusMessagesAreDistinct();
+};
+
+void TestCalibrationFile::roundTripKeepsEveryField() {
+    const device::CalibrationFile f = sample();
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("cal.json"));
+    QString error;
+    QVERIFY2(device::writeCalibrationFile(path, f, &error), qPrintable(error));
+    const auto back = device::readCalibrationFile(path, &error);
+    QVERIFY2(back, qPrintable(error));
+    QVERIFY(back->calibration == f.calibration);  // exact: JSON doubles round-trip
+    QCOMPARE(back->device_serial, f.device_serial);
+    QCOMPARE(back->firmware, f.firmware);
+    QCOMPARE(back->created_utc, f.created_utc);
+    QCOMPARE(back->operator_name, f.operator_name);
+    QCOMPARE(back->quality.verdict, f.quality.verdict);
+    QVERIFY(back->quality.pose_residual_mg == f.quality.pose_residual_mg);
+    QVERIFY(back->quality.rate_residual_dps == f.quality.rate_residual_dps);
+    QCOMPARE(back->quality.accel_rms_residual_mg, f.quality.accel_rms_residual_mg);
+    QVERIFY(std::isnan(back->quality.gyro_rms_residual_dps));  // unknown stays unknown
+    QVERIFY(back->quality.temperature_calibrated);
+}
+
+void TestCalibrationFile::writeRefusesUnusable() {
+    device::CalibrationFile f = sample();
+    f.calibration.gyro_inv_a.row(2).setZero();
+    QTemporaryDir dir;
+    QString error;
+    QVERIFY(!device::writeCalibrationFile(dir.filePath(QStringLiteral("x.json")), f, &error));
+    QVERIFY2(error.contains(QStringLiteral("singular")), qPrintable(error));
+    QVERIFY(!QFile::exists(dir.filePath(QStringLiteral("x.json"))));
+}
+
+void TestCalibrationFile::deviceBlobFitsTheProtocol() {
+    const QByteArray blob = device::deviceBlob(sample());
+    QVERIFY(blob.size() > 100);
+    QVERIFY(static_cast<std::size_t>(blob.size()) <= device::kMaxCalibrationBytes);
+    QString error;
+    const auto back = device::parseCalibrationFile(blob, &error);
+    QVERIFY2(back, qPrintable(error));
+    QVERIFY(back->calibration == sample().calibration);
+    QVERIFY(back->quality.verdict.isEmpty());
+}
+
+void TestCalibrationFile::goodCorpusFileLoads() {
+    QString error;
+    const auto f = device::readCalibrationFile(corpusDir() + QStringLiteral("/good.json"), &error);
+    QVERIFY2(f, qPrintable(error));
+    QCOMPARE(f->device_serial, 0x5EB17000u);
+    BELTNAV_COMPARE_NEAR(f->calibration.gyro_inv_a(0, 0), 1.0183, 0.0);
+    BELTNAV_COMPARE_NEAR(f->calibration.temperature_max_degc, 35.0, 0.0);
+}
+
+static QJsonObject expectedMessages() {
+    QFile file(corpusDir() + QStringLiteral("/expected-messages.json"));
+    if (!file.open(QIODevice::ReadOnly))
+        return {};
+    return QJsonDocument::fromJson(file.readAll()).object();
+}
+
+void TestCalibrationFile::badCorpus_data() {
+    QTest::addColumn<QString>("file");
+    QTest::addColumn<QString>("expected");
+    const QJsonObject expected = expectedMessages();
+    QVERIFY(expected.size() >= 15);
+    // Every bad file in the folder has an expected message, and the other way round.
+    const QStringList files =
+        QDir(corpusDir()).entryList({QStringLiteral("*.json")}, QDir::Files, QDir::Name);
+    for (const QString& f : files) {
+        if (f == QLatin1String("good.json") || f == QLatin1String("expected-messages.json"))
+            continue;
+        QVERIFY2(expected.contains(f), qPrintable(f + QStringLiteral(" has no expected message")));
+        QTest::newRow(qPrintable(f)) << f << expected.value(f).toString();
+    }
+    QCOMPARE(files.size() - 2, expected.size());
+}
+
+void TestCalibrationFile::badCorpus() {
+    QFETCH(QString, file);
+    QFETCH(QString, expected);
+    QString error;
+    const auto f = device::readCalibrationFile(corpusDir() + QLatin1Char('/') + file, &error);
+    QVERIFY(!f);
+    QVERIFY2(error.contains(expected),
+             qPrintable(QStringLiteral("got \"%1\", expected \"%2\"").arg(error, expected)));
+}
+
+void TestCalibrationFile::badCorpusMessagesAreDistinct() {
+    const QJsonObject expected = expectedMessages();
+    QSet<QString> seen;
+    for (auto it = expected.begin(); it != expected.end(); ++it) {
+        QString error;
+        QVERIFY(!device::readCalibrationFile(corpusDir() + QLatin1Char('/') + it.key(), &error));
+        seen.insert(error);
+    }
+    QCOMPARE(seen.size(), expected.size());
+}
+
+QTEST_GUILESS_MAIN(TestCalibrationFile)
+#include "test_calibration_file.moc"

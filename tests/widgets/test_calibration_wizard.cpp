@@ -1,0 +1,340 @@
+// The whole calibration wizard driven through its buttons against the virtual module with
+// known true parameters (running 40× real time): the result recovers the simulator's truth,
+// a capture disturbed by motion is refused, a link dropped mid-capture resumes without loss,
+// the exported file round-trips, the device stores it, and every page is saved as a
+// screenshot. The bad-file corpus is refused through the workstation's import.
+#include <QApplication>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTabWidget>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <memory>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/transport.h"
+#include "beltnav/device/virtual_module.h"
+#include "beltnav/widgets/calibration_wizard.h"
+#include "beltnav/widgets/main_window.h"
+#include "test_support.h"
+#include "workstation.h"
+
+using namespace beltnav;
+using device::CaptureState;
+using widgets::CalibrationWizard;
+
+namespace beltnav::test {
+
+class FastVirtualTransport : public device::Transport {
+  public:
+    explicit FastVirtualTransport(double speed, const device::VirtualModuleSettings& s = {})
+        : speed_(speed), module_(std::make_unique<device::VirtualModule>(s)) {
+        timer_.setInterval(10);
+        connect(&timer_, &QTimer::timeout, this, &FastVirtualTransport::tick);
+    }
+    QString kind() const override { return QStringLiteral("virtual"); }
+    QString description() const override { return QStringLiteral("Virtual belt module (fast)"); }
+    void open() override {
+        setState(State::Opening);
+        up_ = true;
+        timer_.start();
+        setState(State::Open);
+    }
+    void close() override {
+        timer_.stop();
+        setState(State::Closed);
+    }
+    bool write(const QByteArray& bytes) override {
+        if (!up_ || state() != State::Open)
+            return false;
+        module_->receive(reinterpret_cast<const std::uint8_t*>(bytes.constData()),
+                         static_cast<std::size_t>(bytes.size()));
+        return true;
+    }
+    void dropLink() {
+        up_ = false;
+        setState(State::Reconnecting);
+        emit linkLost(QStringLiteral("test: cable pulled"));
+    }
+    void restoreLink() {
+        up_ = true;
+        countReconnect();
+        setState(State::Open);
+    }
+    device::VirtualModule* module() { return module_.get(); }
+
+  private:
+    void tick() {
+        t_s_ += 0.01 * speed_;
+        module_->advance(t_s_);
+        std::vector<std::uint8_t> out = module_->takeOutput();
+        if (up_ && !out.empty())
+            emit bytesReceived(QByteArray(reinterpret_cast<const char*>(out.data()),
+                                          static_cast<qsizetype>(out.size())));
+    }
+
+    double speed_;
+    double t_s_ = 0.0;
+    bool up_ = false;
+    std::unique_ptr<device::VirtualModule> module_;
+    QTimer timer_;
+};
+
+}  // namespace beltnav::test
+
+namespace {
+constexpr double kSpeed = 40.0;
+constexpr int kTimeoutMs = 120000;
+
+void click(QWidget* root, const char* name) {
+    auto* b = root->findChild<QPushButton*>(QString::fromLatin1(name));
+    QVERIFY2(b, name);
+    QTest::mouseClick(b, Qt::LeftButton);
+}
+}  // namespace
+
+class TestCalibrationWizard : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase();
+    void cleanupTestCase();
+    void temperatureStep();
+    void posesStep();
+    void motionIsRefusedAndOnePoseRedone();
+    void rateTableResumesAfterLinkDrop();
+    void resultsRecoverTruth();
+    void verifyStep();
+    void saveStep();
+    void badFilesAreRefusedOnImport();
+
+  private:
+    void shot(int step, const QString& name);
+    std::unique_ptr<app::Workstation> ws_;
+    test::FastVirtualTransport* fast_ = nullptr;
+    CalibrationWizard* wiz_ = nullptr;
+    QTemporaryDir dir_;
+};
+
+void TestCalibrationWizard::initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);
+    app::Workstation::Options options;
+    options.force_virtual = true;
+    options.page = QStringLiteral("calibrate");
+    options.wizard.sim_time_constant_s = 30.0;  // warm-up done within the capture
+    ws_ = std::make_unique<app::Workstation>(options);
+    auto fast = std::make_unique<test::FastVirtualTransport>(kSpeed);
+    fast_ = fast.get();
+    ws_->useTransport(std::move(fast));
+    ws_->show();
+    wiz_ = ws_->calibrationWizard();
+    QVERIFY(wiz_);
+    QVERIFY(ws_->window()->pages()->currentWidget() == wiz_);
+    QTRY_VERIFY_WITH_TIMEOUT(ws_->link()->samples().size() > 100, 10000);
+}
+
+void TestCalibrationWizard::cleanupTestCase() {
+    ws_.reset();
+}
+
+void TestCalibrationWizard::shot(int step, const QString& name) {
+    wiz_->showStep(step);
+    QTest::qWait(150);  // a refresh tick and a queued replot
+    const QString path =
+        test::testOutputDir() + QStringLiteral("/") + name + QStringLiteral(".png");
+    QVERIFY(ws_->window()->grab().save(path));
+}
+
+void TestCalibrationWizard::temperatureStep() {
+    wiz_->showStep(CalibrationWizard::kTemperature);
+    wiz_->warmupMinutes()->setValue(4.0);
+    click(wiz_, "startTemperature");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 10000);
+    QTest::qWait(2000);
+    shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature-running"));
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    qInfo("warm-up span %.2f degC over %zu blocks", wiz_->capture().temperatureSpan_degc(),
+          wiz_->capture().temperatureBlocks().size());
+    QVERIFY(wiz_->capture().temperatureSpanEnough());
+    QVERIFY(wiz_->capture().temperatureSpan_degc() > 10.0);
+    shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature"));
+}
+
+void TestCalibrationWizard::posesStep() {
+    wiz_->showStep(CalibrationWizard::kPoses);
+    click(wiz_, "captureAllPoses");
+    QTest::qWait(1500);
+    shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses-running"));
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    for (int i = 0; i < 6; ++i)
+        QVERIFY2(wiz_->capture().poses()[static_cast<std::size_t>(i)].valid,
+                 qPrintable(wiz_->statusText(CalibrationWizard::kPoses)));
+    shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses"));
+}
+
+void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
+    const auto before = wiz_->capture().poses();
+    click(wiz_, "capturePose4");  // +Z: the wizard places the module
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
+    QVERIFY(fast_->module()->runScenario(device::SimScenario::WalkLine));  // someone walks off
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Refused, 20000);
+    QVERIFY2(
+        wiz_->statusText(CalibrationWizard::kPoses).contains(QStringLiteral("refused: motion")),
+        qPrintable(wiz_->statusText(CalibrationWizard::kPoses)));
+    QVERIFY(!wiz_->capture().poses()[4].valid);
+    shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses-refused"));
+    // The others are untouched; redo +Z alone.
+    for (int i = 0; i < 6; ++i)
+        if (i != 4)
+            QVERIFY(wiz_->capture().poses()[static_cast<std::size_t>(i)].accel_mps2 ==
+                    before[static_cast<std::size_t>(i)].accel_mps2);
+    click(wiz_, "capturePose4");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    QVERIFY(wiz_->capture().poses()[4].valid);
+}
+
+void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
+    wiz_->showStep(CalibrationWizard::kRateTable);
+    click(wiz_, "runRateTable");  // rest first, then the table
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().kind() == device::CaptureKind::Rest &&
+                                 wiz_->capture().capturedSamples() > 150,
+                             20000);
+    fast_->dropLink();
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Paused, 5000);
+    const int kept = wiz_->capture().capturedSamples();
+    QVERIFY(kept > 150 && kept < wiz_->capture().requiredSamples());
+    shot(CalibrationWizard::kRateTable, QStringLiteral("calibration-3-rate-table-paused"));
+    QTest::qWait(300);
+    QCOMPARE(wiz_->capture().capturedSamples(), kept);  // nothing lost, nothing invented
+    fast_->restoreLink();
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().capturedSamples() > kept, 20000);
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    QCOMPARE(wiz_->capture().rest().samples, 500);
+    for (const auto& r : wiz_->capture().rates())
+        QVERIFY2(r.valid, qPrintable(wiz_->statusText(CalibrationWizard::kRateTable)));
+    shot(CalibrationWizard::kRateTable, QStringLiteral("calibration-3-rate-table"));
+}
+
+void TestCalibrationWizard::resultsRecoverTruth() {
+    wiz_->showStep(CalibrationWizard::kResults);
+    click(wiz_, "computeResults");
+    QVERIFY(wiz_->solution());
+    const device::CalibrationSolution& sol = *wiz_->solution();
+    QVERIFY2(sol.verdict == device::Verdict::Pass, sol.verdict_reason.c_str());
+    const core::Calibration truth = fast_->module()->trueCalibration();
+    const core::Calibration& c = sol.calibration;
+    const double inv_a_err = (c.accel_inv_a - truth.accel_inv_a).norm() / truth.accel_inv_a.norm();
+    const double t_op = wiz_->capture().poses()[0].temperature_degc;
+    const core::Vec3 b_est = c.accel_bias_mps2 + c.accel_temperature.at(c.tauDegc(t_op));
+    const core::Vec3 b_true =
+        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
+    const double b_err_mg = (b_est - b_true).norm() / core::kStandardGravity_mps2 * 1000.0;
+    double scale_err = 0.0;
+    for (int i = 0; i < 3; ++i)
+        scale_err = std::max(scale_err, std::abs(c.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1));
+    double bias_err_dps = 0.0;
+    for (int k = 0; k <= 20; ++k) {
+        const double t =
+            c.temperature_min_degc + (c.temperature_max_degc - c.temperature_min_degc) * k / 20.0;
+        const core::Vec3 d = c.gyro_temperature.at(c.tauDegc(t)) -
+                             truth.gyro_temperature.at(t - truth.temperature_ref_degc);
+        bias_err_dps = std::max(bias_err_dps, d.cwiseAbs().maxCoeff() * core::kRadToDeg);
+    }
+    qInfo(
+        "A^-1 %.2e rel, b %.3f mg, gyro scale %.4f %%, temperature bias %.4f deg/s over "
+        "%.1f..%.1f degC",
+        inv_a_err, b_err_mg, scale_err * 100.0, bias_err_dps, c.temperature_min_degc,
+        c.temperature_max_degc);
+    QVERIFY(inv_a_err < 1e-3);
+    QVERIFY(b_err_mg < 2.0);
+    QVERIFY(scale_err < 0.002);
+    QVERIFY(bias_err_dps < 0.05);
+    shot(CalibrationWizard::kResults, QStringLiteral("calibration-4-results"));
+}
+
+void TestCalibrationWizard::verifyStep() {
+    wiz_->showStep(CalibrationWizard::kVerify);
+    click(wiz_, "verifyAllPoses");
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    for (int i = 0; i < 6; ++i) {
+        const auto& v = wiz_->capture().verification()[static_cast<std::size_t>(i)];
+        QVERIFY(v.valid);
+        BELTNAV_COMPARE_NEAR((v.accel_norm_mps2 - core::kStandardGravity_mps2) /
+                                 core::kStandardGravity_mps2 * 1000.0,
+                             0.0, 3.0);                                       // mg
+        BELTNAV_COMPARE_NEAR(v.gyro_norm_radps * core::kRadToDeg, 0.0, 0.2);  // °/s
+    }
+    shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify"));
+}
+
+void TestCalibrationWizard::saveStep() {
+    wiz_->showStep(CalibrationWizard::kSave);
+    wiz_->operatorEdit()->setText(QStringLiteral("Test Operator"));
+    const QString path = dir_.filePath(QStringLiteral("cal.json"));
+    QString error;
+    QVERIFY2(wiz_->exportTo(path, &error), qPrintable(error));
+    const auto back = device::readCalibrationFile(path, &error);
+    QVERIFY2(back, qPrintable(error));
+    QVERIFY(back->calibration == wiz_->solution()->calibration);
+    QCOMPARE(back->operator_name, QStringLiteral("Test Operator"));
+    QCOMPARE(back->device_serial, fast_->module()->deviceInfo().serial_number);
+    QCOMPARE(back->quality.verdict, QStringLiteral("pass"));
+    const QString pdf = test::testOutputDir() + QStringLiteral("/calibration-report.pdf");
+    const QString html = test::testOutputDir() + QStringLiteral("/calibration-report.html");
+    QVERIFY2(wiz_->saveReport(pdf, &error), qPrintable(error));
+    QVERIFY2(wiz_->saveReport(html, &error), qPrintable(error));
+    QVERIFY(QFileInfo(pdf).size() > 10000);  // holds the plot
+    QVERIFY(QFileInfo(html).size() > 10000);
+
+    click(wiz_, "storeOnDevice");
+    const QByteArray blob = device::deviceBlob(wiz_->resultFile());
+    QTRY_VERIFY_WITH_TIMEOUT(!fast_->module()->storedCalibration().empty(), 20000);
+    const auto& stored = fast_->module()->storedCalibration();
+    const auto parsed =
+        device::parseCalibrationFile(QByteArray(reinterpret_cast<const char*>(stored.data()),
+                                                static_cast<qsizetype>(stored.size())),
+                                     &error);
+    QVERIFY2(parsed, qPrintable(error));
+    QVERIFY(parsed->calibration == wiz_->solution()->calibration);
+    QTRY_VERIFY_WITH_TIMEOUT(
+        wiz_->statusText(CalibrationWizard::kSave).contains(QStringLiteral("Stored on the device")),
+        10000);
+    (void)blob;
+
+    QSignalSpy changed(ws_.get(), &app::Workstation::calibrationChanged);
+    click(wiz_, "applyCalibration");
+    QCOMPARE(changed.count(), 1);
+    QVERIFY(ws_->calibration() == wiz_->solution()->calibration);
+    shot(CalibrationWizard::kSave, QStringLiteral("calibration-6-save"));
+}
+
+void TestCalibrationWizard::badFilesAreRefusedOnImport() {
+    const core::Calibration before = ws_->calibration();
+    const QString corpus = test::testDataDir() + QStringLiteral("/calibration");
+    QFile list(corpus + QStringLiteral("/expected-messages.json"));
+    QVERIFY(list.open(QIODevice::ReadOnly));
+    const QJsonObject expected = QJsonDocument::fromJson(list.readAll()).object();
+    QVERIFY(expected.size() >= 15);
+    for (auto it = expected.begin(); it != expected.end(); ++it) {
+        QString error;
+        QVERIFY(!ws_->importCalibrationFrom(corpus + QLatin1Char('/') + it.key(), &error));
+        QVERIFY2(error.contains(it.value().toString()),
+                 qPrintable(it.key() + QStringLiteral(": ") + error));
+        QVERIFY(ws_->calibration() == before);
+    }
+    QString error;
+    QVERIFY2(ws_->importCalibrationFrom(corpus + QStringLiteral("/good.json"), &error),
+             qPrintable(error));
+    BELTNAV_COMPARE_NEAR(ws_->calibration().gyro_inv_a(0, 0), 1.0183, 0.0);
+}
+
+QTEST_MAIN(TestCalibrationWizard)
+#include "test_calibration_wizard.moc"

@@ -1,0 +1,107 @@
+// The connection dock: the virtual module preselected with no hardware, serial ports listed
+// with their descriptions, a typed path honoured, a bad path shown as failed and remembered,
+// and the live link health following the virtual module (rate, frames, last frame age).
+#include <QComboBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTest>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/widgets/connection_panel.h"
+#include "beltnav/widgets/link_health_view.h"
+#include "beltnav/widgets/main_window.h"
+#include "test_support.h"
+#include "workstation.h"
+
+using namespace beltnav;
+using widgets::ConnectionPanel;
+
+class TestConnectionPanel : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QSettings().clear();
+    }
+    void listsVirtualFirstThenPorts();
+    void typedPathIsTaken();
+    void healthFollowsTheLink();
+    void badPathFailsAndIsRemembered();
+};
+
+void TestConnectionPanel::listsVirtualFirstThenPorts() {
+    ConnectionPanel panel;
+    panel.setPorts({{QStringLiteral("/dev/rfcomm0"), QStringLiteral("Bluetooth rfcomm"), false},
+                    {QStringLiteral("/dev/ttyUSB0"), QStringLiteral("CP2102 USB to UART"), true}});
+    QCOMPARE(panel.portCombo()->count(), 3);
+    QCOMPARE(panel.selectedPort(), ConnectionPanel::virtualPort());
+    QVERIFY(panel.portCombo()->itemText(1).contains(QStringLiteral("Bluetooth rfcomm")));
+    panel.portCombo()->setCurrentIndex(2);
+    QCOMPARE(panel.selectedPort(), QStringLiteral("/dev/ttyUSB0"));
+    // A rescan keeps the choice.
+    panel.setPorts({{QStringLiteral("/dev/ttyUSB0"), QStringLiteral("CP2102"), true}});
+    QCOMPARE(panel.selectedPort(), QStringLiteral("/dev/ttyUSB0"));
+}
+
+void TestConnectionPanel::typedPathIsTaken() {
+    ConnectionPanel panel;
+    QSignalSpy spy(&panel, &ConnectionPanel::connectRequested);
+    panel.portCombo()->lineEdit()->clear();
+    QTest::keyClicks(panel.portCombo()->lineEdit(), QStringLiteral("/tmp/beltnav-pty"));
+    QTest::mouseClick(panel.connectButton(), Qt::LeftButton);
+    QCOMPARE(spy.count(), 1);
+    QCOMPARE(spy.at(0).at(0).toString(), QStringLiteral("/tmp/beltnav-pty"));
+}
+
+void TestConnectionPanel::healthFollowsTheLink() {
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    ConnectionPanel* panel = ws.connectionPanel();
+    QCOMPARE(panel->selectedPort(), ConnectionPanel::virtualPort());
+    auto* health = panel->healthView();
+    QTRY_VERIFY_WITH_TIMEOUT(health->fieldText(QStringLiteral("state")) == QStringLiteral("Open"),
+                             5000);
+    // 100 Hz module: the measured rate settles near it and the frame count grows.
+    auto hz_now = [health] {
+        return health->fieldText(QStringLiteral("rate")).section(QLatin1Char(' '), 0, 0).toDouble();
+    };
+    QTRY_VERIFY_WITH_TIMEOUT(hz_now() > 80.0, 10000);
+    const QString rate = health->fieldText(QStringLiteral("rate"));
+    const double hz = rate.section(QLatin1Char(' '), 0, 0).toDouble();
+    QVERIFY2(hz > 80.0 && hz < 120.0, qPrintable(rate));
+    const quint64 frames = health->fieldText(QStringLiteral("frames")).toULongLong();
+    QTRY_VERIFY_WITH_TIMEOUT(
+        health->fieldText(QStringLiteral("frames")).toULongLong() > frames + 20, 5000);
+    QCOMPARE(health->fieldText(QStringLiteral("crc")), QStringLiteral("0"));
+    QTRY_VERIFY_WITH_TIMEOUT(
+        health->fieldText(QStringLiteral("serial")) == QStringLiteral("5EB17000"), 5000);
+    QVERIFY(health->fieldText(QStringLiteral("age")).endsWith(QStringLiteral("s ago")));
+    QVERIFY(panel->grab().save(test::testOutputDir() + QStringLiteral("/connection-panel.png")));
+}
+
+void TestConnectionPanel::badPathFailsAndIsRemembered() {
+    {
+        app::Workstation ws(app::Workstation::Options{});
+        ConnectionPanel* panel = ws.connectionPanel();
+        panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
+        QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
+        QCOMPARE(ws.transport()->kind(), QStringLiteral("serial"));
+        QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Failed, 3000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            panel->healthView()->fieldText(QStringLiteral("state")) == QStringLiteral("Failed"),
+            3000);
+        QCOMPARE(QSettings().value(QStringLiteral("connection/lastPort")).toString(),
+                 QStringLiteral("/nonexistent/ttyBELT"));
+    }
+    // The remembered port is not present at the next start: the virtual module is used.
+    app::Workstation again(app::Workstation::Options{});
+    QCOMPARE(again.transport()->kind(), QStringLiteral("virtual"));
+    QSettings().clear();
+}
+
+QTEST_MAIN(TestConnectionPanel)
+#include "test_connection_panel.moc"
