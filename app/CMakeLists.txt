@@ -22,3 +22,4 @@ if(TARGET beltnav::widgets)
 endif()
 
 include(CMakeLists.sim.cmake OPTIONAL)
+include(CMakeLists.cli.cmake OPTIONAL)

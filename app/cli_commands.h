@@ -1,0 +1,33 @@
+// The beltnav-cli subcommands. Each takes the arguments after its name and returns the exit
+// code; bad input throws CliError (cli_common.h), which main() reports.
+#pragma once
+
+#include <QJsonObject>
+#include <QStringList>
+#include <optional>
+#include <vector>
+
+#include "cli_common.h"
+
+namespace beltnav::cli {
+
+int runTrack(const QStringList& args);
+int runFitK(const QStringList& args);
+int runCalibrate(const QStringList& args);
+int runSimulate(const QStringList& args);
+int runEvaluate(const QStringList& args);
+
+/// One run of the pipeline over an input, as `track` does it.
+struct TrackRun {
+    InputInfo input;
+    core::PipelineSettings settings;
+    std::vector<core::PdrStep> steps;
+    core::PipelineDiagnostics diagnostics;
+    double heading_change_rad = 0.0;  ///< integrated yaw from the first to the last sample
+};
+TrackRun trackInput(const QString& path, const std::optional<core::Calibration>& calibration,
+                    const core::PipelineSettings& settings);
+/// The `track` JSON document.
+QJsonObject trackJson(const TrackRun& run);
+
+}  // namespace beltnav::cli

@@ -1,0 +1,318 @@
+// Input reading, options and JSON helpers shared by the beltnav-cli subcommands.
+#include "cli_common.h"
+
+#include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <cmath>
+#include <cstring>
+
+#include "beltnav/core/mounting.h"
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/csv_io.h"
+#include "beltnav/device/recording.h"
+
+namespace beltnav::cli {
+
+namespace {
+
+[[noreturn]] void fail(int code, const QString& what) {
+    throw CliError(code, what.toStdString());
+}
+
+}  // namespace
+
+Args::Args(const QStringList& args, const QStringList& value_options, const QStringList& flags) {
+    for (qsizetype i = 0; i < args.size(); ++i) {
+        const QString& a = args[i];
+        if (!a.startsWith(QLatin1String("--")) || a == QLatin1String("--")) {
+            positional_ << a;
+            continue;
+        }
+        QString name = a.mid(2);
+        QString value;
+        bool has_value = false;
+        if (const qsizetype eq = name.indexOf(QLatin1Char('=')); eq >= 0) {
+            value = name.mid(eq + 1);
+            name = name.left(eq);
+            has_value = true;
+        }
+        if (flags.contains(name)) {
+            if (has_value)
+                fail(kExitUsage, QStringLiteral("option --%1 takes no value").arg(name));
+            flags_ << name;
+        } else if (value_options.contains(name)) {
+            if (!has_value) {
+                if (i + 1 >= args.size())
+                    fail(kExitUsage, QStringLiteral("option --%1 needs a value").arg(name));
+                value = args[++i];
+            }
+            values_.append({name, value});
+        } else {
+            fail(kExitUsage, QStringLiteral("unknown option --%1").arg(name));
+        }
+    }
+}
+
+std::optional<QString> Args::value(const QString& name) const {
+    std::optional<QString> out;
+    for (const auto& [n, v] : values_)
+        if (n == name)
+            out = v;  // the last occurrence wins
+    return out;
+}
+
+QStringList Args::values(const QString& name) const {
+    QStringList out;
+    for (const auto& [n, v] : values_)
+        if (n == name)
+            out << v;
+    return out;
+}
+
+double Args::number(const QString& name, double fallback) const {
+    const auto v = value(name);
+    return v ? parseNumber(*v, QStringLiteral("--") + name) : fallback;
+}
+
+double parseNumber(const QString& text, const QString& what) {
+    bool ok = false;
+    const double v = text.toDouble(&ok);
+    if (!ok || !std::isfinite(v))
+        fail(kExitUsage, QStringLiteral("%1: '%2' is not a number").arg(what, text));
+    return v;
+}
+
+bool isRecording(const QString& path) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return false;
+    const QByteArray head = f.read(sizeof(device::kRecordingMagic));
+    return head.size() == sizeof(device::kRecordingMagic) &&
+           std::memcmp(head.constData(), device::kRecordingMagic,
+                       sizeof(device::kRecordingMagic)) == 0;
+}
+
+core::Calibration loadCalibration(const QString& path) {
+    QString err;
+    const auto file = device::readCalibrationFile(path, &err);
+    if (!file)
+        fail(kExitInput, QStringLiteral("calibration %1: %2").arg(path, err));
+    return file->calibration;
+}
+
+InputInfo forEachSample(const QString& path, const std::optional<core::Calibration>& calibration,
+                        const std::function<void(const core::ImuSample&)>& sink) {
+    InputInfo info;
+    info.path = path;
+    if (!QFile::exists(path))
+        fail(kExitInput, QStringLiteral("%1: no such file").arg(path));
+    if (isRecording(path)) {
+        info.format = QStringLiteral("beltnav-recording");
+        device::RecordingReader reader;
+        QString err;
+        if (!reader.open(path, &err))
+            fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
+        info.sample_rate_hz = reader.header().sample_rate_hz;
+        core::Calibration cal;
+        info.calibration_source = QStringLiteral("none (datasheet scales)");
+        if (calibration) {
+            cal = *calibration;
+            info.calibration_source = QStringLiteral("file");
+        } else if (!reader.header().calibration.isEmpty()) {
+            const QByteArray json = QJsonDocument(reader.header().calibration).toJson();
+            const auto file = device::parseCalibrationFile(json, &err);
+            if (!file)
+                fail(kExitInput,
+                     QStringLiteral("%1: calibration in the header: %2").arg(path, err));
+            cal = file->calibration;
+            info.calibration_source = QStringLiteral("recording-header");
+        }
+        device::RecordedFrame frame;
+        bool first = true;
+        std::uint64_t t0_us = 0;
+        core::RawSample raw;
+        while (reader.next(frame)) {
+            if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
+                continue;
+            const auto s = device::parseSample(frame.frame());
+            if (!s)
+                continue;
+            if (first) {
+                t0_us = s->device_time_us;
+                first = false;
+            }
+            raw.t_s = static_cast<double>(s->device_time_us - t0_us) * 1e-6;
+            for (int i = 0; i < 3; ++i) {
+                raw.accel_lsb[i] = s->accel_lsb[i];
+                raw.gyro_lsb[i] = s->gyro_lsb[i];
+            }
+            raw.temperature_lsb = s->temperature_lsb;
+            sink(cal.apply(raw));
+            ++info.samples;
+        }
+        const auto& d = reader.diagnostics();
+        info.reader = QJsonObject{
+            {QStringLiteral("frames"), static_cast<double>(d.frames)},
+            {QStringLiteral("sample_frames"), static_cast<double>(d.sample_frames)},
+            {QStringLiteral("crc_errors"), static_cast<double>(d.crc_errors)},
+            {QStringLiteral("corrupt_bytes"), static_cast<double>(d.corrupt_bytes)},
+            {QStringLiteral("truncated_tail_bytes"), static_cast<double>(d.truncated_tail_bytes)},
+            {QStringLiteral("summary"), reader.describe()},
+        };
+    } else {
+        info.format = QStringLiteral("csv");
+        std::vector<core::ImuSample> samples;
+        std::string err;
+        device::CsvImportReport report;
+        if (!device::importImuCsv(path.toStdString(), samples, &err, &report))
+            fail(kExitInput, QStringLiteral("%1: not a beltnav recording, and as CSV: %2")
+                                 .arg(path, QString::fromStdString(err)));
+        if (samples.empty())
+            fail(kExitInput, QStringLiteral("%1: no samples").arg(path));
+        info.calibration_source =
+            calibration ? QStringLiteral("file") : QStringLiteral("none (CSV is SI)");
+        if (samples.size() > 1)
+            info.sample_rate_hz = static_cast<double>(samples.size() - 1) /
+                                  (samples.back().t_s - samples.front().t_s);
+        QJsonArray ignored;
+        for (const auto& c : report.ignored_columns)
+            ignored.append(QString::fromStdString(c));
+        info.reader = QJsonObject{{QStringLiteral("rows"), static_cast<double>(report.rows)},
+                                  {QStringLiteral("ignored_columns"), ignored}};
+        for (const auto& s : samples) {
+            sink(calibration
+                     ? calibration->apply(s.t_s, s.accel_mps2, s.gyro_radps, s.temperature_degc)
+                     : s);
+            ++info.samples;
+        }
+    }
+    if (info.samples == 0)
+        fail(kExitInput, QStringLiteral("%1: no samples").arg(path));
+    return info;
+}
+
+QJsonObject stepLengthToJson(const core::StepLengthSettings& s) {
+    return QJsonObject{{QStringLiteral("k"), s.k},
+                       {QStringLiteral("exponent"), s.exponent},
+                       {QStringLiteral("k_per_hz"), s.k_per_hz},
+                       {QStringLiteral("reference_frequency_hz"), s.reference_frequency_hz},
+                       {QStringLiteral("min_frequency_hz"), s.min_frequency_hz},
+                       {QStringLiteral("max_frequency_hz"), s.max_frequency_hz}};
+}
+
+QJsonObject loadJson(const QString& path) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        fail(kExitInput, QStringLiteral("%1: cannot open (%2)").arg(path, f.errorString()));
+    QJsonParseError pe;
+    const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &pe);
+    if (pe.error != QJsonParseError::NoError)
+        fail(kExitInput, QStringLiteral("%1: invalid JSON at offset %2: %3")
+                             .arg(path)
+                             .arg(pe.offset)
+                             .arg(pe.errorString()));
+    if (!doc.isObject())
+        fail(kExitInput, QStringLiteral("%1: the JSON is not an object").arg(path));
+    return doc.object();
+}
+
+core::StepLengthSettings loadProfile(const QString& path) {
+    const QJsonObject o = loadJson(path);
+    if (o.value(QStringLiteral("format")).toString() != QLatin1String("beltnav-walker-profile"))
+        fail(kExitInput,
+             QStringLiteral("%1: not a walker profile (\"format\" must be "
+                            "\"beltnav-walker-profile\"; write one with fit-k --profile-out)")
+                 .arg(path));
+    const QJsonObject sl = o.value(QStringLiteral("step_length")).toObject();
+    core::StepLengthSettings s;
+    const auto get = [&](const char* key, double& out) {
+        const QJsonValue v = sl.value(QLatin1String(key));
+        if (v.isUndefined())
+            return;
+        if (!v.isDouble() || !std::isfinite(v.toDouble()))
+            fail(kExitInput, QStringLiteral("%1: step_length.%2 must be a number")
+                                 .arg(path, QLatin1String(key)));
+        out = v.toDouble();
+    };
+    if (!sl.contains(QStringLiteral("k")))
+        fail(kExitInput, QStringLiteral("%1: step_length.k is missing").arg(path));
+    get("k", s.k);
+    get("exponent", s.exponent);
+    get("k_per_hz", s.k_per_hz);
+    get("reference_frequency_hz", s.reference_frequency_hz);
+    get("min_frequency_hz", s.min_frequency_hz);
+    get("max_frequency_hz", s.max_frequency_hz);
+    if (s.k <= 0.0 || s.k > 5.0)
+        fail(kExitInput,
+             QStringLiteral("%1: step_length.k = %2 is implausible").arg(path).arg(s.k));
+    return s;
+}
+
+void saveJson(const QJsonObject& object, const QString& path) {
+    const QByteArray bytes = QJsonDocument(object).toJson(QJsonDocument::Indented);
+    QFile f;
+    const bool ok = path == QLatin1String("-")
+                        ? f.open(stdout, QIODevice::WriteOnly)
+                        : (f.setFileName(path), f.open(QIODevice::WriteOnly | QIODevice::Truncate));
+    if (!ok || f.write(bytes) != bytes.size())
+        fail(kExitInput, QStringLiteral("%1: cannot write (%2)").arg(path, f.errorString()));
+}
+
+core::PipelineSettings pipelineSettings(const Args& args) {
+    core::PipelineSettings s;
+    const QString mount = args.value(QStringLiteral("mount")).value_or(QStringLiteral("auto"));
+    if (mount == QLatin1String("auto")) {
+        s.mounting_mode = core::MountingMode::kAutoAxisAligned;
+    } else if (mount == QLatin1String("auto-levelled")) {
+        s.mounting_mode = core::MountingMode::kAutoLevelled;
+    } else {
+        const auto m = core::Mounting::parse(mount.toStdString());
+        if (!m)
+            fail(kExitUsage, QStringLiteral("--mount: '%1' is neither auto, auto-levelled nor a "
+                                            "mounting name like +z-up+x-forward")
+                                 .arg(mount));
+        s.mounting_mode = core::MountingMode::kFixed;
+        s.mounting = *m;
+    }
+    const auto k = args.value(QStringLiteral("k"));
+    const auto profile = args.value(QStringLiteral("profile"));
+    if (k && profile)
+        fail(kExitUsage, QStringLiteral("--k and --profile exclude each other"));
+    if (profile)
+        s.step_length = loadProfile(*profile);
+    if (k) {
+        s.step_length.k = parseNumber(*k, QStringLiteral("--k"));
+        if (s.step_length.k <= 0.0)
+            fail(kExitUsage, QStringLiteral("--k must be positive"));
+    }
+    return s;
+}
+
+QJsonObject settingsToJson(const core::PipelineSettings& s) {
+    QString mode = QStringLiteral("fixed");
+    if (s.mounting_mode == core::MountingMode::kAutoAxisAligned)
+        mode = QStringLiteral("auto");
+    else if (s.mounting_mode == core::MountingMode::kAutoLevelled)
+        mode = QStringLiteral("auto-levelled");
+    const auto& d = s.step_detector;
+    return QJsonObject{
+        {QStringLiteral("mount"), mode},
+        {QStringLiteral("mounting"), QString::fromStdString(s.mounting.name())},
+        {QStringLiteral("step_length"), stepLengthToJson(s.step_length)},
+        {QStringLiteral("step_detector"),
+         QJsonObject{{QStringLiteral("moving_average_samples"), d.moving_average_samples},
+                     {QStringLiteral("track_gravity"), d.track_gravity},
+                     {QStringLiteral("max_threshold_offset_mps2"), d.max_threshold_offset_mps2},
+                     {QStringLiteral("min_threshold_offset_mps2"), d.min_threshold_offset_mps2},
+                     {QStringLiteral("adaptive_threshold_fraction"), d.adaptive_threshold_fraction},
+                     {QStringLiteral("peak_merge_time_s"), d.peak_merge_time_s},
+                     {QStringLiteral("min_step_period_s"), d.min_step_period_s},
+                     {QStringLiteral("max_step_period_s"), d.max_step_period_s}}},
+        {QStringLiteral("step_heading"), s.step_heading == core::StepHeadingMode::kStepAverage
+                                             ? QStringLiteral("step-average")
+                                             : QStringLiteral("instantaneous")},
+    };
+}
+
+}  // namespace beltnav::cli

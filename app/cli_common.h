@@ -1,0 +1,83 @@
+// Shared pieces of the beltnav-cli subcommands: argument scanning, reading a recording or an
+// IMU CSV as calibrated samples, the walker profile, and JSON output helpers.
+#pragma once
+
+#include <QJsonObject>
+#include <QString>
+#include <QStringList>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "beltnav/core/calibration.h"
+#include "beltnav/core/pipeline.h"
+#include "beltnav/core/step_length.h"
+
+namespace beltnav::cli {
+
+/// A bad input or usage: the subcommand stops, main() prints "beltnav-cli: <what>" and
+/// exits with kExitUsage or kExitInput.
+struct CliError : std::runtime_error {
+    CliError(int exit_code, const std::string& what) : std::runtime_error(what), code(exit_code) {}
+    int code;
+};
+inline constexpr int kExitUsage = 2;  ///< wrong arguments
+inline constexpr int kExitInput = 1;  ///< an input that cannot be read or used
+
+/// Scans "--name value" options and positional arguments of one subcommand.
+class Args {
+  public:
+    /// `value_options` take a value, `flags` do not; anything else starting with "--" is an
+    /// error. "--name=value" is accepted too.
+    Args(const QStringList& args, const QStringList& value_options, const QStringList& flags);
+    std::optional<QString> value(const QString& name) const;
+    QStringList values(const QString& name) const;  ///< every occurrence, in order
+    bool flag(const QString& name) const { return flags_.contains(name); }
+    const QStringList& positional() const { return positional_; }
+    double number(const QString& name, double fallback) const;
+
+  private:
+    QList<QPair<QString, QString>> values_;
+    QStringList flags_;
+    QStringList positional_;
+};
+
+/// Where the samples came from and what was done to them.
+struct InputInfo {
+    QString path;
+    QString format;  ///< "beltnav-recording" or "csv"
+    double sample_rate_hz = 0.0;
+    QString calibration_source;  ///< "file", "recording-header", "none (datasheet scales)"
+    std::int64_t samples = 0;
+    QJsonObject reader;  ///< reader diagnostics (frames, CRC errors, ignored columns)
+};
+
+/// True when the file starts with the beltnav recording magic.
+bool isRecording(const QString& path);
+
+/// Calls `sink` with each calibrated sample of INPUT in time order, streaming (a recording is
+/// read frame by frame, so memory does not grow with its length). A recording's times start
+/// at 0 s at its first sample. `calibration` replaces the recording header's calibration;
+/// for a CSV (already SI) it is applied only when given. Throws CliError on a bad input.
+InputInfo forEachSample(const QString& path, const std::optional<core::Calibration>& calibration,
+                        const std::function<void(const core::ImuSample&)>& sink);
+
+/// Reads a calibration file (device/calibration_file.h format); throws CliError.
+core::Calibration loadCalibration(const QString& path);
+
+/// Walker profile: {"format": "beltnav-walker-profile", "step_length": {...}}.
+QJsonObject stepLengthToJson(const core::StepLengthSettings& s);
+core::StepLengthSettings loadProfile(const QString& path);
+void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
+QJsonObject loadJson(const QString& path);
+
+/// The pipeline settings of --mount / --k / --profile.
+core::PipelineSettings pipelineSettings(const Args& args);
+QJsonObject settingsToJson(const core::PipelineSettings& s);
+
+/// Parses a number strictly ("1.5e3"; no trailing text), throwing CliError naming `what`.
+double parseNumber(const QString& text, const QString& what);
+
+}  // namespace beltnav::cli

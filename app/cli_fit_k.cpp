@@ -1,0 +1,93 @@
+// beltnav-cli fit-k: K of the step-length model (and its step-frequency slope when the walks
+// differ in speed) from walks of known length; writes the walker profile track --profile reads.
+#include <QJsonArray>
+
+#include "cli_commands.h"
+
+namespace beltnav::cli {
+
+int runFitK(const QStringList& argv) {
+    const Args args(
+        argv,
+        {QStringLiteral("distance"), QStringLiteral("calibration"), QStringLiteral("mount"),
+         QStringLiteral("profile-out"), QStringLiteral("json")},
+        {QStringLiteral("fixed")});
+    const QStringList inputs = args.positional();
+    if (inputs.isEmpty())
+        throw CliError(kExitUsage, "fit-k needs at least one INPUT walk");
+    const QStringList d = args.values(QStringLiteral("distance"));
+    if (d.isEmpty())
+        throw CliError(kExitUsage, "fit-k needs --distance METRES (the true length of the walks)");
+    if (d.size() != 1 && d.size() != inputs.size())
+        throw CliError(kExitUsage,
+                       "fit-k takes one --distance for all walks, or one per walk in order");
+    std::optional<core::Calibration> cal;
+    if (const auto c = args.value(QStringLiteral("calibration")))
+        cal = loadCalibration(*c);
+    const core::PipelineSettings settings = pipelineSettings(args);
+
+    std::vector<core::KnownDistanceWalk> walks;
+    QJsonArray walk_json;
+    for (qsizetype i = 0; i < inputs.size(); ++i) {
+        const double dist = parseNumber(d[d.size() == 1 ? 0 : i], QStringLiteral("--distance"));
+        if (dist <= 0.0)
+            throw CliError(kExitUsage, "--distance must be positive");
+        const TrackRun run = trackInput(inputs[i], cal, settings);
+        if (run.steps.empty())
+            throw CliError(
+                kExitInput,
+                QStringLiteral("%1: no steps detected, cannot fit K").arg(inputs[i]).toStdString());
+        core::KnownDistanceWalk w;
+        w.distance_m = dist;
+        for (const auto& s : run.steps)
+            w.steps.push_back(s.event);
+        double duration = run.steps.back().event.t_s - run.steps.front().event.t_s;
+        walk_json.append(QJsonObject{
+            {QStringLiteral("path"), inputs[i]},
+            {QStringLiteral("distance_m"), dist},
+            {QStringLiteral("steps"), static_cast<int>(run.steps.size())},
+            {QStringLiteral("step_frequency_hz"),
+             run.steps.size() > 1 ? static_cast<double>(run.steps.size() - 1) / duration : 0.0}});
+        walks.push_back(std::move(w));
+    }
+    core::StepLengthSettings base = settings.step_length;
+    core::StepLengthFit fit;
+    if (args.flag(QStringLiteral("fixed"))) {
+        fit.settings = base;
+        fit.settings.k = core::fitK(walks, base.exponent);
+        fit.settings.k_per_hz = 0.0;
+        fit.walks_used = static_cast<int>(walks.size());
+    } else {
+        fit = core::fitStepLength(walks, base);
+    }
+    if (!std::isfinite(fit.settings.k) || fit.settings.k <= 0.0)
+        throw CliError(kExitInput, "the fit failed (no usable steps)");
+    // Per-walk predicted distance with the fitted model.
+    const core::StepLengthModel model(fit.settings);
+    for (qsizetype i = 0; i < walk_json.size(); ++i) {
+        const auto& w = walks[static_cast<std::size_t>(i)];
+        double sum = 0.0;
+        for (std::size_t j = 0; j < w.steps.size(); ++j)
+            sum += model.length_m(w.steps[j],
+                                  j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s);
+        QJsonObject o = walk_json[i].toObject();
+        o[QStringLiteral("fitted_distance_m")] = sum;
+        walk_json[i] = o;
+    }
+    const QJsonObject out{
+        {QStringLiteral("k"), fit.settings.k},
+        {QStringLiteral("k_per_hz"), fit.settings.k_per_hz},
+        {QStringLiteral("reference_frequency_hz"), fit.settings.reference_frequency_hz},
+        {QStringLiteral("adaptive"), fit.adaptive},
+        {QStringLiteral("fixed_k"), core::fitK(walks, base.exponent)},
+        {QStringLiteral("walks"), walk_json}};
+    if (const auto p = args.value(QStringLiteral("profile-out")))
+        saveJson(QJsonObject{{QStringLiteral("format"), QStringLiteral("beltnav-walker-profile")},
+                             {QStringLiteral("step_length"), stepLengthToJson(fit.settings)},
+                             {QStringLiteral("fitted_from"), walk_json}},
+                 *p);
+    saveJson(out, args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    return 0;
+}
+
+}  // namespace beltnav::cli

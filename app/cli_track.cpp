@@ -1,0 +1,132 @@
+// beltnav-cli track: the PDR pipeline over a recording or CSV, steps and totals as JSON/CSV.
+#include <QFile>
+#include <QJsonArray>
+#include <QTextStream>
+
+#include "beltnav/core/mounting.h"
+#include "cli_commands.h"
+
+namespace beltnav::cli {
+
+TrackRun trackInput(const QString& path, const std::optional<core::Calibration>& calibration,
+                    const core::PipelineSettings& settings) {
+    TrackRun run;
+    run.settings = settings;
+    core::Pipeline pipeline(settings);
+    run.input =
+        forEachSample(path, calibration, [&](const core::ImuSample& s) { pipeline.update(s); });
+    run.steps = pipeline.steps();
+    run.diagnostics = pipeline.diagnostics();
+    run.heading_change_rad = run.diagnostics.heading.integrated_yaw_rad;
+    run.settings = pipeline.settings();
+    return run;
+}
+
+namespace {
+
+QJsonArray vec(const core::Vec3& v) {
+    return QJsonArray{v.x(), v.y(), v.z()};
+}
+
+QJsonObject diagnosticsJson(const TrackRun& run) {
+    const auto& d = run.diagnostics;
+    const auto& sd = d.step_detector;
+    QJsonObject up;
+    if (d.up_axis.valid)
+        up = QJsonObject{{QStringLiteral("up"),
+                          QString::fromStdString(std::string(core::axisName(d.up_axis.up)))},
+                         {QStringLiteral("tilt_deg"), d.up_axis.tilt_rad * core::kRadToDeg},
+                         {QStringLiteral("mean_accel_mps2"), vec(d.up_axis.mean_accel_mps2)},
+                         {QStringLiteral("samples"), d.up_axis.samples}};
+    return QJsonObject{
+        {QStringLiteral("samples"), static_cast<double>(d.samples)},
+        {QStringLiteral("mounting_known"), d.mounting_known},
+        {QStringLiteral("up_axis"), up},
+        {QStringLiteral("heading"),
+         QJsonObject{{QStringLiteral("zaru_periods"), d.heading.zaru_periods},
+                     {QStringLiteral("bias_valid"), d.heading.bias_valid},
+                     {QStringLiteral("bias_dps"), vec(d.heading.bias_radps * core::kRadToDeg)}}},
+        {QStringLiteral("step_detector"),
+         QJsonObject{
+             {QStringLiteral("steps"), static_cast<double>(sd.steps)},
+             {QStringLiteral("merged_max"), static_cast<double>(sd.merged_max)},
+             {QStringLiteral("rejected_too_soon"), static_cast<double>(sd.rejected_too_soon)},
+             {QStringLiteral("rejected_stale"), static_cast<double>(sd.rejected_stale)},
+             {QStringLiteral("zero_level_mps2"), sd.zero_level_mps2}}},
+        {QStringLiteral("dead_reckoner"),
+         QJsonObject{{QStringLiteral("path_full"), d.dead_reckoner.path_full}}},
+    };
+}
+
+void writeCsv(const TrackRun& run, const QString& path) {
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Text))
+        throw CliError(
+            kExitInput,
+            QStringLiteral("%1: cannot write (%2)").arg(path, f.errorString()).toStdString());
+    QTextStream out(&f);
+    out << "index,t_s,period_s,length_m,heading_rad,x_m,y_m,a_max_mps2,a_min_mps2\n";
+    out.setRealNumberPrecision(9);
+    for (const auto& s : run.steps)
+        out << s.event.index << ',' << s.event.t_s << ',' << s.period_s << ',' << s.length_m << ','
+            << s.heading_rad << ',' << s.x_m << ',' << s.y_m << ',' << s.event.a_max_mps2 << ','
+            << s.event.a_min_mps2 << '\n';
+    if (out.status() != QTextStream::Ok)
+        throw CliError(kExitInput, QStringLiteral("%1: write failed").arg(path).toStdString());
+}
+
+}  // namespace
+
+QJsonObject trackJson(const TrackRun& run) {
+    QJsonArray steps;
+    double distance = 0.0;
+    for (const auto& s : run.steps) {
+        distance += s.length_m;
+        steps.append(QJsonObject{{QStringLiteral("t_s"), s.event.t_s},
+                                 {QStringLiteral("length_m"), s.length_m},
+                                 {QStringLiteral("heading_rad"), s.heading_rad},
+                                 {QStringLiteral("x_m"), s.x_m},
+                                 {QStringLiteral("y_m"), s.y_m},
+                                 {QStringLiteral("a_max_mps2"), s.event.a_max_mps2},
+                                 {QStringLiteral("a_min_mps2"), s.event.a_min_mps2}});
+    }
+    const double fx = run.steps.empty() ? 0.0 : run.steps.back().x_m;
+    const double fy = run.steps.empty() ? 0.0 : run.steps.back().y_m;
+    QJsonObject input{{QStringLiteral("path"), run.input.path},
+                      {QStringLiteral("format"), run.input.format},
+                      {QStringLiteral("samples"), static_cast<double>(run.input.samples)},
+                      {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
+                      {QStringLiteral("calibration"), run.input.calibration_source},
+                      {QStringLiteral("reader"), run.input.reader}};
+    return QJsonObject{
+        {QStringLiteral("format"), QStringLiteral("beltnav-track")},
+        {QStringLiteral("input"), input},
+        {QStringLiteral("step_count"), static_cast<int>(run.steps.size())},
+        {QStringLiteral("steps"), steps},
+        {QStringLiteral("distance_m"), distance},
+        {QStringLiteral("final_position_m"), QJsonArray{fx, fy}},
+        {QStringLiteral("heading_change_rad"), run.heading_change_rad},
+        {QStringLiteral("settings"), settingsToJson(run.settings)},
+        {QStringLiteral("diagnostics"), diagnosticsJson(run)},
+    };
+}
+
+int runTrack(const QStringList& argv) {
+    const Args args(argv,
+                    {QStringLiteral("calibration"), QStringLiteral("k"), QStringLiteral("profile"),
+                     QStringLiteral("mount"), QStringLiteral("json"), QStringLiteral("csv")},
+                    {});
+    if (args.positional().size() != 1)
+        throw CliError(kExitUsage, "track needs exactly one INPUT (see beltnav-cli --help)");
+    const core::PipelineSettings settings = pipelineSettings(args);
+    std::optional<core::Calibration> cal;
+    if (const auto c = args.value(QStringLiteral("calibration")))
+        cal = loadCalibration(*c);
+    const TrackRun run = trackInput(args.positional().front(), cal, settings);
+    if (const auto csv = args.value(QStringLiteral("csv")))
+        writeCsv(run, *csv);
+    saveJson(trackJson(run), args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    return 0;
+}
+
+}  // namespace beltnav::cli

@@ -1,0 +1,284 @@
+// beltnav-cli end to end: simulated walks through simulate → fit-k → track → evaluate checked
+// against the simulator's truth, a real CSV walk, a simulated calibration session, and the
+// refusals of bad input.
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/truth.h"
+#include "test_support.h"
+
+using namespace beltnav;
+
+namespace {
+
+struct Run {
+    int code = -1;
+    QByteArray out;
+    QByteArray err;
+};
+
+Run cli(const QStringList& args) {
+    QProcess p;
+    p.start(QStringLiteral(BELTNAV_CLI), args);
+    Run r;
+    if (!p.waitForFinished(60000)) {
+        p.kill();
+        return r;
+    }
+    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+    r.out = p.readAllStandardOutput();
+    r.err = p.readAllStandardError();
+    return r;
+}
+
+QJsonObject json(const QByteArray& bytes) {
+    return QJsonDocument::fromJson(bytes).object();
+}
+
+QJsonObject jsonFile(const QString& path) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return json(f.readAll());
+}
+
+}  // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase();
+    void helpAndVersion();
+    void lineWalkMatchesTruth();
+    void realCsvWalk();
+    void calibrationSession();
+    void badInputsFailClearly_data();
+    void badInputsFailClearly();
+
+  private:
+    QTemporaryDir dir_;
+    QString path(const char* name) const { return dir_.filePath(QLatin1String(name)); }
+};
+
+void TestCli::initTestCase() {
+    QVERIFY(dir_.isValid());
+}
+
+void TestCli::helpAndVersion() {
+    const Run h = cli({QStringLiteral("--help")});
+    QCOMPARE(h.code, 0);
+    for (const char* cmd : {"track", "fit-k", "calibrate", "simulate", "evaluate"})
+        QVERIFY2(h.out.contains(cmd), cmd);
+    const Run v = cli({QStringLiteral("--version")});
+    QCOMPARE(v.code, 0);
+    QCOMPARE(v.out.trimmed(), QByteArray("beltnav-cli ") + QByteArray(BELTNAV_TEST_VERSION));
+    const Run none = cli({});
+    QCOMPARE(none.code, 2);
+    QVERIFY(none.err.contains("Usage"));
+}
+
+// K is fitted on one simulated walker's walk (seed 1) and used on another walk of the same
+// walker (seed 2, other sensor unit, other noise): the count must be the truth's and the
+// distance within 2 % (the paper's per-person K reached 0.04-0.19 m on 14.7 m, ≤ 1.3 %).
+void TestCli::lineWalkMatchesTruth() {
+    for (const char* seed : {"1", "2"}) {
+        const QString s = QLatin1String(seed);
+        const Run r = cli(
+            {QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--seed"), s,
+             QStringLiteral("--out"), dir_.filePath(QStringLiteral("line%1.bnrec").arg(s)),
+             QStringLiteral("--truth"), dir_.filePath(QStringLiteral("line%1.truth.json").arg(s)),
+             QStringLiteral("--calibration-out"),
+             dir_.filePath(QStringLiteral("line%1.cal.json").arg(s))});
+        QVERIFY2(r.code == 0, r.err.constData());
+    }
+    const Run fit =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
+             QStringLiteral("--calibration"), path("line1.cal.json"),
+             QStringLiteral("--profile-out"), path("walker.json"), path("line1.bnrec")});
+    QVERIFY2(fit.code == 0, fit.err.constData());
+    const double k = json(fit.out).value(QStringLiteral("k")).toDouble();
+    QVERIFY2(k > 0.3 && k < 0.7, qPrintable(QString::number(k)));
+    QVERIFY(!json(fit.out).value(QStringLiteral("adaptive")).toBool());  // one speed only
+
+    const Run track =
+        cli({QStringLiteral("track"), path("line2.bnrec"), QStringLiteral("--calibration"),
+             path("line2.cal.json"), QStringLiteral("--profile"), path("walker.json"),
+             QStringLiteral("--json"), path("line2.result.json"), QStringLiteral("--csv"),
+             path("line2.steps.csv")});
+    QVERIFY2(track.code == 0, track.err.constData());
+    const QJsonObject res = jsonFile(path("line2.result.json"));
+    device::Truth truth;
+    QString err;
+    QVERIFY2(device::loadTruth(path("line2.truth.json"), truth, &err), qPrintable(err));
+    const QJsonArray steps = res.value(QStringLiteral("steps")).toArray();
+    QCOMPARE(steps.size(), static_cast<qsizetype>(truth.steps.size()));
+    QCOMPARE(res.value(QStringLiteral("settings"))
+                 .toObject()
+                 .value(QStringLiteral("step_length"))
+                 .toObject()
+                 .value(QStringLiteral("k"))
+                 .toDouble(),
+             k);
+    double sum = 0.0;
+    for (const auto& v : steps)
+        sum += v.toObject().value(QStringLiteral("length_m")).toDouble();
+    const double distance = res.value(QStringLiteral("distance_m")).toDouble();
+    BELTNAV_COMPARE_NEAR(distance, sum, 1e-9);
+    qInfo("line walk: %lld steps (truth %zu), %.3f m (truth %.3f m), K %.4f", steps.size(),
+          truth.steps.size(), distance, truth.distance_m, k);
+    BELTNAV_COMPARE_NEAR(distance, truth.distance_m, 0.02 * truth.distance_m);
+    // A straight walk: the final position lies ahead, along x, and the heading barely changes.
+    const QJsonArray fin = res.value(QStringLiteral("final_position_m")).toArray();
+    BELTNAV_COMPARE_NEAR(fin[0].toDouble(), truth.distance_m, 0.03 * truth.distance_m);
+    BELTNAV_COMPARE_NEAR(fin[1].toDouble(), 0.0, 0.5);
+    BELTNAV_COMPARE_NEAR(res.value(QStringLiteral("heading_change_rad")).toDouble(), 0.0, 0.05);
+    // The CSV has a header and one row per step.
+    QFile csv(path("line2.steps.csv"));
+    QVERIFY(csv.open(QIODevice::ReadOnly));
+    QCOMPARE(csv.readAll().count('\n'), steps.size() + 1);
+
+    const Run ev =
+        cli({QStringLiteral("evaluate"), path("line2.result.json"), path("line2.truth.json")});
+    QVERIFY2(ev.code == 0, ev.err.constData());
+    const QJsonObject e = json(ev.out);
+    const QJsonObject sc = e.value(QStringLiteral("steps")).toObject();
+    QCOMPARE(sc.value(QStringLiteral("reference")).toInt(), static_cast<int>(truth.steps.size()));
+    // Every step within ±0.3 s of its heel strike, except possibly the gait-initiation step,
+    // which the detector may declare at push-off, up to ~0.35 s before its heel strike.
+    QVERIFY2(sc.value(QStringLiteral("true_positives")).toInt() >=
+                 static_cast<int>(truth.steps.size()) - 1,
+             ev.out.constData());
+    BELTNAV_COMPARE_NEAR(e.value(QStringLiteral("distance_error_m")).toDouble(),
+                         distance - truth.distance_m, 1e-9);
+    // Position after each step against the true foot placements: within the distance error
+    // plus half the step width.
+    const double rms = e.value(QStringLiteral("rms_position_error_m")).toDouble();
+    QVERIFY2(rms >= 0.0 && rms < 0.3, qPrintable(QString::number(rms)));
+}
+
+// A real lower-back walk (CSV with units in the header): the sensor's x axis points up
+// (README), and the 5 m bout has 9 reference contacts.
+void TestCli::realCsvWalk() {
+    const QString csv = test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv");
+    const Run r = cli({QStringLiteral("track"), csv, QStringLiteral("--json"), path("real.json")});
+    QVERIFY2(r.code == 0, r.err.constData());
+    const QJsonObject res = jsonFile(path("real.json"));
+    QCOMPARE(
+        res.value(QStringLiteral("input")).toObject().value(QStringLiteral("format")).toString(),
+        QStringLiteral("csv"));
+    QCOMPARE(res.value(QStringLiteral("diagnostics"))
+                 .toObject()
+                 .value(QStringLiteral("up_axis"))
+                 .toObject()
+                 .value(QStringLiteral("up"))
+                 .toString(),
+             QStringLiteral("+x"));
+    const Run ev = cli({QStringLiteral("evaluate"), path("real.json"),
+                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.truth.json")});
+    QVERIFY2(ev.code == 0, ev.err.constData());
+    const QJsonObject sc = json(ev.out).value(QStringLiteral("steps")).toObject();
+    QCOMPARE(sc.value(QStringLiteral("reference")).toInt(), 9);
+    QVERIFY2(sc.value(QStringLiteral("recall")).toDouble() >= 8.0 / 9.0, ev.out.constData());
+    QVERIFY2(sc.value(QStringLiteral("precision")).toDouble() >= 8.0 / 9.0, ev.out.constData());
+}
+
+// Six still poses of a simulated unit with typical errors: the calibration file must hold
+// the unit's true A⁻¹ and b (to the noise of 10 s poses) and its true gyro bias.
+void TestCli::calibrationSession() {
+    const Run s = cli({QStringLiteral("simulate"), QStringLiteral("six-poses"),
+                       QStringLiteral("--seed"), QStringLiteral("7"), QStringLiteral("--out"),
+                       path("poses.bnrec"), QStringLiteral("--truth"), path("poses.truth.json")});
+    QVERIFY2(s.code == 0, s.err.constData());
+    const Run c = cli({QStringLiteral("calibrate"), path("poses.bnrec"), QStringLiteral("--out"),
+                       path("poses.cal.json")});
+    QVERIFY2(c.code == 0, c.err.constData());
+    QString err;
+    const auto file = device::readCalibrationFile(path("poses.cal.json"), &err);
+    QVERIFY2(file, qPrintable(err));
+    device::Truth truth;
+    QVERIFY2(device::loadTruth(path("poses.truth.json"), truth, &err), qPrintable(err));
+    const core::Calibration want = device::toCoreCalibration(truth.calibration);
+    const core::Calibration& got = file->calibration;
+    const double inv_a_err = (got.accel_inv_a - want.accel_inv_a).cwiseAbs().maxCoeff();
+    // No warm-up in the session, so the file holds the bias at the session's (operating)
+    // temperature: compare with the true bias there, b + b_T(τ).
+    const double t = truth.temperature.operating_degc;
+    const core::Vec3 want_b = want.accel_bias_mps2 + want.accel_temperature.at(want.tauDegc(t));
+    const double bias_err_mg =
+        (got.accel_bias_mps2 - want_b).cwiseAbs().maxCoeff() / 9.80665 * 1000.0;
+    qInfo("calibrate: |ΔA⁻¹|max %.2e, |Δb|max %.2f mg", inv_a_err, bias_err_mg);
+    QVERIFY2(inv_a_err < 2e-3, qPrintable(QString::number(inv_a_err)));
+    QVERIFY2(bias_err_mg < 3.0, qPrintable(QString::number(bias_err_mg)));
+    // Gyro bias at the session's temperature.
+    const core::Vec3 gb_got = got.gyro_temperature.at(got.tauDegc(t));
+    const core::Vec3 gb_want = want.gyro_temperature.at(want.tauDegc(t));
+    BELTNAV_COMPARE_NEAR((gb_got - gb_want).norm() * core::kRadToDeg, 0.0, 0.05);
+}
+
+void TestCli::badInputsFailClearly_data() {
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<int>("code");
+    QTest::addColumn<QString>("message");
+    const QString missing = QStringLiteral("/nonexistent/walk.bnrec");
+    QTest::newRow("unknown command")
+        << QStringList{QStringLiteral("walk")} << 2 << "unknown command";
+    QTest::newRow("no input") << QStringList{QStringLiteral("track")} << 2 << "exactly one INPUT";
+    QTest::newRow("missing file") << QStringList{QStringLiteral("track"), missing} << 1
+                                  << "no such file";
+    QTest::newRow("unknown option")
+        << QStringList{QStringLiteral("track"), missing, QStringLiteral("--fast")} << 2
+        << "unknown option --fast";
+    QTest::newRow("bad k") << QStringList{QStringLiteral("track"), missing, QStringLiteral("--k"),
+                                          QStringLiteral("abc")}
+                           << 2 << "'abc' is not a number";
+    QTest::newRow("bad mount") << QStringList{QStringLiteral("track"), missing,
+                                              QStringLiteral("--mount"), QStringLiteral("sideways")}
+                               << 2 << "--mount";
+    QTest::newRow("option without value")
+        << QStringList{QStringLiteral("track"), missing, QStringLiteral("--json")} << 2
+        << "needs a value";
+    QTest::newRow("garbage input")
+        << QStringList{QStringLiteral("track"), QStringLiteral("@GARBAGE@")} << 1
+        << "not a beltnav recording";
+    QTest::newRow("fit-k without distance")
+        << QStringList{QStringLiteral("fit-k"), missing} << 2 << "--distance";
+    QTest::newRow("unknown scenario")
+        << QStringList{QStringLiteral("simulate"), QStringLiteral("moonwalk"),
+                       QStringLiteral("--out"), QStringLiteral("x.bnrec")}
+        << 1 << "not a built-in scenario";
+    QTest::newRow("evaluate non-json")
+        << QStringList{QStringLiteral("evaluate"), QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("@GARBAGE@")}
+        << 1 << "invalid JSON";
+    QTest::newRow("calibrate a csv")
+        << QStringList{QStringLiteral("calibrate"),
+                       test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
+                       QStringLiteral("--out"), QStringLiteral("x.json")}
+        << 1 << "not a beltnav recording";
+}
+
+void TestCli::badInputsFailClearly() {
+    QFETCH(QStringList, args);
+    QFETCH(int, code);
+    QFETCH(QString, message);
+    const QString garbage = path("garbage.bin");
+    {
+        QFile g(garbage);
+        QVERIFY(g.open(QIODevice::WriteOnly));
+        g.write("this is neither a recording\nnor,a,csv\n1,2\n");
+    }
+    args.replaceInStrings(QStringLiteral("@GARBAGE@"), garbage);
+    const Run r = cli(args);
+    QCOMPARE(r.code, code);
+    QVERIFY2(r.err.contains(message.toUtf8()), r.err.constData());
+    QVERIFY2(r.err.startsWith("beltnav-cli"), r.err.constData());
+    QVERIFY(r.out.isEmpty());
+}
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"
