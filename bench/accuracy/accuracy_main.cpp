@@ -1,0 +1,581 @@
+// beltnav-accuracy: the paper's experiments (Tables 2-5) on virtual walkers, the speed-adaptive
+// step length, and the real mobgap walkers, written as docs/accuracy.md. Seeds are fixed, so
+// `tools/accuracy.sh` regenerates the same document on the same platform.
+#include <Eigen/Geometry>
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "beltnav/core/metrics.h"
+#include "beltnav/core/pipeline.h"
+#include "beltnav/core/step_length.h"
+#include "beltnav/device/csv_io.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/truth.h"
+
+using namespace beltnav;
+
+namespace {
+
+constexpr double kLineM = 14.7;
+constexpr double kToleranceS = 0.3;  // step match window, as beltnav-cli evaluate
+
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+    char buf[512];
+    va_list ap;
+    va_start(ap, f);
+    std::vsnprintf(buf, sizeof buf, f, ap);
+    va_end(ap);
+    return buf;
+}
+
+struct Sim {
+    std::vector<core::ImuSample> samples;  // calibrated with the unit's true calibration
+    device::Truth truth;
+};
+
+// One simulated walk. The unit is a typical low-cost one (errors drawn from the seed); its
+// samples are calibrated with its true calibration, i.e. a perfect calibration session.
+Sim simulate(const device::Scenario& s) {
+    device::ScenarioSimulator sim(s);
+    Sim out;
+    core::RawSample raw;
+    while (sim.next(raw))
+        out.samples.push_back(device::calibrateWithTruth(raw, sim.unitErrors()));
+    out.truth = sim.truth();
+    return out;
+}
+
+device::Scenario walk(double leg_m, double speed_mps, double offset_y_m, std::uint64_t seed,
+                      const std::vector<device::Vec2>& path) {
+    device::Scenario s = device::straightWalkScenario(kLineM, seed);
+    s.walker.leg_length_m = leg_m;
+    s.walker.speed_mps = speed_mps;
+    s.mount_offset_m = core::Vec3(-0.08, offset_y_m, 0.0);  // on the belt, behind the pelvis centre
+    s.path_m = path;
+    return s;
+}
+const std::vector<device::Vec2> kLine{{0.0, 0.0}, {kLineM, 0.0}};
+const std::vector<device::Vec2> kRectangle{{0, 0}, {25.2, 0}, {25.2, 7}, {0, 7}, {0, 0}};
+
+std::vector<core::PdrStep> track(const std::vector<core::ImuSample>& samples,
+                                 const core::StepLengthSettings& sl,
+                                 const core::StepDetectorSettings& sd = {}) {
+    core::PipelineSettings ps;
+    ps.step_length = sl;
+    ps.step_detector = sd;
+    core::Pipeline p(ps);
+    for (const auto& s : samples)
+        p.update(s);
+    return p.steps();
+}
+
+core::KnownDistanceWalk known(const std::vector<core::PdrStep>& steps, double distance_m) {
+    core::KnownDistanceWalk w;
+    w.distance_m = distance_m;
+    for (const auto& s : steps)
+        w.steps.push_back(s.event);
+    return w;
+}
+
+double distanceOf(const std::vector<core::PdrStep>& steps) {
+    double d = 0.0;
+    for (const auto& s : steps)
+        d += s.length_m;
+    return d;
+}
+
+// RMS of the position after each matched step against the true foot placement (turned into
+// the PDR frame: origin at the start, x along the initial direction of travel).
+struct Score {
+    int steps = 0;
+    int true_steps = 0;
+    double distance_m = 0.0;
+    double true_distance_m = 0.0;
+    double rms_m = core::kNaN;
+    double closure_m = core::kNaN;
+    double mean_sl_m = 0.0;
+};
+Score score(const std::vector<core::PdrStep>& est, const device::Truth& truth) {
+    Score sc;
+    sc.steps = static_cast<int>(est.size());
+    sc.true_steps = static_cast<int>(truth.steps.size());
+    sc.distance_m = distanceOf(est);
+    sc.true_distance_m = truth.distance_m;
+    sc.mean_sl_m = est.empty() ? 0.0 : sc.distance_m / static_cast<double>(est.size());
+    std::vector<double> r, d;
+    for (const auto& s : truth.steps)
+        r.push_back(s.t_s);
+    for (const auto& s : est)
+        d.push_back(s.event.t_s);
+    const auto m = core::matchSteps(r, d, kToleranceS);
+    const Eigen::Vector2d o = truth.trajectory.front().position_m.head<2>();
+    const Eigen::Rotation2Dd rot(-truth.trajectory.front().heading_rad);
+    std::vector<Eigen::Vector2d> ep, rp;
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        if (m.match_of_detection[i] < 0)
+            continue;
+        const auto& t = truth.steps[static_cast<std::size_t>(m.match_of_detection[i])];
+        ep.emplace_back(est[i].x_m, est[i].y_m);
+        rp.push_back(rot * (Eigen::Vector2d(t.x_m, t.y_m) - o));
+    }
+    sc.rms_m = core::rmsPairedError_m(ep, rp);
+    if (!est.empty())
+        sc.closure_m = std::hypot(est.back().x_m, est.back().y_m);
+    return sc;
+}
+
+struct Stats {
+    std::vector<double> v;
+    void add(double x) { v.push_back(x); }
+    double mean() const {
+        return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    }
+    double meanAbs() const {
+        double s = 0.0;
+        for (double x : v)
+            s += std::abs(x);
+        return s / static_cast<double>(v.size());
+    }
+    double maxAbs() const {
+        double s = 0.0;
+        for (double x : v)
+            s = std::max(s, std::abs(x));
+        return s;
+    }
+};
+
+// ---- real walkers --------------------------------------------------------------------------
+
+struct Bout {
+    double start_s, end_s, length_m, speed_mps;
+    std::vector<double> contacts_s;
+    double ref_turn_deg = 0.0;
+    int turns = 0;
+};
+struct RealWalk {
+    std::string name;
+    std::vector<core::ImuSample> samples;
+    std::vector<Bout> bouts;
+};
+
+std::vector<RealWalk> loadMobgap(const QString& dir) {
+    std::vector<RealWalk> out;
+    const QStringList csvs =
+        QDir(dir).entryList({QStringLiteral("*.csv")}, QDir::Files, QDir::Name);
+    for (const QString& c : csvs) {
+        RealWalk w;
+        w.name = QFileInfo(c).completeBaseName().toStdString();
+        std::string err;
+        if (!device::importImuCsv((dir + u'/' + c).toStdString(), w.samples, &err)) {
+            std::fprintf(stderr, "%s: %s\n", qPrintable(c), err.c_str());
+            continue;
+        }
+        QFile f(dir + u'/' + QFileInfo(c).completeBaseName() + QStringLiteral(".truth.json"));
+        if (!f.open(QIODevice::ReadOnly))
+            continue;
+        const QJsonObject t = QJsonDocument::fromJson(f.readAll()).object();
+        for (const auto& bv : t[QStringLiteral("walking_bouts")].toArray()) {
+            const QJsonObject b = bv.toObject();
+            Bout bout{b[QStringLiteral("start_s")].toDouble(),
+                      b[QStringLiteral("end_s")].toDouble(),
+                      b[QStringLiteral("length_m")].toDouble(),
+                      b[QStringLiteral("walking_speed_mps")].toDouble(),
+                      {},
+                      0.0,
+                      0};
+            for (const auto& cv : b[QStringLiteral("initial_contacts_s")].toArray())
+                if (bout.contacts_s.empty() || cv.toDouble() - bout.contacts_s.back() >= 0.1)
+                    bout.contacts_s.push_back(cv.toDouble());  // duplicates < 0.1 s merged
+            for (const auto& a : b[QStringLiteral("turn_angles_deg")].toArray()) {
+                bout.ref_turn_deg += a.toDouble();
+                ++bout.turns;
+            }
+            w.bouts.push_back(bout);
+        }
+        out.push_back(std::move(w));
+    }
+    return out;
+}
+
+// Steps of a bout: detections within the bout widened by the match tolerance; the one matched
+// to the first contact is not part of the bout's length (which runs first to last contact).
+struct BoutSteps {
+    core::StepMatchResult match;
+    std::vector<core::PdrStep> in;       // all detections in the window
+    std::vector<core::PdrStep> lengths;  // those that add to the bout's length
+};
+BoutSteps boutSteps(const std::vector<core::PdrStep>& steps, const Bout& b) {
+    BoutSteps bs;
+    std::vector<double> d;
+    for (const auto& s : steps)
+        if (s.event.t_s >= b.start_s - kToleranceS && s.event.t_s <= b.end_s + kToleranceS) {
+            bs.in.push_back(s);
+            d.push_back(s.event.t_s);
+        }
+    bs.match = core::matchSteps(b.contacts_s, d, kToleranceS);
+    for (std::size_t i = 0; i < bs.in.size(); ++i)
+        if (bs.match.match_of_detection[i] != 0)
+            bs.lengths.push_back(bs.in[i]);
+    return bs;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const QString out_path =
+        argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("accuracy.md");
+    std::string md;
+    const auto line = [&](const std::string& s) { md += s + "\n"; };
+    const core::StepLengthSettings base;
+
+    line("# Accuracy: the paper's experiments on virtual walkers, and real walkers");
+    line("");
+    line(
+        "Generated by `tools/accuracy.sh` (program `bench/accuracy/accuracy_main.cpp`, target "
+        "`beltnav-accuracy`); every seed is fixed, so the same build regenerates the same "
+        "numbers. Do not edit by hand.");
+    line("");
+    line(
+        "**Virtual walkers** are the simulator's inverted-pendulum gait (docs/simulator.md): "
+        "step length from leg length and speed by a walk-ratio law, pelvic sway, roll, yaw and "
+        "tilt, the sensor 8 cm behind the pelvis centre (plus the lateral offset of Table 4), "
+        "a typical low-cost unit drawn from the seed (scale ±3 %, misalignment ±1.5°, gyro bias "
+        "1-3 °/s, datasheet noise, 0.2 ms jitter). Each unit's samples are calibrated with its "
+        "true calibration (a perfect calibration session), so the tables measure the PDR "
+        "algorithms, not the calibration. The pipeline runs with its defaults (auto mounting, "
+        "adaptive step detector, step-averaged heading); only the step-length model changes. "
+        "A step counts as detected when it lies within ±0.3 s of a true heel strike "
+        "(one-to-one matching). Trials of one walker differ in seed: unit, noise and jitter.");
+    line("");
+
+    // ---- Tables 2 and 3 --------------------------------------------------------------------
+    const double legs[10] = {0.80, 0.83, 0.86, 0.89, 0.92, 0.95, 0.98, 1.01, 1.04, 1.08};
+    const double kNormal = 1.3;
+    std::vector<core::StepLengthSettings> per_walker(10);
+    std::vector<core::KnownDistanceWalk> population;
+    std::vector<std::vector<Sim>> trials(10);
+    for (int w = 0; w < 10; ++w) {
+        // One calibration walk per walker (its own seed), as a user's fit-k walk.
+        const Sim cal =
+            simulate(walk(legs[w], kNormal, 0.0, 1000 + static_cast<std::uint64_t>(w), kLine));
+        const auto steps = track(cal.samples, base);
+        per_walker[static_cast<std::size_t>(w)] = base;
+        per_walker[static_cast<std::size_t>(w)].k = core::fitK({known(steps, kLineM)});
+        population.push_back(known(steps, kLineM));
+        for (int t = 0; t < 10; ++t)
+            trials[static_cast<std::size_t>(w)].push_back(simulate(
+                walk(legs[w], kNormal, 0.0, static_cast<std::uint64_t>(100 * w + t + 1), kLine)));
+    }
+    core::StepLengthSettings fixed = base;
+    fixed.k = core::fitK(population);
+
+    line("## Tables 2 and 3: ten walkers × ten trials on the 14.7 m line");
+    line("");
+    line(
+        fmt("Walkers differ in leg length (0.80-1.08 m, the paper's person 4 had 1.08 m) and walk "
+            "at %.1f m/s; step lengths follow from the gait law. **Per-walker K**: fitted "
+            "(`fit-k`) on one separate 14.7 m calibration walk of that walker, then used on ten "
+            "other trials (not fitted on the trials themselves). **Fixed K** = %.4f: one K "
+            "fitted over all ten walkers' calibration walks (the paper's fixed 0.475 was its "
+            "population mean likewise).",
+            kNormal, fixed.k));
+    line("");
+    line(
+        "| walker | leg (m) | true step (m) | true steps | detected (mean, min-max) | K | "
+        "per-walker K: distance (m), mean \\|error\\| (m) | fixed K: distance (m), error (m) |");
+    line("|---|---|---|---|---|---|---|---|");
+    Stats t2_abs, t3_err, t3_abs;
+    int exact = 0, total_trials = 0;
+    for (int w = 0; w < 10; ++w) {
+        Stats dist_w, err_w, dist_f, err_f;
+        int mn = 1 << 30, mx = 0;
+        double det = 0.0;
+        int true_steps = 0;
+        double true_sl = 0.0;
+        for (const Sim& s : trials[static_cast<std::size_t>(w)]) {
+            const auto a = track(s.samples, per_walker[static_cast<std::size_t>(w)]);
+            const auto b = track(s.samples, fixed);
+            const Score sa = score(a, s.truth);
+            dist_w.add(sa.distance_m);
+            err_w.add(sa.distance_m - s.truth.distance_m);
+            dist_f.add(distanceOf(b));
+            err_f.add(distanceOf(b) - s.truth.distance_m);
+            mn = std::min(mn, sa.steps);
+            mx = std::max(mx, sa.steps);
+            det += sa.steps;
+            true_steps = sa.true_steps;
+            true_sl = s.truth.step_length_m;
+            exact += sa.steps == sa.true_steps ? 1 : 0;
+            ++total_trials;
+            t2_abs.add(sa.distance_m - s.truth.distance_m);
+            t3_err.add(distanceOf(b) - s.truth.distance_m);
+        }
+        line(fmt("| %d | %.2f | %.3f | %d | %.1f (%d-%d) | %.4f | %.3f, %.3f | %.3f, %+.3f |",
+                 w + 1, legs[w], true_sl, true_steps, det / 10.0, mn, mx,
+                 per_walker[static_cast<std::size_t>(w)].k, dist_w.mean(), err_w.meanAbs(),
+                 dist_f.mean(), err_f.mean()));
+    }
+    line("");
+    line(
+        fmt("Step counts exact in %d of %d trials. Per-walker K: mean |distance error| %.3f m "
+            "(%.2f %%), worst %.3f m; paper Table 2: 0.04-0.19 m per person, all 21 steps "
+            "counted. Fixed K: mean |error| %.3f m, worst %.3f m (%.1f %%); paper Table 3 "
+            "(K = 0.475): up to +1.34 m (9 %%, person 4) and -0.62 m.",
+            exact, total_trials, t2_abs.meanAbs(), 100.0 * t2_abs.meanAbs() / kLineM,
+            t2_abs.maxAbs(), t3_err.meanAbs(), t3_err.maxAbs(), 100.0 * t3_err.maxAbs() / kLineM));
+    line("");
+
+    // ---- Table 4 and the speed-adaptive model ----------------------------------------------
+    const double speeds[3] = {0.5, kNormal, 1.8};
+    const char* speed_names[3] = {"slow", "normal", "fast"};
+    const double offsets[3] = {0.15, 0.0, -0.15};
+    const char* mount_names[3] = {"left", "centre", "right"};
+    const double leg = 0.90;
+    // Calibration walks of this walker (centre mount, own seeds): one at normal speed for
+    // the fixed K, and one at each speed for the speed-adaptive fit.
+    std::vector<core::KnownDistanceWalk> cal_walks;
+    core::StepLengthSettings k_normal = base;
+    for (int v = 0; v < 3; ++v) {
+        const Sim cal =
+            simulate(walk(leg, speeds[v], 0.0, 2000 + static_cast<std::uint64_t>(v), kLine));
+        cal_walks.push_back(known(track(cal.samples, base), kLineM));
+        if (v == 1)
+            k_normal.k = core::fitK({cal_walks.back()});
+    }
+    const core::StepLengthFit adaptive_fit = core::fitStepLength(cal_walks, base);
+    const core::StepLengthSettings adaptive = adaptive_fit.settings;
+
+    line("## Table 4: mounting × speed, 14.7 m line, ten trials each");
+    line("");
+    line(
+        fmt("One walker (leg 0.90 m); slow %.1f m/s, normal %.1f m/s, fast %.1f m/s (the gait "
+            "law gives about 1.1, 1.8 and 2.2 steps/s; the paper's slow was 1 step/s, fast a "
+            "race walk). Left/right: the module 15 cm off the spine on the belt. Two "
+            "step-length models, both calibrated once on centre-mount walks of this walker "
+            "(own seeds): **K at normal** = %.4f, fitted on one normal-speed walk (the paper's "
+            "procedure, K = 0.473); **speed-adaptive** K(f) = %.4f %+.4f·(f − %.2f Hz), fitted "
+            "on three calibration walks, one at each speed (`fit-k` with the three walks).",
+            speeds[0], speeds[1], speeds[2], k_normal.k, adaptive.k, adaptive.k_per_hz,
+            adaptive.reference_frequency_hz));
+    line("");
+    line(
+        "| mount | speed | true steps | steps (mean) | exact | mean SL (m) | distance (m) | error "
+        "(m) | adaptive: distance (m), error (m), % | paper: steps, distance, error (m) |");
+    line("|---|---|---|---|---|---|---|---|---|---|");
+    const char* paper4[9] = {
+        "20, 11.5866, −3.1134", "21, 15.1373, +0.4373", "21.5, 15.9929, +1.2929",
+        "21, 12.8156, −1.8844", "21, 14.8114, +0.1114", "21, 16.1953, +1.4953",
+        "20, 11.8234, −2.8766", "21, 15.4049, +0.7049", "21, 15.9008, +1.2008"};
+    int t4_exact = 0, t4_total = 0;
+    Stats t4_adapt_pct_slow_fast, t4_fixed_pct_slow_fast;
+    for (int m = 0; m < 3; ++m) {
+        for (int v = 0; v < 3; ++v) {
+            Stats steps, sl, dist, err, adist, aerr;
+            int true_steps = 0, ex = 0;
+            for (int t = 0; t < 10; ++t) {
+                const Sim s =
+                    simulate(walk(leg, speeds[v], offsets[m],
+                                  static_cast<std::uint64_t>(3000 + 100 * m + 10 * v + t), kLine));
+                const auto a = track(s.samples, k_normal);
+                const auto b = track(s.samples, adaptive);
+                const Score sa = score(a, s.truth);
+                true_steps = sa.true_steps;
+                steps.add(sa.steps);
+                ex += sa.steps == sa.true_steps ? 1 : 0;
+                sl.add(sa.mean_sl_m);
+                dist.add(sa.distance_m);
+                err.add(sa.distance_m - s.truth.distance_m);
+                adist.add(distanceOf(b));
+                aerr.add(distanceOf(b) - s.truth.distance_m);
+                if (v != 1) {
+                    t4_adapt_pct_slow_fast.add(100.0 * (distanceOf(b) - s.truth.distance_m) /
+                                               s.truth.distance_m);
+                    t4_fixed_pct_slow_fast.add(100.0 * (sa.distance_m - s.truth.distance_m) /
+                                               s.truth.distance_m);
+                }
+            }
+            t4_exact += ex;
+            t4_total += 10;
+            line(
+                fmt("| %s | %s | %d | %.1f | %d/10 | %.4f | %.3f | %+.3f | %.3f, %+.3f, %+.1f %% | "
+                    "%s |",
+                    mount_names[m], speed_names[v], true_steps, steps.mean(), ex, sl.mean(),
+                    dist.mean(), err.mean(), adist.mean(), aerr.mean(),
+                    100.0 * aerr.mean() / kLineM, paper4[3 * m + v]));
+        }
+    }
+    line("");
+    line(
+        fmt("Step counts exact in %d of %d trials (paper: lost a step on slow off-centre walks, "
+            "gained half a step on fast left). Slow and fast walks, all mounts: with K from the "
+            "normal walk the distance error is up to %.1f %% (mean |.| %.1f %%; paper −13 %% "
+            "slow, +10 %% fast); with the speed-adaptive model up to %.1f %% (mean |.| %.1f %%).",
+            t4_exact, t4_total, t4_fixed_pct_slow_fast.maxAbs(), t4_fixed_pct_slow_fast.meanAbs(),
+            t4_adapt_pct_slow_fast.maxAbs(), t4_adapt_pct_slow_fast.meanAbs()));
+    line("");
+
+    // ---- Table 5 ---------------------------------------------------------------------------
+    line("## Table 5: the 25.2 m × 7 m rectangle, ten trials");
+    line("");
+    line(
+        fmt("Centre mount, normal speed, the walker of Table 4 with its K at normal speed "
+            "(%.4f, fitted on a 14.7 m line walk, not on the rectangle). Corners are rounded "
+            "over two steps (the walked path is %.2f m). RMS position error: after each "
+            "detected step, against the true foot placement (includes the ±5 cm half step "
+            "width). Closure: distance of the last position from the start.",
+            k_normal.k, 0.0));
+    const std::size_t table5_note = md.rfind("walked path is ");
+    line("");
+    line(
+        "| trial | steps / true | distance (m) | error (m) | error % | RMS position (m) | RMS % | "
+        "closure (m) |");
+    line("|---|---|---|---|---|---|---|---|");
+    Stats r_err, r_rms, r_clo;
+    double rect_len = 0.0;
+    for (int t = 0; t < 10; ++t) {
+        const Sim s =
+            simulate(walk(leg, kNormal, 0.0, static_cast<std::uint64_t>(5000 + t), kRectangle));
+        const Score sc = score(track(s.samples, k_normal), s.truth);
+        rect_len = s.truth.distance_m;
+        r_err.add(sc.distance_m - sc.true_distance_m);
+        r_rms.add(sc.rms_m);
+        r_clo.add(sc.closure_m);
+        line(fmt("| %d | %d / %d | %.3f | %+.3f | %+.2f | %.3f | %.2f | %.3f |", t + 1, sc.steps,
+                 sc.true_steps, sc.distance_m, sc.distance_m - sc.true_distance_m,
+                 100.0 * (sc.distance_m - sc.true_distance_m) / sc.true_distance_m, sc.rms_m,
+                 100.0 * sc.rms_m / sc.true_distance_m, sc.closure_m));
+    }
+    md.replace(table5_note + 15, 4, fmt("%.2f", rect_len));
+    line(fmt("| **mean** | | | %.3f (\\|.\\|) | %.2f | %.3f | %.2f | %.3f |", r_err.meanAbs(),
+             100.0 * r_err.meanAbs() / rect_len, r_rms.mean(), 100.0 * r_rms.mean() / rect_len,
+             r_clo.mean()));
+    line(fmt("| **paper** | | | 0.59 | 0.95 | 1.16 | 1.87 | |"));
+    line("");
+
+    // ---- Real walkers ----------------------------------------------------------------------
+    const QString mobgap =
+        QStringLiteral(BELTNAV_SHARED_DATA_DIR) + QStringLiteral("/mobgap-lowerback");
+    std::vector<RealWalk> real = loadMobgap(mobgap);
+    line("## Real walkers: mobgap lower-back recordings");
+    line("");
+    line(
+        fmt("%zu recordings of `../shared/data/mobgap-lowerback` (INDIP reference; a McRoberts "
+            "sensor at L5, not the belt module: this tests the algorithms, not the hardware), "
+            "run with `track` defaults (auto mounting from the initial stand, CSV already SI, no "
+            "calibration). Steps are scored per bout against the reference initial contacts "
+            "(duplicates < 0.1 s merged, ±0.3 s). **K** for a recording is fitted on the bouts "
+            "of the other %zu recordings (leave-one-recording-out); a bout's estimated length "
+            "is the sum of its detected steps except the one on its first contact. **Turn**: "
+            "the net heading change between the bout's first and last step against the sum of "
+            "the reference turn angles.",
+            real.size(), real.empty() ? 0 : real.size() - 1));
+    line("");
+    std::vector<std::vector<core::PdrStep>> real_steps(real.size());
+    std::vector<std::vector<core::PdrStep>> paper_steps(real.size());
+    for (std::size_t i = 0; i < real.size(); ++i) {
+        real_steps[i] = track(real[i].samples, base);
+        paper_steps[i] = track(real[i].samples, base, core::paperStepDetectorSettings());
+    }
+    line(
+        "| recording | bout | speed (m/s) | contacts | detected | TP | precision | recall | K "
+        "(LORO) | length (m) | estimated (m) | error % | adaptive K(f): error % | turn ref (°) | "
+        "turn est (°) |");
+    line("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    core::StepMatchResult all, slow, brisk, plain;
+    Stats err_fixed[3], err_adapt[3];  // all, slow, brisk
+    Stats turn_err;
+    for (std::size_t i = 0; i < real.size(); ++i) {
+        std::vector<core::KnownDistanceWalk> others;
+        for (std::size_t j = 0; j < real.size(); ++j) {
+            if (j == i)
+                continue;
+            for (const Bout& b : real[j].bouts)
+                others.push_back(known(boutSteps(real_steps[j], b).lengths, b.length_m));
+        }
+        core::StepLengthSettings sl = base;
+        sl.k = core::fitK(others);
+        const auto steps = track(real[i].samples, sl);
+        const core::StepLengthSettings asl = core::fitStepLength(others, base).settings;
+        const auto asteps = track(real[i].samples, asl);
+        for (std::size_t bi = 0; bi < real[i].bouts.size(); ++bi) {
+            const Bout& b = real[i].bouts[bi];
+            const BoutSteps bs = boutSteps(steps, b);
+            const auto& m = bs.match;
+            for (core::StepMatchResult* acc : {&all, b.speed_mps < 0.6 ? &slow : &brisk}) {
+                acc->reference += m.reference;
+                acc->detected += m.detected;
+                acc->true_positives += m.true_positives;
+            }
+            const auto pm = boutSteps(paper_steps[i], b).match;
+            plain.reference += pm.reference;
+            plain.detected += pm.detected;
+            plain.true_positives += pm.true_positives;
+            const double est = distanceOf(bs.lengths);
+            const double pct = 100.0 * (est - b.length_m) / b.length_m;
+            const double apct =
+                100.0 * (distanceOf(boutSteps(asteps, b).lengths) - b.length_m) / b.length_m;
+            const int cls = b.speed_mps < 0.6 ? 1 : 2;
+            for (int c : {0, cls}) {
+                err_fixed[c].add(pct);
+                err_adapt[c].add(apct);
+            }
+            double turn = 0.0;
+            for (std::size_t k = 1; k < bs.in.size(); ++k)
+                turn += core::wrapAngle_rad(bs.in[k].heading_rad - bs.in[k - 1].heading_rad);
+            turn *= core::kRadToDeg;
+            std::string turn_ref = b.turns ? fmt("%+.0f", b.ref_turn_deg) : std::string("none");
+            if (b.turns)
+                turn_err.add(turn - b.ref_turn_deg);
+            line(
+                fmt("| %s | %zu | %.2f | %d | %d | %d | %.3f | %.3f | %.4f | %.2f | %.2f | %+.1f | "
+                    "%+.1f | %s | %+.0f |",
+                    real[i].name.c_str(), bi + 1, b.speed_mps, m.reference, m.detected,
+                    m.true_positives, m.precision, m.recall, sl.k, b.length_m, est, pct, apct,
+                    turn_ref.c_str(), turn));
+        }
+    }
+    for (auto* r : {&all, &slow, &brisk, &plain})
+        core::finishScores(*r);
+    line("");
+    line(
+        "| bouts | contacts | detected | TP | precision | recall | mean \\|bout distance "
+        "error\\|, fixed K | same, adaptive K(f) |");
+    line("|---|---|---|---|---|---|---|---|");
+    const core::StepMatchResult* rows[3] = {&all, &slow, &brisk};
+    const char* names[3] = {"all", "speed < 0.6 m/s", "speed ≥ 0.6 m/s"};
+    for (int c = 0; c < 3; ++c)
+        line(fmt("| %s | %d | %d | %d | %.3f | %.3f | %.1f %% | %.1f %% |", names[c],
+                 rows[c]->reference, rows[c]->detected, rows[c]->true_positives, rows[c]->precision,
+                 rows[c]->recall, err_fixed[c].meanAbs(), err_adapt[c].meanAbs()));
+    line(
+        fmt("| all, the paper's detector (fixed 9.81 m/s², fixed thresholds) | %d | %d | %d | "
+            "%.3f | %.3f | | |",
+            plain.reference, plain.detected, plain.true_positives, plain.precision, plain.recall));
+    line("");
+    if (!turn_err.v.empty())
+        line(
+            fmt("Turns: over the %zu bouts with reference turns, estimated net turn minus "
+                "reference: mean %+.0f°, mean |.| %.0f°.",
+                turn_err.v.size(), turn_err.mean(), turn_err.meanAbs()));
+
+    QFile f(out_path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) ||
+        f.write(md.data(), static_cast<qint64>(md.size())) != static_cast<qint64>(md.size())) {
+        std::fprintf(stderr, "beltnav-accuracy: cannot write %s\n", qPrintable(out_path));
+        return 1;
+    }
+    std::fputs(md.c_str(), stdout);
+    return 0;
+}
