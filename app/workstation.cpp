@@ -80,6 +80,18 @@ Workstation::Workstation(const Options& options, QObject* parent)
             [this](const device::DeviceInfo& info) { connection_panel_->setDeviceInfo(info); });
 
     // BEGIN walk page
+    {
+        // Declared here so the walk wiring stays in this block; defined beside the page.
+        QWidget* installWalkPage(widgets::MainWindow*, device::DeviceLink*, QObject*,
+                                 const core::Calibration&, const QString&);
+        QWidget* walk =
+            installWalkPage(window_.get(), link_.get(), this, calibration_, options_.replay);
+        // After the window state is restored (it brings back the last page).
+        if (options_.page == QLatin1String("walk"))
+            QTimer::singleShot(0, walk, [this, walk] {
+                window_->showPage(window_->pages()->indexOf(walk));
+            });
+    }
     // END walk page
 
     window_->restoreWindowState();

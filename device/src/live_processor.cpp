@@ -105,6 +105,7 @@ void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
     out.rate3d_radps = hd.rate3d_radps;
     out.stationary = hd.stationary;
     out.heading_rad = p.pose().heading_rad;
+    out.heading_unwrapped_rad = p.heading().unwrappedHeading_rad();
     samples_.push(out);
 
     for (const core::PdrStep& step : p.newSteps())

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "beltnav/core/metrics.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
 
@@ -86,6 +87,36 @@ void WalkSession::stopRecording() {
     if (writer_)
         writer_->close();
     writer_.reset();
+}
+
+Eigen::Vector2d truthPositionAt(const Truth& truth, double t_s) {
+    const auto& tr = truth.trajectory;
+    if (tr.empty())
+        return Eigen::Vector2d(core::kNaN, core::kNaN);
+    if (t_s <= tr.front().t_s)
+        return tr.front().position_m.head<2>();
+    const auto it = std::lower_bound(tr.begin(), tr.end(), t_s,
+                                     [](const TruePose& p, double t) { return p.t_s < t; });
+    if (it == tr.end())
+        return tr.back().position_m.head<2>();
+    const TruePose& b = *it;
+    const TruePose& a = *(it - 1);
+    const double u = (t_s - a.t_s) / (b.t_s - a.t_s);
+    return ((1.0 - u) * a.position_m + u * b.position_m).head<2>();
+}
+
+double rmsPositionError_m(const LiveProcessor& processor, const Truth& truth,
+                          double truth_offset_s) {
+    if (truth.trajectory.empty())
+        return core::kNaN;
+    std::vector<Eigen::Vector2d> est, ref;
+    const auto& steps = processor.steps();
+    for (auto s = steps.beginSeq(); s < steps.endSeq(); ++s) {
+        const core::PdrStep& step = steps.at(s).step;
+        est.emplace_back(step.x_m, step.y_m);
+        ref.push_back(truthPositionAt(truth, step.event.t_s + truth_offset_s));
+    }
+    return core::rmsPairedError_m(est, ref);
 }
 
 bool recordScenario(const Scenario& scenario, const QString& path, Truth* truth, QString* error,

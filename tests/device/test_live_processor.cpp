@@ -53,7 +53,7 @@ Eigen::Vector2d truthAt(const Truth& truth, double t_s) {
 }
 
 /// RMS of |estimated − true| over the steps kept by `p`, each at its step time.
-double rmsPositionError_m(const LiveProcessor& p, const Truth& truth) {
+double independentRms_m(const LiveProcessor& p, const Truth& truth) {
     std::vector<Eigen::Vector2d> est, ref;
     for (auto s = p.steps().beginSeq(); s < p.steps().endSeq(); ++s) {
         const core::PdrStep& step = p.steps().at(s).step;
@@ -118,7 +118,7 @@ class TestLiveProcessor : public QObject {
         truth = runDirect(p, scenario);
 
         const LiveProcessorDiagnostics d = p.diagnostics();
-        const double rms = rmsPositionError_m(p, truth);
+        const double rms = independentRms_m(p, truth);
         const double closure = std::hypot(d.x_m - truth.trajectory.back().position_m.x(),
                                           d.y_m - truth.trajectory.back().position_m.y());
         qInfo(

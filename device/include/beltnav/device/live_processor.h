@@ -62,9 +62,10 @@ struct LiveSample {
     double zero_level_mps2 = core::kNaN;
     double max_threshold_mps2 = core::kNaN;
     double min_threshold_mps2 = core::kNaN;
-    double rate3d_radps = 0.0;  ///< ω3D, bias-corrected
-    bool stationary = false;    ///< zero-angular-rate update active
-    double heading_rad = 0.0;   ///< current ψ, wrapped
+    double rate3d_radps = 0.0;           ///< ω3D, bias-corrected
+    bool stationary = false;             ///< zero-angular-rate update active
+    double heading_rad = 0.0;            ///< current ψ, wrapped
+    double heading_unwrapped_rad = 0.0;  ///< ψ continuous through full turns (for plots)
 };
 
 /// One step as the views show it: the pipeline's step and the zero level it crossed.

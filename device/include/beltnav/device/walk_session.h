@@ -72,6 +72,13 @@ class WalkSession : public QObject {
 
 /// Simulates `scenario` into a recording at `path` (DeviceInfo, then every sample frame, the
 /// device clock = scenario time), returning its truth. False with a message on failure.
+/// Body position of a truth trajectory at `t_s` (truth time), linear between its points.
+Eigen::Vector2d truthPositionAt(const Truth& truth, double t_s);
+/// RMS of |estimated − true| over the steps the processor keeps, each at its step time
+/// (session time + `truth_offset_s` = truth time). NaN without steps or trajectory.
+double rmsPositionError_m(const LiveProcessor& processor, const Truth& truth,
+                          double truth_offset_s = 0.0);
+
 bool recordScenario(const Scenario& scenario, const QString& path, Truth* truth = nullptr,
                     QString* error = nullptr, const RecordingHeader& header = {});
 

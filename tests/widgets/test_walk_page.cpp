@@ -1,0 +1,210 @@
+// The walk page driven as a user would, offscreen: K fitted with the known-distance dialog on a
+// straight walk, then a simulated 25.2 m × 7 m rectangle recording replayed at max speed
+// through the GUI. The drawn path is judged against the simulator's truth, the plot markers
+// against the pipeline's step events, and screenshots are saved for people to look at.
+#include <qcustomplot.h>
+
+#include <QApplication>
+#include <QFile>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+
+#include "beltnav/core/metrics.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/walk_session.h"
+#include "beltnav/device/walker_profile.h"
+#include "beltnav/widgets/floor_plan_view.h"
+#include "beltnav/widgets/known_distance_dialog.h"
+#include "beltnav/widgets/live_plots.h"
+#include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/walk_figures.h"
+#include "beltnav/widgets/walk_page.h"
+#include "test_support.h"
+#include "workstation.h"
+
+using namespace beltnav;
+using widgets::WalkPage;
+
+namespace {
+std::vector<double> keys(QCPGraph* g) {
+    std::vector<double> k;
+    for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it)
+        k.push_back(it->key);
+    return k;
+}
+std::vector<double> values(QCPGraph* g) {
+    std::vector<double> v;
+    for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it)
+        v.push_back(it->value);
+    return v;
+}
+
+bool replay(WalkPage* page, const QString& path) {
+    QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+    QString error;
+    if (!page->startReplay(path, 0.0, &error)) {
+        qWarning("%s", qPrintable(error));
+        return false;
+    }
+    return finished.wait(60000);
+}
+}  // namespace
+
+class TestWalkPage : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QVERIFY(dir_.isValid());
+    }
+
+    void rectangleReplayThroughTheGui() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.window()->resize(1280, 800);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_COMPARE(ws.window()->pages()->currentWidget(), static_cast<QWidget*>(page));
+
+        // Recordings of the simulator, with their truth beside them.
+        const device::Scenario rect = device::rectangleWalkScenario(25.2, 7.0, 3);
+        const QString rect_path = dir_.filePath("rectangle.bnrec");
+        device::Truth truth;
+        QString error;
+        QVERIFY2(device::recordScenario(rect, rect_path, &truth, &error), qPrintable(error));
+        QVERIFY(device::saveTruth(truth, dir_.filePath("rectangle.truth.json")));
+        const QString line_path = dir_.filePath("line.bnrec");
+        device::Truth line_truth;
+        QVERIFY(device::recordScenario(device::straightWalkScenario(30.0, 11), line_path,
+                                       &line_truth, &error));
+        // The unit's calibration, as the calibration wizard would have left it.
+        ws.setCalibration(device::toCoreCalibration(truth.calibration));
+        QCOMPARE(page->processor()->calibration(), device::toCoreCalibration(truth.calibration));
+
+        // Walk a known distance: replay the straight walk, fit K in the dialog.
+        page->setProfile(device::WalkerProfile{});  // settings of earlier runs do not count
+        QVERIFY(replay(page, line_path));
+        const double k_before = page->profile().step_length.k;
+        QTimer::singleShot(0, this, [&] {
+            auto* dialog =
+                qobject_cast<widgets::KnownDistanceDialog*>(QApplication::activeModalWidget());
+            QVERIFY(dialog);
+            dialog->setDistance_m(line_truth.distance_m);
+            dialog->grab().save(beltnav::test::testOutputDir() + "/known_distance_dialog.png");
+            dialog->accept();
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("knownDistance"), Qt::LeftButton);
+        const double k = page->profile().step_length.k;
+        qInfo("known distance %.2f m: K %.4f (was %.4f)", line_truth.distance_m, k, k_before);
+        QVERIFY(std::abs(k - k_before) > 1e-3);
+
+        // The example plan, aligned so its corridor's centre line starts at the origin.
+        widgets::PlanAlignment plan;
+        plan.image_path = QStringLiteral(":/beltnav/examples/floor-plan-courtyard.svg");
+        plan.metres_per_pixel = 32.0 / 2400.0;  // 32 m drawn 2400 px wide
+        plan.origin_m = QPointF(-3.4, 10.5);
+        plan.start_m = QPointF(truth.trajectory.front().position_m.x(),
+                               truth.trajectory.front().position_m.y());
+        plan.start_heading_rad = truth.trajectory.front().heading_rad;
+        page->floorPlan()->setAlignment(plan);
+        QVERIFY(page->floorPlan()->hasPlan());
+        page->plots()->setWindow_s(60.0);
+
+        // The rectangle at max speed through the page.
+        QVERIFY(replay(page, rect_path));
+        QVERIFY(page->truth().has_value());
+        const auto& steps = page->processor()->pipeline().steps();
+        QTRY_COMPARE_WITH_TIMEOUT(page->floorPlan()->drawnSteps().size(), steps.size(), 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(std::size_t(page->plots()->stepGraph()->dataCount()),
+                                  steps.size(), 5000);
+
+        // The drawn path against the truth at each step time.
+        const auto& drawn = page->floorPlan()->drawnSteps();
+        std::vector<Eigen::Vector2d> est, ref;
+        for (std::size_t i = 0; i < drawn.size(); ++i) {
+            est.emplace_back(drawn[i].x(), drawn[i].y());
+            ref.push_back(device::truthPositionAt(truth, steps[i].event.t_s));
+        }
+        const double rms = core::rmsPairedError_m(est, ref);
+        qInfo("GUI rectangle: %zu steps drawn (truth %zu), RMS %.3f m = %.2f %% of %.2f m",
+              drawn.size(), truth.steps.size(), rms, 100.0 * rms / truth.distance_m,
+              truth.distance_m);
+        QVERIFY(drawn.size() + 2 >= truth.steps.size());
+        QVERIFY2(rms <= 0.02 * truth.distance_m, qPrintable(QString::number(rms)));
+        BELTNAV_COMPARE_NEAR(page->rmsErrorAgainstTruth(), rms, 1e-9);
+
+        // Markers one for one with the pipeline's steps.
+        const auto max_t = keys(page->plots()->maxPeakGraph());
+        const auto max_a = values(page->plots()->maxPeakGraph());
+        const auto min_t = keys(page->plots()->minPeakGraph());
+        const auto min_a = values(page->plots()->minPeakGraph());
+        const auto step_t = keys(page->plots()->stepGraph());
+        QCOMPARE(max_t.size(), steps.size());
+        QCOMPARE(min_t.size(), steps.size());
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            QCOMPARE(max_t[i], steps[i].event.t_max_s);
+            QCOMPARE(max_a[i], steps[i].event.a_max_mps2);
+            QCOMPARE(min_t[i], steps[i].event.t_min_s);
+            QCOMPARE(min_a[i], steps[i].event.a_min_mps2);
+            QCOMPARE(step_t[i], steps[i].event.t_s);
+        }
+        // Figures show the pipeline's numbers.
+        QTRY_COMPARE_WITH_TIMEOUT(page->figures()->text("steps"), QString::number(steps.size()),
+                                  2000);
+
+        // Exports.
+        QString e;
+        QVERIFY2(page->exportPath(dir_.filePath("path.csv"), &e), qPrintable(e));
+        QFile csv(dir_.filePath("path.csv"));
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        const QList<QByteArray> lines = csv.readAll().trimmed().split('\n');
+        QCOMPARE(lines.front(), QByteArray("t_s,x_m,y_m,heading_rad,step_length_m"));
+        QCOMPARE(std::size_t(lines.size() - 1), steps.size());
+        const QString out = beltnav::test::testOutputDir();
+        QVERIFY(page->exportReport(out + "/walk_report.html", &e));
+        QVERIFY(page->floorPlan()->exportSvg(out + "/floor_plan.svg", &e));
+
+        QTest::qWait(100);
+        QVERIFY(ws.window()->grab().save(out + "/walk_page.png"));
+        QVERIFY(page->floorPlan()->grab().save(out + "/floor_plan.png"));
+        QVERIFY(page->plots()->grab().save(out + "/live_plots.png"));
+    }
+
+    void demoRunsOnTheVirtualModule() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.window()->resize(1280, 800);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        auto* run = page->findChild<QPushButton*>("runDemo");
+        QTRY_VERIFY_WITH_TIMEOUT(run->isEnabled(), 3000);
+        QTest::mouseClick(run, Qt::LeftButton);
+        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
+        QVERIFY(page->truth().has_value());
+        QTRY_VERIFY_WITH_TIMEOUT(page->figures()->text("state").startsWith("stand still"), 3000);
+        QTest::qWait(1500);
+        QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_countdown.png"));
+        QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 8000);
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 4, 8000);
+        QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_demo.png"));
+        page->stopWalk();
+        QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+    }
+
+  private:
+    QTemporaryDir dir_;
+};
+
+QTEST_MAIN(TestWalkPage)
+#include "test_walk_page.moc"

@@ -1,0 +1,44 @@
+// "Walk a known distance": the steps of the last walk and the distance really walked fit the
+// walker's K (or K(f) over several such walks) through device::fitWalkerProfile.
+#pragma once
+
+#include <QDialog>
+#include <optional>
+#include <vector>
+
+#include "beltnav/core/step_length.h"
+#include "beltnav/device/walker_profile.h"
+
+class QDoubleSpinBox;
+class QCheckBox;
+class QLabel;
+
+namespace beltnav::widgets {
+
+class KnownDistanceDialog : public QDialog {
+    Q_OBJECT
+  public:
+    /// `steps`: the last walk's detected steps; `earlier`: walks kept from before (for K(f)).
+    KnownDistanceDialog(const device::WalkerProfile& profile,
+                        const std::vector<core::StepEvent>& steps,
+                        const std::vector<core::KnownDistanceWalk>& earlier,
+                        QWidget* parent = nullptr);
+
+    void setDistance_m(double distance_m);
+    /// The fitted profile for the distance typed (nullopt without steps).
+    std::optional<device::WalkerProfile> fitted() const;
+    /// The walks used: the earlier ones plus this one.
+    std::vector<core::KnownDistanceWalk> walks() const;
+
+  private:
+    void update();
+
+    device::WalkerProfile profile_;
+    std::vector<core::StepEvent> steps_;
+    std::vector<core::KnownDistanceWalk> earlier_;
+    QDoubleSpinBox* distance_ = nullptr;
+    QCheckBox* adaptive_ = nullptr;
+    QLabel* result_ = nullptr;
+};
+
+}  // namespace beltnav::widgets

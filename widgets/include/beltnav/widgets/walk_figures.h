@@ -1,0 +1,35 @@
+// The live figures of a walk in a group box: steps, distance, cadence, last step length,
+// heading, elapsed time, the session state (countdown) and the link health, in tabular digits.
+#pragma once
+
+#include <QGroupBox>
+#include <QString>
+
+class QLabel;
+class QFormLayout;
+
+namespace beltnav::device {
+struct LiveProcessorDiagnostics;
+struct LinkHealth;
+enum class WalkState;
+}  // namespace beltnav::device
+
+namespace beltnav::widgets {
+
+class WalkFigures : public QGroupBox {
+    Q_OBJECT
+  public:
+    explicit WalkFigures(QWidget* parent = nullptr);
+
+    void setFigures(const device::LiveProcessorDiagnostics& d);
+    void setState(device::WalkState state, double countdown_s);
+    void setLinkHealth(const device::LinkHealth& health);
+    /// The text of one figure ("steps", "distance", "cadence", "step", "heading", "elapsed",
+    /// "state", "link"), for tests.
+    QString text(const QString& key) const;
+
+  private:
+    QLabel* add(QFormLayout* form, const QString& key, const QString& label);
+};
+
+}  // namespace beltnav::widgets

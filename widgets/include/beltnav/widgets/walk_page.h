@@ -1,0 +1,132 @@
+// The Walk page: session controls and live figures on the left; the live plots above the floor
+// plan on the right. It owns the LiveProcessor and WalkSession (device/) and only arranges and
+// connects views; on the virtual module it can run a walking scenario as a demo.
+#pragma once
+
+#include <QString>
+#include <QTimer>
+#include <QWidget>
+#include <optional>
+#include <vector>
+
+#include "beltnav/core/calibration.h"
+#include "beltnav/core/step_length.h"
+#include "beltnav/device/truth.h"
+#include "beltnav/device/walker_profile.h"
+
+class QCheckBox;
+class QComboBox;
+class QGroupBox;
+class QPushButton;
+class QSplitter;
+
+namespace beltnav::device {
+class DeviceLink;
+class LiveProcessor;
+class Transport;
+class WalkSession;
+class VirtualTransport;
+}  // namespace beltnav::device
+
+namespace beltnav::widgets {
+
+class FloorPlanView;
+class LivePlots;
+class ReplayBar;
+class WalkFigures;
+
+class WalkPage : public QWidget {
+    Q_OBJECT
+  public:
+    explicit WalkPage(device::DeviceLink* link, QWidget* parent = nullptr);
+    ~WalkPage() override;
+
+    device::LiveProcessor* processor() const { return processor_; }
+    device::WalkSession* session() const { return session_; }
+    LivePlots* plots() const { return plots_; }
+    FloorPlanView* floorPlan() const { return floor_plan_; }
+    WalkFigures* figures() const { return figures_; }
+    ReplayBar* replayBar() const { return replay_bar_; }
+
+  public slots:
+    void setCalibration(const beltnav::core::Calibration& calibration);
+    /// The link's transport changed: the demo needs a virtual module.
+    void setTransport(beltnav::device::Transport* transport);
+
+  public:
+    void startWalk();
+    void stopWalk();
+    /// Records the link to `path` while walking (plan alignment saved beside it).
+    bool startRecording(const QString& path, QString* error = nullptr);
+    void stopRecording();
+    /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
+    /// true-path overlay, a NAME.plan.json the plan alignment.
+    bool startReplay(const QString& path, double speed, QString* error = nullptr);
+    /// Runs a walking scenario on the virtual module (after a fresh walk start).
+    bool runDemo(QString* error = nullptr);
+
+    void setTruth(const std::optional<device::Truth>& truth);
+    const std::optional<device::Truth>& truth() const { return truth_; }
+    /// RMS position error of the drawn steps against the truth (NaN without one).
+    double rmsErrorAgainstTruth() const;
+
+    bool exportPath(const QString& path, QString* error = nullptr) const;
+    bool exportReport(const QString& path, QString* error = nullptr);
+
+    const device::WalkerProfile& profile() const { return profile_; }
+    void setProfile(const device::WalkerProfile& profile);
+
+  signals:
+    void activity(const QString& text);
+
+  private:
+    QGroupBox* buildSessionBox();
+    QGroupBox* buildWalkerBox();
+    QGroupBox* buildDemoBox();
+    QGroupBox* buildExportBox();
+    QWidget* buildPlanBar();
+    void updateFigures();
+    void loadProfiles();
+    void saveProfiles();
+    void applyStart();
+    void openRecordingDialog();
+    void knownDistance();
+    void editProfile();
+    void pickScale(QPointF a, QPointF b);
+
+    device::DeviceLink* link_;
+    device::LiveProcessor* processor_ = nullptr;
+    device::WalkSession* session_ = nullptr;
+    device::VirtualTransport* virtual_ = nullptr;
+    LivePlots* plots_ = nullptr;
+    FloorPlanView* floor_plan_ = nullptr;
+    WalkFigures* figures_ = nullptr;
+    ReplayBar* replay_bar_ = nullptr;
+    QPushButton* start_button_ = nullptr;
+    QPushButton* stop_button_ = nullptr;
+    QCheckBox* record_check_ = nullptr;
+    QComboBox* profile_combo_ = nullptr;
+    QComboBox* demo_combo_ = nullptr;
+    QPushButton* demo_button_ = nullptr;
+    QGroupBox* demo_box_ = nullptr;
+    QTimer figures_timer_;
+    std::optional<device::Truth> truth_;
+    device::WalkerProfileList profiles_;
+    device::WalkerProfile profile_;
+    std::vector<core::KnownDistanceWalk> known_walks_;
+    QString source_;
+};
+
+}  // namespace beltnav::widgets
+
+namespace beltnav::widgets {
+class MainWindow;
+}
+namespace beltnav::app {
+/// Creates the walk page, adds it to `window` and wires it to the workstation (its
+/// calibrationChanged and transportChanged signals) and the window's walk menu actions.
+/// `replay`: a recording to replay at start. Called from Workstation's walk page block.
+QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
+                         QObject* workstation, const core::Calibration& calibration,
+                         const QString& replay);
+}  // namespace beltnav::app

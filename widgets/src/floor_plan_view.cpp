@@ -1,0 +1,462 @@
+// Floor plan view: a QGraphicsScene in metres (y flipped), items for the plan, the truth, the
+// path, the dots and the pose; grid in drawBackground; path appended on a ~30 Hz timer.
+#include "beltnav/widgets/floor_plan_view.h"
+
+#include <QFileInfo>
+#include <QGraphicsEllipseItem>
+#include <QGraphicsLineItem>
+#include <QGraphicsPathItem>
+#include <QGraphicsPixmapItem>
+#include <QGraphicsPolygonItem>
+#include <QGraphicsScene>
+#include <QImageReader>
+#include <QMouseEvent>
+#include <QPainter>
+#include <QScrollBar>
+#include <QSvgGenerator>
+#include <QSvgRenderer>
+#include <QWheelEvent>
+#include <cmath>
+
+#include "beltnav/device/live_processor.h"
+
+namespace beltnav::widgets {
+
+namespace {
+const QColor kPath(0x1f, 0x5f, 0xa8);
+const QColor kTruth(0x2e, 0x7d, 0x32);
+const QColor kPose(0xc6, 0x28, 0x28);
+const QColor kStart(0x6a, 0x1b, 0x9a);
+constexpr double kDotRadius_m = 0.09;
+constexpr int kSvgPlanPixels = 2400;  // an SVG plan is rasterised this wide
+
+QPolygonF arrow(double length_px) {
+    return QPolygonF({QPointF(length_px, 0.0), QPointF(-0.45 * length_px, 0.55 * length_px),
+                      QPointF(-0.15 * length_px, 0.0),
+                      QPointF(-0.45 * length_px, -0.55 * length_px)});
+}
+}  // namespace
+
+QJsonObject toJson(const PlanAlignment& a) {
+    return QJsonObject{{"image", a.image_path},
+                       {"metres_per_pixel", a.metres_per_pixel},
+                       {"origin_x_m", a.origin_m.x()},
+                       {"origin_y_m", a.origin_m.y()},
+                       {"start_x_m", a.start_m.x()},
+                       {"start_y_m", a.start_m.y()},
+                       {"start_heading_rad", a.start_heading_rad}};
+}
+
+PlanAlignment planAlignmentFromJson(const QJsonObject& o) {
+    PlanAlignment a;
+    a.image_path = o.value("image").toString();
+    a.metres_per_pixel = o.value("metres_per_pixel").toDouble(a.metres_per_pixel);
+    if (!(a.metres_per_pixel > 0.0))
+        a.metres_per_pixel = 0.05;
+    a.origin_m = QPointF(o.value("origin_x_m").toDouble(), o.value("origin_y_m").toDouble());
+    a.start_m = QPointF(o.value("start_x_m").toDouble(), o.value("start_y_m").toDouble());
+    a.start_heading_rad = o.value("start_heading_rad").toDouble();
+    return a;
+}
+
+FloorPlanView::FloorPlanView(QWidget* parent) : QGraphicsView(parent) {
+    setObjectName(QStringLiteral("floorPlan"));
+    auto* scene = new QGraphicsScene(this);
+    scene->setSceneRect(-500.0, -500.0, 1000.0, 1000.0);
+    setScene(scene);
+    setRenderHint(QPainter::Antialiasing);
+    setRenderHint(QPainter::SmoothPixmapTransform);
+    setViewportUpdateMode(QGraphicsView::MinimalViewportUpdate);
+    setTransformationAnchor(QGraphicsView::AnchorUnderMouse);
+    setDragMode(QGraphicsView::ScrollHandDrag);
+    setBackgroundBrush(QColor(0xfb, 0xfb, 0xfa));
+    setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    setMinimumSize(240, 160);
+
+    plan_item_ = scene->addPixmap(QPixmap());
+    plan_item_->setZValue(0);
+    plan_item_->setTransformationMode(Qt::SmoothTransformation);
+
+    truth_item_ = scene->addPath(QPainterPath(), QPen(kTruth, 0, Qt::DashLine));
+    QPen truth_pen(kTruth, 2.0, Qt::DashLine);
+    truth_pen.setCosmetic(true);
+    truth_item_->setPen(truth_pen);
+    truth_item_->setZValue(1);
+
+    QPen path_pen(kPath, 2.0);
+    path_pen.setCosmetic(true);
+    path_item_ = scene->addPath(QPainterPath(), path_pen);
+    path_item_->setZValue(2);
+    dots_item_ = scene->addPath(QPainterPath(), QPen(Qt::NoPen), QBrush(kPath));
+    dots_item_->setZValue(3);
+
+    start_item_ = scene->addPolygon(arrow(14.0), QPen(kStart, 1.5), QBrush(Qt::white));
+    start_item_->setFlag(QGraphicsItem::ItemIgnoresTransformations);
+    start_item_->setZValue(4);
+    start_item_->setToolTip(tr("Start point and initial heading"));
+    pose_item_ = scene->addPolygon(arrow(16.0), QPen(Qt::white, 1.5), QBrush(kPose));
+    pose_item_->setFlag(QGraphicsItem::ItemIgnoresTransformations);
+    pose_item_->setZValue(5);
+    pose_item_->setVisible(false);
+
+    QPen scale_pen(kStart, 2.0, Qt::DashDotLine);
+    scale_pen.setCosmetic(true);
+    scale_item_ = scene->addLine(QLineF(), scale_pen);
+    scale_item_->setZValue(6);
+    scale_item_->setVisible(false);
+
+    updateStartMarker();
+    timer_.setInterval(33);
+    connect(&timer_, &QTimer::timeout, this, &FloorPlanView::refresh);
+    timer_.start();
+}
+
+FloorPlanView::~FloorPlanView() = default;
+
+void FloorPlanView::setProcessor(const device::LiveProcessor* processor) {
+    if (processor_)
+        disconnect(processor_, nullptr, this, nullptr);
+    processor_ = processor;
+    clearPath();
+    if (processor_)
+        connect(processor_, &device::LiveProcessor::resetDone, this, &FloorPlanView::clearPath);
+}
+
+bool FloorPlanView::loadPlan(const QString& path, QString* error) {
+    QPixmap pixmap;
+    if (path.endsWith(QLatin1String(".svg"), Qt::CaseInsensitive)) {
+        QSvgRenderer svg(path);
+        if (!svg.isValid()) {
+            if (error)
+                *error = tr("%1 is not a readable SVG file").arg(QFileInfo(path).fileName());
+            return false;
+        }
+        const QSizeF size = svg.defaultSize();
+        const double scale = double(kSvgPlanPixels) / std::max(1.0, size.width());
+        QImage image(QSize(kSvgPlanPixels, int(std::ceil(size.height() * scale))),
+                     QImage::Format_ARGB32_Premultiplied);
+        image.fill(Qt::white);
+        QPainter p(&image);
+        p.setRenderHint(QPainter::Antialiasing);
+        svg.render(&p);
+        p.end();
+        pixmap = QPixmap::fromImage(image);
+        // An SVG drawn in user units of 1 cm per unit keeps its scale: the plan's own units are
+        // unknown, so the page asks for the two-point scale unless an alignment says otherwise.
+        if (alignment_.image_path != path)
+            alignment_.metres_per_pixel = 0.01 / scale;
+    } else {
+        QImageReader reader(path);
+        const QImage image = reader.read();
+        if (image.isNull()) {
+            if (error)
+                *error = tr("%1: %2").arg(QFileInfo(path).fileName(), reader.errorString());
+            return false;
+        }
+        pixmap = QPixmap::fromImage(image);
+    }
+    plan_ = pixmap;
+    alignment_.image_path = path;
+    placePlan();
+    emit alignmentChanged();
+    fitAll();
+    return true;
+}
+
+void FloorPlanView::clearPlan() {
+    plan_ = QPixmap();
+    alignment_.image_path.clear();
+    placePlan();
+    emit alignmentChanged();
+}
+
+bool FloorPlanView::hasPlan() const {
+    return !plan_.isNull();
+}
+
+void FloorPlanView::setAlignment(const PlanAlignment& alignment) {
+    const QString previous = alignment_.image_path;
+    alignment_ = alignment;
+    if (!alignment_.image_path.isEmpty() && alignment_.image_path != previous) {
+        const PlanAlignment keep = alignment_;
+        QString ignored;
+        if (!loadPlan(keep.image_path, &ignored))
+            alignment_.image_path.clear();
+        alignment_.metres_per_pixel = keep.metres_per_pixel;
+        alignment_.origin_m = keep.origin_m;
+    } else if (alignment_.image_path.isEmpty()) {
+        plan_ = QPixmap();
+    }
+    placePlan();
+    updateStartMarker();
+    emit alignmentChanged();
+}
+
+void FloorPlanView::placePlan() {
+    plan_item_->setPixmap(plan_);
+    plan_item_->setVisible(!plan_.isNull());
+    // Image pixels → scene metres: uniform scale, top-left at the origin (scene y = −nav y).
+    QTransform t;
+    t.translate(alignment_.origin_m.x(), -alignment_.origin_m.y());
+    t.scale(alignment_.metres_per_pixel, alignment_.metres_per_pixel);
+    plan_item_->setTransform(t);
+    viewport()->update();
+}
+
+void FloorPlanView::setScaleFromPoints(QPointF a_m, QPointF b_m, double distance_m) {
+    const double d_scene = std::hypot(b_m.x() - a_m.x(), b_m.y() - a_m.y());
+    if (!(distance_m > 0.0) || !(d_scene > 0.0))
+        return;
+    // Keep the first point where it is on the plan while the scale changes.
+    const double px = (a_m.x() - alignment_.origin_m.x()) / alignment_.metres_per_pixel;
+    const double py = (alignment_.origin_m.y() - a_m.y()) / alignment_.metres_per_pixel;
+    alignment_.metres_per_pixel *= distance_m / d_scene;
+    alignment_.origin_m = QPointF(a_m.x() - px * alignment_.metres_per_pixel,
+                                  a_m.y() + py * alignment_.metres_per_pixel);
+    placePlan();
+    scale_item_->setVisible(false);
+    emit alignmentChanged();
+    fitAll();
+}
+
+void FloorPlanView::setStart(QPointF start_m, double heading_rad) {
+    alignment_.start_m = start_m;
+    alignment_.start_heading_rad = heading_rad;
+    updateStartMarker();
+    emit startChanged(start_m, heading_rad);
+    emit alignmentChanged();
+}
+
+void FloorPlanView::updateStartMarker() {
+    start_item_->setPos(toScene(alignment_.start_m));
+    start_item_->setRotation(-alignment_.start_heading_rad * core::kRadToDeg);
+}
+
+void FloorPlanView::setMode(Mode mode) {
+    mode_ = mode;
+    scale_points_.clear();
+    scale_item_->setVisible(false);
+    setDragMode(mode == Mode::kNavigate ? QGraphicsView::ScrollHandDrag : QGraphicsView::NoDrag);
+    viewport()->setCursor(mode == Mode::kNavigate ? Qt::OpenHandCursor : Qt::CrossCursor);
+}
+
+void FloorPlanView::setTruthPath(const std::vector<QPointF>& path_m) {
+    truth_m_ = path_m;
+    QPainterPath p;
+    if (!path_m.empty()) {
+        p.moveTo(toScene(path_m.front()));
+        for (std::size_t i = 1; i < path_m.size(); ++i)
+            p.lineTo(toScene(path_m[i]));
+    }
+    truth_item_->setPath(p);
+    if (!user_zoomed_)
+        fitAll();
+}
+
+void FloorPlanView::clearPath() {
+    steps_m_.clear();
+    next_step_ = processor_ ? processor_->steps().beginSeq() : 0;
+    path_item_->setPath(QPainterPath());
+    dots_item_->setPath(QPainterPath());
+    pose_item_->setVisible(false);
+}
+
+void FloorPlanView::refresh() {
+    if (!processor_)
+        return;
+    const auto& steps = processor_->steps();
+    if (next_step_ < steps.beginSeq())
+        next_step_ = steps.beginSeq();
+    const auto d = processor_->diagnostics();
+    const bool moved = next_step_ < steps.endSeq();
+    if (moved) {
+        QPainterPath line = path_item_->path();
+        QPainterPath dots = dots_item_->path();
+        if (line.elementCount() == 0) {
+            const auto& s = processor_->settings().pipeline.dead_reckoner;
+            line.moveTo(toScene(QPointF(s.x0_m, s.y0_m)));
+        }
+        for (; next_step_ < steps.endSeq(); ++next_step_) {
+            const core::PdrStep& s = steps.at(next_step_).step;
+            const QPointF p(s.x_m, s.y_m);
+            steps_m_.push_back(p);
+            line.lineTo(toScene(p));
+            dots.addEllipse(toScene(p), kDotRadius_m, kDotRadius_m);
+        }
+        path_item_->setPath(line);
+        dots_item_->setPath(dots);
+    }
+    if (d.samples > 0) {
+        pose_item_->setVisible(true);
+        pose_item_->setPos(toScene(QPointF(d.x_m, d.y_m)));
+        pose_item_->setRotation(-d.heading_rad * core::kRadToDeg);
+    }
+    if (moved && !user_zoomed_) {
+        const QRectF r = contentRect();
+        if (!mapToScene(viewport()->rect()).boundingRect().contains(r))
+            fitAll();
+    }
+}
+
+QRectF FloorPlanView::contentRect() const {
+    QRectF r = path_item_->path().boundingRect() | truth_item_->path().boundingRect();
+    if (plan_item_->isVisible())
+        r |= plan_item_->sceneBoundingRect();
+    const QPointF s = toScene(alignment_.start_m);
+    r |= QRectF(s - QPointF(1.0, 1.0), s + QPointF(1.0, 1.0));
+    if (r.width() < 10.0)
+        r.adjust(-(10.0 - r.width()) / 2, 0, (10.0 - r.width()) / 2, 0);
+    if (r.height() < 6.0)
+        r.adjust(0, -(6.0 - r.height()) / 2, 0, (6.0 - r.height()) / 2);
+    return r.adjusted(-1.5, -1.5, 1.5, 1.5);
+}
+
+void FloorPlanView::fitAll() {
+    fitInView(contentRect(), Qt::KeepAspectRatio);  // uniform: metres stay square
+    user_zoomed_ = false;
+}
+
+void FloorPlanView::resizeEvent(QResizeEvent* event) {
+    QGraphicsView::resizeEvent(event);
+    if (!user_zoomed_)
+        fitAll();
+}
+
+void FloorPlanView::wheelEvent(QWheelEvent* event) {
+    const double factor = std::pow(1.0015, event->angleDelta().y());
+    scale(factor, factor);
+    user_zoomed_ = true;
+    event->accept();
+}
+
+void FloorPlanView::drawBackground(QPainter* painter, const QRectF& rect) {
+    QGraphicsView::drawBackground(painter, rect);
+    if (hasPlan())
+        return;
+    // Metric grid: 1 m lines, 5 m lines stronger, labels along the edges in metres.
+    const double pixels_per_m = transform().m11();
+    const double step = pixels_per_m > 12.0 ? 1.0 : (pixels_per_m > 3.0 ? 5.0 : 10.0);
+    QPen minor(QColor(0xe6, 0xe6, 0xe3), 0);
+    QPen major(QColor(0xc9, 0xc9, 0xc4), 0);
+    const double x0 = std::floor(rect.left() / step) * step;
+    const double y0 = std::floor(rect.top() / step) * step;
+    for (double x = x0; x <= rect.right(); x += step) {
+        const bool is_major = std::fmod(std::abs(x) + 1e-9, 5.0 * step) < 1e-6;
+        painter->setPen(is_major ? major : minor);
+        painter->drawLine(QPointF(x, rect.top()), QPointF(x, rect.bottom()));
+    }
+    for (double y = y0; y <= rect.bottom(); y += step) {
+        const bool is_major = std::fmod(std::abs(y) + 1e-9, 5.0 * step) < 1e-6;
+        painter->setPen(is_major ? major : minor);
+        painter->drawLine(QPointF(rect.left(), y), QPointF(rect.right(), y));
+    }
+    // Axis labels in device pixels so the text keeps its size.
+    painter->save();
+    painter->resetTransform();
+    painter->setPen(QColor(0x80, 0x80, 0x7a));
+    QFont f = font();
+    f.setPointSizeF(f.pointSizeF() * 0.85);
+    painter->setFont(f);
+    const double label_step = step * 5.0;
+    const QRectF vis = mapToScene(viewport()->rect()).boundingRect();
+    for (double x = std::ceil(vis.left() / label_step) * label_step; x <= vis.right();
+         x += label_step) {
+        const QPoint p = mapFromScene(QPointF(x, vis.bottom()));
+        painter->drawText(p + QPoint(3, -4), QStringLiteral("%1 m").arg(x, 0, 'f', 0));
+    }
+    for (double y = std::ceil(vis.top() / label_step) * label_step; y <= vis.bottom();
+         y += label_step) {
+        const QPoint p = mapFromScene(QPointF(vis.left(), y));
+        painter->drawText(p + QPoint(4, -3), QStringLiteral("%1 m").arg(-y + 0.0, 0, 'f', 0));
+    }
+    painter->restore();
+}
+
+void FloorPlanView::mousePressEvent(QMouseEvent* event) {
+    const QPointF scene = mapToScene(event->position().toPoint());
+    if (event->button() == Qt::LeftButton && mode_ == Mode::kStart) {
+        dragging_start_ = true;
+        press_scene_ = scene;
+        alignment_.start_m = toNav(scene);
+        updateStartMarker();
+        event->accept();
+        return;
+    }
+    if (event->button() == Qt::LeftButton && mode_ == Mode::kScale) {
+        scale_points_.push_back(scene);
+        if (scale_points_.size() == 1) {
+            scale_item_->setLine(QLineF(scene, scene));
+            scale_item_->setVisible(true);
+        } else {
+            scale_item_->setLine(QLineF(scale_points_[0], scene));
+            const QPointF a = scale_points_[0];
+            scale_points_.clear();
+            emit scalePointsPicked(a, scene);
+        }
+        event->accept();
+        return;
+    }
+    if (mode_ == Mode::kNavigate)
+        user_zoomed_ = true;
+    QGraphicsView::mousePressEvent(event);
+}
+
+void FloorPlanView::mouseMoveEvent(QMouseEvent* event) {
+    const QPointF scene = mapToScene(event->position().toPoint());
+    if (dragging_start_) {
+        const QPointF d = scene - press_scene_;
+        if (std::hypot(d.x(), d.y()) > 0.05)
+            alignment_.start_heading_rad = std::atan2(-d.y(), d.x());
+        updateStartMarker();
+        event->accept();
+        return;
+    }
+    if (mode_ == Mode::kScale && scale_points_.size() == 1) {
+        scale_item_->setLine(QLineF(scale_points_[0], scene));
+        event->accept();
+        return;
+    }
+    QGraphicsView::mouseMoveEvent(event);
+}
+
+void FloorPlanView::mouseReleaseEvent(QMouseEvent* event) {
+    if (dragging_start_ && event->button() == Qt::LeftButton) {
+        dragging_start_ = false;
+        setStart(alignment_.start_m, alignment_.start_heading_rad);
+        event->accept();
+        return;
+    }
+    QGraphicsView::mouseReleaseEvent(event);
+}
+
+bool FloorPlanView::exportPng(const QString& path, QString* error) {
+    const QPixmap pixmap = viewport()->grab();
+    if (!pixmap.save(path, "PNG")) {
+        if (error)
+            *error = tr("cannot write %1").arg(path);
+        return false;
+    }
+    return true;
+}
+
+bool FloorPlanView::exportSvg(const QString& path, QString* error) {
+    QSvgGenerator svg;
+    svg.setFileName(path);
+    const QSize size = viewport()->size();
+    svg.setSize(size);
+    svg.setViewBox(QRect(QPoint(0, 0), size));
+    svg.setTitle(tr("beltnav floor plan"));
+    QPainter painter;
+    if (!painter.begin(&svg)) {
+        if (error)
+            *error = tr("cannot write %1").arg(path);
+        return false;
+    }
+    painter.setRenderHint(QPainter::Antialiasing);
+    render(&painter, QRectF(QPointF(0, 0), QSizeF(size)), viewport()->rect());
+    painter.end();
+    return QFileInfo(path).size() > 0;
+}
+
+}  // namespace beltnav::widgets

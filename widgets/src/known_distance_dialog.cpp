@@ -1,0 +1,85 @@
+// Known-distance fit dialog.
+#include "beltnav/widgets/known_distance_dialog.h"
+
+#include <QCheckBox>
+#include <QDialogButtonBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+namespace beltnav::widgets {
+
+KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
+                                         const std::vector<core::StepEvent>& steps,
+                                         const std::vector<core::KnownDistanceWalk>& earlier,
+                                         QWidget* parent)
+    : QDialog(parent), profile_(profile), steps_(steps), earlier_(earlier) {
+    setWindowTitle(tr("Walk a known distance"));
+    setObjectName(QStringLiteral("knownDistanceDialog"));
+    auto* layout = new QVBoxLayout(this);
+    auto* intro = new QLabel(
+        tr("Walk a measured straight distance (20 m or more) with a 5 s stand at the start, "
+           "stop the walk, then type the distance. Walks at different speeds fit K(f)."),
+        this);
+    intro->setWordWrap(true);
+    layout->addWidget(intro);
+    auto* form = new QFormLayout;
+    form->addRow(tr("Steps detected"), new QLabel(QString::number(steps_.size()), this));
+    distance_ = new QDoubleSpinBox(this);
+    distance_->setObjectName(QStringLiteral("knownDistance"));
+    distance_->setRange(1.0, 1000.0);
+    distance_->setDecimals(2);
+    distance_->setSuffix(tr(" m"));
+    distance_->setValue(20.0);
+    form->addRow(tr("Distance walked"), distance_);
+    adaptive_ = new QCheckBox(tr("Speed-adaptive K(f) (needs walks at several speeds)"), this);
+    adaptive_->setChecked(profile.speed_adaptive);
+    form->addRow(QString(), adaptive_);
+    result_ = new QLabel(this);
+    result_->setObjectName(QStringLiteral("knownDistanceResult"));
+    result_->setWordWrap(true);
+    form->addRow(tr("Result"), result_);
+    layout->addLayout(form);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+    buttons->button(QDialogButtonBox::Ok)->setText(tr("Use for %1").arg(profile.name));
+    buttons->button(QDialogButtonBox::Ok)->setEnabled(!steps_.empty());
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    layout->addWidget(buttons);
+    connect(distance_, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+            [this](double) { update(); });
+    connect(adaptive_, &QCheckBox::toggled, this, [this](bool) { update(); });
+    update();
+}
+
+void KnownDistanceDialog::setDistance_m(double distance_m) {
+    distance_->setValue(distance_m);
+}
+
+std::vector<core::KnownDistanceWalk> KnownDistanceDialog::walks() const {
+    std::vector<core::KnownDistanceWalk> w = earlier_;
+    w.push_back(core::KnownDistanceWalk{steps_, distance_->value()});
+    return w;
+}
+
+std::optional<device::WalkerProfile> KnownDistanceDialog::fitted() const {
+    if (steps_.empty())
+        return std::nullopt;
+    return device::fitWalkerProfile(profile_, walks(), adaptive_->isChecked());
+}
+
+void KnownDistanceDialog::update() {
+    const auto p = fitted();
+    if (!p) {
+        result_->setText(tr("No steps in the last walk: walk first."));
+        return;
+    }
+    result_->setText(tr("K %1 (was %2) · %3")
+                         .arg(p->step_length.k, 0, 'f', 4)
+                         .arg(profile_.step_length.k, 0, 'f', 4)
+                         .arg(p->fit_note));
+}
+
+}  // namespace beltnav::widgets

@@ -1,0 +1,107 @@
+// Walk figures form.
+#include "beltnav/widgets/walk_figures.h"
+
+#include <QFontDatabase>
+#include <QFormLayout>
+#include <QLabel>
+#include <cmath>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/walk_session.h"
+
+namespace beltnav::widgets {
+
+namespace {
+QString fixedOrDash(double v, int decimals, const QString& unit) {
+    return std::isfinite(v) ? QStringLiteral("%1 %2").arg(v, 0, 'f', decimals).arg(unit)
+                            : QStringLiteral("–");
+}
+}  // namespace
+
+WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
+    setObjectName(QStringLiteral("walkFigures"));
+    auto* form = new QFormLayout(this);
+    form->setLabelAlignment(Qt::AlignLeft);
+    form->setHorizontalSpacing(14);
+    add(form, QStringLiteral("state"), tr("Session"));
+    add(form, QStringLiteral("steps"), tr("Steps"));
+    add(form, QStringLiteral("distance"), tr("Distance"));
+    add(form, QStringLiteral("cadence"), tr("Cadence"));
+    add(form, QStringLiteral("step"), tr("Last step"));
+    add(form, QStringLiteral("heading"), tr("Heading"));
+    add(form, QStringLiteral("elapsed"), tr("Elapsed"));
+    add(form, QStringLiteral("link"), tr("Link"));
+    setFigures({});
+    setState(device::WalkState::kIdle, 0.0);
+}
+
+QLabel* WalkFigures::add(QFormLayout* form, const QString& key, const QString& label) {
+    auto* value = new QLabel(this);
+    value->setObjectName(QStringLiteral("figure_") + key);
+    QFont mono = QFontDatabase::systemFont(QFontDatabase::FixedFont);
+    value->setFont(mono);
+    value->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    value->setMinimumWidth(value->fontMetrics().horizontalAdvance(QStringLiteral("0000.00 m/min")));
+    form->addRow(label, value);
+    return value;
+}
+
+QString WalkFigures::text(const QString& key) const {
+    const auto* l = findChild<QLabel*>(QStringLiteral("figure_") + key);
+    return l ? l->text() : QString();
+}
+
+void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
+    auto set = [this](const char* key, const QString& t) {
+        if (auto* l = findChild<QLabel*>(QStringLiteral("figure_") + QLatin1String(key)))
+            l->setText(t);
+    };
+    set("steps", QString::number(d.steps));
+    set("distance", fixedOrDash(d.distance_m, 2, QStringLiteral("m")));
+    set("cadence", fixedOrDash(d.cadence_spm, 1, QStringLiteral("/min")));
+    set("step", fixedOrDash(d.last_step_length_m, 2, QStringLiteral("m")));
+    set("heading", fixedOrDash(d.heading_rad * core::kRadToDeg, 1, QStringLiteral("°")));
+    const int total = int(std::floor(d.elapsed_s));
+    set("elapsed", QStringLiteral("%1:%2.%3")
+                       .arg(total / 60, 2, 10, QLatin1Char('0'))
+                       .arg(total % 60, 2, 10, QLatin1Char('0'))
+                       .arg(int(std::floor((d.elapsed_s - total) * 10.0))));
+}
+
+void WalkFigures::setState(device::WalkState state, double countdown_s) {
+    QString t;
+    switch (state) {
+        case device::WalkState::kIdle:
+            t = tr("ready");
+            break;
+        case device::WalkState::kCountdown:
+            t = tr("stand still %1 s").arg(std::ceil(countdown_s), 0, 'f', 0);
+            break;
+        case device::WalkState::kWalking:
+            t = tr("walking");
+            break;
+        case device::WalkState::kStopped:
+            t = tr("stopped");
+            break;
+    }
+    if (auto* l = findChild<QLabel*>(QStringLiteral("figure_state"))) {
+        l->setText(t);
+        l->setStyleSheet(state == device::WalkState::kCountdown
+                             ? QStringLiteral("QLabel { color: #b26a00; font-weight: bold; }")
+                             : QString());
+    }
+}
+
+void WalkFigures::setLinkHealth(const device::LinkHealth& h) {
+    if (auto* l = findChild<QLabel*>(QStringLiteral("figure_link"))) {
+        const bool open = h.state == device::Transport::State::Open;
+        l->setText(open ? tr("%1 Hz, lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost)
+                        : tr("not streaming"));
+        l->setStyleSheet(open ? QStringLiteral("QLabel { color: #1b7a3a; }")
+                              : QStringLiteral("QLabel { color: #b3261e; }"));
+    }
+}
+
+}  // namespace beltnav::widgets

@@ -1,0 +1,621 @@
+// Walk page: arranges the walk views and connects them to the processor and session.
+#include "beltnav/widgets/walk_page.h"
+
+#include <QAction>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QInputDialog>
+#include <QJsonDocument>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSaveFile>
+#include <QScrollArea>
+#include <QSettings>
+#include <QSplitter>
+#include <QStandardPaths>
+#include <QToolButton>
+#include <QVBoxLayout>
+#include <cmath>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/path_export.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/virtual_transport.h"
+#include "beltnav/device/walk_session.h"
+#include "beltnav/widgets/floor_plan_view.h"
+#include "beltnav/widgets/known_distance_dialog.h"
+#include "beltnav/widgets/live_plots.h"
+#include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/replay_bar.h"
+#include "beltnav/widgets/walk_figures.h"
+#include "beltnav/widgets/walker_profile_dialog.h"
+
+namespace beltnav::widgets {
+
+namespace {
+constexpr auto kPlanKey = "walk/planAlignment";
+constexpr auto kSpeedKey = "walk/replaySpeed";
+
+QString profilesPath() {
+    const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation);
+    QDir().mkpath(dir);
+    return dir + QStringLiteral("/walkers.json");
+}
+
+QString sidecar(const QString& recording, const QString& suffix) {
+    const QFileInfo info(recording);
+    return info.path() + QLatin1Char('/') + info.completeBaseName() + suffix;
+}
+
+std::vector<QPointF> truthPolyline(const device::Truth& truth) {
+    std::vector<QPointF> p;
+    p.reserve(truth.trajectory.size());
+    for (const auto& pose : truth.trajectory)
+        p.emplace_back(pose.position_m.x(), pose.position_m.y());
+    return p;
+}
+}  // namespace
+
+WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent), link_(link) {
+    setObjectName(QStringLiteral("walkPage"));
+    processor_ = new device::LiveProcessor({}, this);
+    session_ = new device::WalkSession(processor_, {}, this);
+    processor_->attach(link_);
+
+    auto* layout = new QHBoxLayout(this);
+    layout->setContentsMargins(8, 8, 8, 8);
+    layout->setSpacing(8);
+
+    auto* left = new QWidget(this);
+    auto* left_layout = new QVBoxLayout(left);
+    left_layout->setContentsMargins(0, 0, 0, 0);
+    left_layout->setSpacing(8);
+    figures_ = new WalkFigures(left);
+    left_layout->addWidget(buildSessionBox());
+    left_layout->addWidget(figures_);
+    left_layout->addWidget(buildWalkerBox());
+    left_layout->addWidget(buildDemoBox());
+    auto* replay_box = new QGroupBox(tr("Replay"), left);
+    auto* replay_layout = new QVBoxLayout(replay_box);
+    replay_bar_ = new ReplayBar(replay_box);
+    replay_layout->addWidget(replay_bar_);
+    left_layout->addWidget(replay_box);
+    left_layout->addWidget(buildExportBox());
+    left_layout->addStretch(1);
+    auto* scroll = new QScrollArea(this);
+    scroll->setWidget(left);
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    scroll->setFixedWidth(left->sizeHint().width() + 16);
+    layout->addWidget(scroll);
+
+    auto* splitter = new QSplitter(Qt::Vertical, this);
+    splitter->setObjectName(QStringLiteral("walkSplitter"));
+    auto* plots_box = new QGroupBox(tr("Live signals"), splitter);
+    auto* plots_layout = new QVBoxLayout(plots_box);
+    plots_layout->setContentsMargins(6, 6, 6, 6);
+    plots_ = new LivePlots(plots_box);
+    plots_->setProcessor(processor_);
+    plots_layout->addWidget(plots_);
+    auto* plan_box = new QGroupBox(tr("Floor plan"), splitter);
+    auto* plan_layout = new QVBoxLayout(plan_box);
+    plan_layout->setContentsMargins(6, 6, 6, 6);
+    floor_plan_ = new FloorPlanView(plan_box);
+    floor_plan_->setProcessor(processor_);
+    plan_layout->addWidget(buildPlanBar());
+    plan_layout->addWidget(floor_plan_, 1);
+    splitter->addWidget(plots_box);
+    splitter->addWidget(plan_box);
+    splitter->setStretchFactor(0, 3);
+    splitter->setStretchFactor(1, 2);
+    layout->addWidget(splitter, 1);
+
+    // Saved plan alignment (also the start point and heading).
+    const QByteArray stored = QSettings().value(QLatin1String(kPlanKey)).toByteArray();
+    if (!stored.isEmpty())
+        floor_plan_->setAlignment(planAlignmentFromJson(QJsonDocument::fromJson(stored).object()));
+    applyStart();
+    connect(floor_plan_, &FloorPlanView::startChanged, this,
+            [this](QPointF, double) { applyStart(); });
+    connect(floor_plan_, &FloorPlanView::alignmentChanged, this, [this] {
+        QSettings().setValue(QLatin1String(kPlanKey),
+                             QJsonDocument(toJson(floor_plan_->alignment())).toJson());
+    });
+    connect(floor_plan_, &FloorPlanView::scalePointsPicked, this, &WalkPage::pickScale);
+
+    replay_bar_->setSpeed(QSettings().value(QLatin1String(kSpeedKey), 4.0).toDouble());
+    connect(replay_bar_, &ReplayBar::openRequested, this, &WalkPage::openRecordingDialog);
+    connect(replay_bar_, &ReplayBar::stopRequested, this, [this] {
+        processor_->stopReplay();
+        replay_bar_->setReplaying(false);
+        emit activity(tr("Replay stopped; back to the live link"));
+    });
+    connect(replay_bar_, &ReplayBar::speedChanged, this, [this](double speed) {
+        processor_->setReplaySpeed(speed);
+        QSettings().setValue(QLatin1String(kSpeedKey), speed);
+    });
+    connect(processor_, &device::LiveProcessor::replayProgress, replay_bar_,
+            &ReplayBar::setProgress);
+    connect(processor_, &device::LiveProcessor::replayFinished, this, [this] {
+        session_->stop();
+        emit activity(tr("Replay finished: %1 steps, %2 m")
+                          .arg(processor_->diagnostics().steps)
+                          .arg(processor_->diagnostics().distance_m, 0, 'f', 2));
+    });
+    connect(link_, &device::DeviceLink::healthUpdated, figures_, &WalkFigures::setLinkHealth);
+
+    loadProfiles();
+    figures_timer_.setInterval(100);
+    connect(&figures_timer_, &QTimer::timeout, this, &WalkPage::updateFigures);
+    figures_timer_.start();
+}
+
+WalkPage::~WalkPage() {
+    session_->stopRecording();
+}
+
+QGroupBox* WalkPage::buildSessionBox() {
+    auto* box = new QGroupBox(tr("Session"), this);
+    auto* grid = new QGridLayout(box);
+    start_button_ = new QPushButton(tr("Start walk"), box);
+    start_button_->setObjectName(QStringLiteral("startWalk"));
+    start_button_->setToolTip(tr("Stand still for 5 s (heading alignment), then walk"));
+    stop_button_ = new QPushButton(tr("Stop"), box);
+    stop_button_->setObjectName(QStringLiteral("stopWalk"));
+    stop_button_->setEnabled(false);
+    record_check_ = new QCheckBox(tr("Record to disk while walking"), box);
+    record_check_->setObjectName(QStringLiteral("recordWalk"));
+    grid->addWidget(start_button_, 0, 0);
+    grid->addWidget(stop_button_, 0, 1);
+    grid->addWidget(record_check_, 1, 0, 1, 2);
+    connect(start_button_, &QPushButton::clicked, this, &WalkPage::startWalk);
+    connect(stop_button_, &QPushButton::clicked, this, &WalkPage::stopWalk);
+    connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
+        const bool running = s == device::WalkState::kCountdown || s == device::WalkState::kWalking;
+        start_button_->setEnabled(!running);
+        stop_button_->setEnabled(running);
+        updateFigures();
+    });
+    return box;
+}
+
+QGroupBox* WalkPage::buildWalkerBox() {
+    auto* box = new QGroupBox(tr("Walker"), this);
+    auto* grid = new QGridLayout(box);
+    profile_combo_ = new QComboBox(box);
+    profile_combo_->setObjectName(QStringLiteral("walkerProfile"));
+    auto* edit = new QPushButton(tr("Edit…"), box);
+    auto* fit = new QPushButton(tr("Known distance…"), box);
+    fit->setObjectName(QStringLiteral("knownDistance"));
+    fit->setToolTip(tr("Fit K from the last walk over a measured distance"));
+    grid->addWidget(profile_combo_, 0, 0, 1, 2);
+    grid->addWidget(edit, 1, 0);
+    grid->addWidget(fit, 1, 1);
+    connect(edit, &QPushButton::clicked, this, &WalkPage::editProfile);
+    connect(fit, &QPushButton::clicked, this, &WalkPage::knownDistance);
+    connect(profile_combo_, &QComboBox::textActivated, this, [this](const QString& name) {
+        if (const auto* p = profiles_.find(name))
+            setProfile(*p);
+    });
+    return box;
+}
+
+QGroupBox* WalkPage::buildDemoBox() {
+    demo_box_ = new QGroupBox(tr("Virtual module"), this);
+    auto* grid = new QGridLayout(demo_box_);
+    demo_combo_ = new QComboBox(demo_box_);
+    demo_combo_->setObjectName(QStringLiteral("demoScenario"));
+    demo_combo_->addItem(tr("Rectangle 25.2 × 7 m"), 0);
+    demo_combo_->addItem(tr("Straight line 30 m"), 1);
+    demo_button_ = new QPushButton(tr("Run walk"), demo_box_);
+    demo_button_->setObjectName(QStringLiteral("runDemo"));
+    demo_button_->setToolTip(
+        tr("The virtual module walks the scenario; its true path is overlaid"));
+    grid->addWidget(demo_combo_, 0, 0);
+    grid->addWidget(demo_button_, 0, 1);
+    connect(demo_button_, &QPushButton::clicked, this, [this] {
+        QString error;
+        if (!runDemo(&error))
+            emit activity(error);
+    });
+    demo_box_->setEnabled(false);
+    return demo_box_;
+}
+
+QGroupBox* WalkPage::buildExportBox() {
+    auto* box = new QGroupBox(tr("Export"), this);
+    auto* grid = new QGridLayout(box);
+    auto* csv = new QPushButton(tr("Path CSV…"), box);
+    auto* report = new QPushButton(tr("Report…"), box);
+    auto* png = new QPushButton(tr("Plan PNG…"), box);
+    auto* svg = new QPushButton(tr("Plan SVG…"), box);
+    grid->addWidget(csv, 0, 0);
+    grid->addWidget(report, 0, 1);
+    grid->addWidget(png, 1, 0);
+    grid->addWidget(svg, 1, 1);
+    auto ask = [this](const QString& title, const QString& name, const QString& filter) {
+        return QFileDialog::getSaveFileName(this, title, name, filter);
+    };
+    auto done = [this](bool ok, const QString& path, const QString& error) {
+        if (ok)
+            emit activity(tr("Saved %1").arg(QFileInfo(path).fileName()));
+        else
+            QMessageBox::warning(this, tr("Export"), error);
+    };
+    connect(csv, &QPushButton::clicked, this, [=, this] {
+        const QString p = ask(tr("Export path"), QStringLiteral("path.csv"), tr("CSV (*.csv)"));
+        QString e;
+        if (!p.isEmpty())
+            done(exportPath(p, &e), p, e);
+    });
+    connect(report, &QPushButton::clicked, this, [=, this] {
+        const QString p =
+            ask(tr("Session report"), QStringLiteral("walk.html"), tr("HTML (*.html)"));
+        QString e;
+        if (!p.isEmpty())
+            done(exportReport(p, &e), p, e);
+    });
+    connect(png, &QPushButton::clicked, this, [=, this] {
+        const QString p = ask(tr("Export plan"), QStringLiteral("plan.png"), tr("PNG (*.png)"));
+        QString e;
+        if (!p.isEmpty())
+            done(floor_plan_->exportPng(p, &e), p, e);
+    });
+    connect(svg, &QPushButton::clicked, this, [=, this] {
+        const QString p = ask(tr("Export plan"), QStringLiteral("plan.svg"), tr("SVG (*.svg)"));
+        QString e;
+        if (!p.isEmpty())
+            done(floor_plan_->exportSvg(p, &e), p, e);
+    });
+    return box;
+}
+
+QWidget* WalkPage::buildPlanBar() {
+    auto* bar = new QWidget(this);
+    auto* h = new QHBoxLayout(bar);
+    h->setContentsMargins(0, 0, 0, 0);
+    auto button = [bar, h](const QString& text, const QString& tip) {
+        auto* b = new QToolButton(bar);
+        b->setText(text);
+        b->setToolTip(tip);
+        h->addWidget(b);
+        return b;
+    };
+    auto* load = button(tr("Load plan…"), tr("A PNG, JPEG or SVG floor plan"));
+    auto* scale =
+        button(tr("Set scale"), tr("Click two points of the plan, then type their distance"));
+    auto* start =
+        button(tr("Set start"), tr("Press at the start point and drag toward the initial heading"));
+    auto* fit = button(tr("Fit"), tr("Show the plan and the whole path"));
+    auto* clear = button(tr("No plan"), tr("Remove the plan; show the metric grid"));
+    scale->setCheckable(true);
+    start->setCheckable(true);
+    h->addStretch(1);
+    auto* hint = new QLabel(tr("drag to pan · wheel to zoom"), bar);
+    hint->setStyleSheet(QStringLiteral("QLabel { color: #777; }"));
+    h->addWidget(hint);
+    connect(load, &QToolButton::clicked, this, [this] {
+        const QString path = QFileDialog::getOpenFileName(this, tr("Load floor plan"), QString(),
+                                                          tr("Plans (*.png *.jpg *.jpeg *.svg)"));
+        QString error;
+        if (!path.isEmpty() && !floor_plan_->loadPlan(path, &error))
+            QMessageBox::warning(this, tr("Floor plan"), error);
+    });
+    connect(scale, &QToolButton::toggled, this, [this, start](bool on) {
+        if (on)
+            start->setChecked(false);
+        floor_plan_->setMode(on ? FloorPlanView::Mode::kScale : FloorPlanView::Mode::kNavigate);
+    });
+    connect(start, &QToolButton::toggled, this, [this, scale](bool on) {
+        if (on)
+            scale->setChecked(false);
+        floor_plan_->setMode(on ? FloorPlanView::Mode::kStart : FloorPlanView::Mode::kNavigate);
+    });
+    connect(floor_plan_, &FloorPlanView::startChanged, start,
+            [start](QPointF, double) { start->setChecked(false); });
+    connect(floor_plan_, &FloorPlanView::scalePointsPicked, scale,
+            [scale](QPointF, QPointF) { scale->setChecked(false); });
+    connect(fit, &QToolButton::clicked, floor_plan_, &FloorPlanView::fitAll);
+    connect(clear, &QToolButton::clicked, floor_plan_, &FloorPlanView::clearPlan);
+    return bar;
+}
+
+void WalkPage::pickScale(QPointF a, QPointF b) {
+    bool ok = false;
+    const double d =
+        QInputDialog::getDouble(this, tr("Plan scale"), tr("Distance between the two points (m):"),
+                                5.0, 0.01, 10000.0, 2, &ok);
+    if (ok)
+        floor_plan_->setScaleFromPoints(a, b, d);
+}
+
+void WalkPage::applyStart() {
+    const PlanAlignment& a = floor_plan_->alignment();
+    processor_->setStart(a.start_m.x(), a.start_m.y(), a.start_heading_rad);
+}
+
+void WalkPage::setCalibration(const core::Calibration& calibration) {
+    processor_->setCalibration(calibration);
+}
+
+void WalkPage::setTransport(device::Transport* transport) {
+    virtual_ = qobject_cast<device::VirtualTransport*>(transport);
+    demo_box_->setEnabled(virtual_ != nullptr);
+    source_ = transport ? transport->description() : QString();
+}
+
+void WalkPage::startWalk() {
+    if (processor_->replaying()) {
+        processor_->stopReplay();
+        replay_bar_->setReplaying(false);
+    }
+    applyStart();
+    processor_->setStepLength(profile_.effectiveStepLength());
+    if (record_check_->isChecked()) {
+        const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                            QStringLiteral("/recordings");
+        QDir().mkpath(dir);
+        const QString path =
+            dir + QStringLiteral("/walk-") +
+            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss")) +
+            QStringLiteral(".bnrec");
+        QString error;
+        if (!startRecording(path, &error))
+            QMessageBox::warning(this, tr("Record"), error);
+    }
+    session_->start();
+    emit activity(tr("Walk started: stand still for 5 s, then walk"));
+}
+
+void WalkPage::stopWalk() {
+    session_->stop();
+    emit activity(tr("Walk stopped: %1 steps, %2 m")
+                      .arg(processor_->diagnostics().steps)
+                      .arg(processor_->diagnostics().distance_m, 0, 'f', 2));
+}
+
+bool WalkPage::startRecording(const QString& path, QString* error) {
+    device::RecordingHeader h;
+    h.software = QStringLiteral("beltnav ") + QStringLiteral(BELTNAV_VERSION);
+    h.start_time_utc = QDateTime::currentDateTimeUtc();
+    h.device = link_->deviceInfo();
+    h.notes = tr("walker: %1").arg(profile_.name);
+    if (!session_->startRecording(link_, path, h, error))
+        return false;
+    // The plan alignment goes with the session.
+    QSaveFile f(sidecar(path, QStringLiteral(".plan.json")));
+    if (f.open(QIODevice::WriteOnly)) {
+        f.write(QJsonDocument(toJson(floor_plan_->alignment())).toJson());
+        f.commit();
+    }
+    emit activity(tr("Recording to %1").arg(QFileInfo(path).fileName()));
+    return true;
+}
+
+void WalkPage::stopRecording() {
+    session_->stopRecording();
+}
+
+bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
+    const QString plan = sidecar(path, QStringLiteral(".plan.json"));
+    if (QFileInfo::exists(plan)) {
+        QFile f(plan);
+        if (f.open(QIODevice::ReadOnly))
+            floor_plan_->setAlignment(
+                planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object()));
+    }
+    device::Truth truth;
+    const QString truth_path = sidecar(path, QStringLiteral(".truth.json"));
+    if (QFileInfo::exists(truth_path) && device::loadTruth(truth_path, truth))
+        setTruth(truth);
+    else
+        setTruth(std::nullopt);
+    applyStart();
+    processor_->setStepLength(profile_.effectiveStepLength());
+    replay_bar_->setSpeed(speed);
+    if (!processor_->startReplay(path, speed, error))
+        return false;
+    session_->start();
+    replay_bar_->setReplaying(true, QFileInfo(path).fileName());
+    source_ = QFileInfo(path).fileName();
+    emit activity(tr("Replaying %1").arg(QFileInfo(path).fileName()));
+    return true;
+}
+
+void WalkPage::openRecordingDialog() {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open recording"), QString(),
+                                                      tr("Recordings (*.bnrec);;All files (*)"));
+    if (path.isEmpty())
+        return;
+    QString error;
+    if (!startReplay(path, replay_bar_->speed(), &error))
+        QMessageBox::warning(this, tr("Replay"), error);
+}
+
+bool WalkPage::runDemo(QString* error) {
+    if (!virtual_ || !virtual_->module()) {
+        if (error)
+            *error = tr("The demo needs the virtual module");
+        return false;
+    }
+    device::VirtualModule* m = virtual_->module();
+    device::Scenario s = demo_combo_->currentData().toInt() == 0
+                             ? device::rectangleWalkScenario(25.2, 7.0, 1)
+                             : device::straightWalkScenario(30.0, 1);
+    m->setLoadedScenario(s);
+    // The walk starts where the scenario does, facing along its first leg.
+    floor_plan_->setStart(
+        QPointF(s.path_m.front().x(), s.path_m.front().y()),
+        std::atan2(s.path_m[1].y() - s.path_m[0].y(), s.path_m[1].x() - s.path_m[0].x()));
+    if (processor_->calibration() == core::Calibration{}) {
+        // No calibration yet: the demo uses the virtual unit's own, so it shows the method.
+        processor_->setCalibration(m->trueCalibration());
+        emit activity(tr("Demo uses the virtual unit's true calibration (none is set)"));
+    }
+    startWalk();
+    if (!m->runScenario(device::SimScenario::Loaded)) {
+        if (error)
+            *error = tr("The virtual module refused the scenario");
+        return false;
+    }
+    setTruth(m->scenarioTruth());
+    return true;
+}
+
+void WalkPage::setTruth(const std::optional<device::Truth>& truth) {
+    truth_ = truth;
+    floor_plan_->setTruthPath(truth ? truthPolyline(*truth) : std::vector<QPointF>{});
+}
+
+double WalkPage::rmsErrorAgainstTruth() const {
+    return truth_ ? device::rmsPositionError_m(*processor_, *truth_) : core::kNaN;
+}
+
+bool WalkPage::exportPath(const QString& path, QString* error) const {
+    return device::exportPathCsv(path, processor_->pipeline().steps(), error);
+}
+
+bool WalkPage::exportReport(const QString& path, QString* error) {
+    const auto d = processor_->diagnostics();
+    device::SessionReport r;
+    r.walker = profile_.name;
+    r.source = source_;
+    r.started = QDateTime::currentDateTime().toString(Qt::ISODate);
+    r.duration_s = d.elapsed_s;
+    r.steps = int(d.steps);
+    r.distance_m = d.distance_m;
+    r.cadence_spm = d.cadence_spm;
+    r.mean_step_length_m = d.steps > 0 ? d.distance_m / double(d.steps) : core::kNaN;
+    r.final_heading_rad = d.heading_rad;
+    r.end_x_m = d.x_m;
+    r.end_y_m = d.y_m;
+    r.step_length = processor_->settings().pipeline.step_length;
+    if (truth_) {
+        r.rms_error_m = rmsErrorAgainstTruth();
+        r.true_distance_m = truth_->distance_m;
+    }
+    // The views as images beside the report.
+    const QFileInfo info(path);
+    const QString plan_png = info.completeBaseName() + QStringLiteral("-plan.png");
+    const QString plots_png = info.completeBaseName() + QStringLiteral("-signals.png");
+    if (floor_plan_->exportPng(info.path() + QLatin1Char('/') + plan_png))
+        r.images << plan_png;
+    if (plots_->grab().save(info.path() + QLatin1Char('/') + plots_png))
+        r.images << plots_png;
+    return device::exportSessionReport(path, r, error);
+}
+
+void WalkPage::updateFigures() {
+    figures_->setFigures(processor_->diagnostics());
+    figures_->setState(session_->state(), session_->countdown_s());
+}
+
+void WalkPage::loadProfiles() {
+    QString error;
+    if (auto list = device::loadWalkerProfiles(profilesPath(), &error))
+        profiles_ = *list;
+    if (profiles_.profiles.empty())
+        profiles_.upsert(device::WalkerProfile{});
+    const device::WalkerProfile* current = profiles_.find(profiles_.current);
+    setProfile(current ? *current : profiles_.profiles.front());
+}
+
+void WalkPage::saveProfiles() {
+    QString error;
+    if (!device::saveWalkerProfiles(profiles_, profilesPath(), &error))
+        emit activity(tr("Walker profiles not saved: %1").arg(error));
+}
+
+void WalkPage::setProfile(const device::WalkerProfile& profile) {
+    profile_ = profile;
+    profiles_.upsert(profile);
+    profiles_.current = profile.name;
+    profile_combo_->clear();
+    for (const auto& p : profiles_.profiles)
+        profile_combo_->addItem(p.name);
+    profile_combo_->setCurrentText(profile.name);
+    profile_combo_->setToolTip(
+        tr("K %1%2")
+            .arg(profile.step_length.k, 0, 'f', 4)
+            .arg(profile.speed_adaptive ? tr(", speed adaptive") : QString()));
+    processor_->setStepLength(profile_.effectiveStepLength());
+    saveProfiles();
+}
+
+void WalkPage::editProfile() {
+    WalkerProfileDialog dialog(profile_, this);
+    if (dialog.exec() == QDialog::Accepted)
+        setProfile(dialog.profile());
+}
+
+void WalkPage::knownDistance() {
+    std::vector<core::StepEvent> steps;
+    for (const auto& s : processor_->pipeline().steps())
+        steps.push_back(s.event);
+    KnownDistanceDialog dialog(profile_, steps, known_walks_, this);
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    if (auto fitted = dialog.fitted()) {
+        known_walks_ = dialog.walks();
+        setProfile(*fitted);
+        emit activity(tr("%1: %2").arg(fitted->name, fitted->fit_note));
+    }
+}
+
+}  // namespace beltnav::widgets
+
+namespace beltnav::app {
+
+QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
+                         QObject* workstation, const core::Calibration& calibration,
+                         const QString& replay) {
+    using widgets::WalkPage;
+    auto* page = new WalkPage(link);
+    page->setCalibration(calibration);
+    window->addPage(page, QObject::tr("Walk"));
+    QObject::connect(workstation, SIGNAL(calibrationChanged(beltnav::core::Calibration)), page,
+                     SLOT(setCalibration(beltnav::core::Calibration)));
+    QObject::connect(workstation, SIGNAL(transportChanged(beltnav::device::Transport*)), page,
+                     SLOT(setTransport(beltnav::device::Transport*)));
+    QObject::connect(page, &WalkPage::activity, window, &widgets::MainWindow::setActivity);
+    const auto& a = window->actions();
+    QObject::connect(a.start_walk, &QAction::triggered, page, &WalkPage::startWalk);
+    QObject::connect(a.stop_walk, &QAction::triggered, page, &WalkPage::stopWalk);
+    QObject::connect(a.record, &QAction::toggled, page, [page](bool on) {
+        if (auto* check = page->findChild<QCheckBox*>(QStringLiteral("recordWalk")))
+            check->setChecked(on);
+        if (!on)
+            page->stopRecording();
+    });
+    QObject::connect(a.open_recording, &QAction::triggered, page, [page] {
+        if (auto* b = page->findChild<QPushButton*>(QStringLiteral("replayOpen")))
+            b->click();
+    });
+    QObject::connect(a.export_path, &QAction::triggered, page, [page] {
+        const QString path =
+            QFileDialog::getSaveFileName(page, QObject::tr("Export path"),
+                                         QStringLiteral("path.csv"), QObject::tr("CSV (*.csv)"));
+        QString error;
+        if (!path.isEmpty() && !page->exportPath(path, &error))
+            QMessageBox::warning(page, QObject::tr("Export path"), error);
+    });
+    if (!replay.isEmpty()) {
+        QTimer::singleShot(0, page, [page, replay] {
+            QString error;
+            if (!page->startReplay(replay, 1.0, &error))
+                emit page->activity(error);
+        });
+    }
+    return page;
+}
+
+}  // namespace beltnav::app

@@ -1,0 +1,87 @@
+// Walker profile dialog.
+#include "beltnav/widgets/walker_profile_dialog.h"
+
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QVBoxLayout>
+#include <cmath>
+
+namespace beltnav::widgets {
+
+namespace {
+QDoubleSpinBox* spin(QWidget* parent, double lo, double hi, int decimals, const QString& suffix) {
+    auto* s = new QDoubleSpinBox(parent);
+    s->setRange(lo, hi);
+    s->setDecimals(decimals);
+    s->setSingleStep(std::pow(10.0, 1 - decimals));
+    s->setSuffix(suffix);
+    return s;
+}
+}  // namespace
+
+WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, QWidget* parent)
+    : QDialog(parent), base_(profile) {
+    setWindowTitle(tr("Walker profile"));
+    setObjectName(QStringLiteral("walkerProfileDialog"));
+    auto* layout = new QVBoxLayout(this);
+    auto* form = new QFormLayout;
+    name_ = new QLineEdit(profile.name, this);
+    name_->setObjectName(QStringLiteral("profileName"));
+    model_ = new QComboBox(this);
+    model_->setObjectName(QStringLiteral("profileModel"));
+    model_->addItem(tr("Fixed K (Weinberg)"));
+    model_->addItem(tr("Speed-adaptive K(f)"));
+    model_->setCurrentIndex(profile.speed_adaptive ? 1 : 0);
+    k_ = spin(this, 0.05, 2.0, 4, QString());
+    k_->setObjectName(QStringLiteral("profileK"));
+    k_->setValue(profile.step_length.k);
+    k_->setToolTip(tr("SL = K·(a_max − a_min)^p, K in m per (m/s²)^p"));
+    slope_ = spin(this, -1.0, 1.0, 4, tr(" per Hz"));
+    slope_->setObjectName(QStringLiteral("profileSlope"));
+    slope_->setValue(profile.step_length.k_per_hz);
+    f_ref_ = spin(this, 0.5, 3.5, 2, tr(" Hz"));
+    f_ref_->setValue(profile.step_length.reference_frequency_hz);
+    leg_ = spin(this, 0.4, 1.3, 2, tr(" m"));
+    leg_->setObjectName(QStringLiteral("profileLeg"));
+    leg_->setValue(profile.leg_length_m);
+    note_ = new QLabel(profile.fit_note.isEmpty() ? tr("Not fitted yet") : profile.fit_note, this);
+    note_->setWordWrap(true);
+    form->addRow(tr("Name"), name_);
+    form->addRow(tr("Model"), model_);
+    form->addRow(tr("K"), k_);
+    form->addRow(tr("dK/df"), slope_);
+    form->addRow(tr("Reference cadence"), f_ref_);
+    form->addRow(tr("Leg length"), leg_);
+    form->addRow(tr("Fit"), note_);
+    layout->addLayout(form);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    layout->addWidget(buttons);
+    connect(model_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+            [this](int) { updateEnabled(); });
+    updateEnabled();
+}
+
+void WalkerProfileDialog::updateEnabled() {
+    const bool adaptive = model_->currentIndex() == 1;
+    slope_->setEnabled(adaptive);
+    f_ref_->setEnabled(adaptive);
+}
+
+device::WalkerProfile WalkerProfileDialog::profile() const {
+    device::WalkerProfile p = base_;
+    p.name = name_->text().trimmed().isEmpty() ? base_.name : name_->text().trimmed();
+    p.speed_adaptive = model_->currentIndex() == 1;
+    p.step_length.k = k_->value();
+    p.step_length.k_per_hz = slope_->value();
+    p.step_length.reference_frequency_hz = f_ref_->value();
+    p.leg_length_m = leg_->value();
+    return p;
+}
+
+}  // namespace beltnav::widgets
