@@ -27,7 +27,7 @@ struct TrackRun {
 };
 TrackRun trackInput(const QString& path, const std::optional<core::Calibration>& calibration,
                     const core::PipelineSettings& settings);
-/// The `track` JSON document.
-QJsonObject trackJson(const TrackRun& run);
+/// The `track` JSON document; without the per-step array when `with_steps` is false.
+QJsonObject trackJson(const TrackRun& run, bool with_steps = true);
 
 }  // namespace beltnav::cli

@@ -11,6 +11,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/walker_profile.h"
 
 namespace beltnav::cli {
 
@@ -218,35 +219,30 @@ QJsonObject loadJson(const QString& path) {
 }
 
 core::StepLengthSettings loadProfile(const QString& path) {
+    // Either one profile (what fit-k --profile-out writes) or the workstation's profile list,
+    // of which the current profile is used.
     const QJsonObject o = loadJson(path);
-    if (o.value(QStringLiteral("format")).toString() != QLatin1String("beltnav-walker-profile"))
-        fail(kExitInput,
-             QStringLiteral("%1: not a walker profile (\"format\" must be "
-                            "\"beltnav-walker-profile\"; write one with fit-k --profile-out)")
-                 .arg(path));
-    const QJsonObject sl = o.value(QStringLiteral("step_length")).toObject();
-    core::StepLengthSettings s;
-    const auto get = [&](const char* key, double& out) {
-        const QJsonValue v = sl.value(QLatin1String(key));
-        if (v.isUndefined())
-            return;
-        if (!v.isDouble() || !std::isfinite(v.toDouble()))
-            fail(kExitInput, QStringLiteral("%1: step_length.%2 must be a number")
-                                 .arg(path, QLatin1String(key)));
-        out = v.toDouble();
-    };
-    if (!sl.contains(QStringLiteral("k")))
-        fail(kExitInput, QStringLiteral("%1: step_length.k is missing").arg(path));
-    get("k", s.k);
-    get("exponent", s.exponent);
-    get("k_per_hz", s.k_per_hz);
-    get("reference_frequency_hz", s.reference_frequency_hz);
-    get("min_frequency_hz", s.min_frequency_hz);
-    get("max_frequency_hz", s.max_frequency_hz);
-    if (s.k <= 0.0 || s.k > 5.0)
-        fail(kExitInput,
-             QStringLiteral("%1: step_length.k = %2 is implausible").arg(path).arg(s.k));
-    return s;
+    QString err;
+    device::WalkerProfile profile;
+    if (o.contains(QStringLiteral("profiles"))) {
+        const auto list = device::loadWalkerProfiles(path, &err);
+        if (!list)
+            fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
+        const device::WalkerProfile* p = list->find(list->current);
+        if (!p && !list->profiles.empty())
+            p = &list->profiles.front();
+        if (!p)
+            fail(kExitInput, QStringLiteral("%1: the profile list is empty").arg(path));
+        profile = *p;
+    } else {
+        if (!o.contains(QStringLiteral("k")))
+            fail(kExitInput, QStringLiteral("%1: not a walker profile (no \"k\"; write "
+                                            "one with fit-k --profile-out)")
+                                 .arg(path));
+        if (!device::fromJson(o, profile, &err))
+            fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
+    }
+    return profile.effectiveStepLength();
 }
 
 void saveJson(const QJsonObject& object, const QString& path) {

@@ -2,6 +2,7 @@
 // differ in speed) from walks of known length; writes the walker profile track --profile reads.
 #include <QJsonArray>
 
+#include "beltnav/device/walker_profile.h"
 #include "cli_commands.h"
 
 namespace beltnav::cli {
@@ -81,11 +82,18 @@ int runFitK(const QStringList& argv) {
         {QStringLiteral("adaptive"), fit.adaptive},
         {QStringLiteral("fixed_k"), core::fitK(walks, base.exponent)},
         {QStringLiteral("walks"), walk_json}};
-    if (const auto p = args.value(QStringLiteral("profile-out")))
-        saveJson(QJsonObject{{QStringLiteral("format"), QStringLiteral("beltnav-walker-profile")},
-                             {QStringLiteral("step_length"), stepLengthToJson(fit.settings)},
-                             {QStringLiteral("fitted_from"), walk_json}},
-                 *p);
+    if (const auto p = args.value(QStringLiteral("profile-out"))) {
+        // The workstation's walker-profile format (device/walker_profile.h).
+        device::WalkerProfile profile;
+        profile.name = args.value(QStringLiteral("name")).value_or(QStringLiteral("fit-k walker"));
+        profile.speed_adaptive = fit.adaptive;
+        profile.step_length = fit.settings;
+        profile.fit_note = QStringLiteral("beltnav-cli fit-k on %1 walk(s)%2")
+                               .arg(walks.size())
+                               .arg(fit.adaptive ? QStringLiteral(", speed-adaptive K(f)")
+                                                 : QStringLiteral(", fixed K"));
+        saveJson(device::toJson(profile), *p);
+    }
     saveJson(out, args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
     return 0;
 }

@@ -77,18 +77,19 @@ void writeCsv(const TrackRun& run, const QString& path) {
 
 }  // namespace
 
-QJsonObject trackJson(const TrackRun& run) {
+QJsonObject trackJson(const TrackRun& run, bool with_steps) {
     QJsonArray steps;
     double distance = 0.0;
     for (const auto& s : run.steps) {
         distance += s.length_m;
-        steps.append(QJsonObject{{QStringLiteral("t_s"), s.event.t_s},
-                                 {QStringLiteral("length_m"), s.length_m},
-                                 {QStringLiteral("heading_rad"), s.heading_rad},
-                                 {QStringLiteral("x_m"), s.x_m},
-                                 {QStringLiteral("y_m"), s.y_m},
-                                 {QStringLiteral("a_max_mps2"), s.event.a_max_mps2},
-                                 {QStringLiteral("a_min_mps2"), s.event.a_min_mps2}});
+        if (with_steps)
+            steps.append(QJsonObject{{QStringLiteral("t_s"), s.event.t_s},
+                                     {QStringLiteral("length_m"), s.length_m},
+                                     {QStringLiteral("heading_rad"), s.heading_rad},
+                                     {QStringLiteral("x_m"), s.x_m},
+                                     {QStringLiteral("y_m"), s.y_m},
+                                     {QStringLiteral("a_max_mps2"), s.event.a_max_mps2},
+                                     {QStringLiteral("a_min_mps2"), s.event.a_min_mps2}});
     }
     const double fx = run.steps.empty() ? 0.0 : run.steps.back().x_m;
     const double fy = run.steps.empty() ? 0.0 : run.steps.back().y_m;
@@ -98,7 +99,7 @@ QJsonObject trackJson(const TrackRun& run) {
                       {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
                       {QStringLiteral("calibration"), run.input.calibration_source},
                       {QStringLiteral("reader"), run.input.reader}};
-    return QJsonObject{
+    QJsonObject out{
         {QStringLiteral("format"), QStringLiteral("beltnav-track")},
         {QStringLiteral("input"), input},
         {QStringLiteral("step_count"), static_cast<int>(run.steps.size())},
@@ -109,13 +110,16 @@ QJsonObject trackJson(const TrackRun& run) {
         {QStringLiteral("settings"), settingsToJson(run.settings)},
         {QStringLiteral("diagnostics"), diagnosticsJson(run)},
     };
+    if (!with_steps)
+        out.remove(QStringLiteral("steps"));
+    return out;
 }
 
 int runTrack(const QStringList& argv) {
     const Args args(argv,
                     {QStringLiteral("calibration"), QStringLiteral("k"), QStringLiteral("profile"),
                      QStringLiteral("mount"), QStringLiteral("json"), QStringLiteral("csv")},
-                    {});
+                    {QStringLiteral("no-steps")});
     if (args.positional().size() != 1)
         throw CliError(kExitUsage, "track needs exactly one INPUT (see beltnav-cli --help)");
     const core::PipelineSettings settings = pipelineSettings(args);
@@ -125,7 +129,8 @@ int runTrack(const QStringList& argv) {
     const TrackRun run = trackInput(args.positional().front(), cal, settings);
     if (const auto csv = args.value(QStringLiteral("csv")))
         writeCsv(run, *csv);
-    saveJson(trackJson(run), args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    saveJson(trackJson(run, !args.flag(QStringLiteral("no-steps"))),
+             args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
     return 0;
 }
 

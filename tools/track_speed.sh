@@ -58,6 +58,7 @@ read -r h_samples h_steps h_true h_dist h_tdist p_steps p_dist h_bytes c_bytes <
 scenario eight 200 28800 > "$work/eight.json"
 "$cli" simulate "$work/eight.json" --out "$work/eight.bnrec" --truth "$work/eight.truth.json"
 read -r et em < <(measure "$work/eight.result.json" "$cli" track "$work/eight.bnrec")
+read -r nt nm < <(measure "$work/eight.summary.json" "$cli" track --no-steps "$work/eight.bnrec")
 eight=$(python3 - "$work" <<'PY'
 import json, os, sys
 w = sys.argv[1]
@@ -82,10 +83,13 @@ machine.
 | \`beltnav-cli track\`, 1 h at 100 Hz, beltnav recording ($((h_bytes / 1000000)) MB), best of 5 | $h_samples | ${best} s | $((rss / 1024)) MiB | $h_steps / $h_true | $h_dist / $h_tdist m |
 | plain reference (\`bench/accuracy/plain_track.py\`, same samples as CSV, $((c_bytes / 1000000)) MB) | $h_samples | ${pt} s | $((pm / 1024)) MiB | $p_steps / $h_true | $p_dist / $h_tdist m |
 | \`beltnav-cli track\`, 8 h at 200 Hz, streamed ($((e_bytes / 1000000)) MB) | $e_samples | ${et} s | $((em / 1024)) MiB | $e_steps / $e_true | $e_dist / $e_tdist m |
+| same, \`--no-steps\` (JSON without the per-step array) | $e_samples | ${nt} s | $((nm / 1024)) MiB | $e_steps / $e_true | $e_dist / $e_tdist m |
 
 The 8-hour run reads the recording frame by frame (\`RecordingReader::next\`), so memory holds
-the steps (one record per step) and not the samples: max RSS grows from the 1-hour run only by
-the step list and the JSON document. Counters: $e_samples samples processed of $e_frames sample
+the steps (one record per step in the pipeline, ~0.1 kB) and not the samples; what grows beyond
+that is the JSON document of every step (Qt's QJsonObject per step), which \`--no-steps\`
+leaves out. Distances are with the default K = 0.475 and datasheet scales (no calibration,
+no fitted K), so they are not an accuracy figure; the counts are. Counters: $e_samples samples processed of $e_frames sample
 frames in the file, $e_crc CRC errors. The plain reference is the paper's algorithm in pure
 Python with none of beltnav's engineering (no mounting detection, ZARU or calibration, fixed
 thresholds): it shows what the compiled, streaming pipeline buys in time, and what the
