@@ -29,5 +29,8 @@ TrackRun trackInput(const QString& path, const std::optional<core::Calibration>&
                     const core::PipelineSettings& settings);
 /// The `track` JSON document; without the per-step array when `with_steps` is false.
 QJsonObject trackJson(const TrackRun& run, bool with_steps = true);
+/// The same document as indented JSON text, the step array formatted directly (shortest
+/// round-trip numbers): a QJsonObject per step costs more than the whole pipeline.
+QByteArray trackJsonText(const TrackRun& run, bool with_steps = true);
 
 }  // namespace beltnav::cli

@@ -246,7 +246,10 @@ core::StepLengthSettings loadProfile(const QString& path) {
 }
 
 void saveJson(const QJsonObject& object, const QString& path) {
-    const QByteArray bytes = QJsonDocument(object).toJson(QJsonDocument::Indented);
+    saveBytes(QJsonDocument(object).toJson(QJsonDocument::Indented), path);
+}
+
+void saveBytes(const QByteArray& bytes, const QString& path) {
     QFile f;
     const bool ok = path == QLatin1String("-")
                         ? f.open(stdout, QIODevice::WriteOnly)

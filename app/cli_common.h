@@ -71,6 +71,7 @@ core::Calibration loadCalibration(const QString& path);
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s);
 core::StepLengthSettings loadProfile(const QString& path);
 void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
+void saveBytes(const QByteArray& bytes, const QString& path);   ///< "-" is stdout
 QJsonObject loadJson(const QString& path);
 
 /// The pipeline settings of --mount / --k / --profile.

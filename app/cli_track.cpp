@@ -1,7 +1,11 @@
 // beltnav-cli track: the PDR pipeline over a recording or CSV, steps and totals as JSON/CSV.
 #include <QFile>
 #include <QJsonArray>
+#include <QJsonDocument>
 #include <QTextStream>
+#include <charconv>
+#include <cmath>
+#include <string>
 
 #include "beltnav/core/mounting.h"
 #include "cli_commands.h"
@@ -115,6 +119,45 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
     return out;
 }
 
+QByteArray trackJsonText(const TrackRun& run, bool with_steps) {
+    QByteArray doc = QJsonDocument(trackJson(run, false)).toJson(QJsonDocument::Indented);
+    if (!with_steps)
+        return doc;
+    std::string text = "{\n    \"steps\": [";
+    text.reserve(run.steps.size() * 190 + 64);
+    char num[32];
+    const auto field = [&](const char* key, double v, bool last) {
+        text += '"';
+        text += key;
+        text += "\": ";
+        if (std::isfinite(v)) {
+            const auto r = std::to_chars(num, num + sizeof num, v);
+            text.append(num, r.ptr);
+        } else {
+            text += "null";
+        }
+        if (!last)
+            text += ", ";
+    };
+    for (std::size_t i = 0; i < run.steps.size(); ++i) {
+        const auto& s = run.steps[i];
+        text += i == 0 ? "\n        {" : ",\n        {";
+        field("t_s", s.event.t_s, false);
+        field("length_m", s.length_m, false);
+        field("heading_rad", s.heading_rad, false);
+        field("x_m", s.x_m, false);
+        field("y_m", s.y_m, false);
+        field("a_max_mps2", s.event.a_max_mps2, false);
+        field("a_min_mps2", s.event.a_min_mps2, true);
+        text += '}';
+    }
+    text += run.steps.empty() ? "],\n" : "\n    ],\n";
+    // The rest of the document follows its opening brace.
+    const qsizetype open = doc.indexOf('{');
+    doc.replace(0, open + 2, QByteArray::fromStdString(text));
+    return doc;
+}
+
 int runTrack(const QStringList& argv) {
     const Args args(argv,
                     {QStringLiteral("calibration"), QStringLiteral("k"), QStringLiteral("profile"),
@@ -129,8 +172,8 @@ int runTrack(const QStringList& argv) {
     const TrackRun run = trackInput(args.positional().front(), cal, settings);
     if (const auto csv = args.value(QStringLiteral("csv")))
         writeCsv(run, *csv);
-    saveJson(trackJson(run, !args.flag(QStringLiteral("no-steps"))),
-             args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    saveBytes(trackJsonText(run, !args.flag(QStringLiteral("no-steps"))),
+              args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
     return 0;
 }
 
