@@ -87,7 +87,7 @@ machine.
 
 The 8-hour run reads the recording frame by frame (\`RecordingReader::next\`), so memory holds
 the steps (one record per step in the pipeline, ~0.1 kB) and not the samples; what grows beyond
-that is the JSON document of every step (Qt's QJsonObject per step), which \`--no-steps\`
+that is the pipeline's and the JSON text's copy of every step, which \`--no-steps\`
 leaves out. Distances are with the default K = 0.475 and datasheet scales (no calibration,
 no fitted K), so they are not an accuracy figure; the counts are. Counters: $e_samples samples processed of $e_frames sample
 frames in the file, $e_crc CRC errors. The plain reference is the paper's algorithm in pure
