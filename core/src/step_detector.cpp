@@ -34,6 +34,8 @@ void StepDetector::reset() {
     prev_x_ = kNaN;
     raw_crossing_t_s_ = kNaN;
     calm_since_t_s_ = kNaN;
+    low_since_max_mps2_ = kNaN;
+    low_since_max_t_s_ = kNaN;
     foot_t_s_ = kNaN;
     decay_dt_s_ = kNaN;
     decay_factor_ = 1.0;
@@ -115,6 +117,7 @@ std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
     diag_.step_start_t_s = tc;
     diag_.max_peak_mps2 = x;
     diag_.max_peak_t_s = t_s;
+    low_since_max_mps2_ = kNaN;
     return out;
 }
 
@@ -174,11 +177,31 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
             if (x > diag_.max_peak_mps2) {
                 diag_.max_peak_mps2 = x;
                 diag_.max_peak_t_s = t_s;
+                low_since_max_mps2_ = kNaN;
+            }
+            if (std::isnan(low_since_max_mps2_) || x < low_since_max_mps2_) {
+                low_since_max_mps2_ = x;
+                low_since_max_t_s_ = t_s;
             }
             if (x < diag_.min_threshold_mps2) {
                 diag_.state = StepDetectorState::kMinPhase;
                 diag_.min_peak_mps2 = x;
                 diag_.min_peak_t_s = t_s;
+                calm_since_t_s_ = kNaN;
+            } else if (x > diag_.max_threshold_mps2) {
+                calm_since_t_s_ = kNaN;
+            } else if (std::isnan(calm_since_t_s_)) {
+                calm_since_t_s_ = t_s;
+            } else if (!std::isnan(diag_.step_start_t_s) && !std::isnan(diag_.last_step_t_s) &&
+                       diag_.step_start_t_s - diag_.last_step_t_s <= settings_.max_step_period_s &&
+                       t_s - calm_since_t_s_ >= settings_.end_of_walk_timeout_s) {
+                // The stopping step: the walker decelerates and settles, so its trough can stay
+                // above the min threshold. Inside a walk (a step just before it) the settled
+                // signal ends it; a lone bump while standing never becomes a step this way.
+                diag_.min_peak_mps2 = low_since_max_mps2_;
+                diag_.min_peak_t_s = low_since_max_t_s_;
+                out = closeStep(calm_since_t_s_, true);
+                diag_.state = StepDetectorState::kStart;
                 calm_since_t_s_ = kNaN;
             }
             break;

@@ -79,7 +79,9 @@ struct SyntheticWalk {
         pathHeading(tau, psi, psi_rate);
         // Nav acceleration: vertical bob, speed oscillation along the path, centripetal part.
         Vec3 a_nav = Vec3::Zero();
-        if (bobbing)
+        // N full bobs (trough then crest, one crest per heel strike) and the closing trough:
+        // the vertical oscillation ends with the walk at the (N + 1/2)-th period.
+        if (tau >= 0.0 && tau < (steps + 0.5) * period())
             a_nav.z() = -vertical_amplitude_mps2 * std::sin(w * tau);
         if (moving(tau)) {
             const double ds = forward_amplitude_mps2 * std::cos(w * tau);
@@ -207,12 +209,13 @@ class TestPipeline : public QObject {
         BELTNAV_COMPARE_NEAR(p.pose().roll_rad * kRadToDeg, 2.0, 0.3);
         BELTNAV_COMPARE_NEAR(p.pose().pitch_rad * kRadToDeg, 4.0, 0.3);
 
-        // Every step is counted: N complete bobs, each confirmed by the next lobe.
+        // Every step is counted: N complete bobs, the last one flushed when the walker stands.
         const auto& steps = p.steps();
         QCOMPARE(static_cast<int>(steps.size()), walk.steps);
         for (int k = 1; k <= walk.steps; ++k) {
-            // Each step completes near its true crossing, late by at most the filter delay.
-            const double late = steps[k - 1].event.t_s - walk.stepTime(k);
+            // Step k is stamped with the crossing that starts its own bob (its heel strike),
+            // late by at most the filter delay.
+            const double late = steps[k - 1].event.t_s - walk.stepTime(k - 1);
             QVERIFY2(late > -0.02 && late < 0.12, qPrintable(QString::number(late)));
         }
 
@@ -266,8 +269,9 @@ class TestPipeline : public QObject {
         double worst_avg = 0.0;
         double mean_inst = 0.0;
         int n = 0;
-        // Straight legs, away from the first step (its window starts with the walk).
-        for (int k = 2; k <= walk.steps; ++k) {
+        // Straight legs, away from the first step (its window starts with the walk) and the
+        // last (flushed: its window ends when the signal has settled, after the walk).
+        for (int k = 2; k < walk.steps; ++k) {
             if (k > walk.steps_before_turn && k <= walk.steps_before_turn + 7)
                 continue;
             const double truth = k <= walk.steps_before_turn ? 0.0 : kPi / 2;

@@ -230,12 +230,8 @@ class TestScenario : public QObject {
             qInfo("%s: %d true steps, %d detected, %d matched, last %s", what, d.true_steps,
                   d.detected, d.matched, d.last_missed ? "missed" : "found");
             QCOMPARE(d.matched, d.detected);
-            QVERIFY(d.detected >= d.true_steps - 1);
-            // The detector declares a step when the signal next rises above its max threshold;
-            // after the stopping step the walker stands, so the final step stays pending.
-            // Needs an end-of-walk flush in core/step_detector (reported); XPASS when it lands.
-            QEXPECT_FAIL("", "final step pending in core::StepDetector (no end-of-walk flush)",
-                         Continue);
+            // Every true heel strike is a step, the stopping one included (flushed when the
+            // walker stands).
             QCOMPARE(d.detected, d.true_steps);
         };
         for (const double speed : {0.9, 1.3, 1.7}) {

@@ -152,12 +152,14 @@ class StepDetector {
     StepDetectorDiagnostics diag_;
     double prev_t_s_ = kNaN;
     double prev_x_ = kNaN;
-    double raw_crossing_t_s_ = kNaN;  // last time the filtered signal crossed the level upwards
-    double calm_since_t_s_ = kNaN;    // min phase: since when between the thresholds
-    double foot_t_s_ = kNaN;          // last sample not above its predecessor
-    double decay_dt_s_ = kNaN;        // sample interval the cached decay factor is for
-    double decay_factor_ = 1.0;       // exp(-dt / amplitude_decay_time_constant_s)
-    double gravity_weight_ = 0.0;     // samples averaged so far, for the growing start window
+    double raw_crossing_t_s_ = kNaN;    // last time the filtered signal crossed the level upwards
+    double calm_since_t_s_ = kNaN;      // since when between the thresholds (min or max phase)
+    double low_since_max_mps2_ = kNaN;  // max phase: lowest filtered a3D after the max peak
+    double low_since_max_t_s_ = kNaN;
+    double foot_t_s_ = kNaN;       // last sample not above its predecessor
+    double decay_dt_s_ = kNaN;     // sample interval the cached decay factor is for
+    double decay_factor_ = 1.0;    // exp(-dt / amplitude_decay_time_constant_s)
+    double gravity_weight_ = 0.0;  // samples averaged so far, for the growing start window
     std::int64_t next_index_ = 0;
 };
 
