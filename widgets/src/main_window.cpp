@@ -96,7 +96,7 @@ void MainWindow::createActions() {
                                        "actionExportCalibration");
     actions_.export_path =
         make(tr("Export &Path…"), QKeySequence(tr("Ctrl+Shift+P")), "actionExportPath");
-    actions_.quit = make(tr("&Quit"), QKeySequence::Quit, "actionQuit");
+    actions_.quit = make(tr("&Quit"), QKeySequence(tr("Ctrl+Q")), "actionQuit");
     actions_.connect = make(tr("&Connect"), QKeySequence(tr("Ctrl+K")), "actionConnect");
     actions_.disconnect =
         make(tr("&Disconnect"), QKeySequence(tr("Ctrl+Shift+K")), "actionDisconnect");
