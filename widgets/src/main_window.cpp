@@ -15,7 +15,9 @@
 #include <QUrl>
 
 // Resources compiled into the static widgets library must be registered by name.
-static void initBeltnavResources() { Q_INIT_RESOURCE(beltnav); }
+static void initBeltnavResources() {
+    Q_INIT_RESOURCE(beltnav);
+}
 
 namespace beltnav::widgets {
 
