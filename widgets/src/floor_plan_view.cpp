@@ -287,7 +287,10 @@ void FloorPlanView::refresh() {
         path_item_->setPath(line);
         dots_item_->setPath(dots);
     }
-    if (d.samples > 0) {
+    // The pose changes every sample (heading); redraw it when it moved visibly.
+    const double rotation = -d.heading_rad * core::kRadToDeg;
+    if (d.samples > 0 &&
+        (moved || !pose_item_->isVisible() || std::abs(rotation - pose_item_->rotation()) > 1.0)) {
         pose_item_->setVisible(true);
         pose_item_->setPos(toScene(QPointF(d.x_m, d.y_m)));
         pose_item_->setRotation(-d.heading_rad * core::kRadToDeg);

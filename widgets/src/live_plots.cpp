@@ -19,8 +19,10 @@ namespace beltnav::widgets {
 namespace {
 constexpr double kMinWindow_s = 5.0;
 constexpr double kMaxWindow_s = 60.0;
-// Data older than this behind the newest sample is dropped (pan room while paused).
-constexpr double kKeep_s = 2.0 * kMaxWindow_s;
+// Data this far before the window is kept (a little pan room); replot time grows with the
+// points held, so the plots keep only what the window shows. While paused nothing is
+// appended or dropped; the processor's rings hold the rest until resumed.
+constexpr double kMargin_s = 2.0;
 constexpr double kStationaryBand = 1e3;  // shading height, far above any axis range
 
 const QColor kFiltered(0x1f, 0x5f, 0xa8);
@@ -115,6 +117,10 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
     plot_->setMinimumHeight(300);
     plot_->setNoAntialiasingOnDrag(true);
     plot_->setPlottingHint(QCP::phCacheLabels, true);
+    // Dense live lines: no antialiasing and fast polylines (the replot dominates the CPU).
+    plot_->setPlottingHint(QCP::phFastPolylines, true);
+    plot_->setNotAntialiasedElements(QCP::aePlottables | QCP::aeGrid | QCP::aeSubGrid |
+                                     QCP::aeAxes | QCP::aeFills | QCP::aeZeroLine);
     plot_->plotLayout()->clear();
     plot_->addLayer(QStringLiteral("markers"), plot_->layer(QStringLiteral("main")),
                     QCustomPlot::limAbove);
@@ -173,8 +179,14 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
     layout->addWidget(plot_, 1);
 
     connect(window_spin_, qOverload<int>(&QSpinBox::valueChanged), this, [this](int) {
+        // A wider window needs samples already trimmed: pull them again from the rings.
+        for (int i = 0; i < plot_->graphCount(); ++i)
+            plot_->graph(i)->data()->clear();
+        next_sample_ = processor_ ? processor_->samples().beginSeq() : 0;
+        next_step_ = processor_ ? processor_->steps().beginSeq() : 0;
         if (!paused_)
             applyWindow(latest_s_);
+        refresh();
         plot_->replot(QCustomPlot::rpQueuedReplot);
     });
     connect(pause_button_, &QToolButton::toggled, this, &LivePlots::setPaused);
@@ -235,10 +247,8 @@ void LivePlots::setPaused(bool paused) {
         r->setRangeDrag(Qt::Horizontal | Qt::Vertical);
         r->setRangeZoom(Qt::Horizontal | Qt::Vertical);
     }
-    if (!paused) {
-        applyWindow(latest_s_);
-        plot_->replot(QCustomPlot::rpQueuedReplot);
-    }
+    if (!paused)
+        refresh();
 }
 
 void LivePlots::setRawVisible(bool visible) {
@@ -279,7 +289,7 @@ void LivePlots::applyWindow(double latest_s) {
 }
 
 void LivePlots::refresh() {
-    if (!processor_)
+    if (!processor_ || paused_)
         return;
     const auto& ring = processor_->samples();
     const auto& steps = processor_->steps();
@@ -326,14 +336,14 @@ void LivePlots::refresh() {
         crossings_->addData(s.step.event.t_s, s.zero_level_mps2);
     }
 
-    const double cut = latest_s_ - kKeep_s;
+    const double cut = latest_s_ - window_s() - kMargin_s;
     std::size_t points = 0;
     for (int g = 0; g < plot_->graphCount(); ++g) {
         plot_->graph(g)->data()->removeBefore(cut);
         points += std::size_t(plot_->graph(g)->data()->size());
     }
     stats_.points = points;
-    if (!paused_) {
+    {
         applyWindow(latest_s_);
         // Unwrapped heading: follow its range (whole turns stay continuous).
         bool found = false;

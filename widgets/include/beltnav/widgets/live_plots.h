@@ -49,7 +49,8 @@ class LivePlots : public QWidget {
     /// Redraw interval (ms); ~30 Hz by default.
     void setRefreshInterval(int ms) { timer_.setInterval(ms); }
 
-    /// Pulls what is new from the processor and replots (what the timer calls).
+    /// Pulls what is new from the processor and replots (what the timer calls); nothing
+    /// while paused (the processor's rings keep the samples until resumed).
     void refresh();
     /// Forgets the drawn data (a new walk).
     void clear();

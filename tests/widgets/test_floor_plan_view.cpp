@@ -1,0 +1,138 @@
+// Floor plan view: the metric grid, scale from two points of a plan, start point and heading by
+// mouse drag, square metres, alignment JSON, PNG/SVG export, and the path from a processor.
+#include <QFile>
+#include <QImage>
+#include <QPainter>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cmath>
+
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/widgets/floor_plan_view.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using widgets::FloorPlanView;
+
+class TestFloorPlanView : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QVERIFY(dir_.isValid());
+    }
+
+    void gridAndSquareMetres() {
+        FloorPlanView view;
+        view.resize(800, 400);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        QVERIFY(!view.hasPlan());
+        view.fitAll();
+        // One metre is as long across as it is up.
+        QCOMPARE(std::abs(view.transform().m11()), std::abs(view.transform().m22()));
+        QVERIFY(view.grab().save(beltnav::test::testOutputDir() + "/floor_plan_grid.png"));
+    }
+
+    void scaleFromTwoPoints() {
+        QImage image(400, 200, QImage::Format_RGB32);
+        image.fill(Qt::white);
+        QPainter(&image).drawRect(10, 10, 380, 180);
+        const QString path = dir_.filePath("plan.png");
+        QVERIFY(image.save(path));
+        FloorPlanView view;
+        QString error;
+        QVERIFY2(view.loadPlan(path, &error), qPrintable(error));
+        QVERIFY(view.hasPlan());
+        const double mpp = view.alignment().metres_per_pixel;
+        // Two plan points 100 px apart are 10 m apart in reality: 0.1 m per pixel.
+        const QPointF a(view.alignment().origin_m.x() + 50 * mpp,
+                        view.alignment().origin_m.y() - 20 * mpp);
+        const QPointF b(a.x() + 100 * mpp, a.y());
+        view.setScaleFromPoints(a, b, 10.0);
+        BELTNAV_COMPARE_NEAR(view.alignment().metres_per_pixel, 0.1, 1e-12);
+        // The first point stays on the same plan pixel (50, 20).
+        const auto& al = view.alignment();
+        BELTNAV_COMPARE_NEAR((a.x() - al.origin_m.x()) / al.metres_per_pixel, 50.0, 1e-9);
+        BELTNAV_COMPARE_NEAR((al.origin_m.y() - a.y()) / al.metres_per_pixel, 20.0, 1e-9);
+
+        QVERIFY(!view.loadPlan(dir_.filePath("missing.png"), &error));
+        QVERIFY(!error.isEmpty());
+    }
+
+    void startByDragging() {
+        FloorPlanView view;
+        view.resize(600, 400);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        view.fitAll();
+        view.setMode(FloorPlanView::Mode::kStart);
+        QPointF start;
+        double heading = 99.0;
+        connect(&view, &FloorPlanView::startChanged, this, [&](QPointF s, double h) {
+            start = s;
+            heading = h;
+        });
+        const QPoint p0(200, 250), p1(300, 150);  // right and up on screen: 45° left of x
+        QTest::mousePress(view.viewport(), Qt::LeftButton, {}, p0);
+        QTest::mouseMove(view.viewport(), QPoint(250, 200));
+        QTest::mouseMove(view.viewport(), p1);
+        QTest::mouseRelease(view.viewport(), Qt::LeftButton, {}, p1);
+        const QPointF expected = FloorPlanView::toNav(view.mapToScene(p0));
+        BELTNAV_COMPARE_NEAR(start.x(), expected.x(), 1e-9);
+        BELTNAV_COMPARE_NEAR(start.y(), expected.y(), 1e-9);
+        BELTNAV_COMPARE_NEAR(heading, core::kPi / 4.0, 1e-9);
+        BELTNAV_COMPARE_NEAR(view.alignment().start_heading_rad, core::kPi / 4.0, 1e-9);
+
+        // The alignment survives JSON.
+        const widgets::PlanAlignment back =
+            widgets::planAlignmentFromJson(widgets::toJson(view.alignment()));
+        QCOMPARE(back.start_m, view.alignment().start_m);
+        QCOMPARE(back.start_heading_rad, view.alignment().start_heading_rad);
+        QCOMPARE(back.metres_per_pixel, view.alignment().metres_per_pixel);
+    }
+
+    void pathFromProcessorAndExport() {
+        device::LiveProcessor p;
+        FloorPlanView view;
+        view.resize(800, 360);
+        view.setProcessor(&p);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        const device::Scenario s = device::rectangleWalkScenario(10.0, 4.0, 2);
+        device::ScenarioSimulator sim(s);
+        p.setCalibration(device::toCoreCalibration(sim.unitErrors()));
+        core::RawSample raw;
+        while (sim.next(raw))
+            p.processRaw(raw, raw.t_s);
+        std::vector<QPointF> truth;
+        for (const auto& pose : sim.truth().trajectory)
+            truth.emplace_back(pose.position_m.x(), pose.position_m.y());
+        view.setTruthPath(truth);
+        view.refresh();
+        const auto& steps = p.pipeline().steps();
+        QCOMPARE(view.drawnSteps().size(), steps.size());
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            QCOMPARE(view.drawnSteps()[i].x(), steps[i].x_m);
+            QCOMPARE(view.drawnSteps()[i].y(), steps[i].y_m);
+        }
+        const QString out = beltnav::test::testOutputDir();
+        QString error;
+        QVERIFY(view.exportPng(out + "/floor_plan_path.png", &error));
+        QVERIFY(view.exportSvg(dir_.filePath("plan.svg"), &error));
+        QFile svg(dir_.filePath("plan.svg"));
+        QVERIFY(svg.open(QIODevice::ReadOnly));
+        QVERIFY(svg.readAll().contains("<svg"));
+        // A new walk clears the drawing.
+        p.reset();
+        QCOMPARE(view.drawnSteps().size(), std::size_t(0));
+    }
+
+  private:
+    QTemporaryDir dir_;
+};
+
+QTEST_MAIN(TestFloorPlanView)
+#include "test_floor_plan_view.moc"
