@@ -175,7 +175,7 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
 
     heading_ = line(heading_rect_, kHeading, 1.4, Qt::SolidLine, tr("heading"));
     heading_rect_->axis(QCPAxis::atLeft)->setRange(-180.0, 180.0);
-    heading_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(4);
+    heading_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(3);
     layout->addWidget(plot_, 1);
 
     connect(window_spin_, qOverload<int>(&QSpinBox::valueChanged), this, [this](int) {
@@ -348,10 +348,17 @@ void LivePlots::refresh() {
         // Unwrapped heading: follow its range (whole turns stay continuous).
         bool found = false;
         const QCPRange r = heading_->data()->valueRange(found);
-        if (found)
-            heading_rect_->axis(QCPAxis::atLeft)
-                ->setRange(std::floor(r.lower / 45.0) * 45.0 - 15.0,
-                           std::ceil(r.upper / 45.0) * 45.0 + 15.0);
+        if (found) {
+            // At least 90° tall, on 45° steps, so a straight walk does not zoom into wiggles.
+            double lo = std::floor(r.lower / 45.0) * 45.0;
+            double hi = std::ceil(r.upper / 45.0) * 45.0;
+            if (hi - lo < 90.0) {
+                const double mid = 0.5 * (lo + hi);
+                lo = mid - 45.0;
+                hi = mid + 45.0;
+            }
+            heading_rect_->axis(QCPAxis::atLeft)->setRange(lo - 10.0, hi + 10.0);
+        }
     }
 
     // The batch waiting longest is drawn by this replot; afterReplot closes its latency.
