@@ -345,6 +345,14 @@ void LivePlots::refresh() {
     stats_.points = points;
     {
         applyWindow(latest_s_);
+        // a3D: at least 6-14 m/s², widened to show every peak in the window.
+        bool have_a = false;
+        const QCPRange win = accel_rect_->axis(QCPAxis::atBottom)->range();
+        const QCPRange a = filtered_->data()->valueRange(have_a, QCP::sdBoth, win);
+        if (have_a)
+            accel_rect_->axis(QCPAxis::atLeft)
+                ->setRange(std::min(6.0, std::floor(a.lower) - 0.5),
+                           std::max(14.0, std::ceil(a.upper) + 0.5));
         // Unwrapped heading: follow its range (whole turns stay continuous).
         bool found = false;
         const QCPRange r = heading_->data()->valueRange(found);
