@@ -184,7 +184,8 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
     const auto before = wiz_->capture().poses();
     click(wiz_, "capturePose4");  // +Z: the wizard places the module
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
-    QVERIFY(fast_->module()->runScenario(device::SimScenario::WalkLine));  // someone walks off
+    // Someone tips the module onto its side mid-window.
+    fast_->module()->setPose(device::CalibrationPose::XUp);
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Refused, 20000);
     QVERIFY2(
         wiz_->statusText(CalibrationWizard::kPoses).contains(QStringLiteral("refused: motion")),

@@ -67,12 +67,12 @@ void TestMainWindow::keepsWindowState() {
     {
         app::Workstation ws(app::Workstation::Options{});
         ws.show();
-        ws.window()->resize(1100, 700);
+        ws.window()->resize(1300, 760);
         ws.window()->close();
     }
     app::Workstation again(app::Workstation::Options{});
     again.show();
-    QCOMPARE(again.window()->size(), QSize(1100, 700));
+    QCOMPARE(again.window()->size(), QSize(1300, 760));
     QSettings().clear();
 }
 

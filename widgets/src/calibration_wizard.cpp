@@ -1073,13 +1073,20 @@ void CalibrationWizard::storeOnDevice() {
                           ok ? tr("Stored on the device.")
                              : tr("Storing on the device failed: %1").arg(message),
                           !ok);
+                link_->startStreaming();
             });
     const QByteArray blob = device::deviceBlob(resultFile());
-    if (!link_->storeCalibration(blob))
+    // The firmware writes its flash only while it is not streaming (it nacks Busy otherwise):
+    // stop, store, and stream again once the last chunk is acknowledged. The link queues the
+    // commands, so they reach the module in this order.
+    link_->stopStreaming();
+    if (!link_->storeCalibration(blob)) {
         setStatus(kSave, tr("The calibration does not fit the device (%1 bytes).").arg(blob.size()),
                   true);
-    else
+        link_->startStreaming();
+    } else {
         setStatus(kSave, tr("Storing %1 bytes on the device…").arg(blob.size()));
+    }
 }
 
 void CalibrationWizard::applyCalibration() {
