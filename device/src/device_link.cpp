@@ -32,7 +32,6 @@ DeviceLink::DeviceLink(const DeviceLinkSettings& settings, QObject* parent)
     health_timer_.setInterval(settings_.health_interval_ms);
     connect(&health_timer_, &QTimer::timeout, this, &DeviceLink::onHealthTimer);
     health_timer_.start();
-    samples_.reserve(1 << 16);
     batch_.reserve(256);
 }
 
@@ -68,6 +67,7 @@ void DeviceLink::resetSession() {
     decoder_.reset();
     retired_ = {};
     samples_.clear();
+    first_index_ = 0;
     has_sequence_ = false;
     has_time_ = false;
     time_offset_s_ = 0.0;
@@ -92,6 +92,12 @@ void DeviceLink::onBytes(const QByteArray& bytes) {
                   static_cast<std::size_t>(bytes.size()));
     if (!batch_.empty()) {
         samples_.insert(samples_.end(), batch_.begin(), batch_.end());
+        const std::size_t cap = std::max<std::size_t>(settings_.max_retained_samples, 1);
+        if (samples_.size() > cap) {
+            const std::size_t drop = samples_.size() - cap;
+            samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(drop));
+            first_index_ += drop;
+        }
         emit samplesReceived(batch_);
         batch_.clear();
     }
@@ -195,9 +201,10 @@ void DeviceLink::onState(Transport::State state) {
 }
 
 std::vector<LinkSample> DeviceLink::samplesSince(std::size_t index) const {
-    if (index >= samples_.size())
+    if (index >= sampleCount())
         return {};
-    return std::vector<LinkSample>(samples_.begin() + static_cast<std::ptrdiff_t>(index),
+    const std::size_t from = index > first_index_ ? index - first_index_ : 0;
+    return std::vector<LinkSample>(samples_.begin() + static_cast<std::ptrdiff_t>(from),
                                    samples_.end());
 }
 
@@ -211,7 +218,7 @@ LinkHealth DeviceLink::health() const {
     h.crc_errors = d.crc_errors;
     h.bytes_skipped = d.bytes_skipped;
     h.dropped_frames = d.unknown_types + d.version_mismatches + d.malformed_payloads;
-    h.samples = samples_.size();
+    h.samples = sampleCount();
     h.samples_lost = samples_lost_;
     h.sequence_gaps = sequence_gaps_;
     h.sequence_restarts = sequence_restarts_;

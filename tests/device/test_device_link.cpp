@@ -132,6 +132,36 @@ class TestDeviceLink : public QObject {
         }
     }
 
+    void memoryKeepsTheNewestSamplesOnly() {
+        // A long session must not grow without bound: beyond the cap the oldest samples leave
+        // memory, the counts and the numbering go on.
+        FeedTransport t;
+        DeviceLinkSettings settings;
+        settings.max_retained_samples = 100;
+        DeviceLink link(settings);
+        link.setTransport(&t);
+        t.open();
+        for (std::uint32_t k = 0; k < 1000; k += 50) {
+            std::vector<std::uint8_t> chunk;
+            for (std::uint32_t j = k; j < k + 50; ++j) {
+                const auto f = encode(sampleAt(j));
+                chunk.insert(chunk.end(), f.begin(), f.end());
+            }
+            t.feed(chunk);
+        }
+        QCOMPARE(link.samples().size(), std::size_t{100});
+        QCOMPARE(link.sampleCount(), std::size_t{1000});
+        QCOMPARE(link.firstSampleIndex(), std::size_t{900});
+        QCOMPARE(link.samples().front().sequence, 900u);
+        QCOMPARE(link.samples().back().sequence, 999u);
+        QCOMPARE(link.health().samples, 1000u);
+        const auto tail = link.samplesSince(950);
+        QCOMPARE(tail.size(), std::size_t{50});
+        QCOMPARE(tail.front().sequence, 950u);
+        QCOMPARE(link.samplesSince(10).size(), std::size_t{100});  // dropped ones are skipped
+        QVERIFY(link.samplesSince(1000).empty());
+    }
+
     void samplesSurviveALinkLoss() {
         FeedTransport t;
         DeviceLink link;

@@ -126,7 +126,7 @@ void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
         disconnect(link_, nullptr, this, nullptr);
     link_ = link;
     virtual_ = is_virtual;
-    next_sample_ = link_ ? link_->samples().size() : 0;
+    next_sample_ = link_ ? link_->sampleCount() : 0;
     if (!link_)
         return;
     // Samples before a loss belong before the pause: drain them first.
@@ -520,7 +520,7 @@ void CalibrationWizard::startJob(const Job& job) {
     placeForJob(job);
     // Samples already received were taken before the module moved: skip them.
     if (link_)
-        next_sample_ = link_->samples().size();
+        next_sample_ = link_->sampleCount();
     switch (job.kind) {
         case CaptureKind::Temperature:
             capture_.startTemperature(warmup_minutes_->value() * 60.0);
@@ -685,10 +685,14 @@ void CalibrationWizard::pump() {
     if (!link_)
         return;
     const auto& samples = link_->samples();
-    if (next_sample_ > samples.size())
-        next_sample_ = samples.size();
-    for (; next_sample_ < samples.size(); ++next_sample_) {
-        capture_.addSample(samples[next_sample_]);
+    const std::size_t first = link_->firstSampleIndex();
+    const std::size_t end = link_->sampleCount();
+    if (next_sample_ > end)
+        next_sample_ = end;
+    if (next_sample_ < first)  // older samples already left memory: the capture sees a gap
+        next_sample_ = first;
+    for (; next_sample_ < end; ++next_sample_) {
+        capture_.addSample(samples[next_sample_ - first]);
         if (capture_.finishedCount() != seen_finished_) {
             seen_finished_ = capture_.finishedCount();
             ++next_sample_;

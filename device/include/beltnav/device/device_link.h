@@ -32,6 +32,9 @@ struct DeviceLinkSettings {
     /// Sample period assumed when the device clock restarts (device reset), to splice the
     /// session time line; the measured period is used once known.
     double nominal_period_s = 0.01;
+    /// Samples kept in memory (the oldest are dropped beyond it); 30 min at 200 Hz, about
+    /// 17 MB. A long session goes to disk through the recorder; views keep their own windows.
+    std::size_t max_retained_samples = 360000;
 };
 
 /// One decoded sample with its provenance.
@@ -93,9 +96,15 @@ class DeviceLink : public QObject {
     /// Sends a message at once without waiting for an answer (simulator commands).
     bool sendFrame(const Message& message);
 
-    /// All samples of the session, in arrival order. Pull with samplesSince() on a UI timer.
-    const std::vector<LinkSample>& samples() const { return samples_; }
-    /// Samples [index, end); index is typically the previous size.
+    /// The retained samples, in arrival order: the last max_retained_samples of the session.
+    /// samples()[i] is the session's sample number firstSampleIndex() + i.
+    const std::deque<LinkSample>& samples() const { return samples_; }
+    /// Session sample number of samples().front() (samples dropped from memory before it).
+    std::size_t firstSampleIndex() const { return first_index_; }
+    /// Samples received in the session (retained or not): one past the newest sample number.
+    std::size_t sampleCount() const { return first_index_ + samples_.size(); }
+    /// Retained samples numbered [index, sampleCount()); index is typically the previous
+    /// sampleCount(). Samples already dropped from memory are skipped.
     std::vector<LinkSample> samplesSince(std::size_t index) const;
     std::optional<DeviceInfo> deviceInfo() const { return device_info_; }
     LinkHealth health() const;
@@ -156,7 +165,8 @@ class DeviceLink : public QObject {
 
     // Counters from decoders retired at link losses (the decoder restarts per connection).
     FrameDecoderDiagnostics retired_;
-    std::vector<LinkSample> samples_;
+    std::deque<LinkSample> samples_;
+    std::size_t first_index_ = 0;
     std::vector<LinkSample> batch_;
     // Sequence and device time tracking over the whole session.
     bool has_sequence_ = false;
