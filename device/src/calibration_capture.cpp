@@ -527,9 +527,11 @@ CalibrationSolution CalibrationCapture::solve(const core::Calibration& previous)
         out.verdict_reason = join(warnings);
     } else {
         out.verdict = Verdict::Pass;
-        out.verdict_reason = format(
-            "poses fit to %.2f mg RMS, rates to %.3f °/s RMS, temperature model over %.1f °C",
-            out.six_pose.rms_residual_mg, out.rate_table.rms_residual_dps);
+        // format() takes two numbers: one call per pair, never a conversion without its value.
+        out.verdict_reason = format("poses fit to %.2f mg RMS, rates to %.3f °/s RMS",
+                                    out.six_pose.rms_residual_mg, out.rate_table.rms_residual_dps);
+        out.verdict_reason += format(", temperature model over %.1f °C",
+                                     cal.temperature_max_degc - cal.temperature_min_degc);
         out.verdict_reason +=
             format(" (%.1f–%.1f °C)", cal.temperature_min_degc, cal.temperature_max_degc);
     }
