@@ -88,9 +88,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
             installWalkPage(window_.get(), link_.get(), this, calibration_, options_.replay);
         // After the window state is restored (it brings back the last page).
         if (options_.page == QLatin1String("walk"))
-            QTimer::singleShot(0, walk, [this, walk] {
-                window_->showPage(window_->pages()->indexOf(walk));
-            });
+            QTimer::singleShot(
+                0, walk, [this, walk] { window_->showPage(window_->pages()->indexOf(walk)); });
     }
     // END walk page
 
