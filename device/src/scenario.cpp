@@ -2,13 +2,14 @@
 #include "beltnav/device/scenario.h"
 
 #include <Eigen/Geometry>
-#include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
+
+#include "beltnav/device/json_file.h"
 
 namespace beltnav::device {
 
@@ -525,28 +526,12 @@ bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
 }
 
 bool loadScenario(const QString& path, Scenario& scenario, QString* error) {
-    QFile file(path);
-    if (!file.open(QIODevice::ReadOnly)) {
-        setError(error, file.errorString());
-        return false;
-    }
-    QJsonParseError parse_error;
-    const QJsonDocument doc = QJsonDocument::fromJson(file.readAll(), &parse_error);
-    if (!doc.isObject()) {
-        setError(error, parse_error.errorString());
-        return false;
-    }
-    return fromJson(doc.object(), scenario, error);
+    QJsonObject object;
+    return readJsonObjectFile(path, object, error) && fromJson(object, scenario, error);
 }
 
 bool saveScenario(const Scenario& scenario, const QString& path, QString* error) {
-    QFile file(path);
-    if (!file.open(QIODevice::WriteOnly | QIODevice::Truncate)) {
-        setError(error, file.errorString());
-        return false;
-    }
-    file.write(QJsonDocument(toJson(scenario)).toJson(QJsonDocument::Indented));
-    return true;
+    return writeJsonObjectFile(path, toJson(scenario), error);
 }
 
 // ---- simulator -----------------------------------------------------------------------------

@@ -2,8 +2,9 @@
 #include "beltnav/device/truth.h"
 
 #include <Eigen/LU>
-#include <QFile>
 #include <QJsonDocument>
+
+#include "beltnav/device/json_file.h"
 
 namespace beltnav::device {
 
@@ -268,28 +269,12 @@ bool fromJson(const QJsonObject& o, Truth& truth, QString* error) {
 }
 
 bool saveTruth(const Truth& truth, const QString& path, QString* error) {
-    QFile file(path);
-    if (!file.open(QIODevice::WriteOnly | QIODevice::Truncate)) {
-        setError(error, file.errorString());
-        return false;
-    }
-    file.write(QJsonDocument(toJson(truth)).toJson(QJsonDocument::Indented));
-    return true;
+    return writeJsonObjectFile(path, toJson(truth), error);
 }
 
 bool loadTruth(const QString& path, Truth& truth, QString* error) {
-    QFile file(path);
-    if (!file.open(QIODevice::ReadOnly)) {
-        setError(error, file.errorString());
-        return false;
-    }
-    QJsonParseError parse_error;
-    const QJsonDocument doc = QJsonDocument::fromJson(file.readAll(), &parse_error);
-    if (!doc.isObject()) {
-        setError(error, parse_error.errorString());
-        return false;
-    }
-    return fromJson(doc.object(), truth, error);
+    QJsonObject object;
+    return readJsonObjectFile(path, object, error) && fromJson(object, truth, error);
 }
 
 core::ImuSample calibrateWithTruth(const core::RawSample& raw, const ImuErrors& errors) {
