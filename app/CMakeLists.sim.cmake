@@ -3,6 +3,7 @@ add_executable(beltnav-sim sim_main.cpp)
 target_link_libraries(beltnav-sim PRIVATE beltnav::device)
 target_compile_definitions(beltnav-sim PRIVATE BELTNAV_VERSION="${PROJECT_VERSION}")
 beltnav_target_defaults(beltnav-sim)
+install(TARGETS beltnav-sim RUNTIME DESTINATION bin)
 
 # tests/ is added after app/, so device_sim_pty does not exist yet here: the test learns the
 # program's path (and depends on it) at the end of the top-level directory instead.

@@ -19,6 +19,7 @@ if(TARGET beltnav::widgets)
     add_executable(beltnav main.cpp)
     target_link_libraries(beltnav PRIVATE beltnav::app)
     beltnav_target_defaults(beltnav)
+    install(TARGETS beltnav RUNTIME DESTINATION bin)
 endif()
 
 include(CMakeLists.sim.cmake OPTIONAL)
