@@ -24,3 +24,4 @@ endif()
 
 include(CMakeLists.sim.cmake OPTIONAL)
 include(CMakeLists.cli.cmake OPTIONAL)
+include("${PROJECT_SOURCE_DIR}/resources/CMakeLists.examples.cmake" OPTIONAL)
