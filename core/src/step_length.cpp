@@ -32,20 +32,38 @@ double StepLengthModel::gain(double step_period_s) const {
     return std::max(0.0, settings_.k + settings_.k_per_hz * (f - settings_.reference_frequency_hz));
 }
 
-double StepLengthModel::length_m(const StepEvent& step, double step_period_s) const {
-    return gain(step_period_s) * amplitudeTerm(step);
+double StepLengthModel::endFactor(const StepEvent& step, double step_period_s) const {
+    return !(step_period_s > 0.0) || step.flushed ? settings_.walk_end_fraction : 1.0;
 }
+
+double StepLengthModel::length_m(const StepEvent& step, double step_period_s) const {
+    return gain(step_period_s) * amplitudeTerm(step) * endFactor(step, step_period_s);
+}
+
+namespace {
+
+// A fit's walk is one walk: its first step has no period, as at run time.
+double periodInWalk(const KnownDistanceWalk& w, std::size_t i) {
+    return i == 0 ? kNaN : w.steps[i].t_s - w.steps[i - 1].t_s;
+}
+
+}  // namespace
 
 double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent) {
     StepLengthSettings s;
     s.exponent = exponent;
-    const StepLengthModel unit(s);
+    return fitK(walks, s);
+}
+
+double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSettings& model) {
+    const StepLengthModel unit(model);
     double ss = 0.0;
     double sd = 0.0;
     for (const auto& w : walks) {
         double sum_r = 0.0;
-        for (const auto& st : w.steps)
-            sum_r += unit.amplitudeTerm(st);
+        for (std::size_t i = 0; i < w.steps.size(); ++i)
+            sum_r +=
+                unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], periodInWalk(w, i));
         ss += sum_r * sum_r;
         sd += sum_r * w.distance_m;
     }
@@ -100,8 +118,8 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         double a = 0.0;
         double b = 0.0;
         for (std::size_t i = 0; i < w.steps.size(); ++i) {
-            const double period = i == 0 ? kNaN : w.steps[i].t_s - w.steps[i - 1].t_s;
-            const double r = unit.amplitudeTerm(w.steps[i]);
+            const double period = periodInWalk(w, i);
+            const double r = unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], period);
             const double f = effectiveFrequency(fit.settings, period);
             a += r;
             b += (f - fit.settings.reference_frequency_hz) * r;

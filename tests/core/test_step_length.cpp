@@ -18,8 +18,11 @@ core::StepEvent step(double t_s, double range_mps2) {
     return e;
 }
 
+constexpr double kEnd = 0.8;  // StepLengthSettings::walk_end_fraction's default
+
 // A walk of n steps at frequency f with random peak-to-peak ranges, its distance made by
-// the model K(f) = k_true + slope·(f − 1.8) with p = 1/4 (first step: K at 1.8 Hz).
+// the model K(f) = k_true + slope·(f − 1.8) with p = 1/4 (first step: K at 1.8 Hz, and the
+// walk-end fraction; the last step is not flushed, so it counts in full).
 core::KnownDistanceWalk walkAt(double f_hz, int n, double k_true, double slope, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> range(1.5, 6.0);
@@ -27,7 +30,7 @@ core::KnownDistanceWalk walkAt(double f_hz, int n, double k_true, double slope, 
     for (int i = 0; i < n; ++i) {
         const double r = range(rng);
         w.steps.push_back(step(i / f_hz, r));
-        const double k = i == 0 ? k_true : k_true + slope * (f_hz - 1.8);
+        const double k = i == 0 ? kEnd * k_true : k_true + slope * (f_hz - 1.8);
         w.distance_m += k * std::pow(r, 0.25);
     }
     return w;
@@ -53,7 +56,16 @@ void TestStepLength::weinbergClosedForm() {
     e.a_max_mps2 = 12.0;
     e.a_min_mps2 = 8.0;
     BELTNAV_COMPARE_NEAR(m.length_m(e, 0.55), 0.475 * std::sqrt(2.0), 1e-12);
-    BELTNAV_COMPARE_NEAR(m.length_m(e, core::kNaN), 0.475 * std::sqrt(2.0), 1e-12);
+    // A walk's first step (no period) and its flushed last step are the walk-end fraction.
+    QCOMPARE(m.settings().walk_end_fraction, kEnd);
+    BELTNAV_COMPARE_NEAR(m.length_m(e, core::kNaN), kEnd * 0.475 * std::sqrt(2.0), 1e-12);
+    e.flushed = true;
+    BELTNAV_COMPARE_NEAR(m.length_m(e, 0.55), kEnd * 0.475 * std::sqrt(2.0), 1e-12);
+    e.flushed = false;
+    core::StepLengthSettings paper;
+    paper.walk_end_fraction = 1.0;
+    BELTNAV_COMPARE_NEAR(core::StepLengthModel(paper).length_m(e, core::kNaN),
+                         0.475 * std::sqrt(2.0), 1e-12);
     core::StepLengthSettings s;
     s.k = 0.5;
     s.exponent = 0.5;  // the printed square root
@@ -81,11 +93,22 @@ void TestStepLength::gainRules() {
 void TestStepLength::fitKClosedForm() {
     // Walk 1: Σr = 2 (two steps of range 1), 1.1 m; walk 2: Σr = 4, 1.9 m.
     // K = (2·1.1 + 4·1.9) / (2² + 4²) = 9.8 / 20.
+    // The paper's model (every step alike).
     core::KnownDistanceWalk a{{step(0.0, 1.0), step(0.5, 1.0)}, 1.1};
     core::KnownDistanceWalk b{{step(0.0, 1.0), step(0.5, 1.0), step(1.0, 1.0), step(1.5, 1.0)},
                               1.9};
-    BELTNAV_COMPARE_NEAR(core::fitK({a, b}), 0.49, 1e-12);
-    QVERIFY(std::isnan(core::fitK({})));
+    core::StepLengthSettings paper;
+    paper.walk_end_fraction = 1.0;
+    BELTNAV_COMPARE_NEAR(core::fitK({a, b}, paper), 0.49, 1e-12);
+    QVERIFY(std::isnan(core::fitK({}, paper)));
+    // With walk ends: each walk's first step and its flushed last step count 0.8, so
+    // Σr = 1.6 and 3.6: K = (1.6·1.1 + 3.6·1.9) / (1.6² + 3.6²) = 8.6 / 15.52.
+    a.steps.back().flushed = true;
+    b.steps.back().flushed = true;
+    BELTNAV_COMPARE_NEAR(core::fitK({a, b}), 8.6 / 15.52, 1e-12);
+    // A flushed step in the middle of a fit's walk (a stop and a restart) is a walk end too.
+    b.steps[1].flushed = true;
+    BELTNAV_COMPARE_NEAR(core::fitK({b}), 1.9 * 3.4 / (3.4 * 3.4), 1e-12);
 }
 
 void TestStepLength::fitKRecoversTrueK() {
@@ -114,7 +137,7 @@ void TestStepLength::adaptiveFitRecoversSlope() {
     // walk was made with: replace it by a zero-range step, which has no length either way.
     for (auto& w : walks) {
         const auto& s0 = w.steps[0];
-        w.distance_m -= k18 * std::pow(s0.a_max_mps2 - s0.a_min_mps2, 0.25);
+        w.distance_m -= kEnd * k18 * std::pow(s0.a_max_mps2 - s0.a_min_mps2, 0.25);
         w.steps[0] = step(s0.t_s, 0.0);
     }
     const core::StepLengthFit fit = core::fitStepLength(walks);

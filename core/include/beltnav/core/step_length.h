@@ -26,6 +26,15 @@ struct StepLengthSettings {
     /// period (a pause, a missed step) must not produce an absurd K.
     double min_frequency_hz = 0.5;
     double max_frequency_hz = 3.5;
+    /// Length of a walk's first step (step period NaN) and last step (StepEvent::flushed, the
+    /// detector's end-of-walk stop) relative to what the amplitude gives. Weinberg's relation
+    /// holds for steady steps; gait initiation starts from rest and termination stops at the
+    /// top of the vault, and their a_max − a_min says "a normal step" (the fourth root hardly
+    /// moves) while the steps are about a fifth shorter (gait-initiation and -termination
+    /// studies: first and last steps 0.7-0.9 of steady). Uncorrected, a K fitted on one short
+    /// walk absorbs that per-walk excess and every longer walk comes out short
+    /// (docs/accuracy.md, Table 5). 1 = the paper's model, every step alike.
+    double walk_end_fraction = 0.8;
 };
 
 class StepLengthModel {
@@ -33,8 +42,11 @@ class StepLengthModel {
     explicit StepLengthModel(const StepLengthSettings& settings = {});
 
     /// Length (m) of `step`; `step_period_s` is the time since the previous step
-    /// (NaN for the first step of a walk).
+    /// (NaN for the first step of a walk). A walk's first and last (flushed) step are
+    /// scaled by walk_end_fraction.
     double length_m(const StepEvent& step, double step_period_s) const;
+    /// walk_end_fraction for a walk's first step (period NaN) or last (flushed) step, else 1.
+    double endFactor(const StepEvent& step, double step_period_s) const;
     /// K(f) for a step period (s), following the rules above; never negative.
     double gain(double step_period_s) const;
     /// (a_max − a_min)^p, the part of the model that does not depend on K.
@@ -52,8 +64,12 @@ struct KnownDistanceWalk {
     double distance_m = 0.0;
 };
 
-/// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i r_i − D_w)² with
-/// r_i = (a_max − a_min)^p, so K = Σ S_w·D_w / Σ S_w². Returns NaN when no walk has steps.
+/// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i e_i·r_i − D_w)² with
+/// r_i = (a_max − a_min)^p and e_i the walk-end factor (walk_end_fraction for a walk's first
+/// step and its flushed last step, as length_m() applies it at run time), so
+/// K = Σ S_w·D_w / Σ S_w². Returns NaN when no walk has steps.
+double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSettings& model);
+/// The same with the default model and exponent `exponent`.
 double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent = 0.25);
 
 /// Result of fitStepLength().
