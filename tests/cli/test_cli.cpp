@@ -8,8 +8,13 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "beltnav/device/calibration_capture.h"
 #include "beltnav/device/calibration_file.h"
+#include "beltnav/device/frame_decoder.h"
+#include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/recording.h"
 #include "beltnav/device/truth.h"
+#include "beltnav/device/virtual_module.h"
 #include "test_support.h"
 
 using namespace beltnav;
@@ -57,6 +62,7 @@ class TestCli : public QObject {
     void lineWalkMatchesTruth();
     void realCsvWalk();
     void calibrationSession();
+    void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
     void badInputsFailClearly();
 
@@ -218,6 +224,108 @@ void TestCli::calibrationSession() {
     const core::Vec3 gb_got = got.gyro_temperature.at(got.tauDegc(t));
     const core::Vec3 gb_want = want.gyro_temperature.at(want.tauDegc(t));
     BELTNAV_COMPARE_NEAR((gb_got - gb_want).norm() * core::kRadToDeg, 0.0, 0.05);
+}
+
+// A whole calibration session of the virtual module, recorded as the workstation records it:
+// a 5-minute warm-up (22 -> 35 degC) still, the six poses, a rest and the wizard's rate-table
+// plateaus (+-90 deg/s about each axis pointing up). calibrate must recover the module's true
+// calibration to the GUI wizard's tolerances (tests/device/test_calibration_capture.cpp).
+void TestCli::calibrationSessionWithRateTable() {
+    device::VirtualModule module;
+    const core::Calibration truth = module.trueCalibration();
+    device::RecordingWriterSettings ws;
+    ws.sync_to_disk = false;
+    device::RecordingWriter writer(ws);
+    device::RecordingHeader header;
+    header.software = QStringLiteral("test_cli");
+    header.sample_rate_hz = 100.0;
+    header.device = module.deviceInfo();
+    QString err;
+    QVERIFY2(writer.open(path("session.bnrec"), header, &err), qPrintable(err));
+    int samples = 0;
+    device::FrameDecoder decoder([&](const device::Frame& f) {
+        if (const auto sf = device::parseSample(f)) {
+            writer.appendMessage(device::Message{*sf});
+            ++samples;
+        }
+    });
+    std::uint8_t buf[device::kMaxFrameBytes];
+    module.receive(buf,
+                   device::FrameEncoder().encode(device::Message{device::StartStreaming{}}, buf));
+    module.takeOutput();
+    double t_s = 0.0;
+    const auto hold = [&](double seconds) {
+        const double end = t_s + seconds;
+        while (t_s < end - 1e-9) {
+            t_s += 0.01;
+            module.advance(t_s);
+            const auto bytes = module.takeOutput();
+            decoder.feed(bytes.data(), bytes.size());
+        }
+    };
+    using P = device::CalibrationPose;
+    module.setPose(P::ZUp);
+    module.startWarmup(22.0, 35.0, 30.0);
+    hold(300.0);
+    for (const P p : {P::XUp, P::XDown, P::YUp, P::YDown, P::ZUp, P::ZDown}) {
+        module.setPose(p);
+        hold(8.0);
+    }
+    module.setPose(P::ZUp);
+    hold(10.0);
+    for (const auto& step : device::defaultRateSteps()) {
+        module.setRateTable(static_cast<P>(static_cast<int>(step.axis)), step.rate_dps);
+        hold(8.0);
+    }
+    module.setPose(P::ZUp);
+    hold(3.0);
+    writer.close();
+    QVERIFY(samples > 40000);
+
+    const Run c = cli({QStringLiteral("calibrate"), path("session.bnrec"), QStringLiteral("--out"),
+                       path("session.cal.json")});
+    QVERIFY2(c.code == 0, c.err.constData());
+    const QJsonObject summary = json(c.out);
+    QVERIFY2(summary.value(QStringLiteral("rate_table")).toBool(), c.out.constData());
+    QCOMPARE(summary.value(QStringLiteral("plateaus")).toInt(), 6);
+    const auto file = device::readCalibrationFile(path("session.cal.json"), &err);
+    QVERIFY2(file, qPrintable(err));
+    QVERIFY2(file->quality.verdict == QStringLiteral("pass"), qPrintable(file->quality.reason));
+    QVERIFY(file->quality.temperature_calibrated);
+    QCOMPARE(file->device_serial, module.deviceInfo().serial_number);
+    const core::Calibration& got = file->calibration;
+
+    const double inv_a_err =
+        (got.accel_inv_a - truth.accel_inv_a).norm() / truth.accel_inv_a.norm();
+    // Total accelerometer bias at the operating temperature the poses saw (warmed up).
+    const double t_op = 35.0;
+    const core::Vec3 b_got = got.accel_bias_mps2 + got.accel_temperature.at(got.tauDegc(t_op));
+    const core::Vec3 b_want =
+        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
+    const double b_err_mg = (b_got - b_want).norm() / core::kStandardGravity_mps2 * 1000.0;
+    double worst_scale = 0.0;
+    for (int i = 0; i < 3; ++i)
+        worst_scale =
+            std::max(worst_scale, std::abs(got.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1.0));
+    double worst_dps = 0.0;
+    for (int k = 0; k <= 20; ++k) {
+        const double t = got.temperature_min_degc +
+                         (got.temperature_max_degc - got.temperature_min_degc) * k / 20.0;
+        const core::Vec3 est = got.gyro_temperature.at(got.tauDegc(t));
+        const core::Vec3 tru = truth.gyro_temperature.at(t - truth.temperature_ref_degc);
+        worst_dps = std::max(worst_dps, (est - tru).cwiseAbs().maxCoeff() * core::kRadToDeg);
+    }
+    qInfo(
+        "calibrate session: A^-1 rel %.2e, b %.3f mg, gyro scale %.4f %%, temperature bias "
+        "%.4f deg/s over %.1f..%.1f degC",
+        inv_a_err, b_err_mg, worst_scale * 100.0, worst_dps, got.temperature_min_degc,
+        got.temperature_max_degc);
+    QVERIFY2(got.temperature_max_degc - got.temperature_min_degc > 10.0,
+             qPrintable(QString::number(got.temperature_max_degc - got.temperature_min_degc)));
+    QVERIFY(inv_a_err < 1e-3);
+    QVERIFY(b_err_mg < 2.0);
+    QVERIFY(worst_scale < 0.002);
+    QVERIFY(worst_dps < 0.05);
 }
 
 void TestCli::badInputsFailClearly_data() {
