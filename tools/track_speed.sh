@@ -3,7 +3,10 @@
 #  1. a 1-hour 100 Hz beltnav recording (simulated walking, rectangle laps): the whole
 #     `track` process, best of 5, beside bench/accuracy/plain_track.py on the same samples as CSV;
 #  2. an 8-hour 200 Hz recording streamed at full speed: wall time, max RSS, sample and step
-#     counters against the recording and the truth.
+#     counters against the recording and the truth;
+#  3. the same recording through the workstation's replay chain (ReplayTransport at full speed
+#     into DeviceLink into LiveProcessor: `beltnav-accuracy replay-scale`), with the resident
+#     memory and the link's counters every 30 min of replay time.
 #   tools/track_speed.sh BUILD_DIR
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -70,6 +73,9 @@ print(r["input"]["samples"], r["input"]["reader"]["sample_frames"], r["step_coun
 PY
 )
 read -r e_samples e_frames e_steps e_true e_dist e_tdist e_crc e_bytes <<< "$eight"
+"$build/app/beltnav-accuracy" replay-scale "$work/eight.bnrec" "$work/eight.truth.json" \
+    > "$work/replay.md" ||
+    echo "**replay-scale: a counter did not match the file (exit $?)**" >> "$work/replay.md"
 
 cat <<MD
 ## Speed and scale (tools/track_speed.sh)
@@ -94,4 +100,15 @@ frames in the file, $e_crc CRC errors. The plain reference is the paper's algori
 Python with none of beltnav's engineering (no mounting detection, ZARU or calibration, fixed
 thresholds): it shows what the compiled, streaming pipeline buys in time, and what the
 engineering buys in counting (its step count above).
+
+### The 8-hour session through replay (\`beltnav-accuracy replay-scale\`)
+
+The same 8-hour 200 Hz recording replayed as the workstation replays one
+(\`LiveProcessor::startReplay\`: \`ReplayTransport\` at full speed, streaming the file, into a
+\`DeviceLink\` that keeps the newest 30 min of samples, into the live pipeline with its bounded
+view rings). A row every 30 min of replay time: the process's resident memory
+(\`/proc/self/status\` VmRSS) and the link's counters; "processed" is the live processor's
+sample count.
+
+$(cat "$work/replay.md")
 MD

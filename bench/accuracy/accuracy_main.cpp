@@ -1,8 +1,14 @@
 // beltnav-accuracy: the paper's experiments (Tables 2-5) on virtual walkers, the speed-adaptive
 // step length, and the real mobgap walkers, written as docs/accuracy.md. Seeds are fixed, so
 // `tools/accuracy.sh` regenerates the same document on the same platform.
+//   beltnav-accuracy [OUT.md]                       the document
+//   beltnav-accuracy --steps line|rectangle [SEED]  per-step estimated vs true lengths
+//   beltnav-accuracy replay-scale RECORDING [TRUTH] the workstation's replay chain at full
+//                                                   speed: memory and counters every 30 min
 #include <Eigen/Geometry>
+#include <QCoreApplication>
 #include <QDir>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
@@ -20,6 +26,9 @@
 #include "beltnav/core/pipeline.h"
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/csv_io.h"
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/truth.h"
 
@@ -231,6 +240,216 @@ BoutSteps boutSteps(const std::vector<core::PdrStep>& steps, const Bout& b) {
     return bs;
 }
 
+// Per-step breakdown of one walk: where the estimated distance departs from the truth.
+int dumpSteps(const device::Scenario& sc, const core::StepLengthSettings& sl) {
+    const Sim s = simulate(sc);
+    const auto est = track(s.samples, sl);
+    std::vector<double> r, d;
+    for (const auto& t : s.truth.steps)
+        r.push_back(t.t_s);
+    for (const auto& e : est)
+        d.push_back(e.event.t_s);
+    const auto m = core::matchSteps(r, d, kToleranceS);
+    std::printf("i true_t est_t true_len est_len ratio amax amin range dpsi_deg kind\n");
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const int j = m.match_of_detection[i];
+        if (j < 0) {
+            std::printf("%zu unmatched %.3f %.4f %.3f %.3f %d\n", i, est[i].event.t_s,
+                        est[i].length_m, est[i].event.a_max_mps2, est[i].event.a_min_mps2,
+                        est[i].event.flushed ? 1 : 0);
+            continue;
+        }
+        const auto& t = s.truth.steps[static_cast<std::size_t>(j)];
+        const double prev_h =
+            j > 0 ? s.truth.steps[static_cast<std::size_t>(j - 1)].heading_rad : t.heading_rad;
+        const double dpsi = core::wrapAngle_rad(t.heading_rad - prev_h) * core::kRadToDeg;
+        const char* kind = j == 0                                            ? "first"
+                           : j + 1 == static_cast<int>(s.truth.steps.size()) ? "last"
+                           : std::abs(dpsi) > 1.0                            ? "turn"
+                                                                             : "straight";
+        std::printf("%zu %.3f %.3f %.4f %.4f %.4f %.3f %.3f %.3f %.1f %s\n", i, t.t_s,
+                    est[i].event.t_s, t.length_m, est[i].length_m, est[i].length_m / t.length_m,
+                    est[i].event.a_max_mps2, est[i].event.a_min_mps2,
+                    est[i].event.a_max_mps2 - est[i].event.a_min_mps2, dpsi, kind);
+    }
+    for (const auto& t : s.truth.steps)
+        if (t.index < 2 || t.index + 2 > static_cast<int>(s.truth.steps.size()))
+            std::printf("true %d %.3f %.4f\n", t.index, t.t_s, t.length_m);
+    std::printf("distance est %.4f true %.4f\n", distanceOf(est), s.truth.distance_m);
+    return 0;
+}
+
+// Estimated minus true step length summed by kind of step (see the Table 5 note).
+struct Breakdown {
+    double ends = 0.0, near_ends = 0.0, turns = 0.0, straight = 0.0, unmatched = 0.0;
+    int n_ends = 0, n_near = 0, n_turns = 0, n_straight = 0;
+    double total() const { return ends + near_ends + turns + straight + unmatched; }
+};
+Breakdown breakdown(const std::vector<core::PdrStep>& est, const device::Truth& truth) {
+    Breakdown b;
+    std::vector<double> r, d;
+    for (const auto& t : truth.steps)
+        r.push_back(t.t_s);
+    for (const auto& e : est)
+        d.push_back(e.event.t_s);
+    const auto m = core::matchSteps(r, d, kToleranceS);
+    const int n = static_cast<int>(truth.steps.size());
+    std::vector<bool> matched(truth.steps.size(), false);
+    for (std::size_t i = 0; i < est.size(); ++i) {
+        const int j = m.match_of_detection[i];
+        if (j < 0) {
+            b.unmatched += est[i].length_m;
+            continue;
+        }
+        matched[static_cast<std::size_t>(j)] = true;
+        const auto& t = truth.steps[static_cast<std::size_t>(j)];
+        const double e = est[i].length_m - t.length_m;
+        const auto heading = [&](int k) {
+            return truth.steps[static_cast<std::size_t>(std::clamp(k, 0, n - 1))].heading_rad;
+        };
+        const bool turn =
+            std::abs(core::wrapAngle_rad(heading(j) - heading(j - 1))) > core::kDegToRad ||
+            std::abs(core::wrapAngle_rad(heading(j + 1) - heading(j))) > core::kDegToRad;
+        if (j == 0 || j == n - 1) {
+            b.ends += e;
+            ++b.n_ends;
+        } else if (j == 1 || j == n - 2) {
+            b.near_ends += e;
+            ++b.n_near;
+        } else if (turn) {
+            b.turns += e;
+            ++b.n_turns;
+        } else {
+            b.straight += e;
+            ++b.n_straight;
+        }
+    }
+    for (std::size_t j = 0; j < matched.size(); ++j)
+        if (!matched[j])
+            b.unmatched -= truth.steps[j].length_m;
+    return b;
+}
+
+// ---- replay at scale ---------------------------------------------------------------------
+
+// A field of /proc/self/status ("VmRSS:   12345 kB") in KiB; 0 where there is no procfs.
+long procStatusKib(const char* field) {
+    QFile f(QStringLiteral("/proc/self/status"));
+    if (!f.open(QIODevice::ReadOnly))
+        return 0;
+    const QByteArray key = QByteArray(field) + ':';
+    for (const QByteArray& l : f.readAll().split('\n'))
+        if (l.startsWith(key))
+            return l.mid(key.size()).trimmed().split(' ').front().toLong();
+    return 0;
+}
+long vmRssKib() {
+    return procStatusKib("VmRSS");
+}
+
+// A recording replayed as the workstation replays it (LiveProcessor::startReplay: a
+// ReplayTransport at full speed into a DeviceLink into the live pipeline), with the process's
+// resident memory and the link's counters every `every_s` of replay time, as Markdown.
+int replayScale(const QString& path, const QString& truth_path, double every_s) {
+    int argc = 1;
+    char name[] = "beltnav-accuracy";
+    char* argv[] = {name, nullptr};
+    QCoreApplication app(argc, argv);
+    const long rss_start = vmRssKib();
+    device::LiveProcessor lp;
+    QElapsedTimer wall;
+    wall.start();
+    QString error;
+    if (!lp.startReplay(path, 0.0, &error)) {
+        std::fprintf(stderr, "beltnav-accuracy: %s\n", qPrintable(error));
+        return 1;
+    }
+    const double open_s = static_cast<double>(wall.nsecsElapsed()) * 1e-9;
+    const long rss_open = vmRssKib();
+    const device::ReplayTransport* rt = lp.replayTransport();
+    const std::size_t frames = rt->frameCount();
+    const std::uint64_t sample_frames = rt->readDiagnostics().sample_frames;
+    const double duration = rt->duration_s();
+    std::string rows;
+    double next_mark = 0.0;
+    const auto row = [&](double position_s) {
+        const device::LinkHealth h = lp.replayLink()->health();
+        const device::LiveProcessorDiagnostics d = lp.diagnostics();
+        rows += fmt(
+            "| %.1f | %.1f | %.1f | %llu | %llu | %llu | %llu | %llu | %zu | %llu | %llu "
+            "|\n",
+            position_s / 3600.0, static_cast<double>(wall.nsecsElapsed()) * 1e-9,
+            static_cast<double>(vmRssKib()) / 1024.0, static_cast<unsigned long long>(h.samples),
+            static_cast<unsigned long long>(h.frames_ok),
+            static_cast<unsigned long long>(h.crc_errors),
+            static_cast<unsigned long long>(h.sequence_gaps),
+            static_cast<unsigned long long>(h.samples_lost), lp.replayLink()->samples().size(),
+            static_cast<unsigned long long>(d.samples), static_cast<unsigned long long>(d.steps));
+    };
+    // Sampled after the batch is processed: the link decodes and the processor runs
+    // synchronously inside the transport's bytesReceived, before progress is emitted.
+    QObject::connect(&lp, &device::LiveProcessor::replayProgress, [&](double pos, double) {
+        if (pos >= next_mark) {
+            row(pos);
+            next_mark += every_s;
+        }
+    });
+    bool done = false;
+    QObject::connect(&lp, &device::LiveProcessor::replayFinished, [&] {
+        done = true;
+        app.quit();
+    });
+    app.exec();
+    const double total_s = static_cast<double>(wall.nsecsElapsed()) * 1e-9;
+    if (!done) {
+        std::fprintf(stderr, "beltnav-accuracy: the replay did not finish\n");
+        return 1;
+    }
+    row(duration);
+    const long hwm = procStatusKib("VmHWM");
+    const device::LinkHealth h = lp.replayLink()->health();
+    const device::LiveProcessorDiagnostics d = lp.diagnostics();
+    int true_steps = -1;
+    if (!truth_path.isEmpty()) {
+        device::Truth t;
+        if (device::loadTruth(truth_path, t))
+            true_steps = static_cast<int>(t.steps.size());
+    }
+    std::string md;
+    md +=
+        fmt("| replay time (h) | wall (s) | VmRSS (MiB) | link samples | frames ok | CRC "
+            "errors | sequence gaps | samples lost | retained by the link | processed | "
+            "steps |\n");
+    md += "|---|---|---|---|---|---|---|---|---|---|---|\n" + rows;
+    md += fmt(
+        "\nRecording: %zu frames, %llu of them samples, %.2f h of device time. VmRSS %.0f "
+        "MiB before the replay, %.0f MiB once the recording is open (%.2f s). The whole "
+        "replay took %.1f s (%.0f samples/s). At the end: %llu samples delivered by the "
+        "link of %llu sample frames in the file, %llu processed, %llu CRC errors, %llu "
+        "sequence gaps (%llu samples lost), %llu restarts; %llu steps",
+        frames, static_cast<unsigned long long>(sample_frames), duration / 3600.0,
+        static_cast<double>(rss_start) / 1024.0, static_cast<double>(rss_open) / 1024.0, open_s,
+        total_s, static_cast<double>(h.samples) / total_s,
+        static_cast<unsigned long long>(h.samples), static_cast<unsigned long long>(sample_frames),
+        static_cast<unsigned long long>(d.samples), static_cast<unsigned long long>(h.crc_errors),
+        static_cast<unsigned long long>(h.sequence_gaps),
+        static_cast<unsigned long long>(h.samples_lost),
+        static_cast<unsigned long long>(h.sequence_restarts),
+        static_cast<unsigned long long>(d.steps));
+    md += true_steps >= 0 ? fmt(" of %d true", true_steps) : std::string();
+    md +=
+        fmt(". Peak VmRSS of the process (VmHWM) %.0f MiB. What the chain keeps per step "
+            "for the whole session (the pipeline's step record and path point, %zu + %zu "
+            "bytes; the walk page exports them) is the only growth once the link holds its "
+            "%zu samples.\n",
+            static_cast<double>(hwm) / 1024.0, sizeof(core::PdrStep), sizeof(core::PathPoint),
+            device::DeviceLinkSettings{}.max_retained_samples);
+    std::fputs(md.c_str(), stdout);
+    const bool ok = h.samples == sample_frames && d.samples == sample_frames &&
+                    h.sequence_gaps == 0 && h.crc_errors == 0;
+    return ok ? 0 : 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -238,7 +457,19 @@ int main(int argc, char** argv) {
         argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("accuracy.md");
     std::string md;
     const auto line = [&](const std::string& s) { md += s + "\n"; };
+    if (argc > 2 && std::string(argv[1]) == "replay-scale")
+        return replayScale(QString::fromLocal8Bit(argv[2]),
+                           argc > 3 ? QString::fromLocal8Bit(argv[3]) : QString(), 1800.0);
     const core::StepLengthSettings base;
+    if (argc > 2 && std::string(argv[1]) == "--steps") {
+        core::StepLengthSettings k_normal = base;
+        const Sim cal = simulate(walk(0.90, 1.3, 0.0, 2001, kLine));
+        k_normal.k = core::fitK({known(track(cal.samples, base), kLineM)});
+        std::printf("K %.4f\n", k_normal.k);
+        const bool rect = std::string(argv[2]) == "rectangle";
+        const std::uint64_t seed = argc > 3 ? std::stoull(argv[3]) : 5000;
+        return dumpSteps(walk(0.90, 1.3, 0.0, seed, rect ? kRectangle : kLine), k_normal);
+    }
 
     line("# Accuracy: the paper's experiments on virtual walkers, and real walkers");
     line("");
@@ -347,12 +578,14 @@ int main(int argc, char** argv) {
     // the fixed K, and one at each speed for the speed-adaptive fit.
     std::vector<core::KnownDistanceWalk> cal_walks;
     core::StepLengthSettings k_normal = base;
+    Sim cal_normal;
     for (int v = 0; v < 3; ++v) {
-        const Sim cal =
-            simulate(walk(leg, speeds[v], 0.0, 2000 + static_cast<std::uint64_t>(v), kLine));
+        Sim cal = simulate(walk(leg, speeds[v], 0.0, 2000 + static_cast<std::uint64_t>(v), kLine));
         cal_walks.push_back(known(track(cal.samples, base), kLineM));
-        if (v == 1)
+        if (v == 1) {
             k_normal.k = core::fitK({cal_walks.back()});
+            cal_normal = std::move(cal);
+        }
     }
     const core::StepLengthFit adaptive_fit = core::fitStepLength(cal_walks, base);
     const core::StepLengthSettings adaptive = adaptive_fit.settings;
@@ -444,9 +677,11 @@ int main(int argc, char** argv) {
     line("|---|---|---|---|---|---|---|---|");
     Stats r_err, r_rms, r_clo;
     double rect_len = 0.0;
+    std::vector<Sim> rect_sims;
     for (int t = 0; t < 10; ++t) {
-        const Sim s =
-            simulate(walk(leg, kNormal, 0.0, static_cast<std::uint64_t>(5000 + t), kRectangle));
+        rect_sims.push_back(
+            simulate(walk(leg, kNormal, 0.0, static_cast<std::uint64_t>(5000 + t), kRectangle)));
+        const Sim& s = rect_sims.back();
         const Score sc = score(track(s.samples, k_normal), s.truth);
         rect_len = s.truth.distance_m;
         r_err.add(sc.distance_m - sc.true_distance_m);
@@ -462,6 +697,63 @@ int main(int argc, char** argv) {
              100.0 * r_err.meanAbs() / rect_len, r_rms.mean(), 100.0 * r_rms.mean() / rect_len,
              r_clo.mean()));
     line(fmt("| **paper** | | | 0.59 | 0.95 | 1.16 | 1.87 | |"));
+    line("");
+
+    // Where the distance error goes: the paper's model (every step alike) against the
+    // walk-end model, each with its K from the same line walk.
+    core::StepLengthSettings paper_model = base;
+    paper_model.walk_end_fraction = 1.0;
+    paper_model.k =
+        core::fitK({known(track(cal_normal.samples, paper_model), kLineM)}, paper_model);
+    const Breakdown bd_line_paper =
+        breakdown(track(cal_normal.samples, paper_model), cal_normal.truth);
+    const Breakdown bd_paper =
+        breakdown(track(rect_sims[0].samples, paper_model), rect_sims[0].truth);
+    const Breakdown bd_line_end = breakdown(track(cal_normal.samples, k_normal), cal_normal.truth);
+    const Breakdown bd_end = breakdown(track(rect_sims[0].samples, k_normal), rect_sims[0].truth);
+    line(
+        "**Where the distance error goes** (trial 1 and the calibration line walk; estimated "
+        "minus true length summed over the steps of each kind, matched one to one to the true "
+        "heel strikes; ends: a walk's first and last step; next to ends: the second and the "
+        "last but one; turn: a true step whose heading differs from its neighbour's by more "
+        "than 1°). The paper's model applies Weinberg's steady-gait relation to every step; "
+        "the walk-end model (the default) scales a walk's first and last step by "
+        "`walk_end_fraction`, in the K fit as at run time.");
+    line("");
+    line(
+        "| model | walk | K | ends (m) | next to ends (m) | turns (m) | straight (m) | "
+        "unmatched (m) | total (m) |");
+    line("|---|---|---|---|---|---|---|---|---|");
+    const auto bdRow = [&](const char* model, const char* walk_name, double k, const Breakdown& b) {
+        line(
+            fmt("| %s | %s | %.4f | %+.3f (%d) | %+.3f (%d) | %+.3f (%d) | %+.3f (%d) | %+.3f | "
+                "%+.3f |",
+                model, walk_name, k, b.ends, b.n_ends, b.near_ends, b.n_near, b.turns, b.n_turns,
+                b.straight, b.n_straight, b.unmatched, b.total()));
+    };
+    bdRow("paper (every step alike)", "line (K fit)", paper_model.k, bd_line_paper);
+    bdRow("paper (every step alike)", "rectangle", paper_model.k, bd_paper);
+    bdRow(fmt("walk ends × %.2f", base.walk_end_fraction).c_str(), "line (K fit)", k_normal.k,
+          bd_line_end);
+    bdRow(fmt("walk ends × %.2f", base.walk_end_fraction).c_str(), "rectangle", k_normal.k, bd_end);
+    line("");
+    // Sensitivity to the walk-end fraction (K refitted on the line walk for each).
+    std::string sens;
+    for (const double f : {1.0, 0.75, 0.8, 0.85, 0.9}) {
+        core::StepLengthSettings m = base;
+        m.walk_end_fraction = f;
+        m.k = core::fitK({known(track(cal_normal.samples, m), kLineM)}, m);
+        Stats e;
+        for (const Sim& r : rect_sims)
+            e.add(100.0 * (distanceOf(track(r.samples, m)) - r.truth.distance_m) /
+                  r.truth.distance_m);
+        sens += fmt("%s%.2f: %+.2f %%", sens.empty() ? "" : "; ", f, e.mean());
+    }
+    line(
+        fmt("Rectangle mean distance error by walk-end fraction (K refitted on the line walk "
+            "each time): %s. The simulator's walkers make their first and last step %.2f of "
+            "a steady one.",
+            sens.c_str(), device::WalkerSettings{}.initiation_step_fraction));
     line("");
 
     // ---- Real walkers ----------------------------------------------------------------------

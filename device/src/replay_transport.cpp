@@ -1,5 +1,6 @@
 // ReplayTransport: frame times come from the Sample frames' device clock; other frames take
-// the time of the sample before them. The replay clock advances by wall time x speed.
+// the time of the sample before them. The replay clock advances by wall time x speed. The
+// file is read frame by frame, one frame ahead of what was sent.
 #include "beltnav/device/replay_transport.h"
 
 #include <QFileInfo>
@@ -17,8 +18,38 @@ QString ReplayTransport::description() const {
     return QFileInfo(settings_.path).fileName();
 }
 
+double ReplayTransport::Clock::timeOf(const RecordedFrame& f, std::uint64_t max_gap_us) {
+    if (f.type == static_cast<std::uint8_t>(FrameType::Sample)) {
+        if (auto s = parseSample(f.frame())) {
+            if (have_time && s->device_time_us > last_us)
+                elapsed_us += std::min(max_gap_us, s->device_time_us - last_us);
+            have_time = true;
+            last_us = s->device_time_us;
+        }
+    }
+    return static_cast<double>(elapsed_us) / 1e6;
+}
+
+bool ReplayTransport::rewind(QString* error) {
+    reader_ = std::make_unique<RecordingReader>();
+    if (!reader_->open(settings_.path, error))
+        return false;
+    clock_ = Clock{};
+    next_ = 0;
+    has_ahead_ = false;
+    advance();
+    return true;
+}
+
+void ReplayTransport::advance() {
+    has_ahead_ = reader_ && reader_->next(ahead_);
+    if (has_ahead_)
+        ahead_t_s_ = clock_.timeOf(ahead_, static_cast<std::uint64_t>(settings_.max_gap_s * 1e6));
+}
+
 void ReplayTransport::open() {
     setState(State::Opening);
+    // One pass for the length, the frame count and the reader's verdict on the file.
     RecordingReader reader;
     QString error;
     if (!reader.open(settings_.path, &error)) {
@@ -28,33 +59,23 @@ void ReplayTransport::open() {
         return;
     }
     header_ = reader.header();
-    bytes_.clear();
-    offsets_.clear();
-    times_.clear();
     RecordedFrame f;
-    bool have_time = false;
-    std::uint64_t last_us = 0;
-    std::uint64_t elapsed_us = 0;  // integer, so a seek to a device time hits it exactly
+    Clock clock;
     const auto max_gap_us = static_cast<std::uint64_t>(settings_.max_gap_s * 1e6);
+    frame_count_ = 0;
+    duration_s_ = 0.0;
     while (reader.next(f)) {
-        if (f.type == static_cast<std::uint8_t>(FrameType::Sample)) {
-            if (auto s = parseSample(f.frame())) {
-                if (have_time && s->device_time_us > last_us)
-                    elapsed_us += std::min(max_gap_us, s->device_time_us - last_us);
-                have_time = true;
-                last_us = s->device_time_us;
-            }
-        }
-        const double t = static_cast<double>(elapsed_us) / 1e6;
-        offsets_.push_back(static_cast<std::size_t>(bytes_.size()));
-        bytes_.append(reinterpret_cast<const char*>(f.bytes.data()),
-                      static_cast<qsizetype>(f.bytes.size()));
-        times_.push_back(t);
+        duration_s_ = clock.timeOf(f, max_gap_us);
+        ++frame_count_;
     }
-    offsets_.push_back(static_cast<std::size_t>(bytes_.size()));
     read_diag_ = reader.diagnostics();
+    if (!rewind(&error)) {  // the file went away between the two opens
+        setLastError(error);
+        setState(State::Failed);
+        emit errorOccurred(error);
+        return;
+    }
     setLastError(read_diag_.clean() ? QString() : reader.describe());
-    next_ = 0;
     position_s_ = 0.0;
     setState(State::Open);
     schedule();
@@ -85,8 +106,17 @@ void ReplayTransport::resume() {
 }
 
 void ReplayTransport::seek(double t_s) {
-    const auto it = std::lower_bound(times_.begin(), times_.end(), t_s);
-    next_ = static_cast<std::size_t>(it - times_.begin());
+    if (next_ > 0 && (!has_ahead_ || ahead_t_s_ >= t_s)) {
+        QString error;
+        if (!rewind(&error)) {
+            setLastError(error);
+            has_ahead_ = false;
+        }
+    }
+    while (has_ahead_ && ahead_t_s_ < t_s) {
+        ++next_;
+        advance();
+    }
     position_s_ = std::clamp(t_s, 0.0, duration_s());
     emit progress(position_s_, duration_s());
     schedule();
@@ -99,32 +129,30 @@ void ReplayTransport::schedule() {
     timer_.start(settings_.speed > 0.0 ? settings_.tick_ms : 0);
 }
 
-void ReplayTransport::emitUpTo(std::size_t end) {
-    if (end <= next_)
-        return;
-    const std::size_t from = offsets_[next_];
-    emit bytesReceived(
-        bytes_.mid(static_cast<qsizetype>(from), static_cast<qsizetype>(offsets_[end] - from)));
-    next_ = end;
-}
-
 void ReplayTransport::tick() {
     if (state() != State::Open || paused_)
         return;
-    std::size_t end = next_;
+    chunk_.resize(0);  // keeps its capacity
+    const auto take = [this] {
+        chunk_.append(reinterpret_cast<const char*>(ahead_.bytes.data()),
+                      static_cast<qsizetype>(ahead_.bytes.size()));
+        ++next_;
+        advance();
+    };
     if (settings_.speed <= 0.0) {
-        end = std::min(times_.size(), next_ + static_cast<std::size_t>(
-                                                  std::max(1, settings_.frames_per_chunk_fast)));
-        position_s_ = end < times_.size() ? times_[end] : duration_s();
+        for (int n = std::max(1, settings_.frames_per_chunk_fast); n > 0 && has_ahead_; --n)
+            take();
+        position_s_ = has_ahead_ ? ahead_t_s_ : duration_s();
     } else {
         position_s_ += static_cast<double>(wall_.restart()) * 1e-3 * settings_.speed;
-        while (end < times_.size() && times_[end] <= position_s_)
-            ++end;
+        while (has_ahead_ && ahead_t_s_ <= position_s_)
+            take();
         position_s_ = std::min(position_s_, duration_s());
     }
-    emitUpTo(end);
+    if (!chunk_.isEmpty())
+        emit bytesReceived(chunk_);
     emit progress(position_s_, duration_s());
-    if (next_ >= times_.size()) {
+    if (!has_ahead_) {
         emit finished();
         close();
         return;

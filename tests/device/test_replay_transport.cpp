@@ -109,6 +109,37 @@ class TestReplayTransport : public QObject {
         QCOMPARE(link.samples().back().sequence, 1999u);
     }
 
+    // The file is streamed: a seek back re-reads it from the start up to the target.
+    void seekBackAfterPlaying() {
+        QTemporaryDir dir;
+        ReplaySettings settings;
+        settings.path = makeRecording(dir);
+        settings.speed = 4.0;  // 2.5 s for the whole file: paused well before its end
+        ReplayTransport replay(settings);
+        DeviceLink link;
+        link.setTransport(&replay);
+        replay.open();
+        QTRY_VERIFY_WITH_TIMEOUT(link.samples().size() >= 400, 10000);
+        replay.pause();
+        QVERIFY(link.samples().size() < 2000);
+        const std::size_t before = link.samples().size();
+        QCOMPARE(replay.framesSent(), before + 1);  // the DeviceInfo and the samples
+        replay.seek(1.0);                           // device time 4 s: sample 200, the 202nd frame
+        QCOMPARE(replay.framesSent(), std::size_t{201});
+        BELTNAV_COMPARE_NEAR(replay.position_s(), 1.0, 1e-12);
+        QSignalSpy finished(&replay, &ReplayTransport::finished);
+        replay.setSpeed(0.0);
+        replay.resume();
+        QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 10000);
+        QCOMPARE(link.samples().size(), before + 1800);
+        QCOMPARE(link.samples()[before].sequence, 200u);
+        QCOMPARE(link.samples().back().sequence, 1999u);
+        QCOMPARE(replay.framesSent(), replay.frameCount());
+        // Forward again from the end: nothing left after the last frame's time.
+        replay.seek(replay.duration_s() + 1.0);
+        QCOMPARE(replay.framesSent(), replay.frameCount());
+    }
+
     void pacedBySpeedAndPausedMidway() {
         QTemporaryDir dir;
         ReplaySettings settings;

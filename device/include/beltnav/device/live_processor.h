@@ -143,6 +143,8 @@ class LiveProcessor : public QObject {
     void stopReplay();
     bool replaying() const { return replay_ != nullptr; }
     ReplayTransport* replayTransport() const { return replay_.get(); }
+    /// The link a replay decodes through (null when not replaying): its counters and memory.
+    const DeviceLink* replayLink() const { return replay_link_.get(); }
 
     const RingBuffer<LiveSample>& samples() const { return samples_; }
     const RingBuffer<LiveStep>& steps() const { return steps_; }

@@ -1,6 +1,9 @@
 // A recording played back as a link: the frames come out as bytesReceived at 1x, N x or as
 // fast as the event loop takes them, paced by the device timestamps, with pause and seek.
 // Commands written to it are accepted and dropped (a recording cannot answer).
+// The file is streamed, not loaded: open() scans it once for its length and frame count and
+// playback reads it frame by frame, so memory does not grow with the recording (an 8-hour
+// 200 Hz file is 190 MB). A seek re-reads the file from its start up to the target.
 #pragma once
 
 #include <QByteArray>
@@ -8,7 +11,8 @@
 #include <QString>
 #include <QTimer>
 #include <cstddef>
-#include <vector>
+#include <cstdint>
+#include <memory>
 
 #include "beltnav/device/recording.h"
 #include "beltnav/device/transport.h"
@@ -33,8 +37,8 @@ class ReplayTransport : public Transport {
 
     QString kind() const override { return QStringLiteral("replay"); }
     QString description() const override;
-    /// Reads the whole recording and starts playing (unless paused first). A file that is not
-    /// a readable recording ends in Failed with the reader's message.
+    /// Scans the recording and starts playing (unless paused first). A file that is not a
+    /// readable recording ends in Failed with the reader's message.
     void open() override;
     void close() override;
     /// Accepts and drops host commands while open.
@@ -46,13 +50,13 @@ class ReplayTransport : public Transport {
     void resume();
     bool isPaused() const { return paused_; }
     /// Jumps to replay time `t_s` (0 = the first frame): the next frames sent are those at or
-    /// after it. Works while paused.
+    /// after it. Works while paused. Reads the file up to `t_s` (O(frames before it)).
     void seek(double t_s);
 
     /// Replay time of the next frame to be sent, and the recording's length (s).
     double position_s() const { return position_s_; }
-    double duration_s() const { return times_.empty() ? 0.0 : times_.back(); }
-    std::size_t frameCount() const { return times_.size(); }
+    double duration_s() const { return duration_s_; }
+    std::size_t frameCount() const { return frame_count_; }
     std::size_t framesSent() const { return next_; }
     const RecordingHeader& header() const { return header_; }
     const RecordingReadDiagnostics& readDiagnostics() const { return read_diag_; }
@@ -63,17 +67,33 @@ class ReplayTransport : public Transport {
     void finished();
 
   private:
+    // Replay time of frames: the Sample frames' device clock, steps capped at max_gap_s;
+    // other frames take the time of the sample before them. Integer µs, so a seek to a
+    // device time hits it exactly.
+    struct Clock {
+        bool have_time = false;
+        std::uint64_t last_us = 0;
+        std::uint64_t elapsed_us = 0;
+        double timeOf(const RecordedFrame& f, std::uint64_t max_gap_us);
+    };
+
     void tick();
-    void emitUpTo(std::size_t end);
     void schedule();
+    bool rewind(QString* error);  // the playback cursor back to the first frame
+    void advance();               // the next frame into ahead_
 
     ReplaySettings settings_;
     RecordingHeader header_;
     RecordingReadDiagnostics read_diag_;
-    QByteArray bytes_;                  // all frames back to back
-    std::vector<std::size_t> offsets_;  // frame k is bytes_[offsets_[k], offsets_[k + 1])
-    std::vector<double> times_;         // replay time of frame k (s), non-decreasing
-    std::size_t next_ = 0;
+    std::size_t frame_count_ = 0;
+    double duration_s_ = 0.0;
+    std::unique_ptr<RecordingReader> reader_;  // playback cursor
+    Clock clock_;
+    RecordedFrame ahead_;  // the next frame to send (valid while has_ahead_)
+    bool has_ahead_ = false;
+    double ahead_t_s_ = 0.0;
+    QByteArray chunk_;      // the frames of one bytesReceived, reused
+    std::size_t next_ = 0;  // index of ahead_ = frames sent
     double position_s_ = 0.0;
     bool paused_ = false;
     QTimer timer_;
