@@ -14,6 +14,11 @@ StepDetectorSettings paperStepDetectorSettings() {
     s.max_threshold_offset_mps2 = 1.0;
     s.min_threshold_offset_mps2 = 1.0;
     s.adaptive_threshold_fraction = 0.0;
+    s.peak_merge_period_fraction = 0.0;
+    s.merge_max_dip_ratio = std::numeric_limits<double>::infinity();
+    s.dominant_hump_ratio = 0.0;
+    s.settle_period_fraction = 0.0;
+    s.calm_margin_fraction = 0.0;
     s.min_step_period_s = 0.0;
     s.max_step_period_s = std::numeric_limits<double>::infinity();
     return s;
@@ -37,6 +42,8 @@ void StepDetector::reset() {
     low_since_max_mps2_ = kNaN;
     low_since_max_t_s_ = kNaN;
     foot_t_s_ = kNaN;
+    hump_foot_t_s_ = kNaN;
+    hump_prev_peak_mps2_ = kNaN;
     decay_dt_s_ = kNaN;
     decay_factor_ = 1.0;
     gravity_weight_ = 0.0;
@@ -50,7 +57,14 @@ std::optional<StepEvent> StepDetector::update(double t_s, const Vec3& accel_mps2
 std::optional<StepEvent> StepDetector::closeStep(double t_end_s, bool flushed) {
     // The open step (start crossing, max and min peaks) is complete: emit it unless a period
     // rule rejects it. Either way no step is open afterwards.
-    const double t0 = diag_.step_start_t_s;
+    double t0 = diag_.step_start_t_s;
+    if (settings_.dominant_hump_ratio > 0.0 && hump_foot_t_s_ > t0 &&
+        diag_.max_peak_mps2 - diag_.zero_level_mps2 >
+            settings_.dominant_hump_ratio * (hump_prev_peak_mps2_ - diag_.zero_level_mps2)) {
+        t0 = hump_foot_t_s_;
+        ++diag_.retimed;
+    }
+    hump_foot_t_s_ = kNaN;
     diag_.step_start_t_s = kNaN;
     std::optional<StepEvent> out;
     if (t_end_s - diag_.max_peak_t_s > settings_.max_step_period_s) {
@@ -71,6 +85,13 @@ std::optional<StepEvent> StepDetector::closeStep(double t_end_s, bool flushed) {
         ++diag_.steps;
         if (flushed)
             ++diag_.flushed;
+        // Recent period, over steps inside a walk (a gap longer than the slowest step is a
+        // new walk, not a period).
+        const double period = t0 - diag_.last_step_t_s;
+        if (period < settings_.max_step_period_s)
+            diag_.step_period_s = std::isnan(diag_.step_period_s)
+                                      ? period
+                                      : diag_.step_period_s + 0.25 * (period - diag_.step_period_s);
         diag_.last_step_t_s = t0;
         // Recent amplitude: exponential mean over accepted steps, growing window at first.
         const double w = 1.0 / std::min(static_cast<double>(diag_.steps),
@@ -99,7 +120,20 @@ std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
     diag_.state = StepDetectorState::kMaxPhase;
     calm_since_t_s_ = kNaN;
     std::optional<StepEvent> out;
-    if (open && tc - diag_.max_peak_t_s < settings_.peak_merge_time_s) {
+    double window_s = settings_.peak_merge_time_s;
+    if (settings_.peak_merge_period_fraction > 0.0 && !std::isnan(diag_.step_period_s))
+        window_s = std::clamp(
+            settings_.peak_merge_period_fraction * diag_.step_period_s, settings_.peak_merge_time_s,
+            std::max(settings_.peak_merge_time_s, settings_.peak_merge_max_time_s));
+    diag_.merge_window_s = window_s;
+    const bool close_humps = open && tc - diag_.max_peak_t_s < window_s;
+    const double dip_mps2 = diag_.zero_level_mps2 - diag_.min_peak_mps2;
+    const double usual_dip_mps2 =
+        std::max(settings_.min_threshold_offset_mps2, diag_.step_amplitude_down_mps2);
+    const bool deep_dip = dip_mps2 >= settings_.merge_max_dip_ratio * usual_dip_mps2;
+    if (close_humps && deep_dip)
+        ++diag_.split_deep_dip;
+    if (close_humps && !deep_dip) {
         // A double-humped step whose dip reached the min threshold: one step, keep the larger
         // max, which the continuing max phase does by itself.
         ++diag_.merged_max;
@@ -115,6 +149,7 @@ std::optional<StepEvent> StepDetector::enterMaxPhase(double t_s, double x) {
         ++diag_.walk_starts;
     diag_.last_crossing_t_s = tc;
     diag_.step_start_t_s = tc;
+    hump_foot_t_s_ = kNaN;
     diag_.max_peak_mps2 = x;
     diag_.max_peak_t_s = t_s;
     low_since_max_mps2_ = kNaN;
@@ -162,6 +197,11 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
             foot_t_s_ = t_s;
     }
 
+    // A settled signal can sit just under the min threshold (the level is still biased by the
+    // walk's oscillation, the threshold creeps up as the amplitude decays): only a clear dip
+    // below it ends a calm spell.
+    const double calm_margin_mps2 =
+        settings_.calm_margin_fraction * settings_.min_threshold_offset_mps2;
     std::optional<StepEvent> out;
     switch (diag_.state) {
         case StepDetectorState::kStart:
@@ -175,6 +215,12 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
             break;
         case StepDetectorState::kMaxPhase:
             if (x > diag_.max_peak_mps2) {
+                // First sample of a new hump (it rose from a foot after the last peak) that
+                // overtops the step's peak: remember where it began, for the timing rule.
+                if (!std::isnan(diag_.step_start_t_s) && foot_t_s_ > diag_.max_peak_t_s) {
+                    hump_foot_t_s_ = foot_t_s_;
+                    hump_prev_peak_mps2_ = diag_.max_peak_mps2;
+                }
                 diag_.max_peak_mps2 = x;
                 diag_.max_peak_t_s = t_s;
                 low_since_max_mps2_ = kNaN;
@@ -187,7 +233,8 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
                 diag_.state = StepDetectorState::kMinPhase;
                 diag_.min_peak_mps2 = x;
                 diag_.min_peak_t_s = t_s;
-                calm_since_t_s_ = kNaN;
+                if (x < diag_.min_threshold_mps2 - calm_margin_mps2)
+                    calm_since_t_s_ = kNaN;
             } else if (x > diag_.max_threshold_mps2) {
                 calm_since_t_s_ = kNaN;
             } else if (std::isnan(calm_since_t_s_)) {
@@ -198,9 +245,19 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
                 // The stopping step: the walker decelerates and settles, so its trough can stay
                 // above the min threshold. Inside a walk (a step just before it) the settled
                 // signal ends it; a lone bump while standing never becomes a step this way.
-                diag_.min_peak_mps2 = low_since_max_mps2_;
-                diag_.min_peak_t_s = low_since_max_t_s_;
-                out = closeStep(calm_since_t_s_, true);
+                // A bump that rose sooner than half a step period after the last step and
+                // never fell through the min threshold is the body settling after that step.
+                const double since_s = diag_.step_start_t_s - diag_.last_step_t_s;
+                if (settings_.settle_period_fraction > 0.0 && !std::isnan(diag_.step_period_s) &&
+                    since_s < settings_.settle_period_fraction * diag_.step_period_s) {
+                    diag_.step_start_t_s = kNaN;
+                    hump_foot_t_s_ = kNaN;
+                    ++diag_.rejected_settle;
+                } else {
+                    diag_.min_peak_mps2 = low_since_max_mps2_;
+                    diag_.min_peak_t_s = low_since_max_t_s_;
+                    out = closeStep(calm_since_t_s_, true);
+                }
                 diag_.state = StepDetectorState::kStart;
                 calm_since_t_s_ = kNaN;
             }
@@ -212,7 +269,7 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
             }
             if (x > diag_.max_threshold_mps2) {
                 out = enterMaxPhase(t_s, x);
-            } else if (x < diag_.min_threshold_mps2) {
+            } else if (x < diag_.min_threshold_mps2 - calm_margin_mps2) {
                 calm_since_t_s_ = kNaN;
             } else if (std::isnan(calm_since_t_s_)) {
                 calm_since_t_s_ = t_s;

@@ -103,18 +103,16 @@ void TestRealWalks::stepCountsMatchReference() {
     // fitted or removed.
     qInfo("detection - initial contact: mean %+.3f s, mean |.| %.3f s",
           offset_sum / total.true_positives, abs_offset_sum / total.true_positives);
-    // The Foundation issue asks for >= 0.90 overall. The detector does not reach it on the
-    // slow turning bouts (0.849/0.885 overall, 0.760/0.814 on bouts < 0.6 m/s, measured; a
-    // sweep of filters, thresholds and the vertical component instead of |a| stayed below
-    // 0.89, see docs/decisions.md), so these gates hold what is achieved and catch
-    // regressions; the shortfall is reported, not hidden. Timing steps at their own heel
-    // strike and emitting a bout's last step after the stop raised recall (0.872 -> 0.885)
-    // and cost a little precision (0.858 -> 0.849).
+    // The Foundation issue asks for >= 0.90 overall. Measured with the defaults: 0.897 /
+    // 0.894 overall, 0.952 / 0.975 on bouts >= 0.6 m/s, 0.835 / 0.805 on the slow turning
+    // bouts (was 0.846 / 0.889 before the deep-dip, dominant-hump and max-floor rules, see
+    // docs/decisions.md). These gates hold what is achieved and catch regressions; the
+    // shortfall from 0.90 is reported, not hidden.
     core::finishScores(brisk);
-    QVERIFY2(total.precision >= 0.84, qPrintable(QString::number(total.precision)));
-    QVERIFY2(total.recall >= 0.87, qPrintable(QString::number(total.recall)));
-    QVERIFY2(brisk.precision >= 0.92, qPrintable(QString::number(brisk.precision)));
-    QVERIFY2(brisk.recall >= 0.92, qPrintable(QString::number(brisk.recall)));
+    QVERIFY2(total.precision >= 0.89, qPrintable(QString::number(total.precision)));
+    QVERIFY2(total.recall >= 0.89, qPrintable(QString::number(total.recall)));
+    QVERIFY2(brisk.precision >= 0.94, qPrintable(QString::number(brisk.precision)));
+    QVERIFY2(brisk.recall >= 0.96, qPrintable(QString::number(brisk.recall)));
 }
 
 QTEST_APPLESS_MAIN(TestRealWalks)

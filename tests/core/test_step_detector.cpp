@@ -2,6 +2,7 @@
 // paper's configuration.
 #include <QtTest>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -125,6 +126,10 @@ class TestStepDetector : public QObject {
     void standingPeriodGivesNoSteps();
     void zeroLevelTracksGravity();
     void peakMergeKeepsLargerMax();
+    void deepDipSplitsCloseHumps();
+    void dominantHumpTimesTheStep();
+    void settlingAfterTheLastStepIsNoStep();
+    void lastStepSurvivesAStandAtTheThreshold();
     void stepPeriodLimits();
     void paperConfigurationCountsCalibratedWalk();
     void replayIsBitIdenticalAndResetRestarts();
@@ -282,9 +287,9 @@ void TestStepDetector::zeroLevelTracksGravity() {
 }
 
 void TestStepDetector::peakMergeKeepsLargerMax() {
-    // Hand-made, unfiltered: a max of 11, a 0.1 s dip below the min threshold, a max of 12,
-    // a long trough to 8.5, a crossing, then the next rise. One step, from the first rise to
-    // the crossing before the next one, with a_max = 12.
+    // Hand-made, unfiltered: a max of 11, a 0.1 s shallow dip below the min threshold, a max
+    // of 12, a long trough to 8.5, a crossing, then the next rise. One step, from the first
+    // rise to the crossing before the next one, with a_max = 12.
     core::StepDetectorSettings s;
     s.moving_average_samples = 1;
     s.track_gravity = false;
@@ -300,7 +305,7 @@ void TestStepDetector::peakMergeKeepsLargerMax() {
     };
     feed(0.00, 0.50, 10.0);
     feed(0.50, 0.60, 11.0);  // first hump
-    feed(0.60, 0.70, 9.0);   // dip below 9.7
+    feed(0.60, 0.70, 9.5);   // dip below 9.7, shallower than a trough (2 × 0.3 m/s²)
     feed(0.70, 0.80, 12.0);  // second, larger hump
     feed(0.80, 1.20, 8.5);   // trough
     feed(1.20, 1.30, 10.1);  // crossing of 10 at 1.195 … 1.20
@@ -337,6 +342,169 @@ void TestStepDetector::peakMergeKeepsLargerMax() {
     }
     QCOMPARE(n, 2);
     QCOMPARE(first_max, 11.0);
+}
+
+namespace {
+
+// Unfiltered hand-made signals around a fixed 10 m/s² level (thresholds 10.5 and 9.7, no
+// adaptation) at 100 Hz: a feeder that records every emitted step.
+struct HandMade {
+    core::StepDetector det;
+    std::vector<core::StepEvent> events;
+    double t = 0.0;
+    explicit HandMade(const core::StepDetectorSettings& s) : det(s) {}
+    static core::StepDetectorSettings settings() {
+        core::StepDetectorSettings s;
+        s.moving_average_samples = 1;
+        s.track_gravity = false;
+        s.fixed_zero_level_mps2 = 10.0;
+        s.adaptive_threshold_fraction = 0.0;
+        return s;
+    }
+    void hold(double duration_s, double v) {
+        const double end = t + duration_s - 1e-9;
+        for (; t < end; t = std::round(t * 100.0 + 1.0) / 100.0)
+            if (auto ev = det.updateMagnitude(t, v))
+                events.push_back(*ev);
+    }
+    // A regular step of period_s from the level 9.9 (between the thresholds, below the
+    // level, so the rise is the crossing): 0.15 s at 11.5, 0.3 s of trough at 8.5, the rest
+    // back at 9.9.
+    void step(double period_s, double trough_s = 0.3) {
+        hold(0.15, 11.5);
+        hold(trough_s, 8.5);
+        hold(period_s - 0.15 - trough_s, 9.9);
+    }
+};
+
+}  // namespace
+
+void TestStepDetector::deepDipSplitsCloseHumps() {
+    // Two humps 0.2 s apart (inside the 0.25 s merge window) with a dip between them as deep
+    // as a trough (8.5, 1.5 m/s² under the level, ≥ 2 × the 0.3 m/s² floor): quick turning
+    // steps, two steps. With the dip rule off the time rule merges them into one.
+    for (const bool rule : {true, false}) {
+        auto s = HandMade::settings();
+        if (!rule)
+            s.merge_max_dip_ratio = std::numeric_limits<double>::infinity();
+        s.min_step_period_s = 0.0;
+        HandMade h(s);
+        h.hold(0.5, 9.9);
+        h.hold(0.1, 11.0);  // first hump, rise at 0.50
+        h.hold(0.1, 8.5);   // deep dip
+        h.hold(0.1, 12.0);  // second hump, rise at 0.70
+        h.hold(0.4, 8.5);   // trough
+        h.hold(0.1, 10.1);  // next rise confirms
+        h.hold(0.1, 11.0);
+        if (rule) {
+            QCOMPARE(static_cast<int>(h.events.size()), 2);
+            BELTNAV_COMPARE_NEAR(h.events[0].t_s, 0.50, 0.011);
+            QCOMPARE(h.events[0].a_max_mps2, 11.0);
+            BELTNAV_COMPARE_NEAR(h.events[1].t_s, 0.70, 0.011);
+            QCOMPARE(h.events[1].a_max_mps2, 12.0);
+            QCOMPARE(h.det.diagnostics().split_deep_dip, std::int64_t{1});
+            QCOMPARE(h.det.diagnostics().merged_max, std::int64_t{0});
+        } else {
+            QCOMPARE(static_cast<int>(h.events.size()), 1);
+            QCOMPARE(h.events[0].a_max_mps2, 12.0);
+            QCOMPARE(h.det.diagnostics().merged_max, std::int64_t{1});
+        }
+    }
+}
+
+void TestStepDetector::dominantHumpTimesTheStep() {
+    // A hesitant start: a small bump (0.6 above the level, just over the 0.5 threshold) at
+    // 0.50 s that falls back to 10.1 without reaching the min threshold, then the real heel
+    // strike rising from that foot at 0.90 s to 2.5 above the level (> 3 × 0.6). The step is
+    // timed at the foot of the big hump (the last sample before the rise, 0.89 s), not at
+    // the bump; with the rule off, at the bump.
+    for (const bool rule : {true, false}) {
+        auto s = HandMade::settings();
+        if (!rule)
+            s.dominant_hump_ratio = 0.0;
+        HandMade h(s);
+        h.hold(0.5, 9.9);
+        h.hold(0.1, 10.6);  // the bump
+        h.hold(0.3, 10.1);  // back near the level, still in the max phase
+        h.hold(0.1, 12.5);  // heel strike
+        h.hold(0.4, 8.5);   // trough
+        h.hold(0.1, 9.9);
+        h.hold(0.1, 11.5);  // next step confirms
+        QCOMPARE(static_cast<int>(h.events.size()), 1);
+        QCOMPARE(h.events[0].a_max_mps2, 12.5);
+        if (rule) {
+            BELTNAV_COMPARE_NEAR(h.events[0].t_s, 0.89, 0.011);
+            QCOMPARE(h.det.diagnostics().retimed, std::int64_t{1});
+        } else {
+            BELTNAV_COMPARE_NEAR(h.events[0].t_s, 0.50, 0.011);
+            QCOMPARE(h.det.diagnostics().retimed, std::int64_t{0});
+        }
+    }
+}
+
+void TestStepDetector::settlingAfterTheLastStepIsNoStep() {
+    // Six steps of 0.8 s; the last one's trough is short and a small bump (10.8) follows
+    // 0.35 s after its heel strike, then the walker stands at 9.9 and never dips through the
+    // min threshold again. That bump is the body settling onto both feet (the simulator's
+    // slow off-centre walks end this way): six steps, the bump refused. With the rule off
+    // it is a seventh, flushed "step".
+    for (const bool rule : {true, false}) {
+        auto s = HandMade::settings();
+        if (!rule)
+            s.settle_period_fraction = 0.0;
+        HandMade h(s);
+        h.hold(1.0, 9.9);
+        for (int k = 0; k < 5; ++k)
+            h.step(0.8);
+        h.hold(0.15, 11.5);  // the last heel strike at 5.0 s
+        h.hold(0.2, 8.5);
+        // The settle bump at 5.35 s: later than the merge window (0.4 × 0.8 s after the max
+        // peak), sooner than half a period after the heel strike.
+        h.hold(0.1, 10.8);
+        h.hold(3.0, 9.9);
+        if (rule) {
+            QCOMPARE(static_cast<int>(h.events.size()), 6);
+            BELTNAV_COMPARE_NEAR(h.events.back().t_s, 5.0, 0.011);
+            QCOMPARE(h.det.diagnostics().rejected_settle, std::int64_t{1});
+        } else {
+            QCOMPARE(static_cast<int>(h.events.size()), 7);
+            QVERIFY(h.events.back().flushed);
+            QCOMPARE(h.det.diagnostics().rejected_settle, std::int64_t{0});
+        }
+    }
+}
+
+void TestStepDetector::lastStepSurvivesAStandAtTheThreshold() {
+    // After the last step the standing signal hovers right at the min threshold (9.65 and
+    // 9.75 in turn around 9.7: the level is still biased by the walk after a fast walk). A
+    // dip of 0.05 under the threshold does not break the calm spell, so the last step is
+    // flushed one timeout after the signal settled. Without the margin every dip restarts the
+    // spell, the step's max peak grows older than max_step_period_s and the step is lost.
+    for (const bool margin : {true, false}) {
+        auto s = HandMade::settings();
+        if (!margin)
+            s.calm_margin_fraction = 0.0;
+        HandMade h(s);
+        h.hold(1.0, 9.9);
+        for (int k = 0; k < 6; ++k)
+            h.step(0.8);
+        h.hold(0.15, 11.5);  // the last heel strike at 5.8 s
+        h.hold(0.3, 8.5);
+        for (int k = 0; k < 30; ++k) {
+            h.hold(0.05, 9.75);
+            h.hold(0.05, 9.65);
+        }
+        h.hold(3.0, 9.9);
+        if (margin) {
+            QCOMPARE(static_cast<int>(h.events.size()), 7);
+            QVERIFY(h.events.back().flushed);
+            BELTNAV_COMPARE_NEAR(h.events.back().t_s, 5.8, 0.011);
+            BELTNAV_COMPARE_NEAR(h.events.back().t_end_s, 6.25, 0.011);
+        } else {
+            QCOMPARE(static_cast<int>(h.events.size()), 6);
+            QCOMPARE(h.det.diagnostics().rejected_stale, std::int64_t{1});
+        }
+    }
 }
 
 void TestStepDetector::stepPeriodLimits() {

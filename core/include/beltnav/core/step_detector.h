@@ -50,8 +50,12 @@ struct StepDetectorSettings {
     /// Max threshold = zero level + max(max_threshold_offset_mps2, adaptive part);
     /// min threshold = zero level − max(min_threshold_offset_mps2, adaptive part).
     /// 0.3 m/s² (≈ 8 LSB of the ADXL345) is below the smallest real slow-walk swing and far
-    /// above filtered sensor noise (tuned on the mobgap walks among 0.2 … 0.5).
-    double max_threshold_offset_mps2 = 0.3;
+    /// above filtered sensor noise (both floors tuned on the mobgap walks among 0.2 … 0.8).
+    /// The max floor is higher than the min floor because a3D is skewed: the heel-strike peak
+    /// rises further above the level than the trough falls below it (median a_max − level
+    /// 2.3 m/s², level − a_min 1.3 m/s² over the mobgap walks' matched steps), so a bump that
+    /// rises only 0.3-0.5 m/s² is far more often a trunk movement than a step.
+    double max_threshold_offset_mps2 = 0.5;
     double min_threshold_offset_mps2 = 0.3;
     /// Adaptive part = this fraction × the recent step amplitude (mean |a_max − zero| resp.
     /// |a_min − zero| of accepted steps, an exponential average over step_amplitude_steps).
@@ -63,8 +67,24 @@ struct StepDetectorSettings {
     /// a switch from brisk to slow walking (or a new bout) is not locked out.
     double amplitude_decay_time_constant_s = 2.0;
 
-    /// Peak-merge rule: two max (min) peaks closer than this keep the larger (smaller) one.
+    /// Peak-merge rule: a max phase that begins sooner than the merge window after the open
+    /// step's max peak is a second hump of that step (larger peak kept). The window is
+    /// peak_merge_period_fraction × the recent step period, clamped to
+    /// [peak_merge_time_s, peak_merge_max_time_s]: slow walkers' double humps lie further
+    /// apart, while at 2.5 steps/s the window stays at 0.25 s so steps are never merged.
     double peak_merge_time_s = 0.25;
+    double peak_merge_max_time_s = 0.4;
+    double peak_merge_period_fraction = 0.4;  ///< 0: fixed window peak_merge_time_s (paper)
+    /// A dip between the humps deeper than this × the recent trough depth (level − a_min of
+    /// recent steps, at least min_threshold_offset_mps2) is a swing phase: the humps are two
+    /// steps whatever their spacing (quick turning steps). Infinity: time rule only (paper).
+    double merge_max_dip_ratio = 2.0;
+    /// A max phase can hold several humps when the signal falls back between them without
+    /// reaching the min threshold (a hesitant first step, a shuffle before a turn). If the
+    /// hump that set the step's max peak rises more than this × as high above the level as
+    /// the peak before it, the step is timed at that hump's foot, its own heel strike, not at
+    /// the first small bump. 0 disables (the paper times at the phase's start crossing).
+    double dominant_hump_ratio = 3.0;
     /// Physiological step period limits: cadence above 4 steps/s (0.25 s) is not walking,
     /// a max peak older than max_step_period_s at the crossing is dropped (slowest walkers
     /// reach ~0.6 steps/s, 1.7 s).
@@ -76,6 +96,16 @@ struct StepDetectorSettings {
     /// step period of calm means the walker has stopped; firing early mid-walk (a very slow
     /// step) only emits the step sooner, the next rise then begins the next step.
     double end_of_walk_timeout_s = 1.0;
+    /// A walk's last step ended from its max phase (its trough never reached the min
+    /// threshold) is refused when it began sooner than this × the recent step period after
+    /// the step before: that is the body settling onto both feet, not a step. 0 disables.
+    double settle_period_fraction = 0.5;
+    /// A calm spell (for the end-of-walk timeout) is broken by a dip below the min threshold
+    /// only when it goes deeper than this × min_threshold_offset_mps2 under it. After a fast
+    /// walk the level is biased above the standing reading by the walk's oscillation, so the
+    /// standing signal can hover right at the min threshold; without the margin the timeout
+    /// restarts until the last step goes stale and is lost.
+    double calm_margin_fraction = 0.5;
 };
 
 /// The paper's configuration (IV.1): fixed zero level 9.81 m/s², fixed thresholds
@@ -108,15 +138,20 @@ struct StepDetectorDiagnostics {
     double last_crossing_t_s = kNaN;  ///< crossing that started the last max phase
     double step_start_t_s = kNaN;     ///< start of the step not yet emitted (NaN: none open)
     double last_step_t_s = kNaN;
+    double step_period_s = kNaN;   ///< recent step period (exponential mean, steps in a walk)
+    double merge_window_s = kNaN;  ///< peak-merge window in force
     std::int64_t samples = 0;
     std::int64_t steps = 0;
     // Candidates that did not become steps, by reason.
-    std::int64_t merged_max = 0;   ///< max peaks merged by the peak-merge rule
-    std::int64_t walk_starts = 0;  ///< max phases that began with no step open (first step)
-    std::int64_t flushed = 0;      ///< steps emitted by the end-of-walk timeout
+    std::int64_t merged_max = 0;      ///< max peaks merged by the peak-merge rule
+    std::int64_t split_deep_dip = 0;  ///< humps inside the merge window kept apart by a deep dip
+    std::int64_t retimed = 0;         ///< steps timed at their dominant hump's foot
+    std::int64_t walk_starts = 0;     ///< max phases that began with no step open (first step)
+    std::int64_t flushed = 0;         ///< steps emitted by the end-of-walk timeout
     std::int64_t rejected_too_soon =
-        0;                            ///< crossing closer than min_step_period_s to the last step
-    std::int64_t rejected_stale = 0;  ///< max peak older than max_step_period_s at the crossing
+        0;                             ///< crossing closer than min_step_period_s to the last step
+    std::int64_t rejected_stale = 0;   ///< max peak older than max_step_period_s at the crossing
+    std::int64_t rejected_settle = 0;  ///< settling bump after a walk's last step (no trough)
 };
 
 /// Peak + zero-crossing step detector on a3D = |a| (paper eq. 7, IV.1). O(1) per sample,
@@ -157,9 +192,11 @@ class StepDetector {
     double low_since_max_mps2_ = kNaN;  // max phase: lowest filtered a3D after the max peak
     double low_since_max_t_s_ = kNaN;
     double foot_t_s_ = kNaN;       // last sample not above its predecessor
-    double decay_dt_s_ = kNaN;     // sample interval the cached decay factor is for
-    double decay_factor_ = 1.0;    // exp(-dt / amplitude_decay_time_constant_s)
-    double gravity_weight_ = 0.0;  // samples averaged so far, for the growing start window
+    double hump_foot_t_s_ = kNaN;  // open step: foot of the latest hump that set a new max peak
+    double hump_prev_peak_mps2_ = kNaN;  // the step's max peak before that hump
+    double decay_dt_s_ = kNaN;           // sample interval the cached decay factor is for
+    double decay_factor_ = 1.0;          // exp(-dt / amplitude_decay_time_constant_s)
+    double gravity_weight_ = 0.0;        // samples averaged so far, for the growing start window
     std::int64_t next_index_ = 0;
 };
 
