@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "beltnav/core/pipeline.h"
+#include "beltnav/core/step_detector.h"
+#include "beltnav/core/stillness_detector.h"
 
 using namespace beltnav::core;
 
@@ -95,6 +97,40 @@ void BM_AttitudeAndHeading(benchmark::State& state) {
                             static_cast<std::int64_t>(samples.size()));
 }
 BENCHMARK(BM_AttitudeAndHeading)->Unit(benchmark::kMicrosecond);
+
+// The calibration capture's stillness detector (windowed variance of 8 channels), per sample:
+// it runs on every sample of a calibration session, beside the pipeline.
+void BM_StillnessDetector(benchmark::State& state) {
+    const auto& samples = walk();
+    StillnessDetector still;
+    std::int64_t still_samples = 0;
+    for (auto _ : state) {
+        still.reset();
+        still_samples = 0;
+        for (const ImuSample& s : samples)
+            still_samples += still.update(s.t_s, s.accel_mps2, s.gyro_radps) ? 1 : 0;
+        benchmark::DoNotOptimize(still.meanAccel_mps2());
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                            static_cast<std::int64_t>(samples.size()));
+    state.counters["still_samples"] = static_cast<double>(still_samples);
+}
+BENCHMARK(BM_StillnessDetector)->Unit(benchmark::kMicrosecond);
+
+// The step detector alone on the walk's accelerometer samples.
+void BM_StepDetector(benchmark::State& state) {
+    const auto& samples = walk();
+    StepDetector det;
+    for (auto _ : state) {
+        det.reset();
+        for (const ImuSample& s : samples)
+            benchmark::DoNotOptimize(det.update(s.t_s, s.accel_mps2));
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                            static_cast<std::int64_t>(samples.size()));
+    state.counters["steps"] = static_cast<double>(det.diagnostics().steps);
+}
+BENCHMARK(BM_StepDetector)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,24 +4,25 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "beltnav/core/mounting.h"
+
 namespace beltnav::core {
 
+// A pose is named by its up axis, in the same order as the mounting's SensorAxis, so both
+// share one axis table.
+static_assert(static_cast<int>(AxisPose::kPlusX) == static_cast<int>(SensorAxis::PosX) &&
+              static_cast<int>(AxisPose::kMinusX) == static_cast<int>(SensorAxis::NegX) &&
+              static_cast<int>(AxisPose::kPlusY) == static_cast<int>(SensorAxis::PosY) &&
+              static_cast<int>(AxisPose::kMinusY) == static_cast<int>(SensorAxis::NegY) &&
+              static_cast<int>(AxisPose::kPlusZ) == static_cast<int>(SensorAxis::PosZ) &&
+              static_cast<int>(AxisPose::kMinusZ) == static_cast<int>(SensorAxis::NegZ));
+
+SensorAxis upAxis(AxisPose pose) {
+    return static_cast<SensorAxis>(pose);
+}
+
 Vec3 poseDirection(AxisPose pose) {
-    switch (pose) {
-        case AxisPose::kPlusX:
-            return Vec3::UnitX();
-        case AxisPose::kMinusX:
-            return -Vec3::UnitX();
-        case AxisPose::kPlusY:
-            return Vec3::UnitY();
-        case AxisPose::kMinusY:
-            return -Vec3::UnitY();
-        case AxisPose::kPlusZ:
-            return Vec3::UnitZ();
-        case AxisPose::kMinusZ:
-            return -Vec3::UnitZ();
-    }
-    return Vec3::Constant(kNaN);
+    return axisVector(upAxis(pose));
 }
 
 const char* poseName(AxisPose pose) {

@@ -27,6 +27,13 @@ class TestPoseClassifier : public QObject {
             BELTNAV_COMPARE_NEAR(e.magnitude_mps2, kStandardGravity_mps2, 1e-12);
         }
         QCOMPARE(poseDirection(AxisPose::kMinusY), Vec3(0, -1, 0));
+        // Each pose's up axis is the mounting's axis of the same name ("+X" and "+x").
+        for (int k = 0; k < kAxisPoseCount; ++k) {
+            const auto pose = static_cast<AxisPose>(k);
+            QCOMPARE(QString::fromLatin1(poseName(pose)).toLower(),
+                     QString::fromLatin1(axisName(upAxis(pose)).data(), 2));
+            QCOMPARE(axisVector(upAxis(pose)), poseDirection(pose));
+        }
         QCOMPARE(QString(poseName(AxisPose::kPlusX)), QString("+X"));
         QCOMPARE(QString(poseName(AxisPose::kMinusZ)), QString("-Z"));
     }

@@ -2,6 +2,7 @@
 // closest to, and how far it is tilted from it.
 #pragma once
 
+#include "beltnav/core/mounting.h"
 #include "beltnav/core/types.h"
 
 namespace beltnav::core {
@@ -10,6 +11,8 @@ namespace beltnav::core {
 enum class AxisPose { kPlusX, kMinusX, kPlusY, kMinusY, kPlusZ, kMinusZ };
 inline constexpr int kAxisPoseCount = 6;
 
+/// The sensor axis that points up in `pose` (the poses are the six signed axes of mounting.h).
+SensorAxis upAxis(AxisPose pose);
 /// The unit specific-force direction the accelerometer reads in `pose`.
 Vec3 poseDirection(AxisPose pose);
 /// "+X", "−X" as ASCII ("-X"), ...
