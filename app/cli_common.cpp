@@ -199,7 +199,8 @@ QJsonObject stepLengthToJson(const core::StepLengthSettings& s) {
                        {QStringLiteral("k_per_hz"), s.k_per_hz},
                        {QStringLiteral("reference_frequency_hz"), s.reference_frequency_hz},
                        {QStringLiteral("min_frequency_hz"), s.min_frequency_hz},
-                       {QStringLiteral("max_frequency_hz"), s.max_frequency_hz}};
+                       {QStringLiteral("max_frequency_hz"), s.max_frequency_hz},
+                       {QStringLiteral("walk_end_fraction"), s.walk_end_fraction}};
 }
 
 QJsonObject loadJson(const QString& path) {

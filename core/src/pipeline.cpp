@@ -133,7 +133,8 @@ void Pipeline::process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_se
         step.event = *event;
         const double since = event->t_s - last_step_t_s_;
         step.period_s = since > 0.0 && since <= settings_.max_step_period_s ? since : kNaN;
-        step.length_m = step_length_.length_m(*event, step.period_s);
+        step.length_m =
+            step_length_.walkStepLength_m(*event, step.period_s, std::isnan(step.period_s));
         step.instantaneous_heading_rad = wrapAngle_rad(psi_delayed);
         // The detector emits a step after its cycle ended (the next crossing, or a stop): the
         // stretch from that end to this sample belongs to the next step's window.

@@ -32,12 +32,17 @@ double StepLengthModel::gain(double step_period_s) const {
     return std::max(0.0, settings_.k + settings_.k_per_hz * (f - settings_.reference_frequency_hz));
 }
 
-double StepLengthModel::endFactor(const StepEvent& step, double step_period_s) const {
-    return !(step_period_s > 0.0) || step.flushed ? settings_.walk_end_fraction : 1.0;
+double StepLengthModel::endFactor(const StepEvent& step, bool first_of_walk) const {
+    return first_of_walk || step.flushed ? settings_.walk_end_fraction : 1.0;
 }
 
 double StepLengthModel::length_m(const StepEvent& step, double step_period_s) const {
-    return gain(step_period_s) * amplitudeTerm(step) * endFactor(step, step_period_s);
+    return gain(step_period_s) * amplitudeTerm(step);
+}
+
+double StepLengthModel::walkStepLength_m(const StepEvent& step, double step_period_s,
+                                         bool first_of_walk) const {
+    return length_m(step, step_period_s) * endFactor(step, first_of_walk);
 }
 
 namespace {
@@ -62,8 +67,7 @@ double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSetting
     for (const auto& w : walks) {
         double sum_r = 0.0;
         for (std::size_t i = 0; i < w.steps.size(); ++i)
-            sum_r +=
-                unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], periodInWalk(w, i));
+            sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
         ss += sum_r * sum_r;
         sd += sum_r * w.distance_m;
     }
@@ -119,7 +123,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         double b = 0.0;
         for (std::size_t i = 0; i < w.steps.size(); ++i) {
             const double period = periodInWalk(w, i);
-            const double r = unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], period);
+            const double r = unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
             const double f = effectiveFrequency(fit.settings, period);
             a += r;
             b += (f - fit.settings.reference_frequency_hz) * r;

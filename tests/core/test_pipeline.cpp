@@ -156,6 +156,9 @@ PipelineSettings settingsFor(const SyntheticWalk& walk) {
     PipelineSettings s;
     s.step_length.k = walk.step_length_m;
     s.step_length.exponent = 0.0;
+    // The synthetic walk's first and last steps are as long as the others (no gait
+    // initiation or stopping step): the paper's model, every step alike.
+    s.step_length.walk_end_fraction = 1.0;
     return s;
 }
 

@@ -56,15 +56,18 @@ void TestStepLength::weinbergClosedForm() {
     e.a_max_mps2 = 12.0;
     e.a_min_mps2 = 8.0;
     BELTNAV_COMPARE_NEAR(m.length_m(e, 0.55), 0.475 * std::sqrt(2.0), 1e-12);
-    // A walk's first step (no period) and its flushed last step are the walk-end fraction.
+    BELTNAV_COMPARE_NEAR(m.length_m(e, core::kNaN), 0.475 * std::sqrt(2.0), 1e-12);
+    // In a walk, its first step and its flushed last step are the walk-end fraction.
     QCOMPARE(m.settings().walk_end_fraction, kEnd);
-    BELTNAV_COMPARE_NEAR(m.length_m(e, core::kNaN), kEnd * 0.475 * std::sqrt(2.0), 1e-12);
+    BELTNAV_COMPARE_NEAR(m.walkStepLength_m(e, 0.55, false), 0.475 * std::sqrt(2.0), 1e-12);
+    BELTNAV_COMPARE_NEAR(m.walkStepLength_m(e, core::kNaN, true), kEnd * 0.475 * std::sqrt(2.0),
+                         1e-12);
     e.flushed = true;
-    BELTNAV_COMPARE_NEAR(m.length_m(e, 0.55), kEnd * 0.475 * std::sqrt(2.0), 1e-12);
+    BELTNAV_COMPARE_NEAR(m.walkStepLength_m(e, 0.55, false), kEnd * 0.475 * std::sqrt(2.0), 1e-12);
     e.flushed = false;
     core::StepLengthSettings paper;
     paper.walk_end_fraction = 1.0;
-    BELTNAV_COMPARE_NEAR(core::StepLengthModel(paper).length_m(e, core::kNaN),
+    BELTNAV_COMPARE_NEAR(core::StepLengthModel(paper).walkStepLength_m(e, core::kNaN, true),
                          0.475 * std::sqrt(2.0), 1e-12);
     core::StepLengthSettings s;
     s.k = 0.5;
@@ -120,7 +123,8 @@ void TestStepLength::fitKRecoversTrueK() {
     const core::StepLengthModel m(s);
     double d = 0.0;
     for (std::size_t i = 0; i < w.steps.size(); ++i)
-        d += m.length_m(w.steps[i], i == 0 ? core::kNaN : w.steps[i].t_s - w.steps[i - 1].t_s);
+        d += m.walkStepLength_m(w.steps[i],
+                                i == 0 ? core::kNaN : w.steps[i].t_s - w.steps[i - 1].t_s, i == 0);
     BELTNAV_COMPARE_NEAR(d, w.distance_m, 1e-9);
 }
 

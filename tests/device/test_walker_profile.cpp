@@ -23,12 +23,13 @@ core::KnownDistanceWalk syntheticWalk(int n, double swing, double period_s, doub
         e.index = i;
         t += period_s;
         e.t_s = t;
-        e.a_max_mps2 = 9.81 + 0.6 * swing;
-        e.a_min_mps2 = 9.81 - 0.4 * swing;
+        // The first step of a walk has no period and is a walk end (walk_end_fraction of
+        // its amplitude's length): a zero-range first step has no length either way.
+        const double range = i == 0 ? 0.0 : swing;
+        e.a_max_mps2 = 9.81 + 0.6 * range;
+        e.a_min_mps2 = 9.81 - 0.4 * range;
         w.steps.push_back(e);
-        // The first step of a walk has no period: the model uses f_ref for it.
-        const double f = i == 0 ? f_ref : 1.0 / period_s;
-        w.distance_m += (k + slope * (f - f_ref)) * std::pow(swing, 0.25);
+        w.distance_m += (k + slope * (1.0 / period_s - f_ref)) * std::pow(range, 0.25);
     }
     return w;
 }

@@ -41,12 +41,13 @@ class StepLengthModel {
   public:
     explicit StepLengthModel(const StepLengthSettings& settings = {});
 
-    /// Length (m) of `step`; `step_period_s` is the time since the previous step
-    /// (NaN for the first step of a walk). A walk's first and last (flushed) step are
-    /// scaled by walk_end_fraction.
+    /// Steady-gait length (m) of `step`, K(f)·(a_max − a_min)^p; `step_period_s` is the time
+    /// since the previous step (NaN for the first step of a walk). No walk-end factor.
     double length_m(const StepEvent& step, double step_period_s) const;
-    /// walk_end_fraction for a walk's first step (period NaN) or last (flushed) step, else 1.
-    double endFactor(const StepEvent& step, double step_period_s) const;
+    /// The length the pipeline gives a step of a walk: length_m() times endFactor().
+    double walkStepLength_m(const StepEvent& step, double step_period_s, bool first_of_walk) const;
+    /// walk_end_fraction for a walk's first step or its last (flushed) step, else 1.
+    double endFactor(const StepEvent& step, bool first_of_walk) const;
     /// K(f) for a step period (s), following the rules above; never negative.
     double gain(double step_period_s) const;
     /// (a_max − a_min)^p, the part of the model that does not depend on K.
@@ -66,7 +67,7 @@ struct KnownDistanceWalk {
 
 /// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i e_i·r_i − D_w)² with
 /// r_i = (a_max − a_min)^p and e_i the walk-end factor (walk_end_fraction for a walk's first
-/// step and its flushed last step, as length_m() applies it at run time), so
+/// step and its flushed steps, as the pipeline applies it at run time), so
 /// K = Σ S_w·D_w / Σ S_w². Returns NaN when no walk has steps.
 double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSettings& model);
 /// The same with the default model and exponent `exponent`.
