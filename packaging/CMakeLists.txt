@@ -76,7 +76,13 @@ install(FILES "${_gen}/changelog.Debian.gz" README.Debian copyright DESTINATION 
 # The user guide with its screenshots (Help > User guide opens <exe>/../share/doc/beltnav/
 # user-guide.md); images/ beside it keeps the guide's relative links working.
 install(FILES "${PROJECT_SOURCE_DIR}/docs/user-guide.md" DESTINATION "${_doc}" OPTIONAL)
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/docs/images" DESTINATION "${_doc}" OPTIONAL)
+# Globbed at install time, so the images the test run regenerates are the ones packaged and an
+# empty folder never lands in the package.
+install(CODE "
+    file(GLOB _images \"${PROJECT_SOURCE_DIR}/docs/images/*.png\")
+    if(_images)
+        file(INSTALL \${_images} DESTINATION \"\${CMAKE_INSTALL_PREFIX}/${_doc}/images\")
+    endif()")
 
 # Examples: the committed ones, plus the recordings resources/CMakeLists.examples.cmake
 # generates into ${PROJECT_BINARY_DIR}/examples at build time (when that file exists).

@@ -5,6 +5,7 @@
 #   install_test.sh BUILD_DIR WORK_DIR VERSION APP_ID PNG_CHECK
 set -euo pipefail
 build=$1 work=$2 version=$3 app_id=$4 png_check=$5
+source=$(cd "$(dirname "$0")/.." && pwd)
 pkg=beltnav
 skip() { echo "SKIP: $*"; exit 77; }
 # dpkg's state of the package: not-installed (or empty), installed, unpacked, half-configured...
@@ -41,8 +42,9 @@ dpkg-deb -f "$deb" Package Version Architecture Section Maintainer Depends Insta
 [ "$(dpkg-deb -f "$deb" Version)" = "$version" ] || fail "package version is not $version"
 depends=$(dpkg-deb -f "$deb" Depends)
 # Computed by dpkg-shlibdeps from the binaries: at least libc, the C++ runtime and Qt.
+depends_names=$(sed 's/ *([^)]*)//g; s/ *| */\n/g; s/, */\n/g' <<<"$depends")
 for lib in libc6 libstdc++6 libqt6core6 libqt6widgets6 libqt6serialport6; do
-    grep -Eq "(^|, )$lib( |,|$)" <<<"$depends" || fail "Depends lacks $lib: $depends"
+    grep -qxF "$lib" <<<"$depends_names" || fail "Depends lacks $lib: $depends"
 done
 
 step "package contents"
@@ -62,6 +64,12 @@ expect=(
 for size in 16 22 24 32 48 64 128 256 512; do
     expect+=("/usr/share/icons/hicolor/${size}x${size}/apps/$app_id.png")
 done
+# The examples generated at build time (resources/CMakeLists.examples.cmake) and the user guide
+# go in when they exist.
+for f in "$build"/examples/*; do
+    if [ -f "$f" ]; then expect+=("/usr/share/beltnav/examples/$(basename "$f")"); fi
+done
+if [ -f "$source/docs/user-guide.md" ]; then expect+=(/usr/share/doc/beltnav/user-guide.md); fi
 for f in "${expect[@]}"; do
     grep -qx "$f" "$work/contents.txt" || fail "package lacks $f"
 done
@@ -131,6 +139,13 @@ esac
 step "/usr/bin/beltnav --screenshot (offscreen)"
 run timeout 60 /usr/bin/beltnav --screenshot "$work/screenshot.png" --quit-after 3
 "$png_check" "$work/screenshot.png" 800 500 || fail "the screenshot is not a real picture"
+example=/usr/share/beltnav/examples/walk-rectangle.bnrec
+if [ -f "$example" ]; then
+    step "/usr/bin/beltnav replays the installed $(basename "$example")"
+    run timeout 60 /usr/bin/beltnav --replay "$example" --page walk \
+        --screenshot "$work/replay.png" --quit-after 4
+    "$png_check" "$work/replay.png" 800 500 || fail "the replay screenshot is not a real picture"
+fi
 
 step "installed desktop entry and metainfo"
 if command -v desktop-file-validate >/dev/null; then

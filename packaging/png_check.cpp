@@ -2,8 +2,6 @@
 // check on the installed program's screenshot). Usage: png_check FILE MIN_WIDTH MIN_HEIGHT
 // Prints the size, the number of distinct colours and the share of the most common colour;
 // fails when the file is not a PNG, is smaller than asked, or is (nearly) one flat colour.
-#include <QFile>
-#include <QGuiApplication>
 #include <QHash>
 #include <QImage>
 #include <QImageReader>
@@ -11,11 +9,11 @@
 #include <cstdio>
 
 int main(int argc, char** argv) {
-    if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
-        qputenv("QT_QPA_PLATFORM", "offscreen");
+    // Decoding a PNG needs no application object (and so no platform plugin).
+    QStringList args;
+    for (int i = 0; i < argc; ++i) {
+        args << QString::fromLocal8Bit(argv[i]);
     }
-    QGuiApplication app(argc, argv);
-    const QStringList args = QGuiApplication::arguments();
     if (args.size() != 4) {
         std::fprintf(stderr, "usage: png_check FILE MIN_WIDTH MIN_HEIGHT\n");
         return 2;
