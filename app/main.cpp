@@ -39,7 +39,12 @@ int main(int argc, char** argv) {
     const QCommandLineOption quit_opt(QStringLiteral("quit-after"),
                                       QStringLiteral("Exit after this many seconds."),
                                       QStringLiteral("SECONDS"));
-    parser.addOptions({port_opt, virtual_opt, replay_opt, page_opt, shot_opt, quit_opt});
+    const QCommandLineOption welcome_opt(
+        QStringLiteral("welcome"),
+        QStringLiteral("Show the welcome panel even under --screenshot or after \"Don't show "
+                       "again\"."));
+    parser.addOptions(
+        {port_opt, virtual_opt, replay_opt, page_opt, shot_opt, quit_opt, welcome_opt});
     parser.process(app);
 
     beltnav::app::Workstation::Options options;
@@ -47,10 +52,15 @@ int main(int argc, char** argv) {
     options.force_virtual = parser.isSet(virtual_opt);
     options.replay = parser.value(replay_opt);
     options.page = parser.value(page_opt);
+    const QString shot = parser.value(shot_opt);
+    // The welcome is a panel, never a modal dialog: nothing waits for it. Screenshots for
+    // documents leave it out unless asked for.
+    options.welcome = shot.isEmpty();
     beltnav::app::Workstation workstation(options);
+    if (parser.isSet(welcome_opt))
+        workstation.showWelcome();
     workstation.show();
 
-    const QString shot = parser.value(shot_opt);
     double quit_after_s = -1.0;
     if (parser.isSet(quit_opt)) {
         bool ok = false;

@@ -2,27 +2,53 @@
 #include "workstation.h"
 
 #include <QAction>
+#include <QComboBox>
+#include <QDesktopServices>
 #include <QDir>
+#include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QMenu>
 #include <QMessageBox>
 #include <QPixmap>
 #include <QSettings>
 #include <QTabWidget>
+#include <QUrl>
 
 #include "beltnav/device/device_link.h"
+#include "beltnav/device/example_files.h"
+#include "beltnav/device/live_processor.h"
 #include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
+#include "beltnav/widgets/floor_plan_view.h"
 #include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/replay_bar.h"
+#include "beltnav/widgets/walk_page.h"
+#include "beltnav/widgets/welcome_panel.h"
 
 namespace beltnav::app {
 
 namespace {
 constexpr auto kLastPortKey = "connection/lastPort";
 constexpr auto kCalibrationKey = "calibration/current";
+constexpr auto kExamplePlan = "floor-plan-courtyard.svg";
+constexpr auto kExampleWalk = "walk-rectangle.bnrec";
+constexpr auto kExampleCalibration = "example-calibration.json";
+
+// How the example plan sits under the simulated walks: drawn at 1 cm per unit, 32 m wide,
+// rasterised 2400 px wide; its corridor's centre line starts at the nav origin heading +x.
+widgets::PlanAlignment examplePlanAlignment(const QString& image_path) {
+    widgets::PlanAlignment a;
+    a.image_path = image_path;
+    a.metres_per_pixel = 32.0 / 2400.0;
+    a.origin_m = QPointF(-3.4, 10.5);
+    a.start_m = QPointF(0.0, 0.0);
+    a.start_heading_rad = 0.0;
+    return a;
+}
 }  // namespace
 
 Workstation::Workstation(const Options& options, QObject* parent)
@@ -86,12 +112,18 @@ Workstation::Workstation(const Options& options, QObject* parent)
                                  const core::Calibration&, const QString&);
         QWidget* walk =
             installWalkPage(window_.get(), link_.get(), this, calibration_, options_.replay);
+        walk_page_ = qobject_cast<widgets::WalkPage*>(walk);
         // After the window state is restored (it brings back the last page).
         if (options_.page == QLatin1String("walk"))
             QTimer::singleShot(
                 0, walk, [this, walk] { window_->showPage(window_->pages()->indexOf(walk)); });
     }
     // END walk page
+
+    example_dirs_ = device::exampleDirectories();
+    populateExampleMenu();
+    connect(actions.welcome, &QAction::triggered, this, &Workstation::showWelcome);
+    connect(actions.user_guide, &QAction::triggered, this, &Workstation::openUserGuide);
 
     window_->restoreWindowState();
     refreshPorts();
@@ -112,6 +144,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
     connectTo(port);
     if (options_.page == QLatin1String("calibrate") && calibrate_page_ >= 0)
         window_->showPage(calibrate_page_);
+    if (options_.welcome && !widgets::WelcomePanel::dontShowAgain())
+        showWelcome();
 }
 
 Workstation::~Workstation() {
@@ -142,11 +176,131 @@ void Workstation::setCalibrationFile(const device::CalibrationFile& file) {
     emit calibrationChanged(calibration_);
 }
 
+void Workstation::showWelcome() {
+    if (!welcome_) {
+        welcome_ = new widgets::WelcomePanel;
+        window_->setBanner(welcome_);
+        connect(welcome_, &widgets::WelcomePanel::startCalibrationRequested, this, [this] {
+            wizard_->showStep(widgets::CalibrationWizard::kTemperature);
+            window_->showPage(calibrate_page_);
+        });
+        connect(welcome_, &widgets::WelcomePanel::showWalkRequested, this, [this] {
+            if (walk_page_)
+                window_->showPage(window_->pages()->indexOf(walk_page_));
+        });
+        connect(welcome_, &widgets::WelcomePanel::openExampleWalkRequested, this, [this] {
+            QString error;
+            const QString path = device::findExample(example_dirs_, QLatin1String(kExampleWalk));
+            if (path.isEmpty())
+                window_->setActivity(tr("The example walk is not installed"));
+            else if (!openExample(path, &error))
+                window_->setActivity(error);
+        });
+        connect(welcome_, &widgets::WelcomePanel::connectModuleRequested, this, [this] {
+            if (auto* dock = window_->findChild<QDockWidget*>(QStringLiteral("connectionDock"))) {
+                dock->show();
+                dock->raise();
+            }
+            refreshPorts();
+            connection_panel_->portCombo()->setFocus();
+            window_->setActivity(
+                tr("Choose the module's port (a bound /dev/rfcomm0, a USB serial port) and "
+                   "press Connect"));
+        });
+        connect(welcome_, &widgets::WelcomePanel::userGuideRequested, this,
+                &Workstation::openUserGuide);
+    }
+    const bool is_virtual = !transport_ || transport_->kind() == QLatin1String("virtual");
+    welcome_->setConnection(is_virtual, transport_ ? transport_->description() : QString());
+    welcome_->show();
+}
+
+void Workstation::populateExampleMenu() {
+    QMenu* menu = window_->exampleMenu();
+    menu->clear();
+    const auto examples = device::listExamples(example_dirs_);
+    bool plans = false;
+    for (const auto& e : examples) {
+        if (e.kind == device::ExampleFile::Kind::FloorPlan && !plans) {
+            menu->addSeparator();
+            plans = true;
+        }
+        QString text = e.title;
+        if (e.kind == device::ExampleFile::Kind::FloorPlan)
+            text = tr("%1 (floor plan)").arg(e.title);
+        else if (!e.truth_path.isEmpty())
+            text = tr("%1 (with true path)").arg(e.title);
+        QAction* a = menu->addAction(text);
+        a->setObjectName(QStringLiteral("example:") + QFileInfo(e.path).fileName());
+        a->setData(e.path);
+        connect(a, &QAction::triggered, this, [this, path = e.path] {
+            QString error;
+            if (!openExample(path, &error))
+                QMessageBox::warning(window_.get(), tr("Open example"), error);
+        });
+    }
+    if (examples.empty()) {
+        QAction* none = menu->addAction(tr("No examples found"));
+        none->setEnabled(false);
+    }
+}
+
+void Workstation::loadExamplePlan() {
+    QString plan = device::findExample(example_dirs_, QLatin1String(kExamplePlan));
+    if (plan.isEmpty())
+        plan = QStringLiteral(":/beltnav/examples/") + QLatin1String(kExamplePlan);
+    walk_page_->floorPlan()->setAlignment(examplePlanAlignment(plan));
+}
+
+bool Workstation::openExample(const QString& path, QString* error) {
+    if (!walk_page_) {
+        if (error)
+            *error = tr("There is no walk page");
+        return false;
+    }
+    const QFileInfo info(path);
+    window_->showPage(window_->pages()->indexOf(walk_page_));
+    if (info.suffix().compare(QLatin1String("bnrec"), Qt::CaseInsensitive) != 0) {
+        if (info.fileName() == QLatin1String(kExamplePlan)) {
+            loadExamplePlan();
+            return true;
+        }
+        return walk_page_->floorPlan()->loadPlan(path, error);
+    }
+    // The simulated walks start at the plan's corridor; the plan goes under them.
+    if (info.fileName().startsWith(QLatin1String("walk-")))
+        loadExamplePlan();
+    // Without a calibration of its own the operator would see a raw unit's drift: the
+    // examples were simulated on one unit, whose true calibration is bundled beside them.
+    if (calibration_ == core::Calibration{}) {
+        const QString cal = device::findExample(example_dirs_, QLatin1String(kExampleCalibration));
+        QString ignored;
+        if (auto file = cal.isEmpty() ? std::nullopt : device::readCalibrationFile(cal, &ignored))
+            walk_page_->processor()->setCalibration(file->calibration);
+    }
+    return walk_page_->startReplay(path, walk_page_->replayBar()->speed(), error);
+}
+
+void Workstation::openUserGuide() {
+    const QString guide = device::userGuidePath();
+    if (guide.isEmpty()) {
+        window_->setActivity(tr("The user guide is not installed"));
+        return;
+    }
+    if (!QDesktopServices::openUrl(QUrl::fromLocalFile(guide)))
+        window_->setActivity(tr("No viewer for %1").arg(QDir::toNativeSeparators(guide)));
+    else
+        window_->setActivity(tr("User guide: %1").arg(QDir::toNativeSeparators(guide)));
+}
+
 void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
     link_->setTransport(nullptr);
     transport_ = std::move(transport);
     link_->setTransport(transport_.get());
     emit transportChanged(transport_.get());
+    if (welcome_)
+        welcome_->setConnection(transport_->kind() == QLatin1String("virtual"),
+                                transport_->description());
     transport_->open();
     link_->getInfo();
     link_->startStreaming();

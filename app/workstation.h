@@ -4,6 +4,7 @@
 
 #include <QObject>
 #include <QString>
+#include <QStringList>
 #include <memory>
 
 #include "beltnav/core/calibration.h"
@@ -13,6 +14,8 @@
 namespace beltnav::widgets {
 class MainWindow;
 class ConnectionPanel;
+class WalkPage;
+class WelcomePanel;
 }  // namespace beltnav::widgets
 namespace beltnav::device {
 class DeviceLink;
@@ -30,6 +33,9 @@ class Workstation : public QObject {
         QString replay;                             ///< recording to replay at start
         QString page;                               ///< "calibrate" or "walk"
         widgets::CalibrationWizardSettings wizard;  ///< capture durations (tests shorten them)
+        /// Show the welcome panel, unless the operator ticked "Don't show again". The program
+        /// sets it (not under --screenshot); tests and other embedders get no panel.
+        bool welcome = false;
     };
 
     explicit Workstation(const Options& options, QObject* parent = nullptr);
@@ -62,6 +68,20 @@ class Workstation : public QObject {
     widgets::ConnectionPanel* connectionPanel() const { return connection_panel_; }
     widgets::CalibrationWizard* calibrationWizard() const { return wizard_; }
     int calibrationPageIndex() const { return calibrate_page_; }
+    widgets::WalkPage* walkPage() const { return walk_page_; }
+
+    /// Shows the welcome panel (Help > Welcome), whatever "Don't show again" says.
+    void showWelcome();
+    /// The welcome panel once shown, else nullptr.
+    widgets::WelcomePanel* welcomePanel() const { return welcome_; }
+
+    /// The folders searched for bundled examples (device::exampleDirectories()).
+    const QStringList& exampleDirectories() const { return example_dirs_; }
+    /// Opens a bundled example on the walk page: a recording is replayed (the simulated walks
+    /// on the example floor plan, aligned), a floor plan is loaded. False with the reason.
+    bool openExample(const QString& path, QString* error = nullptr);
+    /// Opens docs/user-guide.md (installed or in the source tree) with the desktop's viewer.
+    void openUserGuide();
 
   signals:
     void calibrationChanged(const beltnav::core::Calibration& calibration);
@@ -72,6 +92,8 @@ class Workstation : public QObject {
     void refreshPorts();
     void importCalibration();
     void exportCalibration();
+    void populateExampleMenu();
+    void loadExamplePlan();
 
     Options options_;
     std::unique_ptr<widgets::MainWindow> window_;
@@ -82,6 +104,9 @@ class Workstation : public QObject {
     widgets::ConnectionPanel* connection_panel_ = nullptr;
     widgets::CalibrationWizard* wizard_ = nullptr;
     int calibrate_page_ = -1;
+    widgets::WalkPage* walk_page_ = nullptr;
+    widgets::WelcomePanel* welcome_ = nullptr;
+    QStringList example_dirs_;
 };
 
 }  // namespace beltnav::app

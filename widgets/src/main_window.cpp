@@ -13,6 +13,7 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QUrl>
+#include <QVBoxLayout>
 
 // Resources compiled into the static widgets library must be registered by name.
 static void initBeltnavResources() {
@@ -32,10 +33,16 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setWindowTitle(QStringLiteral("beltnav"));
     setWindowIcon(QIcon(QStringLiteral(":/beltnav/icons/beltnav.svg")));
     setObjectName(QStringLiteral("beltnavMainWindow"));
-    pages_ = new QTabWidget(this);
+    // The pages sit in a plain container so a banner (the welcome) can go above them.
+    central_ = new QWidget(this);
+    auto* central_layout = new QVBoxLayout(central_);
+    central_layout->setContentsMargins(0, 0, 0, 0);
+    central_layout->setSpacing(0);
+    pages_ = new QTabWidget(central_);
     pages_->setDocumentMode(true);
     pages_->setObjectName(QStringLiteral("pages"));
-    setCentralWidget(pages_);
+    central_layout->addWidget(pages_, 1);
+    setCentralWidget(central_);
     setDockNestingEnabled(true);
     createActions();
     createMenus();
@@ -53,6 +60,29 @@ MainWindow::~MainWindow() = default;
 
 int MainWindow::addPage(QWidget* page, const QString& title, const QIcon& icon) {
     return pages_->addTab(page, icon, title);
+}
+
+void MainWindow::setBanner(QWidget* banner) {
+    auto* layout = static_cast<QVBoxLayout*>(central_->layout());
+    banner->setParent(central_);
+    // Inset like a page's content, so it lines up with the group boxes below it.
+    auto* holder = new QWidget(central_);
+    auto* h = new QVBoxLayout(holder);
+    h->setContentsMargins(8, 8, 8, 0);
+    h->addWidget(banner);
+    holder->setObjectName(QStringLiteral("bannerHolder"));
+    layout->insertWidget(0, holder);
+    // The holder follows the banner's visibility (closing the banner leaves no gap).
+    banner->installEventFilter(this);
+    holder->setVisible(!banner->isHidden());
+    banner_holder_ = holder;
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (banner_holder_ && watched->parent() == banner_holder_ &&
+        (event->type() == QEvent::ShowToParent || event->type() == QEvent::HideToParent))
+        banner_holder_->setVisible(event->type() == QEvent::ShowToParent);
+    return QMainWindow::eventFilter(watched, event);
 }
 
 void MainWindow::showPage(int index) {
@@ -109,6 +139,7 @@ void MainWindow::createActions() {
     actions_.record = make(tr("&Record"), QKeySequence(tr("Ctrl+R")), "actionRecord");
     actions_.record->setCheckable(true);
     actions_.user_guide = make(tr("&User Guide"), QKeySequence::HelpContents, "actionUserGuide");
+    actions_.welcome = make(tr("&Welcome"), {}, "actionWelcome");
     actions_.about = make(tr("&About beltnav"), {}, "actionAbout");
     connect(actions_.quit, &QAction::triggered, this, &QWidget::close);
     connect(actions_.about, &QAction::triggered, this, &MainWindow::showAbout);
@@ -117,6 +148,8 @@ void MainWindow::createActions() {
 void MainWindow::createMenus() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
     file->addAction(actions_.open_recording);
+    example_menu_ = file->addMenu(tr("Open E&xample"));
+    example_menu_->setObjectName(QStringLiteral("menuOpenExample"));
     file->addSeparator();
     file->addAction(actions_.import_calibration);
     file->addAction(actions_.export_calibration);
@@ -133,6 +166,7 @@ void MainWindow::createMenus() {
     walk->addAction(actions_.record);
     view_menu_ = menuBar()->addMenu(tr("&View"));
     QMenu* help = menuBar()->addMenu(tr("&Help"));
+    help->addAction(actions_.welcome);
     help->addAction(actions_.user_guide);
     help->addAction(actions_.about);
 }

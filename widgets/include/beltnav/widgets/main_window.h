@@ -22,6 +22,8 @@ class MainWindow : public QMainWindow {
     /// Shows the page at `index`.
     void showPage(int index);
     QTabWidget* pages() const { return pages_; }
+    /// Puts `banner` (e.g. the welcome panel) above the pages; the window owns it.
+    void setBanner(QWidget* banner);
     /// Puts `widget` in a dock on the given side; the dock's toggle goes into the View menu.
     QDockWidget* addDock(QWidget* widget, const QString& title, const QString& object_name,
                          Qt::DockWidgetArea area);
@@ -44,9 +46,12 @@ class MainWindow : public QMainWindow {
         QAction* stop_walk = nullptr;
         QAction* record = nullptr;
         QAction* user_guide = nullptr;
+        QAction* welcome = nullptr;
         QAction* about = nullptr;
     };
     const Actions& actions() const { return actions_; }
+    /// File > Open Example: app/ fills it with the bundled examples.
+    QMenu* exampleMenu() const { return example_menu_; }
 
     /// Restores geometry and dock layout saved by a previous run (call after adding docks).
     void restoreWindowState();
@@ -56,6 +61,7 @@ class MainWindow : public QMainWindow {
 
   protected:
     void closeEvent(QCloseEvent* event) override;
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
   private:
     void createActions();
@@ -64,6 +70,9 @@ class MainWindow : public QMainWindow {
 
     QTabWidget* pages_ = nullptr;
     QMenu* view_menu_ = nullptr;
+    QMenu* example_menu_ = nullptr;
+    QWidget* central_ = nullptr;
+    QWidget* banner_holder_ = nullptr;
     QLabel* link_label_ = nullptr;
     QLabel* activity_label_ = nullptr;
     Actions actions_;

@@ -1,0 +1,157 @@
+// The first run: without hardware the virtual module streams at once and the welcome panel
+// (only when asked for: tests and --screenshot get none) says so, never modal; its buttons
+// reach the calibrate page, the walk page and the example walk; "Don't show again" sticks
+// across starts and Help > Welcome brings it back; File > Open Example lists the bundled
+// examples and opens them.
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenu>
+#include <QPushButton>
+#include <QSettings>
+#include <QStandardPaths>
+#include <QTabWidget>
+#include <QTest>
+
+#include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/widgets/connection_panel.h"
+#include "beltnav/widgets/floor_plan_view.h"
+#include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/replay_bar.h"
+#include "beltnav/widgets/walk_page.h"
+#include "beltnav/widgets/welcome_panel.h"
+#include "test_support.h"
+#include "workstation.h"
+
+using namespace beltnav;
+
+namespace {
+app::Workstation::Options firstRun() {
+    app::Workstation::Options o;
+    o.welcome = true;
+    return o;
+}
+QPushButton* button(QWidget* root, const char* name) {
+    return root->findChild<QPushButton*>(QString::fromLatin1(name));
+}
+}  // namespace
+
+class TestWelcome : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QSettings().clear();
+    }
+    void cleanupTestCase() { QSettings().clear(); }
+
+    void noPanelUnlessAsked() {
+        app::Workstation ws(app::Workstation::Options{});
+        ws.show();
+        QVERIFY(ws.welcomePanel() == nullptr);
+        QVERIFY(ws.window()->findChild<widgets::WelcomePanel*>() == nullptr);
+    }
+
+    void firstRunStreamsAndWelcomes() {
+        app::Workstation ws(firstRun());
+        ws.show();
+        // The virtual module streams at once, with nothing attached.
+        QCOMPARE(ws.transport()->kind(), QStringLiteral("virtual"));
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->samples().size() > 50, 5000);
+        auto* panel = ws.welcomePanel();
+        QVERIFY(panel);
+        QVERIFY(panel->isVisible());
+        QVERIFY(ws.window()->isAncestorOf(panel));
+        QVERIFY(QApplication::activeModalWidget() == nullptr);
+        const QString where = panel->findChild<QLabel*>("welcomeWhere")->text();
+        QVERIFY2(where.contains("virtual belt module"), qPrintable(where));
+        const QString steps = panel->findChild<QLabel*>("welcomeSteps")->text();
+        QCOMPARE(steps.count("<br>") + 1, 4);  // four short lines after the "where" line
+        for (const char* what : {"Calibrate", "Walk", "Replay", "rfcomm"})
+            QVERIFY2(steps.contains(QLatin1String(what)), what);
+        // The panel fits without squeezing the pages.
+        QVERIFY(panel->height() < 260);
+        QVERIFY(ws.window()->pages()->height() > 450);
+        QTest::qWait(100);
+        QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/welcome.png"));
+    }
+
+    void buttonsGoWhereTheySay() {
+        app::Workstation ws(firstRun());
+        ws.show();
+        auto* panel = ws.welcomePanel();
+        QVERIFY(panel);
+        QTest::mouseClick(button(panel, "welcomeWalk"), Qt::LeftButton);
+        QCOMPARE(ws.window()->pages()->currentWidget(), static_cast<QWidget*>(ws.walkPage()));
+        QTest::mouseClick(button(panel, "welcomeCalibrate"), Qt::LeftButton);
+        QCOMPARE(ws.window()->pages()->currentIndex(), ws.calibrationPageIndex());
+        // The example walk: the simulated rectangle replays on the example plan, true path on.
+        ws.walkPage()->replayBar()->setSpeed(0.0);
+        QTest::mouseClick(button(panel, "welcomeExample"), Qt::LeftButton);
+        QCOMPARE(ws.window()->pages()->currentWidget(), static_cast<QWidget*>(ws.walkPage()));
+        QVERIFY(ws.walkPage()->processor()->replaying());
+        QVERIFY(ws.walkPage()->floorPlan()->hasPlan());
+        QVERIFY(ws.walkPage()->truth().has_value());
+        QTRY_VERIFY_WITH_TIMEOUT(ws.walkPage()->processor()->diagnostics().steps > 60, 60000);
+        QTest::mouseClick(button(panel, "welcomeConnect"), Qt::LeftButton);
+        QVERIFY(ws.connectionPanel()->isVisible());
+    }
+
+    void dontShowAgainSticks() {
+        {
+            app::Workstation ws(firstRun());
+            ws.show();
+            auto* panel = ws.welcomePanel();
+            QVERIFY(panel);
+            panel->dontShowAgainCheck()->setChecked(true);
+            QTest::mouseClick(panel->closeButton(), Qt::LeftButton);
+            QVERIFY(!panel->isVisible());
+            // Closed: the space above the pages is given back.
+            QVERIFY(!ws.window()->findChild<QWidget*>("bannerHolder")->isVisible());
+        }
+        app::Workstation again(firstRun());
+        again.show();
+        QVERIFY(again.welcomePanel() == nullptr);
+        again.window()->actions().welcome->trigger();  // Help > Welcome
+        QVERIFY(again.welcomePanel());
+        QVERIFY(again.welcomePanel()->isVisible());
+        QVERIFY(again.welcomePanel()->dontShowAgainCheck()->isChecked());
+        QSettings().remove("welcome/dontShowAgain");
+    }
+
+    void openExampleMenuListsTheBundle() {
+        app::Workstation ws(app::Workstation::Options{});
+        ws.show();
+        QMenu* menu = ws.window()->exampleMenu();
+        QVERIFY(menu);
+        QStringList files;
+        QAction* plan = nullptr;
+        for (QAction* a : menu->actions()) {
+            if (a->isSeparator())
+                continue;
+            const QString path = a->data().toString();
+            QVERIFY2(QFileInfo::exists(path), qPrintable(a->text()));
+            files << QFileInfo(path).fileName();
+            if (path.endsWith(".svg"))
+                plan = a;
+        }
+        for (const char* want : {"walk-rectangle.bnrec", "walk-line.bnrec",
+                                 "calibration-six-poses.bnrec", "floor-plan-courtyard.svg"})
+            QVERIFY2(files.contains(QLatin1String(want)), qPrintable(files.join(", ")));
+        QVERIFY(plan);
+        ws.walkPage()->floorPlan()->clearPlan();  // a plan kept from an earlier start
+        QVERIFY(!ws.walkPage()->floorPlan()->hasPlan());
+        plan->trigger();
+        QVERIFY(ws.walkPage()->floorPlan()->hasPlan());
+        QCOMPARE(ws.window()->pages()->currentWidget(), static_cast<QWidget*>(ws.walkPage()));
+        QString error;
+        QVERIFY(!ws.openExample("/nonexistent/walk-x.bnrec", &error));
+        QVERIFY(!error.isEmpty());
+    }
+};
+
+QTEST_MAIN(TestWelcome)
+#include "test_welcome.moc"
