@@ -11,6 +11,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QLineEdit>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QStandardPaths>
@@ -177,6 +178,11 @@ void TestCalibrationWizard::posesStep() {
     for (int i = 0; i < 6; ++i)
         QVERIFY2(wiz_->capture().poses()[static_cast<std::size_t>(i)].valid,
                  qPrintable(wiz_->statusText(CalibrationWizard::kPoses)));
+    // Once idle the bar shows the page's progress, all six poses, not the last window's.
+    auto* bar = wiz_->findChild<QProgressBar*>(QStringLiteral("posesProgress"));
+    QVERIFY(bar);
+    QTRY_COMPARE_WITH_TIMEOUT(bar->value(), 100, 2000);
+    QVERIFY2(bar->text().startsWith(QStringLiteral("6 of 6")), qPrintable(bar->text()));
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses"));
 }
 

@@ -207,6 +207,7 @@ QWidget* CalibrationWizard::buildTemperaturePage() {
     row->addWidget(temperature_live_);
     l->addWidget(box);
     progress_[kTemperature] = new QProgressBar(page);
+    progress_[kTemperature]->setObjectName(QStringLiteral("temperatureProgress"));
     l->addWidget(progress_[kTemperature]);
     status_[kTemperature] = makeStatus(page);
     l->addWidget(status_[kTemperature]);
@@ -293,6 +294,7 @@ QWidget* CalibrationWizard::buildPosesPage() {
     ll->addWidget(all);
     l->addWidget(live);
     progress_[kPoses] = new QProgressBar(page);
+    progress_[kPoses]->setObjectName(QStringLiteral("posesProgress"));
     l->addWidget(progress_[kPoses]);
     status_[kPoses] = makeStatus(page);
     l->addWidget(status_[kPoses]);
@@ -368,6 +370,7 @@ QWidget* CalibrationWizard::buildRatePage() {
             [this] { captureRate(std::max(0, rate_table_->currentRow())); });
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::runRateTable);
     progress_[kRateTable] = new QProgressBar(page);
+    progress_[kRateTable]->setObjectName(QStringLiteral("rateTableProgress"));
     l->addWidget(progress_[kRateTable]);
     status_[kRateTable] = makeStatus(page);
     l->addWidget(status_[kRateTable]);
@@ -433,6 +436,7 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     verify_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     l->addWidget(verify_table_, 1);
     progress_[kVerify] = new QProgressBar(page);
+    progress_[kVerify]->setObjectName(QStringLiteral("verifyProgress"));
     l->addWidget(progress_[kVerify]);
     status_[kVerify] = makeStatus(page);
     l->addWidget(status_[kVerify]);
@@ -472,6 +476,7 @@ QWidget* CalibrationWizard::buildSavePage() {
     connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyCalibration);
     connect(store, &QPushButton::clicked, this, &CalibrationWizard::storeOnDevice);
     progress_[kSave] = new QProgressBar(page);
+    progress_[kSave]->setObjectName(QStringLiteral("saveProgress"));
     l->addWidget(progress_[kSave]);
     status_[kSave] = makeStatus(page);
     l->addWidget(status_[kSave]);
@@ -705,6 +710,40 @@ void CalibrationWizard::pump() {
 
 // ---------------------------------------------------------------- display
 
+void CalibrationWizard::showIdleProgress() {
+    // Between captures a bar shows how much of its page is done, not the last window's
+    // fraction (which froze at whatever the final refresh saw).
+    auto show = [](QProgressBar* bar, int done, int total, const QString& what) {
+        if (!bar || total <= 0)
+            return;
+        bar->setFormat(tr("%1 of %2 %3").arg(done).arg(total).arg(what));
+        bar->setValue(done * 100 / total);
+    };
+    int poses = 0;
+    for (const auto& p : capture_.poses())
+        poses += p.valid ? 1 : 0;
+    show(progress_[kPoses], poses, core::kAxisPoseCount, tr("poses captured"));
+    int verified = 0;
+    for (const auto& v : capture_.verification())
+        verified += v.valid ? 1 : 0;
+    show(progress_[kVerify], verified, core::kAxisPoseCount, tr("poses verified"));
+    int rates = capture_.rest().valid ? 1 : 0;
+    for (const auto& r : capture_.rates())
+        rates += r.valid ? 1 : 0;
+    show(progress_[kRateTable], rates, static_cast<int>(capture_.rates().size()) + 1,
+         tr("rest and rates captured"));
+    if (progress_[kTemperature]) {
+        const bool have = !capture_.temperatureBlocks().empty();
+        progress_[kTemperature]->setValue(have ? 100 : 0);
+        progress_[kTemperature]->setFormat(
+            capture_.temperatureSkipped() ? tr("skipped")
+            : have                        ? tr("%1 blocks · span %2 °C")
+                         .arg(capture_.temperatureBlocks().size())
+                         .arg(capture_.temperatureSpan_degc(), 0, 'f', 1)
+                   : tr("not captured"));
+    }
+}
+
 void CalibrationWizard::refresh() {
     const int step = currentStep();
     const CaptureState st = capture_.state();
@@ -715,14 +754,18 @@ void CalibrationWizard::refresh() {
                           : running_.kind == CaptureKind::Pose      ? kPoses
                           : running_.kind == CaptureKind::Verify    ? kVerify
                                                                     : kRateTable;
-        if (progress_[pstep])
+        if (progress_[pstep]) {
+            progress_[pstep]->setFormat(QStringLiteral("%p %"));
             progress_[pstep]->setValue(static_cast<int>(capture_.progress() * 100.0));
+        }
         const QString msg = QString::fromStdString(capture_.message());
         status_[pstep]->setText(st == CaptureState::Paused ? tr("⏸ %1").arg(msg) : msg);
         status_[pstep]->setStyleSheet(st == CaptureState::Paused
                                           ? QStringLiteral("QLabel { color: #9a6700; }")
                                           : QStringLiteral("QLabel { color: #1f2a36; }"));
     }
+    if (!active)
+        showIdleProgress();
     const auto& diag = capture_.stillness();
     const core::PoseEstimate est = capture_.livePose();
     if (step == kTemperature) {

@@ -107,6 +107,7 @@ class CalibrationWizard : public QWidget {
     QWidget* buildVerifyPage();
     QWidget* buildSavePage();
     void pump();
+    void showIdleProgress();
     void refresh();
     void startJob(const Job& job);
     void jobEnded();
