@@ -823,10 +823,13 @@ int main(int argc, char** argv) {
                 err_fixed[c].add(pct);
                 err_adapt[c].add(apct);
             }
-            double turn = 0.0;
-            for (std::size_t k = 1; k < bs.in.size(); ++k)
-                turn += core::wrapAngle_rad(bs.in[k].heading_rad - bs.in[k - 1].heading_rad);
-            turn *= core::kRadToDeg;
+            // Net turn over the bout from the unwrapped step headings: a sum of wrapped
+            // step-to-step differences is ambiguous when one step spans a half turn.
+            const double turn =
+                bs.in.size() > 1
+                    ? (bs.in.back().heading_unwrapped_rad - bs.in.front().heading_unwrapped_rad) *
+                          core::kRadToDeg
+                    : 0.0;
             std::string turn_ref = b.turns ? fmt("%+.0f", b.ref_turn_deg) : std::string("none");
             if (b.turns)
                 turn_err.add(turn - b.ref_turn_deg);

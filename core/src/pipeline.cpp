@@ -143,8 +143,9 @@ void Pipeline::process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_se
         const double own_time = heading_time_s_ - over;
         const double mean =
             own_time > 0.0 ? window_start_heading_ + own_sum / own_time : psi_delayed;
-        step.heading_rad = wrapAngle_rad(
-            settings_.step_heading == StepHeadingMode::kStepAverage ? mean : psi_delayed);
+        step.heading_unwrapped_rad =
+            settings_.step_heading == StepHeadingMode::kStepAverage ? mean : psi_delayed;
+        step.heading_rad = wrapAngle_rad(step.heading_unwrapped_rad);
         const PathPoint p = dead_reckoner_.update(event->t_s, step.length_m, step.heading_rad);
         step.x_m = p.x_m;
         step.y_m = p.y_m;

@@ -28,6 +28,7 @@ struct SyntheticWalk {
     int steps_before_turn = 16;
     int steps = 36;
     double turn_s = 3.0;
+    double turn_rad = kPi / 2;  // left turn after steps_before_turn steps
     double vertical_amplitude_mps2 = 2.5;
     double forward_amplitude_mps2 = 1.0;
     double pelvis_yaw_rad = 5.0 * kDegToRad;
@@ -55,11 +56,11 @@ struct SyntheticWalk {
             psi = 0.0;
             rate = 0.0;
         } else if (u >= 1.0) {
-            psi = kPi / 2;
+            psi = turn_rad;
             rate = 0.0;
         } else {
-            psi = kPi / 2 * (u - std::sin(2 * kPi * u) / (2 * kPi));
-            rate = kPi / 2 / turn_s * (1.0 - std::cos(2 * kPi * u));
+            psi = turn_rad * (u - std::sin(2 * kPi * u) / (2 * kPi));
+            rate = turn_rad / turn_s * (1.0 - std::cos(2 * kPi * u));
         }
     }
     bool moving(double tau) const { return tau >= moveStart() && tau < moveEnd(); }
@@ -253,6 +254,34 @@ class TestPipeline : public QObject {
         QVERIFY((d.heading.bias_radps - bias_body).norm() < 0.1 * kDegToRad);
         QVERIFY(d.heading.zaru_periods >= 2);  // the initial and the final stand
         QVERIFY(d.heading.stationary);
+    }
+
+    void unwrappedStepHeadingCountsWholeTurns() {
+        // One and a half turns to the left (540° over 8 s, about 68°/s, as a walker circling
+        // a table): the unwrapped step headings differ by the whole turn, while the wrapped
+        // ones only say "half a turn" and their step-to-step differences wrap at ±180°.
+        SyntheticWalk walk;
+        walk.turn_rad = 3.0 * kPi;
+        walk.turn_s = 8.0;
+        walk.steps = 40;
+        walk.steps_before_turn = 8;
+        const auto samples = walk.samples();
+        Pipeline p(settingsFor(walk));
+        for (const ImuSample& s : samples)
+            p.update(s);
+        const auto& steps = p.steps();
+        QCOMPARE(static_cast<int>(steps.size()), walk.steps);
+        for (const PdrStep& st : steps)
+            BELTNAV_COMPARE_NEAR(st.heading_rad, wrapAngle_rad(st.heading_unwrapped_rad), 1e-12);
+        const double turn_deg =
+            (steps.back().heading_unwrapped_rad - steps.front().heading_unwrapped_rad) * kRadToDeg;
+        qInfo("net turn from unwrapped step headings: %.1f deg (truth 540)", turn_deg);
+        BELTNAV_COMPARE_NEAR(turn_deg, 540.0, 3.0);
+        // The wrapped end headings alone cannot tell 540° from 180°.
+        BELTNAV_COMPARE_NEAR(
+            std::abs(wrapAngle_rad(steps.back().heading_rad - steps.front().heading_rad)) *
+                kRadToDeg,
+            180.0, 3.0);
     }
 
     void stepAverageHeadingBeatsInstantaneous() {

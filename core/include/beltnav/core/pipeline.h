@@ -74,6 +74,9 @@ struct PdrStep {
     double period_s = kNaN;    ///< time since the previous step, NaN for a walk's first step
     double length_m = 0.0;     ///< from the step-length model
     double heading_rad = 0.0;  ///< heading the step was taken along (see the file comment)
+    /// The same heading without wrapping: differences between steps are turns, however many
+    /// turns and however long the steps (a wrapped difference is ambiguous near ±180°).
+    double heading_unwrapped_rad = 0.0;
     double instantaneous_heading_rad = 0.0;  ///< ψ at the zero crossing, for comparison
     double x_m = 0.0;                        ///< position after the step
     double y_m = 0.0;
