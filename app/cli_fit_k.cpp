@@ -55,7 +55,7 @@ int runFitK(const QStringList& argv) {
     core::StepLengthFit fit;
     if (args.flag(QStringLiteral("fixed"))) {
         fit.settings = base;
-        fit.settings.k = core::fitK(walks, base.exponent);
+        fit.settings.k = core::fitK(walks, base);
         fit.settings.k_per_hz = 0.0;
         fit.walks_used = static_cast<int>(walks.size());
     } else {
@@ -69,8 +69,8 @@ int runFitK(const QStringList& argv) {
         const auto& w = walks[static_cast<std::size_t>(i)];
         double sum = 0.0;
         for (std::size_t j = 0; j < w.steps.size(); ++j)
-            sum += model.length_m(w.steps[j],
-                                  j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s);
+            sum += model.walkStepLength_m(
+                w.steps[j], j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s, j == 0);
         QJsonObject o = walk_json[i].toObject();
         o[QStringLiteral("fitted_distance_m")] = sum;
         walk_json[i] = o;
@@ -80,7 +80,7 @@ int runFitK(const QStringList& argv) {
         {QStringLiteral("k_per_hz"), fit.settings.k_per_hz},
         {QStringLiteral("reference_frequency_hz"), fit.settings.reference_frequency_hz},
         {QStringLiteral("adaptive"), fit.adaptive},
-        {QStringLiteral("fixed_k"), core::fitK(walks, base.exponent)},
+        {QStringLiteral("fixed_k"), core::fitK(walks, base)},
         {QStringLiteral("walks"), walk_json}};
     if (const auto p = args.value(QStringLiteral("profile-out"))) {
         // The workstation's walker-profile format (device/walker_profile.h).

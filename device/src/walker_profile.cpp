@@ -24,6 +24,8 @@ QJsonObject toJson(const WalkerProfile& p) {
     o["exponent"] = p.step_length.exponent;
     o["k_per_hz"] = p.step_length.k_per_hz;
     o["reference_frequency_hz"] = p.step_length.reference_frequency_hz;
+    // K was fitted with this walk-end factor; a profile read back must use the same one.
+    o["walk_end_fraction"] = p.step_length.walk_end_fraction;
     o["leg_length_m"] = p.leg_length_m;
     if (!p.fit_note.isEmpty())
         o["fit_note"] = p.fit_note;
@@ -64,12 +66,15 @@ bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
          {std::pair{"k", &p.step_length.k}, std::pair{"exponent", &p.step_length.exponent},
           std::pair{"k_per_hz", &p.step_length.k_per_hz},
           std::pair{"reference_frequency_hz", &p.step_length.reference_frequency_hz},
+          std::pair{"walk_end_fraction", &p.step_length.walk_end_fraction},
           std::pair{"leg_length_m", &p.leg_length_m}}) {
         if (!number(key, *field))
             return fail(QStringLiteral("\"%1\" is not a number").arg(QLatin1String(key)));
     }
     if (!(p.step_length.k > 0.0) || !std::isfinite(p.step_length.k))
         return fail(QStringLiteral("K must be positive"));
+    if (!(p.step_length.walk_end_fraction > 0.0) || !(p.step_length.walk_end_fraction <= 1.5))
+        return fail(QStringLiteral("the walk-end fraction must be in (0, 1.5]"));
     if (!(p.leg_length_m > 0.0))
         return fail(QStringLiteral("the leg length must be positive"));
     p.fit_note = o.value("fit_note").toString();
@@ -157,7 +162,7 @@ std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                          .arg(fit.rms_residual_m, 0, 'f', 2);
         return p;
     }
-    const double k = core::fitK(walks, base.step_length.exponent);
+    const double k = core::fitK(walks, base.step_length);
     if (!std::isfinite(k))
         return std::nullopt;
     p.step_length.k = k;
@@ -168,8 +173,9 @@ std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
     double sq = 0.0;
     for (const auto& w : walks) {
         double d = 0.0;
-        for (const auto& s : w.steps)
-            d += model.length_m(s, core::kNaN);
+        for (std::size_t j = 0; j < w.steps.size(); ++j)
+            d += model.walkStepLength_m(
+                w.steps[j], j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s, j == 0);
         sq += (d - w.distance_m) * (d - w.distance_m);
     }
     p.fit_note = QStringLiteral("K fitted on %1 walk(s), RMS %2 m")

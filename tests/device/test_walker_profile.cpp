@@ -45,6 +45,7 @@ class TestWalkerProfile : public QObject {
         p.step_length.k = 0.51;
         p.step_length.k_per_hz = -0.07;
         p.step_length.reference_frequency_hz = 1.9;
+        p.step_length.walk_end_fraction = 0.85;
         p.leg_length_m = 0.93;
         p.fit_note = QStringLiteral("by hand");
         WalkerProfile back;
@@ -55,6 +56,7 @@ class TestWalkerProfile : public QObject {
         QCOMPARE(back.step_length.k, 0.51);
         QCOMPARE(back.step_length.k_per_hz, -0.07);
         QCOMPARE(back.step_length.reference_frequency_hz, 1.9);
+        QCOMPARE(back.step_length.walk_end_fraction, 0.85);
         QCOMPARE(back.leg_length_m, 0.93);
         QCOMPARE(back.fit_note, p.fit_note);
         // A fixed-K profile never passes a slope to the pipeline.
@@ -66,6 +68,11 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!fromJson(QJsonObject{{"k", "big"}}, back, &error));
         QVERIFY(!fromJson(QJsonObject{{"model", "magic"}}, back, &error));
         QVERIFY(!fromJson(QJsonObject{{"leg_length_m", 0.0}}, back, &error));
+        QVERIFY(!fromJson(QJsonObject{{"walk_end_fraction", 0.0}}, back, &error));
+        QVERIFY(error.contains("walk-end"));
+        // A profile written before the factor existed reads with the default.
+        QVERIFY(fromJson(QJsonObject{{"k", 0.5}}, back, &error));
+        QCOMPARE(back.step_length.walk_end_fraction, core::StepLengthSettings{}.walk_end_fraction);
     }
 
     void profileFile() {
