@@ -453,6 +453,14 @@ int replayScale(const QString& path, const QString& truth_path, double every_s) 
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 1 && argv[1][0] == '-' && std::string(argv[1]) != "--steps") {
+        std::printf(
+            "Usage: beltnav-accuracy [OUT.md]                regenerate the accuracy tables\n"
+            "       beltnav-accuracy --steps line|rectangle [SEED]   per-step lengths\n"
+            "       beltnav-accuracy replay-scale RECORDING [TRUTH]  replay chain at full speed\n"
+            "tools/accuracy.sh runs the first and appends the findings and speed figures.\n");
+        return std::string(argv[1]) == "--help" ? 0 : 2;
+    }
     const QString out_path =
         argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("accuracy.md");
     std::string md;
