@@ -17,6 +17,39 @@ class TestLivePlots : public QObject {
   private slots:
     void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
 
+    void rateAxisShowsTurnsWhole() {
+        // The rectangle's corners turn the body faster than the 2 rad/s floor of the ω3D axis:
+        // after each refresh the axis spans every ω3D sample in the window.
+        device::LiveProcessor p;
+        widgets::LivePlots plots;
+        plots.resize(900, 500);
+        plots.setProcessor(&p);
+        plots.setWindow_s(20.0);
+        device::ScenarioSimulator sim(device::rectangleWalkScenario(25.2, 7.0, 2));
+        p.setCalibration(device::toCoreCalibration(sim.unitErrors()));
+        core::RawSample raw;
+        double max_seen = 0.0;
+        int batches = 0;
+        while (sim.next(raw)) {
+            p.processRaw(raw, raw.t_s);
+            if (++batches % 100 != 0)
+                continue;
+            plots.refresh();
+            const QCPRange x = plots.rateGraph()->keyAxis()->range();
+            double in_window = 0.0;
+            for (auto it = plots.rateGraph()->data()->constBegin();
+                 it != plots.rateGraph()->data()->constEnd(); ++it)
+                if (it->key >= x.lower && it->key <= x.upper)
+                    in_window = std::max(in_window, it->value);
+            max_seen = std::max(max_seen, in_window);
+            const QCPRange y = plots.rateGraph()->valueAxis()->range();
+            QVERIFY2(y.upper >= in_window,
+                     qPrintable(QStringLiteral("axis %1 < ω3D %2").arg(y.upper).arg(in_window)));
+            QVERIFY(y.upper >= 2.0);
+        }
+        QVERIFY2(max_seen > 2.0, qPrintable(QString::number(max_seen)));  // the case is met
+    }
+
     void drawsWhatTheProcessorBuffered() {
         device::LiveProcessor p;
         widgets::LivePlots plots;

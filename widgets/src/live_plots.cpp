@@ -353,6 +353,13 @@ void LivePlots::refresh() {
             accel_rect_->axis(QCPAxis::atLeft)
                 ->setRange(std::min(6.0, std::floor(a.lower) - 0.5),
                            std::max(14.0, std::ceil(a.upper) + 0.5));
+        // ω3D: at least 0-2 rad/s (a walk's sway), widened in 1 rad/s steps so a turn's spike
+        // is drawn whole instead of clipped at the top.
+        bool have_w = false;
+        const QCPRange wr = rate_->data()->valueRange(have_w, QCP::sdBoth, win);
+        if (have_w)
+            rate_rect_->axis(QCPAxis::atLeft)
+                ->setRange(0.0, std::max(2.0, std::ceil(wr.upper * 1.05)));
         // Unwrapped heading: follow its range (whole turns stay continuous).
         bool found = false;
         const QCPRange r = heading_->data()->valueRange(found);
