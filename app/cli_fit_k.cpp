@@ -11,7 +11,7 @@ int runFitK(const QStringList& argv) {
     const Args args(
         argv,
         {QStringLiteral("distance"), QStringLiteral("calibration"), QStringLiteral("mount"),
-         QStringLiteral("profile-out"), QStringLiteral("json")},
+         QStringLiteral("profile-out"), QStringLiteral("json"), QStringLiteral("name")},
         {QStringLiteral("fixed")});
     const QStringList inputs = args.positional();
     if (inputs.isEmpty())

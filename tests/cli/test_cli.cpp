@@ -105,8 +105,11 @@ void TestCli::lineWalkMatchesTruth() {
     const Run fit =
         cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
              QStringLiteral("--calibration"), path("line1.cal.json"),
-             QStringLiteral("--profile-out"), path("walker.json"), path("line1.bnrec")});
+             QStringLiteral("--profile-out"), path("walker.json"), QStringLiteral("--name"),
+             QStringLiteral("Ana"), path("line1.bnrec")});
     QVERIFY2(fit.code == 0, fit.err.constData());
+    QCOMPARE(jsonFile(path("walker.json")).value(QStringLiteral("name")).toString(),
+             QStringLiteral("Ana"));
     const double k = json(fit.out).value(QStringLiteral("k")).toDouble();
     QVERIFY2(k > 0.3 && k < 0.7, qPrintable(QString::number(k)));
     QVERIFY(!json(fit.out).value(QStringLiteral("adaptive")).toBool());  // one speed only
