@@ -75,6 +75,11 @@ class TestWelcome : public QObject {
         // The panel fits without squeezing the pages.
         QVERIFY(panel->height() < 260);
         QVERIFY(ws.window()->pages()->height() > 450);
+        // And the window keeps its 1280 × 800 (a 1280 × 800 or 1366 × 768 screen): the pages
+        // scroll rather than push the window taller.
+        QVERIFY2(ws.window()->minimumSizeHint().height() <= 768,
+                 qPrintable(QString::number(ws.window()->minimumSizeHint().height())));
+        QCOMPARE(ws.window()->size(), QSize(1280, 800));
         QTest::qWait(100);
         QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/welcome.png"));
     }

@@ -20,6 +20,7 @@
 #include <QPrinter>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QStackedWidget>
 #include <QTableWidget>
 #include <QTextBrowser>
@@ -85,12 +86,17 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, 
 
     auto* right = new QVBoxLayout;
     stack_ = new QStackedWidget(this);
-    stack_->addWidget(buildTemperaturePage());
-    stack_->addWidget(buildPosesPage());
-    stack_->addWidget(buildRatePage());
-    stack_->addWidget(buildResultsPage());
-    stack_->addWidget(buildVerifyPage());
-    stack_->addWidget(buildSavePage());
+    // Each page scrolls when the window is shorter than the page (a 768 px laptop screen, or
+    // the welcome panel above the pages), instead of forcing the window taller than the screen.
+    for (QWidget* page : {buildTemperaturePage(), buildPosesPage(), buildRatePage(),
+                          buildResultsPage(), buildVerifyPage(), buildSavePage()}) {
+        auto* scroll = new QScrollArea(stack_);
+        scroll->setWidget(page);
+        scroll->setWidgetResizable(true);
+        scroll->setFrameShape(QFrame::NoFrame);
+        scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+        stack_->addWidget(scroll);
+    }
     right->addWidget(stack_, 1);
     auto* nav = new QHBoxLayout;
     nav->addStretch(1);
@@ -157,7 +163,8 @@ int CalibrationWizard::currentStep() const {
 }
 
 QWidget* CalibrationWizard::page(int step) const {
-    return stack_->widget(step);
+    auto* scroll = qobject_cast<QScrollArea*>(stack_->widget(step));
+    return scroll ? scroll->widget() : nullptr;
 }
 
 QString CalibrationWizard::statusText(int step) const {

@@ -72,7 +72,7 @@ FloorPlanView::FloorPlanView(QWidget* parent) : QGraphicsView(parent) {
     setBackgroundBrush(QColor(0xfb, 0xfb, 0xfa));
     setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-    setMinimumSize(240, 160);
+    setMinimumSize(240, 120);
 
     plan_item_ = scene->addPixmap(QPixmap());
     plan_item_->setZValue(0);

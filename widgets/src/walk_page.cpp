@@ -117,6 +117,9 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
     splitter->addWidget(plan_box);
     splitter->setStretchFactor(0, 3);
     splitter->setStretchFactor(1, 2);
+    // Start at about 3:2 whatever the minimum heights (which stay small so the page fits a
+    // short screen): the signals need the height more than the plan.
+    splitter->setSizes({460, 300});
     layout->addWidget(splitter, 1);
 
     // Saved plan alignment (also the start point and heading).
