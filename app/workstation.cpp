@@ -17,10 +17,12 @@
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/example_files.h"
+#include "beltnav/device/json_file.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
 #include "beltnav/device/virtual_transport.h"
+#include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -37,6 +39,8 @@ constexpr auto kCalibrationKey = "calibration/current";
 constexpr auto kExamplePlan = "floor-plan-courtyard.svg";
 constexpr auto kExampleWalk = "walk-rectangle.bnrec";
 constexpr auto kExampleCalibration = "example-calibration.json";
+// The simulated walker's profile, K fitted on the example line walk (built with the examples).
+constexpr auto kExampleWalker = "example-walker.json";
 
 // How the example plan sits under the simulated walks: drawn at 1 cm per unit, 32 m wide,
 // rasterised 2400 px wide; its corridor's centre line starts at the nav origin heading +x.
@@ -277,6 +281,18 @@ bool Workstation::openExample(const QString& path, QString* error) {
         QString ignored;
         if (auto file = cal.isEmpty() ? std::nullopt : device::readCalibrationFile(cal, &ignored))
             walk_page_->processor()->setCalibration(file->calibration);
+    }
+    // Likewise the step length: with the population default K the simulated walker's path is
+    // some 8 % long. A walker of one's own (fitted or edited) is kept.
+    if (info.fileName().startsWith(QLatin1String("walk-")) &&
+        walk_page_->profile().fit_note.isEmpty()) {
+        const QString w = device::findExample(example_dirs_, QLatin1String(kExampleWalker));
+        QJsonObject o;
+        device::WalkerProfile profile;
+        QString ignored;
+        if (!w.isEmpty() && device::readJsonObjectFile(w, o, &ignored) &&
+            device::fromJson(o, profile, &ignored))
+            walk_page_->setProfile(profile);
     }
     return walk_page_->startReplay(path, walk_page_->replayBar()->speed(), error);
 }

@@ -57,6 +57,22 @@ beltnav_example(calibration-rate-table-z "${_scenarios}/calibration-rate-table-z
 beltnav_example(walk-rectangle rectangle)
 beltnav_example(walk-line line)
 
+# The simulated walker's K, fitted the paper's way on the 14.7 m line walk (calibrated with the
+# unit's calibration), so the example rectangle replays with a walker calibrated once instead of
+# the population default K.
+set(_walker "${BELTNAV_EXAMPLES_BUILD_DIR}/example-walker.json")
+add_custom_command(
+    OUTPUT "${_walker}" "${BELTNAV_EXAMPLES_BUILD_DIR}/example-walker-fit.json"
+    COMMAND beltnav-cli fit-k --distance 14.7 "${BELTNAV_EXAMPLES_BUILD_DIR}/walk-line.bnrec"
+            --calibration "${BELTNAV_EXAMPLES_BUILD_DIR}/example-calibration.json" --fixed
+            --name "Example walker (simulated)" --profile-out "${_walker}" --json
+            "${BELTNAV_EXAMPLES_BUILD_DIR}/example-walker-fit.json"
+    DEPENDS beltnav-cli "${BELTNAV_EXAMPLES_BUILD_DIR}/walk-line.bnrec"
+            "${BELTNAV_EXAMPLES_BUILD_DIR}/example-calibration.json"
+    COMMENT "Fitting the example walker's K on the line walk"
+    VERBATIM)
+list(APPEND _outputs "${_walker}")
+
 add_custom_target(beltnav_examples ALL DEPENDS ${_outputs})
 
 # Where the programs look for examples in the build tree (device/example_files.h).

@@ -23,6 +23,7 @@
 #include <QTabWidget>
 #include <QTest>
 #include <QTimer>
+#include <cmath>
 #include <memory>
 
 #include "beltnav/device/device_link.h"
@@ -122,6 +123,9 @@ class TestUserGuide : public QObject {
 void TestUserGuide::initTestCase() {
     QStandardPaths::setTestModeEnabled(true);
     QSettings().clear();
+    // A first run: no walker profiles saved by an earlier run of this test either.
+    QFile::remove(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                  QStringLiteral("/walkers.json"));
     // Only this run's pictures count.
     QDir(shotDir()).removeRecursively();
     QVERIFY(QDir().mkpath(shotDir()));
@@ -264,6 +268,14 @@ void TestUserGuide::replayAnExample() {
           page->truth()->distance_m);
     QVERIFY(steps.size() + 2 >= page->truth()->steps.size());
     QVERIFY(rms < 0.03 * page->truth()->distance_m);
+    // The unfitted default walker gave way to the example walker (K fitted on the example line
+    // walk only), so the rectangle's length comes out right too.
+    QCOMPARE(page->profile().name, QStringLiteral("Example walker (simulated)"));
+    double walked_m = 0.0;
+    for (const auto& st : steps)
+        walked_m += st.length_m;
+    qInfo("example rectangle: %.2f m walked, truth %.2f m", walked_m, page->truth()->distance_m);
+    QVERIFY(std::abs(walked_m - page->truth()->distance_m) < 0.02 * page->truth()->distance_m);
     page->floorPlan()->fitAll();
     shot(ws_->window(), QStringLiteral("replay"));
 }
