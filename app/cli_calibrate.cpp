@@ -367,17 +367,7 @@ device::CalibrationFile solveSession(const QString& path, const Session& s, cons
     // The fields the wizard's export fills (CalibrationWizard::resultFile).
     device::CalibrationFile f;
     f.calibration = sol.calibration;
-    device::CalibrationQuality& q = f.quality;
-    q.verdict = QString::fromLatin1(device::toString(sol.verdict));
-    q.reason = QString::fromStdString(sol.verdict_reason);
-    q.temperature_calibrated = sol.temperature_calibrated;
-    q.accel_rms_residual_mg = sol.six_pose.rms_residual_mg;
-    q.accel_condition = sol.six_pose.condition_number;
-    q.pose_residual_mg = sol.six_pose.residual_mg;
-    q.leave_one_out = QString::fromStdString(sol.leave_one_out);
-    q.gyro_rms_residual_dps = sol.rate_table.rms_residual_dps;
-    q.gyro_condition = sol.rate_table.condition_number;
-    q.rate_residual_dps = sol.rate_table.residual_dps;
+    f.quality = device::qualityOf(sol);
     return f;
 }
 

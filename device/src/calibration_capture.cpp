@@ -77,6 +77,21 @@ const char* toString(CaptureState state) {
     return "";
 }
 
+CalibrationQuality qualityOf(const CalibrationSolution& s) {
+    CalibrationQuality q;
+    q.verdict = QString::fromLatin1(toString(s.verdict));
+    q.reason = QString::fromStdString(s.verdict_reason);
+    q.temperature_calibrated = s.temperature_calibrated;
+    q.accel_rms_residual_mg = s.six_pose.rms_residual_mg;
+    q.accel_condition = s.six_pose.condition_number;
+    q.pose_residual_mg = s.six_pose.residual_mg;
+    q.leave_one_out = QString::fromStdString(s.leave_one_out);
+    q.gyro_rms_residual_dps = s.rate_table.rms_residual_dps;
+    q.gyro_condition = s.rate_table.condition_number;
+    q.rate_residual_dps = s.rate_table.residual_dps;
+    return q;
+}
+
 const char* toString(Verdict verdict) {
     switch (verdict) {
         case Verdict::Pass:

@@ -128,6 +128,20 @@ void TestCalibrationCapture::fullCaptureRecoversTruth() {
     const device::CalibrationSolution sol = b.capture.solve(core::Calibration{});
     QVERIFY2(sol.verdict == device::Verdict::Pass, sol.verdict_reason.c_str());
     QVERIFY(sol.temperature_calibrated);
+    // The file's quality block carries the solution's figures unchanged (the wizard's export
+    // and beltnav-cli calibrate both write it).
+    const device::CalibrationQuality q = device::qualityOf(sol);
+    QCOMPARE(q.verdict, QStringLiteral("pass"));
+    QCOMPARE(q.reason, QString::fromStdString(sol.verdict_reason));
+    QVERIFY(q.temperature_calibrated);
+    QCOMPARE(q.accel_rms_residual_mg, sol.six_pose.rms_residual_mg);
+    QCOMPARE(q.accel_condition, sol.six_pose.condition_number);
+    QCOMPARE(q.pose_residual_mg, sol.six_pose.residual_mg);
+    QCOMPARE(q.leave_one_out, QString::fromStdString(sol.leave_one_out));
+    QCOMPARE(q.gyro_rms_residual_dps, sol.rate_table.rms_residual_dps);
+    QCOMPARE(q.gyro_condition, sol.rate_table.condition_number);
+    QCOMPARE(q.rate_residual_dps, sol.rate_table.residual_dps);
+    QVERIFY(q.pose_residual_mg.size() >= 6);
     const core::Calibration& c = sol.calibration;
     const double inv_a_err = relFrob(c.accel_inv_a, truth.accel_inv_a);
     qInfo("accel A^-1 rel Frobenius error %.2e", inv_a_err);

@@ -1041,17 +1041,7 @@ device::CalibrationFile CalibrationWizard::resultFile() const {
     f.created_utc.setTime(QTime(f.created_utc.time().hour(), f.created_utc.time().minute(),
                                 f.created_utc.time().second()));
     f.operator_name = operator_edit_->text();
-    device::CalibrationQuality& q = f.quality;
-    q.verdict = QString::fromLatin1(device::toString(s.verdict));
-    q.reason = QString::fromStdString(s.verdict_reason);
-    q.temperature_calibrated = s.temperature_calibrated;
-    q.accel_rms_residual_mg = s.six_pose.rms_residual_mg;
-    q.accel_condition = s.six_pose.condition_number;
-    q.pose_residual_mg = s.six_pose.residual_mg;
-    q.leave_one_out = QString::fromStdString(s.leave_one_out);
-    q.gyro_rms_residual_dps = s.rate_table.rms_residual_dps;
-    q.gyro_condition = s.rate_table.condition_number;
-    q.rate_residual_dps = s.rate_table.residual_dps;
+    f.quality = device::qualityOf(s);
     return f;
 }
 

@@ -16,6 +16,7 @@
 #include "beltnav/core/six_pose_solver.h"
 #include "beltnav/core/stillness_detector.h"
 #include "beltnav/core/temperature_fit.h"
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 
 namespace beltnav::device {
@@ -101,6 +102,10 @@ struct CalibrationSolution {
     double gyro_inv_a_change_rel = core::kNaN;
     double gyro_bias_change_dps = core::kNaN;  ///< |Δ k0| (°/s)
 };
+
+/// The calibration file's quality block (verdict, residuals, condition numbers) for a
+/// solution: what the wizard's export and `beltnav-cli calibrate` both write.
+CalibrationQuality qualityOf(const CalibrationSolution& solution);
 
 class CalibrationCapture {
   public:
