@@ -1,11 +1,12 @@
 // Link health form.
 #include "beltnav/widgets/link_health_view.h"
 
-#include <QFontDatabase>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QLabel>
 #include <QVBoxLayout>
+
+#include "beltnav/widgets/figure_row.h"
 
 namespace beltnav::widgets {
 
@@ -55,12 +56,7 @@ LinkHealthView::LinkHealthView(QWidget* parent) : QWidget(parent) {
 }
 
 QLabel* LinkHealthView::addField(QFormLayout* form, const QString& key, const QString& label) {
-    auto* value = new QLabel(this);
-    value->setObjectName(QStringLiteral("health_") + key);
-    value->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
-    value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
-    value->setTextInteractionFlags(Qt::TextSelectableByMouse);
-    form->addRow(label, value);
+    QLabel* value = addFigureRow(form, this, QStringLiteral("health_") + key, label);
     fields_.insert(key, value);
     return value;
 }

@@ -1,7 +1,6 @@
 // Walk figures form.
 #include "beltnav/widgets/walk_figures.h"
 
-#include <QFontDatabase>
 #include <QFormLayout>
 #include <QLabel>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/walk_session.h"
+#include "beltnav/widgets/figure_row.h"
 
 namespace beltnav::widgets {
 
@@ -37,14 +37,8 @@ WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
 }
 
 QLabel* WalkFigures::add(QFormLayout* form, const QString& key, const QString& label) {
-    auto* value = new QLabel(this);
-    value->setObjectName(QStringLiteral("figure_") + key);
-    QFont mono = QFontDatabase::systemFont(QFontDatabase::FixedFont);
-    value->setFont(mono);
-    value->setTextInteractionFlags(Qt::TextSelectableByMouse);
-    value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    QLabel* value = addFigureRow(form, this, QStringLiteral("figure_") + key, label);
     value->setMinimumWidth(value->fontMetrics().horizontalAdvance(QStringLiteral("0000.00 m/min")));
-    form->addRow(label, value);
     return value;
 }
 
