@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config git
-    qt6-base-dev qt6-base-dev-tools libqt6serialport6-dev qt6-svg-dev libqt6svg6
+    qt6-base-dev qt6-base-dev-tools qt6-serialport-dev qt6-svg-dev libqt6svg6
     libqcustomplot-dev libqcustomplot2.1-qt6 libeigen3-dev libgl-dev
     libbenchmark-dev clang libclang-rt-14-dev clang-format
     desktop-file-utils appstream fonts-dejavu-core file dpkg-dev
