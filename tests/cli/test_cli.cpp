@@ -298,37 +298,19 @@ void TestCli::calibrationSessionWithRateTable() {
     QCOMPARE(file->device_serial, module.deviceInfo().serial_number);
     const core::Calibration& got = file->calibration;
 
-    const double inv_a_err =
-        (got.accel_inv_a - truth.accel_inv_a).norm() / truth.accel_inv_a.norm();
     // Total accelerometer bias at the operating temperature the poses saw (warmed up).
-    const double t_op = 35.0;
-    const core::Vec3 b_got = got.accel_bias_mps2 + got.accel_temperature.at(got.tauDegc(t_op));
-    const core::Vec3 b_want =
-        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
-    const double b_err_mg = (b_got - b_want).norm() / core::kStandardGravity_mps2 * 1000.0;
-    double worst_scale = 0.0;
-    for (int i = 0; i < 3; ++i)
-        worst_scale =
-            std::max(worst_scale, std::abs(got.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1.0));
-    double worst_dps = 0.0;
-    for (int k = 0; k <= 20; ++k) {
-        const double t = got.temperature_min_degc +
-                         (got.temperature_max_degc - got.temperature_min_degc) * k / 20.0;
-        const core::Vec3 est = got.gyro_temperature.at(got.tauDegc(t));
-        const core::Vec3 tru = truth.gyro_temperature.at(t - truth.temperature_ref_degc);
-        worst_dps = std::max(worst_dps, (est - tru).cwiseAbs().maxCoeff() * core::kRadToDeg);
-    }
+    const test::CalibrationErrors e = test::calibrationErrors(got, truth, 35.0);
     qInfo(
         "calibrate session: A^-1 rel %.2e, b %.3f mg, gyro scale %.4f %%, temperature bias "
         "%.4f deg/s over %.1f..%.1f degC",
-        inv_a_err, b_err_mg, worst_scale * 100.0, worst_dps, got.temperature_min_degc,
-        got.temperature_max_degc);
+        e.accel_inv_a_rel, e.accel_bias_mg, e.gyro_scale_rel * 100.0, e.gyro_temperature_bias_dps,
+        got.temperature_min_degc, got.temperature_max_degc);
     QVERIFY2(got.temperature_max_degc - got.temperature_min_degc > 10.0,
              qPrintable(QString::number(got.temperature_max_degc - got.temperature_min_degc)));
-    QVERIFY(inv_a_err < 1e-3);
-    QVERIFY(b_err_mg < 2.0);
-    QVERIFY(worst_scale < 0.002);
-    QVERIFY(worst_dps < 0.05);
+    QVERIFY(e.accel_inv_a_rel < 1e-3);
+    QVERIFY(e.accel_bias_mg < 2.0);
+    QVERIFY(e.gyro_scale_rel < 0.002);
+    QVERIFY(e.gyro_temperature_bias_dps < 0.05);
 }
 
 void TestCli::badInputsFailClearly_data() {

@@ -143,37 +143,21 @@ void TestCalibrationCapture::fullCaptureRecoversTruth() {
     QCOMPARE(q.rate_residual_dps, sol.rate_table.residual_dps);
     QVERIFY(q.pose_residual_mg.size() >= 6);
     const core::Calibration& c = sol.calibration;
-    const double inv_a_err = relFrob(c.accel_inv_a, truth.accel_inv_a);
-    qInfo("accel A^-1 rel Frobenius error %.2e", inv_a_err);
-    QVERIFY(inv_a_err < 1e-3);
     // Total accelerometer bias at the operating temperature the poses saw.
     const double t_op = b.capture.poses()[0].temperature_degc;
-    const core::Vec3 b_est = c.accel_bias_mps2 + c.accel_temperature.at(c.tauDegc(t_op));
-    const core::Vec3 b_true =
-        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
-    const double b_err_mg = (b_est - b_true).norm() / core::kStandardGravity_mps2 * 1000.0;
-    qInfo("accel bias error %.3f mg at %.2f degC", b_err_mg, t_op);
-    QVERIFY(b_err_mg < 2.0);
+    const test::CalibrationErrors e = test::calibrationErrors(c, truth, t_op);
+    qInfo("accel A^-1 rel Frobenius error %.2e", e.accel_inv_a_rel);
+    QVERIFY(e.accel_inv_a_rel < 1e-3);
+    qInfo("accel bias error %.3f mg at %.2f degC", e.accel_bias_mg, t_op);
+    QVERIFY(e.accel_bias_mg < 2.0);
     // Gyro scale: the diagonal of A⁻¹.
-    double worst_scale = 0.0;
-    for (int i = 0; i < 3; ++i)
-        worst_scale =
-            std::max(worst_scale, std::abs(c.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1.0));
-    qInfo("gyro scale worst error %.4f %%, A^-1 rel Frobenius %.2e", worst_scale * 100.0,
+    qInfo("gyro scale worst error %.4f %%, A^-1 rel Frobenius %.2e", e.gyro_scale_rel * 100.0,
           relFrob(c.gyro_inv_a, truth.gyro_inv_a));
-    QVERIFY(worst_scale < 0.002);
+    QVERIFY(e.gyro_scale_rel < 0.002);
     // Gyro temperature bias over the captured range.
-    double worst_dps = 0.0;
-    for (int k = 0; k <= 20; ++k) {
-        const double t =
-            c.temperature_min_degc + (c.temperature_max_degc - c.temperature_min_degc) * k / 20.0;
-        const core::Vec3 est = c.gyro_temperature.at(c.tauDegc(t));
-        const core::Vec3 tru = truth.gyro_temperature.at(t - truth.temperature_ref_degc);
-        worst_dps = std::max(worst_dps, (est - tru).cwiseAbs().maxCoeff() * core::kRadToDeg);
-    }
-    qInfo("gyro temperature bias worst error %.4f deg/s over %.1f..%.1f degC", worst_dps,
-          c.temperature_min_degc, c.temperature_max_degc);
-    QVERIFY(worst_dps < 0.05);
+    qInfo("gyro temperature bias worst error %.4f deg/s over %.1f..%.1f degC",
+          e.gyro_temperature_bias_dps, c.temperature_min_degc, c.temperature_max_degc);
+    QVERIFY(e.gyro_temperature_bias_dps < 0.05);
 }
 
 void TestCalibrationCapture::motionIsRefused() {

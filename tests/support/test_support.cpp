@@ -8,6 +8,8 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QTextStream>
+#include <algorithm>
+#include <cmath>
 
 namespace beltnav::test {
 
@@ -113,6 +115,30 @@ bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error) {
     if (walk.samples.empty())
         return fail(QStringLiteral("no samples"));
     return true;
+}
+
+CalibrationErrors calibrationErrors(const core::Calibration& got, const core::Calibration& truth,
+                                    double operating_degc) {
+    CalibrationErrors e;
+    e.accel_inv_a_rel = (got.accel_inv_a - truth.accel_inv_a).norm() / truth.accel_inv_a.norm();
+    const core::Vec3 b_got =
+        got.accel_bias_mps2 + got.accel_temperature.at(got.tauDegc(operating_degc));
+    const core::Vec3 b_true =
+        truth.accel_bias_mps2 +
+        truth.accel_temperature.at(operating_degc - truth.temperature_ref_degc);
+    e.accel_bias_mg = (b_got - b_true).norm() / core::kStandardGravity_mps2 * 1000.0;
+    for (int i = 0; i < 3; ++i)
+        e.gyro_scale_rel = std::max(e.gyro_scale_rel,
+                                    std::abs(got.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1.0));
+    for (int k = 0; k <= 20; ++k) {
+        const double t = got.temperature_min_degc +
+                         (got.temperature_max_degc - got.temperature_min_degc) * k / 20.0;
+        const core::Vec3 d = got.gyro_temperature.at(got.tauDegc(t)) -
+                             truth.gyro_temperature.at(t - truth.temperature_ref_degc);
+        e.gyro_temperature_bias_dps =
+            std::max(e.gyro_temperature_bias_dps, d.cwiseAbs().maxCoeff() * core::kRadToDeg);
+    }
+    return e;
 }
 
 }  // namespace beltnav::test

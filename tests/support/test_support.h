@@ -7,6 +7,7 @@
 #include <QTest>
 #include <vector>
 
+#include "beltnav/core/calibration.h"
 #include "beltnav/core/types.h"
 
 namespace beltnav::test {
@@ -44,6 +45,18 @@ struct RealWalk {
 QStringList mobgapRecordings();
 /// Reads NAME.csv and NAME.truth.json; returns false (with a message in `error`) on failure.
 bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error = nullptr);
+
+/// How far a solved calibration is from the unit's true one, in the figures the calibration
+/// tests bound (the same arithmetic for the capture, the wizard and `beltnav-cli calibrate`).
+struct CalibrationErrors {
+    double accel_inv_a_rel = 0.0;  ///< ‖ΔA⁻¹‖F / ‖A⁻¹‖F of the accelerometer
+    double accel_bias_mg = 0.0;    ///< |Δ total accel bias| at `operating_degc` (mg)
+    double gyro_scale_rel = 0.0;   ///< worst |diag(A⁻¹) / diag(A⁻¹ true) − 1| of the gyro
+    /// Worst per-axis gyro temperature-bias error over the solved range, 21 points (°/s).
+    double gyro_temperature_bias_dps = 0.0;
+};
+CalibrationErrors calibrationErrors(const core::Calibration& got, const core::Calibration& truth,
+                                    double operating_degc);
 
 }  // namespace beltnav::test
 

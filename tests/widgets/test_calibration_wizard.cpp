@@ -238,37 +238,23 @@ void TestCalibrationWizard::resultsRecoverTruth() {
     QVERIFY2(sol.verdict == device::Verdict::Pass, sol.verdict_reason.c_str());
     const core::Calibration truth = fast_->module()->trueCalibration();
     const core::Calibration& c = sol.calibration;
-    const double inv_a_err = (c.accel_inv_a - truth.accel_inv_a).norm() / truth.accel_inv_a.norm();
     const double t_op = wiz_->capture().poses()[0].temperature_degc;
-    const core::Vec3 b_est = c.accel_bias_mps2 + c.accel_temperature.at(c.tauDegc(t_op));
-    const core::Vec3 b_true =
-        truth.accel_bias_mps2 + truth.accel_temperature.at(t_op - truth.temperature_ref_degc);
-    const double b_err_mg = (b_est - b_true).norm() / core::kStandardGravity_mps2 * 1000.0;
-    double scale_err = 0.0;
-    for (int i = 0; i < 3; ++i)
-        scale_err = std::max(scale_err, std::abs(c.gyro_inv_a(i, i) / truth.gyro_inv_a(i, i) - 1));
-    double bias_err_dps = 0.0;
-    for (int k = 0; k <= 20; ++k) {
-        const double t =
-            c.temperature_min_degc + (c.temperature_max_degc - c.temperature_min_degc) * k / 20.0;
-        const core::Vec3 d = c.gyro_temperature.at(c.tauDegc(t)) -
-                             truth.gyro_temperature.at(t - truth.temperature_ref_degc);
-        bias_err_dps = std::max(bias_err_dps, d.cwiseAbs().maxCoeff() * core::kRadToDeg);
-    }
+    const test::CalibrationErrors e = test::calibrationErrors(c, truth, t_op);
     qInfo(
         "A^-1 %.2e rel, b %.3f mg, gyro scale %.4f %%, temperature bias %.4f deg/s over "
         "%.1f..%.1f degC",
-        inv_a_err, b_err_mg, scale_err * 100.0, bias_err_dps, c.temperature_min_degc,
-        c.temperature_max_degc);
-    QVERIFY(inv_a_err < 1e-3);
-    QVERIFY(b_err_mg < 2.0);
-    QVERIFY(scale_err < 0.002);
+        e.accel_inv_a_rel, e.accel_bias_mg, e.gyro_scale_rel * 100.0, e.gyro_temperature_bias_dps,
+        c.temperature_min_degc, c.temperature_max_degc);
+    QVERIFY(e.accel_inv_a_rel < 1e-3);
+    QVERIFY(e.accel_bias_mg < 2.0);
+    QVERIFY(e.gyro_scale_rel < 0.002);
     // The warm-up runs on the virtual module in real time, so which samples land in its 240
     // one-second blocks varies from run to run: 0.009-0.028 °/s on a quiet machine, 0.050 °/s
     // once under a loaded parallel CI run (the worst of the range ends, 3 axes). The bound
     // leaves room for that spread; the fit's own accuracy is asserted exactly, on known data,
     // in core_temperature_fit.
-    QVERIFY2(bias_err_dps < 0.08, qPrintable(QString::number(bias_err_dps)));
+    QVERIFY2(e.gyro_temperature_bias_dps < 0.08,
+             qPrintable(QString::number(e.gyro_temperature_bias_dps)));
     shot(CalibrationWizard::kResults, QStringLiteral("calibration-4-results"));
 }
 
