@@ -46,6 +46,56 @@ StepMatchResult matchSteps(std::span<const double> reference_s, std::span<const 
     return r;
 }
 
+namespace {
+
+/// Index of the element of the sorted `values` nearest to x (the earlier one on a tie);
+/// `values` must not be empty.
+std::size_t nearestIndex(std::span<const double> values, double x) {
+    const auto it = std::lower_bound(values.begin(), values.end(), x);
+    if (it == values.begin())
+        return 0;
+    const auto i = static_cast<std::size_t>(it - values.begin());
+    if (it == values.end())
+        return i - 1;
+    return x - values[i - 1] <= values[i] - x ? i - 1 : i;
+}
+
+}  // namespace
+
+StepMatchResult matchStepsMutualNearest(std::span<const double> reference_s,
+                                        std::span<const double> detected_s, double tolerance_s,
+                                        double lag_s) {
+    StepMatchResult r;
+    r.reference = static_cast<int>(reference_s.size());
+    r.detected = static_cast<int>(detected_s.size());
+    r.match_of_detection.assign(detected_s.size(), -1);
+    if (!reference_s.empty() && !detected_s.empty()) {
+        std::vector<double> shifted(detected_s.begin(), detected_s.end());
+        for (double& d : shifted)
+            d -= lag_s;
+        double sum = 0.0;
+        double sum_abs = 0.0;
+        for (std::size_t k = 0; k < shifted.size(); ++k) {
+            const std::size_t i = nearestIndex(reference_s, shifted[k]);
+            if (nearestIndex(shifted, reference_s[i]) != k)
+                continue;
+            const double off = shifted[k] - reference_s[i];
+            if (std::abs(off) > tolerance_s)
+                continue;
+            r.match_of_detection[k] = static_cast<int>(i);
+            ++r.true_positives;
+            sum += off;
+            sum_abs += std::abs(off);
+        }
+        if (r.true_positives > 0) {
+            r.mean_offset_s = sum / r.true_positives;
+            r.mean_abs_offset_s = sum_abs / r.true_positives;
+        }
+    }
+    finishScores(r);
+    return r;
+}
+
 DistanceError distanceError(double estimated_m, double true_m) {
     DistanceError e;
     e.error_m = estimated_m - true_m;

@@ -13,6 +13,7 @@ class TestMetrics : public QObject {
     void stepMatching();
     void stepMatchingIsOneToOne();
     void stepMatchingWithLag();
+    void mutualNearestMatching();
     void distanceAndPaths();
 };
 
@@ -46,6 +47,43 @@ void TestMetrics::stepMatchingIsOneToOne() {
     // Boundaries are inclusive.
     r = core::matchSteps(std::vector<double>{1.0}, std::vector<double>{1.25}, 0.25);
     QCOMPARE(r.true_positives, 1);
+}
+
+void TestMetrics::mutualNearestMatching() {
+    const std::vector<double> ref{1.0, 2.0, 3.0, 4.0};
+    const std::vector<double> det{0.9, 2.2, 2.5, 4.5, 6.0};
+    // ±0.3 s: 0.9↔1.0 and 2.2↔2.0 are mutual nearest; 2.5 is equally far from 2.0 and 3.0, so
+    // its nearest is the earlier, 2.0, whose nearest is 2.2; 4.5↔4.0 is mutual but 0.5 away.
+    auto r = core::matchStepsMutualNearest(ref, det, 0.3);
+    QCOMPARE(r.true_positives, 2);
+    QCOMPARE(r.match_of_detection, (std::vector<int>{0, 1, -1, -1, -1}));
+    BELTNAV_COMPARE_NEAR(r.mean_offset_s, 0.05, 1e-12);
+    // ±0.5 s adds 4.5↔4.0 (boundary inclusive); 3.0 stays unmatched, though the greedy rule
+    // gives it 2.5 and scores all four.
+    r = core::matchStepsMutualNearest(ref, det, 0.5);
+    QCOMPARE(r.true_positives, 3);
+    QCOMPARE(r.match_of_detection, (std::vector<int>{0, 1, -1, 3, -1}));
+    QCOMPARE(r.false_negatives, 1);
+    QCOMPARE(r.false_positives, 2);
+    BELTNAV_COMPARE_NEAR(r.mean_abs_offset_s, (0.1 + 0.2 + 0.5) / 3.0, 1e-12);
+    QCOMPARE(core::matchSteps(ref, det, 0.5).true_positives, 4);
+    // A detection nearer to an already matched reference is not given to the next one.
+    const std::vector<double> two{1.0, 2.0};
+    const std::vector<double> near{1.2, 1.45};
+    QCOMPARE(core::matchStepsMutualNearest(two, near, 0.6).true_positives, 1);
+    QCOMPARE(core::matchSteps(two, near, 0.6).true_positives, 2);
+    // Lag is removed before pairing; empty lists score nothing.
+    const std::vector<double> late{1.4, 2.4, 3.4};
+    QCOMPARE(core::matchStepsMutualNearest(ref, late, 0.3).true_positives, 0);
+    r = core::matchStepsMutualNearest(ref, late, 0.3, 0.4);
+    QCOMPARE(r.true_positives, 3);
+    BELTNAV_COMPARE_NEAR(r.mean_abs_offset_s, 0.0, 1e-12);
+    r = core::matchStepsMutualNearest({}, late, 0.3);
+    QCOMPARE(r.false_positives, 3);
+    QVERIFY(std::isnan(r.recall));
+    r = core::matchStepsMutualNearest(ref, {}, 0.3);
+    QCOMPARE(r.false_negatives, 4);
+    QVERIFY(std::isnan(r.precision));
 }
 
 void TestMetrics::stepMatchingWithLag() {

@@ -24,6 +24,11 @@ constexpr double kBoutMarginS = kToleranceS;
 constexpr double kDuplicateContactS = 0.1;
 // Bouts slower than this are the turning, shuffling walks of the daily-life course.
 constexpr double kSlowBoutMps = 0.6;
+// The Mobilise-D scoring rule (mobgap's initial-contact scorer), reported beside ours so the
+// figure compares with published results: mutual nearest pairing within ±0.5 s, per bout, on
+// the reference contacts as given (no duplicates merged). Detections count if they fall within
+// the bout widened by that tolerance, as above.
+constexpr double kMobilisedToleranceS = 0.5;
 
 std::vector<double> mergeDuplicateContacts(const std::vector<double>& contacts_s) {
     std::vector<double> out;
@@ -60,6 +65,7 @@ void TestRealWalks::stepCountsMatchReference() {
     core::StepMatchResult total;
     core::StepMatchResult slow;
     core::StepMatchResult brisk;
+    core::StepMatchResult mobilised;
     double offset_sum = 0.0;
     double abs_offset_sum = 0.0;
     int merged_contacts = 0;
@@ -83,6 +89,12 @@ void TestRealWalks::stepCountsMatchReference() {
                 if (t >= b.start_s - kBoutMarginS && t <= b.end_s + kBoutMarginS)
                     in.push_back(t);
             const auto m = core::matchSteps(ref, in, kToleranceS);
+            std::vector<double> in_wide;
+            for (double t : steps)
+                if (t >= b.start_s - kMobilisedToleranceS && t <= b.end_s + kMobilisedToleranceS)
+                    in_wide.push_back(t);
+            add(mobilised,
+                core::matchStepsMutualNearest(b.initial_contacts_s, in_wide, kMobilisedToleranceS));
             add(rec, m);
             add(b.speed_mps < kSlowBoutMps ? slow : brisk, m);
             if (m.true_positives > 0) {
@@ -96,6 +108,7 @@ void TestRealWalks::stepCountsMatchReference() {
     printRow("ALL", total);
     printRow("bouts < 0.6 m/s", slow);
     printRow("bouts >= 0.6 m/s", brisk);
+    printRow("Mobilise-D rule", mobilised);
     core::finishScores(total);
     qInfo("%d duplicate reference contacts (< %.1f s apart) merged", merged_contacts,
           kDuplicateContactS);
@@ -109,6 +122,11 @@ void TestRealWalks::stepCountsMatchReference() {
     // docs/decisions.md). These gates hold what is achieved and catch regressions; the
     // shortfall from 0.90 is reported, not hidden.
     core::finishScores(brisk);
+    core::finishScores(mobilised);
+    // Under the Mobilise-D rule: 0.899 / 0.899 (214 of 238 contacts, 238 detections). It pairs
+    // more strictly than ours, so the wider window does not lift the score over 0.90 either.
+    QVERIFY2(mobilised.precision >= 0.89, qPrintable(QString::number(mobilised.precision)));
+    QVERIFY2(mobilised.recall >= 0.89, qPrintable(QString::number(mobilised.recall)));
     QVERIFY2(total.precision >= 0.89, qPrintable(QString::number(total.precision)));
     QVERIFY2(total.recall >= 0.89, qPrintable(QString::number(total.recall)));
     QVERIFY2(brisk.precision >= 0.94, qPrintable(QString::number(brisk.precision)));

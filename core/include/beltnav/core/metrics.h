@@ -34,6 +34,16 @@ struct StepMatchResult {
 StepMatchResult matchSteps(std::span<const double> reference_s, std::span<const double> detected_s,
                            double tolerance_s, double lag_s = 0.0);
 
+/// The pairing rule of the Mobilise-D evaluation (mobgap's initial-contact scorer): a
+/// detection and a reference step match when each is the other's nearest (a tie goes to the
+/// earlier one) and |d − lag_s − r| ≤ tolerance_s. One-to-one by construction. Unlike the
+/// greedy rule above it never pairs a detection with a reference that has a closer detection,
+/// so it can match fewer; Mobilise-D scores initial contacts with it at tolerance_s = 0.5.
+/// Both lists must be sorted ascending (s).
+StepMatchResult matchStepsMutualNearest(std::span<const double> reference_s,
+                                        std::span<const double> detected_s, double tolerance_s,
+                                        double lag_s = 0.0);
+
 /// Recomputes precision, recall and F1 from the counts (for sums over several recordings).
 void finishScores(StepMatchResult& r);
 
