@@ -2,7 +2,8 @@
 # regenerates docs/accuracy.md (tools/accuracy.sh).
 add_library(beltnav_cli_lib STATIC
     cli_common.cpp cli_common.h cli_commands.h
-    cli_track.cpp cli_fit_k.cpp cli_calibrate.cpp cli_simulate.cpp cli_evaluate.cpp)
+    cli_track.cpp cli_fit_k.cpp cli_calibrate.cpp cli_simulate.cpp cli_evaluate.cpp
+    cli_import.cpp)
 target_include_directories(beltnav_cli_lib PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(beltnav_cli_lib PUBLIC beltnav::device)
 target_compile_definitions(beltnav_cli_lib PUBLIC BELTNAV_VERSION="${PROJECT_VERSION}")

@@ -16,6 +16,7 @@ int runFitK(const QStringList& args);
 int runCalibrate(const QStringList& args);
 int runSimulate(const QStringList& args);
 int runEvaluate(const QStringList& args);
+int runImport(const QStringList& args);
 
 /// One run of the pipeline over an input, as `track` does it.
 struct TrackRun {

@@ -1,4 +1,4 @@
-// beltnav-cli: the headless front end (track, fit-k, calibrate, simulate, evaluate).
+// beltnav-cli: the headless front end (track, fit-k, calibrate, simulate, evaluate, import).
 #include <QCoreApplication>
 #include <cstdio>
 #include <exception>
@@ -37,6 +37,10 @@ constexpr const char* kHelp =
     "  evaluate RESULT.json TRUTH.json [--tolerance S] [--json OUT]\n"
     "      Step precision/recall, distance, RMS position and closure errors of a track\n"
     "      result against a simulator truth or a mobgap .truth.json.\n"
+    "  import CSV --out RECORDING [--temperature DEGC] [--json REPORT]\n"
+    "      A third-party IMU walk (a CSV as track reads it, already in SI) as a beltnav\n"
+    "      recording, quantised with the belt module's datasheet scales and ranges, for\n"
+    "      the workstation's replay. The header carries the identity calibration.\n"
     "\n"
     "Options: --help, --version. Exit status 0 on success, 1 for an unusable input,\n"
     "2 for wrong arguments. See docs/cli.md.\n";
@@ -73,6 +77,8 @@ int main(int argc, char** argv) {
             return beltnav::cli::runSimulate(args);
         if (command == QLatin1String("evaluate"))
             return beltnav::cli::runEvaluate(args);
+        if (command == QLatin1String("import"))
+            return beltnav::cli::runImport(args);
         std::fprintf(stderr, "beltnav-cli: unknown command '%s' (try beltnav-cli --help)\n",
                      qPrintable(command));
         return beltnav::cli::kExitUsage;

@@ -7,7 +7,9 @@
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <numbers>
 
+#include "beltnav/core/metrics.h"
 #include "beltnav/device/calibration_capture.h"
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/frame_decoder.h"
@@ -61,6 +63,7 @@ class TestCli : public QObject {
     void helpAndVersion();
     void lineWalkMatchesTruth();
     void realCsvWalk();
+    void importedRealWalkTracksLikeItsCsv();
     void calibrationSession();
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
@@ -194,6 +197,70 @@ void TestCli::realCsvWalk() {
     QCOMPARE(sc.value(QStringLiteral("reference")).toInt(), 9);
     QVERIFY2(sc.value(QStringLiteral("recall")).toDouble() >= 8.0 / 9.0, ev.out.constData());
     QVERIFY2(sc.value(QStringLiteral("precision")).toDouble() >= 8.0 / 9.0, ev.out.constData());
+}
+
+// A real walk imported as a recording: the belt's quantisation (4 mg, 1/14.375 °/s) is all
+// that differs from the CSV, so track must find the same steps, at the same times, and the
+// same distance to the quantisation's effect (well under 1 %); the header's identity
+// calibration is what the recording is tracked with.
+void TestCli::importedRealWalkTracksLikeItsCsv() {
+    const QString csv = test::mobgapDir() + QStringLiteral("/HA001_Test11_Trial1.csv");
+    const Run imp = cli({QStringLiteral("import"), csv, QStringLiteral("--out"),
+                         path("imported.bnrec"), QStringLiteral("--json"), path("import.json")});
+    QVERIFY2(imp.code == 0, imp.err.constData());
+    const QJsonObject rep = jsonFile(path("import.json"));
+    QCOMPARE(rep.value(QStringLiteral("samples")).toInt(), 13759);  // the truth file's count
+    QCOMPARE(rep.value(QStringLiteral("clipped_accel_readings")).toInt(), 0);
+    QCOMPARE(rep.value(QStringLiteral("clipped_gyro_readings")).toInt(), 0);
+    const double half_accel_lsb = 0.5 * 0.004 * 9.80665;
+    const double half_gyro_lsb = 0.5 / 14.375 * std::numbers::pi / 180.0;
+    QVERIFY(rep.value(QStringLiteral("max_accel_quantisation_error_mps2")).toDouble() <=
+            half_accel_lsb * (1 + 1e-9));
+    QVERIFY(rep.value(QStringLiteral("max_gyro_quantisation_error_radps")).toDouble() <=
+            half_gyro_lsb * (1 + 1e-9));
+    BELTNAV_COMPARE_NEAR(rep.value(QStringLiteral("sample_rate_hz")).toDouble(), 100.0, 1e-6);
+
+    const Run a = cli({QStringLiteral("track"), csv, QStringLiteral("--json"), path("a.json")});
+    const Run b = cli({QStringLiteral("track"), path("imported.bnrec"), QStringLiteral("--json"),
+                       path("b.json")});
+    QVERIFY2(a.code == 0 && b.code == 0, (a.err + b.err).constData());
+    const QJsonObject ra = jsonFile(path("a.json"));
+    const QJsonObject rb = jsonFile(path("b.json"));
+    QCOMPARE(rb.value(QStringLiteral("input")).toObject().value(QStringLiteral("calibration")),
+             QJsonValue(QStringLiteral("recording-header")));
+    const QJsonArray sa = ra.value(QStringLiteral("steps")).toArray();
+    const QJsonArray sb = rb.value(QStringLiteral("steps")).toArray();
+    qInfo("csv %d steps %.3f m; recording %d steps %.3f m", int(sa.size()),
+          ra.value(QStringLiteral("distance_m")).toDouble(), int(sb.size()),
+          rb.value(QStringLiteral("distance_m")).toDouble());
+    QVERIFY(sa.size() > 50);
+    // Pair the two step lists one-to-one within 15 ms (a step's time is interpolated between
+    // samples, so quantisation moves it by a few ms at most).
+    std::vector<double> ta, tb;
+    for (const auto& v : sa)
+        ta.push_back(v.toObject().value(QStringLiteral("t_s")).toDouble());
+    for (const auto& v : sb)
+        tb.push_back(v.toObject().value(QStringLiteral("t_s")).toDouble());
+    const core::StepMatchResult m = core::matchSteps(ta, tb, 0.015);
+    int same_length = 0;
+    double worst_length_m = 0.0;
+    for (std::size_t k = 0; k < tb.size(); ++k) {
+        if (m.match_of_detection[k] < 0)
+            continue;
+        const double d = std::abs(
+            sb[qsizetype(k)].toObject().value(QStringLiteral("length_m")).toDouble() -
+            sa[m.match_of_detection[k]].toObject().value(QStringLiteral("length_m")).toDouble());
+        worst_length_m = std::max(worst_length_m, d);
+        same_length += d <= 0.005 ? 1 : 0;
+    }
+    qInfo(
+        "%d of %d / %d steps paired within 15 ms; %d of them within 5 mm in length (worst "
+        "%.4f m)",
+        m.true_positives, int(ta.size()), int(tb.size()), same_length, worst_length_m);
+    // A step on the edge of a threshold may go either way (one here, outside every walking
+    // bout): at most 2 % unpaired, and 95 % of the paired steps as long to 5 mm.
+    QVERIFY(m.true_positives >= 0.98 * double(std::max(ta.size(), tb.size())));
+    QVERIFY(same_length >= 0.95 * m.true_positives);
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold
@@ -348,6 +415,12 @@ void TestCli::badInputsFailClearly_data() {
         << QStringList{QStringLiteral("evaluate"), QStringLiteral("@GARBAGE@"),
                        QStringLiteral("@GARBAGE@")}
         << 1 << "invalid JSON";
+    QTest::newRow("import without --out")
+        << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@")} << 2 << "--out";
+    QTest::newRow("import garbage")
+        << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"), QStringLiteral("@OUT@")}
+        << 1 << "garbage.bin";
     QTest::newRow("calibrate a csv")
         << QStringList{QStringLiteral("calibrate"),
                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
@@ -366,7 +439,10 @@ void TestCli::badInputsFailClearly() {
         g.write("this is neither a recording\nnor,a,csv\n1,2\n");
     }
     args.replaceInStrings(QStringLiteral("@GARBAGE@"), garbage);
+    const QString out = path("never-written.bnrec");
+    args.replaceInStrings(QStringLiteral("@OUT@"), out);
     const Run r = cli(args);
+    QVERIFY2(!QFileInfo::exists(out), "a failed command left its output behind");
     QCOMPARE(r.code, code);
     QVERIFY2(r.err.contains(message.toUtf8()), r.err.constData());
     QVERIFY2(r.err.startsWith("beltnav-cli"), r.err.constData());

@@ -1,0 +1,67 @@
+// beltnav-cli import: a third-party IMU CSV (SI, units in the column names) as a beltnav
+// recording, so the workstation replays it and every tool reads it like a belt session.
+#include <QFileInfo>
+#include <QJsonObject>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "beltnav/device/csv_io.h"
+#include "beltnav/device/recording_import.h"
+#include "cli_commands.h"
+
+namespace beltnav::cli {
+
+int runImport(const QStringList& argv) {
+    const Args args(
+        argv, {QStringLiteral("out"), QStringLiteral("temperature"), QStringLiteral("json")}, {});
+    if (args.positional().size() != 1)
+        throw CliError(kExitUsage, "import takes one CSV file (see beltnav-cli --help)");
+    const auto out = args.value(QStringLiteral("out"));
+    if (!out)
+        throw CliError(kExitUsage, "import needs --out RECORDING");
+    const QString in = args.positional().front();
+
+    std::vector<core::ImuSample> samples;
+    std::string err;
+    device::CsvImportReport csv;
+    if (!device::importImuCsv(in.toStdString(), samples, &err, &csv))
+        throw CliError(kExitInput,
+                       QStringLiteral("%1: %2").arg(in, QString::fromStdString(err)).toStdString());
+
+    device::ImuImportSettings settings;
+    settings.temperature_degc =
+        args.number(QStringLiteral("temperature"), settings.temperature_degc);
+    settings.source = QFileInfo(in).fileName();
+    settings.software = QStringLiteral("beltnav-cli %1").arg(QStringLiteral(BELTNAV_VERSION));
+    device::ImuImportReport rep;
+    QString error;
+    if (!device::writeImportedRecording(*out, samples, settings, &rep, &error))
+        throw CliError(kExitInput, QStringLiteral("%1: %2").arg(in, error).toStdString());
+
+    QJsonObject o{
+        {QStringLiteral("input"), in},
+        {QStringLiteral("output"), *out},
+        {QStringLiteral("samples"), static_cast<qint64>(rep.samples)},
+        {QStringLiteral("duration_s"), rep.duration_s},
+        {QStringLiteral("sample_rate_hz"), rep.sample_rate_hz},
+        {QStringLiteral("clipped_accel_readings"), static_cast<qint64>(rep.clipped_accel)},
+        {QStringLiteral("clipped_gyro_readings"), static_cast<qint64>(rep.clipped_gyro)},
+        {QStringLiteral("max_accel_quantisation_error_mps2"), rep.max_accel_error_mps2},
+        {QStringLiteral("max_gyro_quantisation_error_radps"), rep.max_gyro_error_radps},
+        {QStringLiteral("temperature_column"), csv.has_temperature}};
+    const auto json = args.value(QStringLiteral("json"));
+    if (json)
+        saveJson(o, *json);
+    if (rep.clipped_accel + rep.clipped_gyro > 0)
+        std::fprintf(stderr,
+                     "beltnav-cli import: %zu accelerometer and %zu gyro readings were beyond the "
+                     "belt module's range (±16 g, ±2000 °/s) and were clipped\n",
+                     rep.clipped_accel, rep.clipped_gyro);
+    if (json != QLatin1String("-"))  // the report alone on stdout when it goes there
+        std::printf("%s: %zu samples, %.1f s at %.1f Hz -> %s\n", qPrintable(in), rep.samples,
+                    rep.duration_s, rep.sample_rate_hz, qPrintable(*out));
+    return 0;
+}
+
+}  // namespace beltnav::cli

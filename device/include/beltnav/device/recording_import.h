@@ -1,0 +1,48 @@
+// Imports a third-party IMU walk (SI samples, e.g. from device::importImuCsv) as a beltnav
+// recording, so the workstation replays it like a session of its own belt module. The samples
+// are quantised with the belt's datasheet scales and clipped to its ranges, which is what the
+// module would have sent had it worn the same motion; the header says so and carries an
+// identity calibration, since the source data are already calibrated SI.
+#pragma once
+
+#include <QString>
+#include <cstddef>
+#include <span>
+
+#include "beltnav/core/sensor_model.h"
+#include "beltnav/core/types.h"
+
+namespace beltnav::device {
+
+struct ImuImportSettings {
+    core::SensorScales scales;  ///< SI -> LSB (datasheet scales unless told otherwise)
+    /// Die temperature (°C) written when a sample has none (NaN temperature).
+    double temperature_degc = 25.0;
+    /// ADXL345 full resolution at ±16 g: 13-bit counts, −4096..4095.
+    int accel_limit_lsb = 4095;
+    /// ITG3200: 16-bit counts (±2000 °/s is ±28750 LSB; the register saturates at ±32767).
+    int gyro_limit_lsb = 32767;
+    QString source;  ///< where the samples came from, for the header notes
+    QString software = QStringLiteral("beltnav");
+};
+
+struct ImuImportReport {
+    std::size_t samples = 0;
+    double duration_s = 0.0;
+    double sample_rate_hz = 0.0;  ///< median rate of the sample times, 0 if fewer than 2
+    /// Axis readings beyond the belt's range, written at its limit.
+    std::size_t clipped_accel = 0;
+    std::size_t clipped_gyro = 0;
+    /// Largest quantisation error over the readings that were not clipped.
+    double max_accel_error_mps2 = 0.0;
+    double max_gyro_error_radps = 0.0;
+};
+
+/// Writes `samples` (times ascending, s) to `path` as a recording. False with a message when
+/// there is nothing to write, a sample is not finite, a time goes back, or the file cannot be
+/// written; a partial file is removed.
+bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
+                            const ImuImportSettings& settings, ImuImportReport* report = nullptr,
+                            QString* error = nullptr);
+
+}  // namespace beltnav::device

@@ -1,0 +1,148 @@
+// Third-party IMU walks as beltnav recordings (see recording_import.h).
+#include "beltnav/device/recording_import.h"
+
+#include <QFile>
+#include <QJsonDocument>
+#include <QTimeZone>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/recording.h"
+
+namespace beltnav::device {
+
+namespace {
+
+/// Rounds `value` (LSB) to the nearest count within ±limit; `clipped` counts the ones beyond.
+std::int16_t quantise(double value, int limit, std::size_t& clipped) {
+    const double r = std::nearbyint(value);
+    if (r > limit || r < -limit - 1) {
+        ++clipped;
+        return static_cast<std::int16_t>(r > 0 ? limit : -limit - 1);
+    }
+    return static_cast<std::int16_t>(r);
+}
+
+bool finite(const core::ImuSample& s) {
+    return std::isfinite(s.t_s) && s.accel_mps2.allFinite() && s.gyro_radps.allFinite() &&
+           !std::isinf(s.temperature_degc);
+}
+
+double medianRate_hz(std::span<const core::ImuSample> samples) {
+    if (samples.size() < 2)
+        return 0.0;
+    std::vector<double> dt;
+    dt.reserve(samples.size() - 1);
+    for (std::size_t i = 1; i < samples.size(); ++i)
+        dt.push_back(samples[i].t_s - samples[i - 1].t_s);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+    const double mid = dt[dt.size() / 2];
+    return mid > 0.0 ? 1.0 / mid : 0.0;
+}
+
+}  // namespace
+
+bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
+                            const ImuImportSettings& settings, ImuImportReport* report,
+                            QString* error) {
+    auto failWith = [error](const QString& message) {
+        if (error)
+            *error = message;
+        return false;
+    };
+    if (samples.empty())
+        return failWith(QStringLiteral("no samples to import"));
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        if (!finite(samples[i]))
+            return failWith(QStringLiteral("sample %1 (t = %2 s) is not a finite number")
+                                .arg(i + 1)
+                                .arg(samples[i].t_s));
+        if (samples[i].t_s < 0.0)
+            return failWith(QStringLiteral("sample %1: time %2 s is negative; the recording "
+                                           "keeps the source's times, which start at 0 or later")
+                                .arg(i + 1)
+                                .arg(samples[i].t_s));
+        if (i > 0 && samples[i].t_s <= samples[i - 1].t_s)
+            return failWith(QStringLiteral("sample %1: time %2 s does not follow %3 s")
+                                .arg(i + 1)
+                                .arg(samples[i].t_s)
+                                .arg(samples[i - 1].t_s));
+    }
+
+    ImuImportReport rep;
+    rep.samples = samples.size();
+    rep.duration_s = samples.back().t_s - samples.front().t_s;
+    rep.sample_rate_hz = medianRate_hz(samples);
+
+    RecordingHeader header;
+    header.software = settings.software;
+    header.start_time_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
+    header.sample_rate_hz = std::round(rep.sample_rate_hz * 1000.0) / 1000.0;
+    header.notes =
+        QStringLiteral(
+            "imported from %1: SI samples quantised with the belt module's datasheet "
+            "scales; the source data are already calibrated, so the calibration "
+            "in effect is the identity")
+            .arg(settings.source.isEmpty() ? QStringLiteral("SI samples") : settings.source);
+    CalibrationFile identity;
+    identity.created_utc = header.start_time_utc;
+    identity.quality.reason = QStringLiteral("imported SI samples: no calibration applies");
+    header.calibration = QJsonDocument::fromJson(toJson(identity)).object();
+
+    RecordingWriterSettings ws;
+    ws.sync_to_disk = false;  // a file made offline: the OS flushes it on close
+    RecordingWriter writer(ws);
+    QString err;
+    if (!writer.open(path, header, &err))
+        return failWith(err);
+
+    const core::SensorScales& sc = settings.scales;
+    const double gyro_lsb_per_radps = core::kRadToDeg * sc.gyro_lsb_per_dps;
+    const std::int16_t default_temperature_lsb = static_cast<std::int16_t>(
+        std::lround(std::clamp(sc.temperatureLsb(settings.temperature_degc), -32768.0, 32767.0)));
+    SampleFrame frame;
+    bool ok = true;
+    for (std::size_t i = 0; i < samples.size() && ok; ++i) {
+        const core::ImuSample& s = samples[i];
+        frame.sequence = static_cast<std::uint32_t>(i);
+        frame.device_time_us = static_cast<std::uint64_t>(std::llround(s.t_s * 1e6));
+        std::size_t clipped_a = 0;
+        std::size_t clipped_g = 0;
+        for (int k = 0; k < 3; ++k) {
+            frame.accel_lsb[k] = quantise(s.accel_mps2[k] / sc.accel_mps2_per_lsb,
+                                          settings.accel_limit_lsb, clipped_a);
+            frame.gyro_lsb[k] =
+                quantise(s.gyro_radps[k] * gyro_lsb_per_radps, settings.gyro_limit_lsb, clipped_g);
+        }
+        frame.temperature_lsb =
+            std::isnan(s.temperature_degc)
+                ? default_temperature_lsb
+                : static_cast<std::int16_t>(std::lround(
+                      std::clamp(sc.temperatureLsb(s.temperature_degc), -32768.0, 32767.0)));
+        rep.clipped_accel += clipped_a;
+        rep.clipped_gyro += clipped_g;
+        if (clipped_a == 0)
+            rep.max_accel_error_mps2 =
+                std::max(rep.max_accel_error_mps2,
+                         (sc.accelSi(frame.accel_lsb) - s.accel_mps2).cwiseAbs().maxCoeff());
+        if (clipped_g == 0)
+            rep.max_gyro_error_radps =
+                std::max(rep.max_gyro_error_radps,
+                         (sc.gyroSi(frame.gyro_lsb) - s.gyro_radps).cwiseAbs().maxCoeff());
+        ok = writer.appendMessage(frame);
+    }
+    const QString write_error = writer.lastError();
+    writer.close();
+    if (!ok || writer.diagnostics().write_errors > 0) {
+        QFile::remove(path);
+        return failWith(QStringLiteral("%1: %2").arg(
+            path, write_error.isEmpty() ? QStringLiteral("write error") : write_error));
+    }
+    if (report)
+        *report = rep;
+    return true;
+}
+
+}  // namespace beltnav::device

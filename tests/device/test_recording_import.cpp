@@ -1,0 +1,176 @@
+// SI samples written as a beltnav recording: read back through the recording reader and the
+// datasheet scales, every reading must come back to within half a count, readings beyond the
+// belt's range at its limit (and counted), the header must say what was done; bad input must
+// fail clearly and leave no file.
+#include <QDir>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "beltnav/core/sensor_model.h"
+#include "beltnav/device/calibration_file.h"
+#include "beltnav/device/recording.h"
+#include "beltnav/device/recording_import.h"
+#include "test_support.h"
+
+using namespace beltnav;
+using namespace beltnav::device;
+
+namespace {
+
+// A second of a made-up motion at 100 Hz: gravity on z, a swaying accelerometer and a turning
+// gyro, die temperature rising from 20 °C, with values that are not on the LSB grid.
+std::vector<core::ImuSample> motion() {
+    std::vector<core::ImuSample> out;
+    for (int i = 0; i < 100; ++i) {
+        core::ImuSample s;
+        s.t_s = 2.0 + 0.01 * i;
+        const double ph = 0.37 * i;
+        s.accel_mps2 =
+            core::Vec3(1.3 * std::sin(ph), -0.7 * std::cos(ph), 9.81 + 2.1 * std::sin(2 * ph));
+        s.gyro_radps = core::Vec3(0.11 * std::cos(ph), 0.053, -1.9 * std::sin(ph));
+        s.temperature_degc = 20.0 + 0.05 * i;
+        out.push_back(s);
+    }
+    return out;
+}
+
+std::vector<SampleFrame> readBack(const QString& path, RecordingHeader* header = nullptr) {
+    RecordingReader reader;
+    QString err;
+    if (!reader.open(path, &err)) {
+        qWarning("%s", qPrintable(err));
+        return {};
+    }
+    if (header)
+        *header = reader.header();
+    return sampleFrames(reader.readAll());
+}
+
+}  // namespace
+
+class TestRecordingImport : public QObject {
+    Q_OBJECT
+  private slots:
+    void roundTripsToHalfACount() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("walk.bnrec");
+        const auto samples = motion();
+        ImuImportSettings settings;
+        settings.source = QStringLiteral("made-up.csv");
+        ImuImportReport rep;
+        QString err;
+        QVERIFY2(writeImportedRecording(path, samples, settings, &rep, &err), qPrintable(err));
+        QCOMPARE(rep.samples, samples.size());
+        QCOMPARE(rep.clipped_accel, std::size_t(0));
+        QCOMPARE(rep.clipped_gyro, std::size_t(0));
+        BELTNAV_COMPARE_NEAR(rep.sample_rate_hz, 100.0, 1e-6);
+        BELTNAV_COMPARE_NEAR(rep.duration_s, 0.99, 1e-9);
+
+        RecordingHeader header;
+        const auto frames = readBack(path, &header);
+        QCOMPARE(frames.size(), samples.size());
+        BELTNAV_COMPARE_NEAR(header.sample_rate_hz, 100.0, 1e-9);
+        QVERIFY(header.notes.contains("made-up.csv"));
+        // The header's calibration is the identity: the samples were already SI.
+        QString perr;
+        const auto cal = parseCalibrationFile(QJsonDocument(header.calibration).toJson(), &perr);
+        QVERIFY2(cal, qPrintable(perr));
+        QVERIFY(cal->calibration == core::Calibration{});
+
+        const core::SensorScales sc;
+        const double half_a = 0.5 * 0.004 * 9.80665;
+        const double half_g = 0.5 / 14.375 * std::numbers::pi / 180.0;
+        const double half_t = 0.5 / 280.0;
+        double worst_a = 0.0, worst_g = 0.0;
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            QCOMPARE(frames[i].sequence, std::uint32_t(i));
+            QCOMPARE(frames[i].device_time_us, std::uint64_t(std::llround(samples[i].t_s * 1e6)));
+            worst_a = std::max(
+                worst_a,
+                (sc.accelSi(frames[i].accel_lsb) - samples[i].accel_mps2).cwiseAbs().maxCoeff());
+            worst_g = std::max(
+                worst_g,
+                (sc.gyroSi(frames[i].gyro_lsb) - samples[i].gyro_radps).cwiseAbs().maxCoeff());
+            QVERIFY(std::abs(sc.temperatureDegc(frames[i].temperature_lsb) -
+                             samples[i].temperature_degc) <= half_t + 1e-12);
+        }
+        QVERIFY(worst_a <= half_a + 1e-12);
+        QVERIFY(worst_g <= half_g + 1e-12);
+        // The report's figures are the ones read back, and not trivially zero.
+        BELTNAV_COMPARE_NEAR(rep.max_accel_error_mps2, worst_a, 1e-12);
+        BELTNAV_COMPARE_NEAR(rep.max_gyro_error_radps, worst_g, 1e-12);
+        QVERIFY(worst_a > 0.1 * half_a && worst_g > 0.1 * half_g);
+    }
+
+    void clipsAtTheBeltsRangesAndFillsTemperature() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("hard.bnrec");
+        auto samples = motion();
+        samples[10].accel_mps2 = core::Vec3(200.0, -200.0, 9.81);  // ±20 g: beyond ±16 g
+        samples[11].gyro_radps = core::Vec3(0.0, 0.0, 40.0);       // 2292 °/s, 32948 LSB
+        for (auto& s : samples)
+            s.temperature_degc = core::kNaN;
+        ImuImportSettings settings;
+        settings.temperature_degc = 31.5;
+        ImuImportReport rep;
+        QString err;
+        QVERIFY2(writeImportedRecording(path, samples, settings, &rep, &err), qPrintable(err));
+        QCOMPARE(rep.clipped_accel, std::size_t(2));
+        QCOMPARE(rep.clipped_gyro, std::size_t(1));
+        const auto frames = readBack(path);
+        QCOMPARE(frames.size(), samples.size());
+        QCOMPARE(frames[10].accel_lsb[0], std::int16_t(4095));
+        QCOMPARE(frames[10].accel_lsb[1], std::int16_t(-4096));
+        QCOMPARE(frames[11].gyro_lsb[2], std::int16_t(32767));
+        const core::SensorScales sc;
+        for (const auto& f : frames)
+            QVERIFY(std::abs(sc.temperatureDegc(f.temperature_lsb) - 31.5) <= 0.5 / 280.0);
+    }
+
+    void badInputFailsAndLeavesNoFile_data() {
+        QTest::addColumn<int>("what");
+        QTest::addColumn<QString>("message");
+        QTest::newRow("empty") << 0 << "no samples";
+        QTest::newRow("time goes back") << 1 << "does not follow";
+        QTest::newRow("not finite") << 2 << "not a finite number";
+        QTest::newRow("negative time") << 3 << "negative";
+        QTest::newRow("unwritable") << 4 << "";
+    }
+    void badInputFailsAndLeavesNoFile() {
+        QFETCH(int, what);
+        QFETCH(QString, message);
+        QTemporaryDir dir;
+        QString path = dir.filePath("bad.bnrec");
+        auto samples = motion();
+        switch (what) {
+            case 0:
+                samples.clear();
+                break;
+            case 1:
+                samples[50].t_s = samples[49].t_s;
+                break;
+            case 2:
+                samples[7].gyro_radps.y() = std::numeric_limits<double>::quiet_NaN();
+                break;
+            case 3:
+                samples.front().t_s = -0.01;
+                break;
+            default:
+                path = dir.filePath("no/such/folder/bad.bnrec");
+        }
+        QString err;
+        QVERIFY(!writeImportedRecording(path, samples, {}, nullptr, &err));
+        QVERIFY(!err.isEmpty());
+        QVERIFY2(err.contains(message), qPrintable(err));
+        QVERIFY(!QFileInfo::exists(path));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestRecordingImport)
+#include "test_recording_import.moc"
