@@ -73,6 +73,19 @@ add_custom_command(
     VERBATIM)
 list(APPEND _outputs "${_walker}")
 
+# The bundled real walk as a recording, so File > Open Example replays it (the replay reads
+# beltnav recordings): quantised with the belt's datasheet scales, identity calibration in the
+# header. Its truth stays beside the CSV in resources/examples.
+set(_real_csv "${PROJECT_SOURCE_DIR}/resources/examples/real-walk-ha001-test5.csv")
+set(_real_rec "${BELTNAV_EXAMPLES_BUILD_DIR}/real-walk-ha001-test5.bnrec")
+add_custom_command(
+    OUTPUT "${_real_rec}"
+    COMMAND beltnav-cli import "${_real_csv}" --out "${_real_rec}"
+    DEPENDS beltnav-cli "${_real_csv}"
+    COMMENT "Importing the bundled real walk as a recording"
+    VERBATIM)
+list(APPEND _outputs "${_real_rec}")
+
 add_custom_target(beltnav_examples ALL DEPENDS ${_outputs})
 
 # Where the programs look for examples in the build tree (device/example_files.h).

@@ -72,10 +72,16 @@ std::vector<ExampleFile> listExamples(const QStringList& dirs) {
                 e.kind = kind;
                 e.path = f.absoluteFilePath();
                 e.title = titleFor(f.fileName());
-                const QString truth =
-                    dir.absoluteFilePath(f.completeBaseName() + QStringLiteral(".truth.json"));
-                if (kind == ExampleFile::Kind::Recording && QFileInfo::exists(truth))
-                    e.truth_path = truth;
+                // Its own folder first, then the others: an example made at build time
+                // (an imported real walk) keeps the committed truth of its source.
+                if (kind == ExampleFile::Kind::Recording) {
+                    const QString truth = f.completeBaseName() + QStringLiteral(".truth.json");
+                    QStringList order{d};
+                    for (const QString& other : dirs)
+                        if (other != d)
+                            order << other;
+                    e.truth_path = findExample(order, truth);
+                }
                 found.push_back(e);
             }
         };

@@ -70,6 +70,13 @@ class TestExampleFiles : public QObject {
         QCOMPARE(list[1].truth_path, a.filePath("walk-b.truth.json"));
         QCOMPARE(list[1].title, QStringLiteral("Walk b"));
         QVERIFY(list[0].truth_path.isEmpty());  // b has no truth for walk-a
+        // A truth in another folder is found (a recording made at build time keeps the committed
+        // truth of its source); the recording's own folder comes first.
+        touch(a.filePath("walk-a.truth.json"));
+        touch(b.filePath("walk-b.truth.json"));
+        const auto again = device::listExamples({b.path(), a.path()});
+        QCOMPARE(again[0].truth_path, a.filePath("walk-a.truth.json"));
+        QCOMPARE(again[1].truth_path, b.filePath("walk-b.truth.json"));
         QCOMPARE(list[0].kind, ExampleFile::Kind::Recording);
         QCOMPARE(list[2].kind, ExampleFile::Kind::FloorPlan);
         QCOMPARE(device::findExample({a.path(), b.path()}, "walk-a.bnrec"),
@@ -83,10 +90,18 @@ class TestExampleFiles : public QObject {
         const QStringList dirs = device::exampleDirectories();
         const auto list = device::listExamples(dirs);
         const QStringList n = names(list);
-        for (const char* want :
-             {"walk-rectangle.bnrec", "walk-line.bnrec", "calibration-six-poses.bnrec",
-              "calibration-rate-table-z.bnrec", "floor-plan-courtyard.svg"})
+        for (const char* want : {"walk-rectangle.bnrec", "walk-line.bnrec",
+                                 "calibration-six-poses.bnrec", "calibration-rate-table-z.bnrec",
+                                 "real-walk-ha001-test5.bnrec", "floor-plan-courtyard.svg"})
             QVERIFY2(n.contains(QString::fromLatin1(want)), qPrintable(n.join(", ")));
+        // The imported real walk lies in the build tree; its truth is the committed one beside
+        // the CSV in the source tree, found in the other example folder.
+        for (const auto& e : list)
+            if (QFileInfo(e.path).fileName() == QLatin1String("real-walk-ha001-test5.bnrec"))
+                QVERIFY2(QFileInfo(e.truth_path).fileName() ==
+                                 QLatin1String("real-walk-ha001-test5.truth.json") &&
+                             QFileInfo::exists(e.truth_path),
+                         qPrintable(e.truth_path));
 
         device::Truth rect, line;
         const QString rect_path = device::findExample(dirs, "walk-rectangle.truth.json");

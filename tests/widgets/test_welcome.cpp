@@ -11,11 +11,14 @@
 #include <QMenu>
 #include <QPushButton>
 #include <QSettings>
+#include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTabWidget>
 #include <QTest>
 
+#include "beltnav/core/metrics.h"
 #include "beltnav/device/device_link.h"
+#include "beltnav/device/example_files.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -155,6 +158,57 @@ class TestWelcome : public QObject {
         QString error;
         QVERIFY(!ws.openExample("/nonexistent/walk-x.bnrec", &error));
         QVERIFY(!error.isEmpty());
+    }
+
+    // The bundled real walk, imported at build time as a recording, from the Open Example
+    // menu: it replays with the identity calibration of its header (the data are already SI,
+    // whatever calibration the user has set) and its steps match the reference contacts of the
+    // CSV's truth as well as `beltnav-cli track` on the CSV does (at least 8 of 9).
+    void realWalkExampleReplays() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        app::Workstation ws(options);
+        ws.window()->resize(1280, 800);
+        ws.show();
+        QAction* real = nullptr;
+        for (QAction* a : ws.window()->exampleMenu()->actions())
+            if (QFileInfo(a->data().toString()).fileName() ==
+                QLatin1String("real-walk-ha001-test5.bnrec"))
+                real = a;
+        QVERIFY(real);
+        auto* page = ws.walkPage();
+        core::Calibration users;
+        users.accel_bias_mps2 = core::Vec3(0.3, -0.2, 0.1);  // a belt unit's, not this sensor's
+        ws.setCalibration(users);
+        page->replayBar()->setSpeed(0.0);
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        real->trigger();
+        QVERIFY(finished.wait(60000));
+        QVERIFY(page->processor()->calibration() == core::Calibration{});
+
+        const QString csv = device::findExample(device::exampleDirectories(),
+                                                QStringLiteral("real-walk-ha001-test5.csv"));
+        test::RealWalk walk;
+        QString error;
+        QVERIFY2(test::loadRealWalk(csv, walk, &error), qPrintable(error));
+        QCOMPARE(walk.bouts.size(), std::size_t(1));
+        const auto& bout = walk.bouts.front();
+        std::vector<double> det;
+        for (const auto& s : page->processor()->pipeline().steps())
+            if (s.event.t_s >= bout.start_s - 0.3 && s.event.t_s <= bout.end_s + 0.3)
+                det.push_back(s.event.t_s);
+        const auto m = core::matchSteps(bout.initial_contacts_s, det, 0.3);
+        qInfo("real walk example: %d steps in the bout, %d of %d contacts matched", m.detected,
+              m.true_positives, m.reference);
+        QCOMPARE(m.reference, 9);
+        QVERIFY(m.true_positives >= 8 && m.detected <= 10);
+        // The path is drawn step by step.
+        QTRY_COMPARE_WITH_TIMEOUT(page->floorPlan()->drawnSteps().size(),
+                                  page->processor()->pipeline().steps().size(), 5000);
+        page->floorPlan()->fitAll();
+        QTest::qWait(150);  // a refresh tick and the plots' queued replot
+        QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/real_walk_example.png"));
+        ws.setCalibration(core::Calibration{});
     }
 };
 
