@@ -21,7 +21,16 @@ struct ResultStep {
     double t_s = 0.0;
     double length_m = 0.0;
     double heading_rad = 0.0;
+    /// Continuous heading (older results lack it: NaN, and turns fall back to summing
+    /// wrapped step-to-step differences, ambiguous for steps that span half a turn).
+    double heading_unwrapped_rad = core::kNaN;
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
+};
+
+/// How detections and reference steps are paired.
+enum class MatchRule {
+    kBeltnav,    ///< greedy in time order, reference contacts < 0.1 s apart merged
+    kMobilised,  ///< mutual nearest, the reference as given (mobgap's scorer)
 };
 
 std::vector<ResultStep> readResult(const QJsonObject& o, const QString& path) {
@@ -38,9 +47,11 @@ std::vector<ResultStep> readResult(const QJsonObject& o, const QString& path) {
                                      .arg(path)
                                      .arg(out.size())
                                      .arg(QLatin1String(key)));
+        const QJsonValue unwrapped = s.value(QStringLiteral("heading_unwrapped_rad"));
         out.push_back({s[QStringLiteral("t_s")].toDouble(),
                        s[QStringLiteral("length_m")].toDouble(),
                        s[QStringLiteral("heading_rad")].toDouble(),
+                       unwrapped.isDouble() ? unwrapped.toDouble() : core::kNaN,
                        Eigen::Vector2d(s[QStringLiteral("x_m")].toDouble(),
                                        s[QStringLiteral("y_m")].toDouble())});
         if (out.size() > 1 && out.back().t_s < out[out.size() - 2].t_s)
@@ -62,14 +73,24 @@ QJsonValue num(double v) {
     return std::isfinite(v) ? QJsonValue(v) : QJsonValue();
 }
 
+core::StepMatchResult match(MatchRule rule, const std::vector<double>& ref,
+                            const std::vector<double>& det, double tolerance_s) {
+    return rule == MatchRule::kMobilised ? core::matchStepsMutualNearest(ref, det, tolerance_s)
+                                         : core::matchSteps(ref, det, tolerance_s);
+}
+
+QString ruleName(MatchRule rule) {
+    return rule == MatchRule::kMobilised ? QStringLiteral("mobilise-d") : QStringLiteral("beltnav");
+}
+
 QJsonObject evaluateSim(const std::vector<ResultStep>& est, const device::Truth& truth,
-                        double tolerance_s) {
+                        double tolerance_s, MatchRule rule) {
     std::vector<double> ref_t, det_t;
     for (const auto& s : truth.steps)
         ref_t.push_back(s.t_s);
     for (const auto& s : est)
         det_t.push_back(s.t_s);
-    const core::StepMatchResult m = core::matchSteps(ref_t, det_t, tolerance_s);
+    const core::StepMatchResult m = match(rule, ref_t, det_t, tolerance_s);
     double distance = 0.0;
     for (const auto& s : est)
         distance += s.length_m;
@@ -112,6 +133,7 @@ QJsonObject evaluateSim(const std::vector<ResultStep>& est, const device::Truth&
                   (Eigen::Vector2d(truth.steps.back().x_m, truth.steps.back().y_m) - origin));
     return QJsonObject{
         {QStringLiteral("reference"), QStringLiteral("simulator")},
+        {QStringLiteral("rule"), ruleName(rule)},
         {QStringLiteral("tolerance_s"), tolerance_s},
         {QStringLiteral("steps"), scoresJson(m)},
         {QStringLiteral("step_count_error"), m.detected - m.reference},
@@ -140,7 +162,7 @@ std::vector<double> mergeDuplicates(const QJsonArray& a) {
 }
 
 QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject& truth,
-                           double tolerance_s) {
+                           double tolerance_s, MatchRule rule) {
     QJsonArray bouts;
     core::StepMatchResult total;
     double abs_dist_err = 0.0, ref_dist = 0.0;
@@ -148,8 +170,13 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
         const QJsonObject b = bv.toObject();
         const double start = b[QStringLiteral("start_s")].toDouble();
         const double end = b[QStringLiteral("end_s")].toDouble();
-        const std::vector<double> ref =
-            mergeDuplicates(b[QStringLiteral("initial_contacts_s")].toArray());
+        const QJsonArray contacts = b[QStringLiteral("initial_contacts_s")].toArray();
+        std::vector<double> ref;
+        if (rule == MatchRule::kMobilised)
+            for (const QJsonValue& c : contacts)
+                ref.push_back(c.toDouble());
+        else
+            ref = mergeDuplicates(contacts);
         std::vector<std::size_t> in;
         std::vector<double> det;
         for (std::size_t i = 0; i < est.size(); ++i)
@@ -157,7 +184,7 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
                 in.push_back(i);
                 det.push_back(est[i].t_s);
             }
-        const core::StepMatchResult m = core::matchSteps(ref, det, tolerance_s);
+        const core::StepMatchResult m = match(rule, ref, det, tolerance_s);
         total.reference += m.reference;
         total.detected += m.detected;
         total.true_positives += m.true_positives;
@@ -170,10 +197,16 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
         const double ref_len = b[QStringLiteral("length_m")].toDouble();
         abs_dist_err += std::abs(dist - ref_len);
         ref_dist += ref_len;
-        // Net turn over the bout: step headings unwrapped from the first step in the bout.
+        // Net turn over the bout, from its first step to its last: the continuous heading
+        // when the result has it, else the wrapped step-to-step differences summed.
         double turn = 0.0;
-        for (std::size_t j = 1; j < in.size(); ++j)
-            turn += core::wrapAngle_rad(est[in[j]].heading_rad - est[in[j - 1]].heading_rad);
+        if (in.size() > 1 && std::isfinite(est[in.front()].heading_unwrapped_rad) &&
+            std::isfinite(est[in.back()].heading_unwrapped_rad)) {
+            turn = est[in.back()].heading_unwrapped_rad - est[in.front()].heading_unwrapped_rad;
+        } else {
+            for (std::size_t j = 1; j < in.size(); ++j)
+                turn += core::wrapAngle_rad(est[in[j]].heading_rad - est[in[j - 1]].heading_rad);
+        }
         double ref_turn = 0.0;
         for (const QJsonValue& a : b[QStringLiteral("turn_angles_deg")].toArray())
             ref_turn += a.toDouble();
@@ -191,6 +224,7 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
     core::finishScores(total);
     return QJsonObject{
         {QStringLiteral("reference"), QStringLiteral("mobgap")},
+        {QStringLiteral("rule"), ruleName(rule)},
         {QStringLiteral("tolerance_s"), tolerance_s},
         {QStringLiteral("steps"), scoresJson(total)},
         {QStringLiteral("mean_abs_bout_distance_error_m"),
@@ -205,10 +239,20 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
 }  // namespace
 
 int runEvaluate(const QStringList& argv) {
-    const Args args(argv, {QStringLiteral("tolerance"), QStringLiteral("json")}, {});
+    const Args args(
+        argv, {QStringLiteral("tolerance"), QStringLiteral("json"), QStringLiteral("rule")}, {});
     if (args.positional().size() != 2)
         fail(kExitUsage, QStringLiteral("evaluate needs RESULT.json TRUTH.json"));
-    const double tol = args.number(QStringLiteral("tolerance"), 0.3);
+    MatchRule rule = MatchRule::kBeltnav;
+    if (const auto r = args.value(QStringLiteral("rule"))) {
+        if (*r == QLatin1String("mobilise-d"))
+            rule = MatchRule::kMobilised;
+        else if (*r != QLatin1String("beltnav"))
+            fail(kExitUsage, QStringLiteral("--rule must be beltnav or mobilise-d"));
+    }
+    // Each rule's own window: ±0.3 s for ours, ±0.5 s as Mobilise-D scores.
+    const double tol =
+        args.number(QStringLiteral("tolerance"), rule == MatchRule::kMobilised ? 0.5 : 0.3);
     if (tol <= 0.0)
         fail(kExitUsage, QStringLiteral("--tolerance must be positive"));
     const QString rpath = args.positional()[0];
@@ -217,7 +261,7 @@ int runEvaluate(const QStringList& argv) {
     const QJsonObject t = loadJson(tpath);
     QJsonObject out;
     if (t.contains(QStringLiteral("walking_bouts"))) {
-        out = evaluateMobgap(est, t, tol);
+        out = evaluateMobgap(est, t, tol, rule);
     } else {
         device::Truth truth;
         QString err;
@@ -225,7 +269,7 @@ int runEvaluate(const QStringList& argv) {
             fail(kExitInput,
                  QStringLiteral("%1: neither a simulator truth nor a mobgap reference: %2")
                      .arg(tpath, err));
-        out = evaluateSim(est, truth, tol);
+        out = evaluateSim(est, truth, tol, rule);
     }
     saveJson(out, args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
     return 0;

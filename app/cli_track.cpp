@@ -87,13 +87,15 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
     for (const auto& s : run.steps) {
         distance += s.length_m;
         if (with_steps)
-            steps.append(QJsonObject{{QStringLiteral("t_s"), s.event.t_s},
-                                     {QStringLiteral("length_m"), s.length_m},
-                                     {QStringLiteral("heading_rad"), s.heading_rad},
-                                     {QStringLiteral("x_m"), s.x_m},
-                                     {QStringLiteral("y_m"), s.y_m},
-                                     {QStringLiteral("a_max_mps2"), s.event.a_max_mps2},
-                                     {QStringLiteral("a_min_mps2"), s.event.a_min_mps2}});
+            steps.append(
+                QJsonObject{{QStringLiteral("t_s"), s.event.t_s},
+                            {QStringLiteral("length_m"), s.length_m},
+                            {QStringLiteral("heading_rad"), s.heading_rad},
+                            {QStringLiteral("heading_unwrapped_rad"), s.heading_unwrapped_rad},
+                            {QStringLiteral("x_m"), s.x_m},
+                            {QStringLiteral("y_m"), s.y_m},
+                            {QStringLiteral("a_max_mps2"), s.event.a_max_mps2},
+                            {QStringLiteral("a_min_mps2"), s.event.a_min_mps2}});
     }
     const double fx = run.steps.empty() ? 0.0 : run.steps.back().x_m;
     const double fy = run.steps.empty() ? 0.0 : run.steps.back().y_m;
@@ -145,6 +147,7 @@ QByteArray trackJsonText(const TrackRun& run, bool with_steps) {
         field("t_s", s.event.t_s, false);
         field("length_m", s.length_m, false);
         field("heading_rad", s.heading_rad, false);
+        field("heading_unwrapped_rad", s.heading_unwrapped_rad, false);
         field("x_m", s.x_m, false);
         field("y_m", s.y_m, false);
         field("a_max_mps2", s.event.a_max_mps2, false);

@@ -54,6 +54,12 @@ QJsonObject jsonFile(const QString& path) {
     return json(f.readAll());
 }
 
+void saveJsonForTest(const QJsonObject& o, const QString& path) {
+    QFile f(path);
+    if (f.open(QIODevice::WriteOnly))
+        f.write(QJsonDocument(o).toJson());
+}
+
 }  // namespace
 
 class TestCli : public QObject {
@@ -64,6 +70,7 @@ class TestCli : public QObject {
     void lineWalkMatchesTruth();
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
+    void evaluateRulesAndTurns();
     void calibrationSession();
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
@@ -261,6 +268,66 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
     // bout): at most 2 % unpaired, and 95 % of the paired steps as long to 5 mm.
     QVERIFY(m.true_positives >= 0.98 * double(std::max(ta.size(), tb.size())));
     QVERIFY(same_length >= 0.95 * m.true_positives);
+}
+
+// evaluate on a hand-made result and mobgap reference where the two pairing rules differ
+// (closed form), and a bout that turns one and a half times, which only the continuous
+// heading tells apart from a half turn.
+void TestCli::evaluateRulesAndTurns() {
+    const double pi = std::numbers::pi;
+    // Steps at 1.2, 1.45 and 3.0 s; the heading turns 3π (540°) over the first two and back
+    // by nothing over the third. Wrapped, 0 -> 3π reads as 0 -> π: a half turn.
+    const double unwrapped[] = {0.0, 1.5 * pi, 3.0 * pi};
+    const double times[] = {1.2, 1.45, 3.0};
+    QJsonArray steps;
+    for (int i = 0; i < 3; ++i)
+        steps.append(QJsonObject{{"t_s", times[i]},
+                                 {"length_m", 0.5},
+                                 {"heading_rad", std::remainder(unwrapped[i], 2.0 * pi)},
+                                 {"heading_unwrapped_rad", unwrapped[i]},
+                                 {"x_m", 0.0},
+                                 {"y_m", 0.0}});
+    saveJsonForTest(QJsonObject{{"steps", steps}}, path("rules.result.json"));
+    // One bout, contacts at 1.0, 2.0 and 3.0 s.
+    const QJsonObject bout{{"start_s", 1.0},
+                           {"end_s", 3.0},
+                           {"length_m", 1.0},
+                           {"walking_speed_mps", 0.5},
+                           {"initial_contacts_s", QJsonArray{1.0, 2.0, 3.0}},
+                           {"turn_angles_deg", QJsonArray{540.0}}};
+    saveJsonForTest(QJsonObject{{"walking_bouts", QJsonArray{bout}}}, path("rules.truth.json"));
+
+    auto evaluate = [&](const QStringList& extra) {
+        const Run r = cli(QStringList{QStringLiteral("evaluate"), path("rules.result.json"),
+                                      path("rules.truth.json")} +
+                          extra);
+        if (r.code != 0)
+            qWarning("%s", r.err.constData());
+        return json(r.out);
+    };
+    auto tp = [](const QJsonObject& o) {
+        return o.value("steps").toObject().value("true_positives").toInt();
+    };
+    // Ours, ±0.6 s: 1.0 takes 1.2, 2.0 takes 1.45, 3.0 takes 3.0. Mutual nearest: 1.45's nearest
+    // contact is 1.0, whose nearest step is 1.2, so 2.0 goes unmatched.
+    const QJsonObject greedy = evaluate({"--tolerance", "0.6"});
+    const QJsonObject mutual = evaluate({"--rule", "mobilise-d", "--tolerance", "0.6"});
+    QCOMPARE(greedy.value("rule").toString(), QStringLiteral("beltnav"));
+    QCOMPARE(mutual.value("rule").toString(), QStringLiteral("mobilise-d"));
+    QCOMPARE(tp(greedy), 3);
+    QCOMPARE(tp(mutual), 2);
+    // The Mobilise-D rule's own window is ±0.5 s: 1.45 is then no match for anything either.
+    const QJsonObject own = evaluate({"--rule", "mobilise-d"});
+    BELTNAV_COMPARE_NEAR(own.value("tolerance_s").toDouble(), 0.5, 1e-12);
+    QCOMPARE(tp(own), 2);
+    const QJsonObject b0 = greedy.value("bouts").toArray().first().toObject();
+    BELTNAV_COMPARE_NEAR(b0.value("net_turn_deg").toDouble(), 540.0, 1e-9);
+    BELTNAV_COMPARE_NEAR(b0.value("reference_net_turn_deg").toDouble(), 540.0, 1e-9);
+    const Run bad =
+        cli({QStringLiteral("evaluate"), path("rules.result.json"), path("rules.truth.json"),
+             QStringLiteral("--rule"), QStringLiteral("strict")});
+    QCOMPARE(bad.code, 2);
+    QVERIFY(bad.err.contains("--rule"));
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold
