@@ -15,6 +15,10 @@ namespace beltnav::device {
 
 namespace {
 
+/// Device time is a 64-bit count of µs; 1e12 s (some 31,700 years, so Unix times fit) keeps
+/// t·1e6 far inside it.
+constexpr double kMaxTime_s = 1e12;
+
 /// Rounds `value` (LSB) to the nearest count within ±limit; `clipped` counts the ones beyond.
 std::int16_t quantise(double value, int limit, std::size_t& clipped) {
     const double r = std::nearbyint(value);
@@ -64,6 +68,12 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
                                            "keeps the source's times, which start at 0 or later")
                                 .arg(i + 1)
                                 .arg(samples[i].t_s));
+        if (samples[i].t_s > kMaxTime_s)
+            return failWith(QStringLiteral("sample %1: time %2 s is beyond the recording's "
+                                           "microsecond clock (at most %3 s)")
+                                .arg(i + 1)
+                                .arg(samples[i].t_s)
+                                .arg(kMaxTime_s));
         if (i > 0 && samples[i].t_s <= samples[i - 1].t_s)
             return failWith(QStringLiteral("sample %1: time %2 s does not follow %3 s")
                                 .arg(i + 1)

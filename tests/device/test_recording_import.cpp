@@ -140,6 +140,7 @@ class TestRecordingImport : public QObject {
         QTest::newRow("time goes back") << 1 << "does not follow";
         QTest::newRow("not finite") << 2 << "not a finite number";
         QTest::newRow("negative time") << 3 << "negative";
+        QTest::newRow("time beyond the clock") << 5 << "microsecond clock";
         QTest::newRow("unwritable") << 4 << "";
     }
     void badInputFailsAndLeavesNoFile() {
@@ -160,6 +161,9 @@ class TestRecordingImport : public QObject {
                 break;
             case 3:
                 samples.front().t_s = -0.01;
+                break;
+            case 5:
+                samples.back().t_s = 2e12;
                 break;
             default:
                 path = dir.filePath("no/such/folder/bad.bnrec");

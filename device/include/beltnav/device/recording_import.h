@@ -39,8 +39,8 @@ struct ImuImportReport {
 };
 
 /// Writes `samples` (times ascending, s) to `path` as a recording. False with a message when
-/// there is nothing to write, a sample is not finite, a time goes back, or the file cannot be
-/// written; a partial file is removed.
+/// there is nothing to write, a sample is not finite, a time goes back, is negative or is
+/// beyond 1e12 s, or the file cannot be written; a partial file is removed.
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report = nullptr,
                             QString* error = nullptr);
