@@ -57,7 +57,9 @@ find_program(BELTNAV_GZIP gzip REQUIRED)
 set(_manpages "")
 foreach(_prog beltnav beltnav-cli beltnav-sim)
     if(TARGET ${_prog})
-        set(_in "${CMAKE_CURRENT_SOURCE_DIR}/${_prog}.1")
+        # The page's version and date come from the project and the release date above.
+        set(_in "${_gen}/man/${_prog}.1")
+        configure_file("${CMAKE_CURRENT_SOURCE_DIR}/${_prog}.1" "${_in}" @ONLY)
         set(_out "${_gen}/man/${_prog}.1.gz")
         add_custom_command(OUTPUT "${_out}"
             COMMAND "${CMAKE_COMMAND}" -E make_directory "${_gen}/man"

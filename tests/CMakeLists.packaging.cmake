@@ -31,7 +31,19 @@ if(TARGET beltnav AND EXISTS "${PROJECT_SOURCE_DIR}/packaging/CMakeLists.txt")
                  "SKIP: appstreamcli not found (Debian package appstream)")
         set_tests_properties(packaging_metainfo PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
     endif()
-    set_tests_properties(packaging_desktop_file packaging_metainfo PROPERTIES LABELS packaging)
+    find_program(BELTNAV_GROFF groff)
+    if(BELTNAV_GROFF)
+        add_test(NAME packaging_manpages
+                 COMMAND bash "${PROJECT_SOURCE_DIR}/packaging/man_check.sh" "${PROJECT_VERSION}"
+                         "${_pkg_gen}/man/beltnav.1.gz" "${_pkg_gen}/man/beltnav-cli.1.gz"
+                         "${_pkg_gen}/man/beltnav-sim.1.gz")
+    else()
+        add_test(NAME packaging_manpages COMMAND "${CMAKE_COMMAND}" -E echo
+                 "SKIP: groff not found (Debian package groff-base)")
+        set_tests_properties(packaging_manpages PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+    endif()
+    set_tests_properties(packaging_desktop_file packaging_metainfo packaging_manpages
+                         PROPERTIES LABELS packaging)
 
     # Installs into /usr: never with sanitizers (the binaries would need the ASan runtime set
     # up), alone (RUN_SERIAL), and skipped (77) when not root or a beltnav is installed already.
