@@ -105,6 +105,17 @@ double distanceOf(const std::vector<core::PdrStep>& steps) {
     return d;
 }
 
+// The estimated steps paired with the simulator's true steps (±kToleranceS, greedy).
+core::StepMatchResult matchToTruth(const std::vector<core::PdrStep>& est,
+                                   const device::Truth& truth) {
+    std::vector<double> r, d;
+    for (const auto& t : truth.steps)
+        r.push_back(t.t_s);
+    for (const auto& e : est)
+        d.push_back(e.event.t_s);
+    return core::matchSteps(r, d, kToleranceS);
+}
+
 // RMS of the position after each matched step against the true foot placement (turned into
 // the PDR frame: origin at the start, x along the initial direction of travel).
 struct Score {
@@ -123,12 +134,7 @@ Score score(const std::vector<core::PdrStep>& est, const device::Truth& truth) {
     sc.distance_m = distanceOf(est);
     sc.true_distance_m = truth.distance_m;
     sc.mean_sl_m = est.empty() ? 0.0 : sc.distance_m / static_cast<double>(est.size());
-    std::vector<double> r, d;
-    for (const auto& s : truth.steps)
-        r.push_back(s.t_s);
-    for (const auto& s : est)
-        d.push_back(s.event.t_s);
-    const auto m = core::matchSteps(r, d, kToleranceS);
+    const auto m = matchToTruth(est, truth);
     const Eigen::Vector2d o = truth.trajectory.front().position_m.head<2>();
     const Eigen::Rotation2Dd rot(-truth.trajectory.front().heading_rad);
     std::vector<Eigen::Vector2d> ep, rp;
@@ -244,12 +250,7 @@ BoutSteps boutSteps(const std::vector<core::PdrStep>& steps, const Bout& b) {
 int dumpSteps(const device::Scenario& sc, const core::StepLengthSettings& sl) {
     const Sim s = simulate(sc);
     const auto est = track(s.samples, sl);
-    std::vector<double> r, d;
-    for (const auto& t : s.truth.steps)
-        r.push_back(t.t_s);
-    for (const auto& e : est)
-        d.push_back(e.event.t_s);
-    const auto m = core::matchSteps(r, d, kToleranceS);
+    const auto m = matchToTruth(est, s.truth);
     std::printf("i true_t est_t true_len est_len ratio amax amin range dpsi_deg kind\n");
     for (std::size_t i = 0; i < est.size(); ++i) {
         const int j = m.match_of_detection[i];
@@ -287,12 +288,7 @@ struct Breakdown {
 };
 Breakdown breakdown(const std::vector<core::PdrStep>& est, const device::Truth& truth) {
     Breakdown b;
-    std::vector<double> r, d;
-    for (const auto& t : truth.steps)
-        r.push_back(t.t_s);
-    for (const auto& e : est)
-        d.push_back(e.event.t_s);
-    const auto m = core::matchSteps(r, d, kToleranceS);
+    const auto m = matchToTruth(est, truth);
     const int n = static_cast<int>(truth.steps.size());
     std::vector<bool> matched(truth.steps.size(), false);
     for (std::size_t i = 0; i < est.size(); ++i) {
