@@ -37,7 +37,8 @@ using namespace beltnav;
 namespace {
 
 constexpr double kLineM = 14.7;
-constexpr double kToleranceS = 0.3;  // step match window, as beltnav-cli evaluate
+constexpr double kToleranceS = 0.3;           // step match window, as beltnav-cli evaluate
+constexpr double kMobilisedToleranceS = 0.5;  // evaluate --rule mobilise-d
 
 std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
 std::string fmt(const char* f, ...) {
@@ -175,9 +176,10 @@ struct Stats {
 
 struct Bout {
     double start_s, end_s, length_m, speed_mps;
-    std::vector<double> contacts_s;
+    std::vector<double> contacts_s;  ///< duplicates < 0.1 s merged (our rule)
     double ref_turn_deg = 0.0;
     int turns = 0;
+    std::vector<double> raw_contacts_s;  ///< as given (the Mobilise-D rule)
 };
 struct RealWalk {
     std::string name;
@@ -209,10 +211,13 @@ std::vector<RealWalk> loadMobgap(const QString& dir) {
                       b[QStringLiteral("walking_speed_mps")].toDouble(),
                       {},
                       0.0,
-                      0};
-            for (const auto& cv : b[QStringLiteral("initial_contacts_s")].toArray())
+                      0,
+                      {}};
+            for (const auto& cv : b[QStringLiteral("initial_contacts_s")].toArray()) {
+                bout.raw_contacts_s.push_back(cv.toDouble());
                 if (bout.contacts_s.empty() || cv.toDouble() - bout.contacts_s.back() >= 0.1)
                     bout.contacts_s.push_back(cv.toDouble());  // duplicates < 0.1 s merged
+            }
             for (const auto& a : b[QStringLiteral("turn_angles_deg")].toArray()) {
                 bout.ref_turn_deg += a.toDouble();
                 ++bout.turns;
@@ -789,7 +794,7 @@ int main(int argc, char** argv) {
         "(LORO) | length (m) | estimated (m) | error % | adaptive K(f): error % | turn ref (°) | "
         "turn est (°) |");
     line("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    core::StepMatchResult all, slow, brisk, plain;
+    core::StepMatchResult all, slow, brisk, plain, mobilised;
     Stats err_fixed[3], err_adapt[3];  // all, slow, brisk
     Stats turn_err;
     for (std::size_t i = 0; i < real.size(); ++i) {
@@ -814,6 +819,18 @@ int main(int argc, char** argv) {
                 acc->detected += m.detected;
                 acc->true_positives += m.true_positives;
             }
+            // The Mobilise-D rule: mutual nearest within ±0.5 s, contacts as given,
+            // detections within the bout widened by that window.
+            std::vector<double> wide;
+            for (const auto& st : steps)
+                if (st.event.t_s >= b.start_s - kMobilisedToleranceS &&
+                    st.event.t_s <= b.end_s + kMobilisedToleranceS)
+                    wide.push_back(st.event.t_s);
+            const auto mm =
+                core::matchStepsMutualNearest(b.raw_contacts_s, wide, kMobilisedToleranceS);
+            mobilised.reference += mm.reference;
+            mobilised.detected += mm.detected;
+            mobilised.true_positives += mm.true_positives;
             const auto pm = boutSteps(paper_steps[i], b).match;
             plain.reference += pm.reference;
             plain.detected += pm.detected;
@@ -845,7 +862,7 @@ int main(int argc, char** argv) {
                     turn_ref.c_str(), turn));
         }
     }
-    for (auto* r : {&all, &slow, &brisk, &plain})
+    for (auto* r : {&all, &slow, &brisk, &plain, &mobilised})
         core::finishScores(*r);
     line("");
     line(
@@ -862,6 +879,11 @@ int main(int argc, char** argv) {
         fmt("| all, the paper's detector (fixed 9.81 m/s², fixed thresholds) | %d | %d | %d | "
             "%.3f | %.3f | | |",
             plain.reference, plain.detected, plain.true_positives, plain.precision, plain.recall));
+    line(
+        fmt("| all, scored by the Mobilise-D rule (mutual nearest, ±0.5 s, contacts as given) | "
+            "%d | %d | %d | %.3f | %.3f | | |",
+            mobilised.reference, mobilised.detected, mobilised.true_positives, mobilised.precision,
+            mobilised.recall));
     line("");
     if (!turn_err.v.empty())
         line(
