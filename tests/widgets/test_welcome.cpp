@@ -208,7 +208,7 @@ class TestWelcome : public QObject {
         page->floorPlan()->fitAll();
         QTest::qWait(150);  // a refresh tick and the plots' queued replot
         QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/real_walk_example.png"));
-        ws.setCalibration(core::Calibration{});
+        QSettings().remove("calibration/current");  // the stand-in calibration stays here
     }
 };
 
