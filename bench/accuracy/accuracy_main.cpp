@@ -891,6 +891,55 @@ int main(int argc, char** argv) {
                 "reference: mean %+.0f°, mean |.| %.0f°.",
                 turn_err.v.size(), turn_err.mean(), turn_err.meanAbs()));
 
+    // Per-walker K, the paper's and the workstation's procedure: K fitted on one straight walk
+    // of the person (their Test5_Trial1 bout, known length), then used on their other walks.
+    line("");
+    line("### Per-walker K on real walkers");
+    line("");
+    line(
+        "K fitted with `fit-k`'s least squares on one straight walk of the person (the bout of "
+        "`<person>_Test5_Trial1`, its reference length), as an operator calibrates a walker, "
+        "then used on that person's other recordings. HA002 has no straight walk and is left "
+        "out. Bout length as above.");
+    line("");
+    line("| person | K | recording | bout | speed (m/s) | length (m) | estimated (m) | error % |");
+    line("|---|---|---|---|---|---|---|---|");
+    Stats pw_repeat, pw_brisk, pw_slow;
+    for (const RealWalk& cal : real) {
+        const std::string suffix = "_Test5_Trial1";
+        if (cal.name.size() <= suffix.size() ||
+            cal.name.compare(cal.name.size() - suffix.size(), suffix.size(), suffix) != 0)
+            continue;
+        const std::string person = cal.name.substr(0, cal.name.size() - suffix.size());
+        const auto cal_steps = track(cal.samples, base);
+        std::vector<core::KnownDistanceWalk> walks;
+        for (const Bout& b : cal.bouts)
+            walks.push_back(known(boutSteps(cal_steps, b).lengths, b.length_m));
+        core::StepLengthSettings sl = base;
+        sl.k = core::fitK(walks);
+        for (const RealWalk& w : real) {
+            if (w.name == cal.name || w.name.rfind(person + "_", 0) != 0)
+                continue;
+            const auto steps = track(w.samples, sl);
+            const bool repeat = w.name.find("_Test5_") != std::string::npos;
+            for (std::size_t bi = 0; bi < w.bouts.size(); ++bi) {
+                const Bout& b = w.bouts[bi];
+                const double est = distanceOf(boutSteps(steps, b).lengths);
+                const double pct = 100.0 * (est - b.length_m) / b.length_m;
+                (repeat ? pw_repeat : b.speed_mps < 0.6 ? pw_slow : pw_brisk).add(pct);
+                line(fmt("| %s | %.4f | %s | %zu | %.2f | %.2f | %.2f | %+.1f |", person.c_str(),
+                         sl.k, w.name.c_str(), bi + 1, b.speed_mps, b.length_m, est, pct));
+            }
+        }
+    }
+    line("");
+    if (!pw_repeat.v.empty() && !pw_brisk.v.empty() && !pw_slow.v.empty())
+        line(
+            fmt("Mean |error|: the repeat straight walk %.1f %% (%zu walks); daily-life bouts "
+                "≥ 0.6 m/s %.1f %% (%zu), < 0.6 m/s %.1f %% (%zu).",
+                pw_repeat.meanAbs(), pw_repeat.v.size(), pw_brisk.meanAbs(), pw_brisk.v.size(),
+                pw_slow.meanAbs(), pw_slow.v.size()));
+
     QFile f(out_path);
     if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) ||
         f.write(md.data(), static_cast<qint64>(md.size())) != static_cast<qint64>(md.size())) {
