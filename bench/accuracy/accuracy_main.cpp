@@ -79,15 +79,33 @@ device::Scenario walk(double leg_m, double speed_mps, double offset_y_m, std::ui
 const std::vector<device::Vec2> kLine{{0.0, 0.0}, {kLineM, 0.0}};
 const std::vector<device::Vec2> kRectangle{{0, 0}, {25.2, 0}, {25.2, 7}, {0, 7}, {0, 0}};
 
+/// The pipeline's continuous heading after each sample, for turns between two instants.
+struct HeadingTrace {
+    std::vector<double> t_s;
+    std::vector<double> heading_rad;  ///< unwrapped
+    /// Heading at the last sample at or before t (the first sample's before it).
+    double at(double t) const {
+        const auto it = std::upper_bound(t_s.begin(), t_s.end(), t);
+        const auto i = it == t_s.begin() ? 0 : static_cast<std::size_t>(it - t_s.begin()) - 1;
+        return heading_rad.empty() ? 0.0 : heading_rad[i];
+    }
+};
+
 std::vector<core::PdrStep> track(const std::vector<core::ImuSample>& samples,
                                  const core::StepLengthSettings& sl,
-                                 const core::StepDetectorSettings& sd = {}) {
+                                 const core::StepDetectorSettings& sd = {},
+                                 HeadingTrace* trace = nullptr) {
     core::PipelineSettings ps;
     ps.step_length = sl;
     ps.step_detector = sd;
     core::Pipeline p(ps);
-    for (const auto& s : samples)
+    for (const auto& s : samples) {
         p.update(s);
+        if (trace) {
+            trace->t_s.push_back(s.t_s);
+            trace->heading_rad.push_back(p.heading().unwrappedHeading_rad());
+        }
+    }
     return p.steps();
 }
 
@@ -779,8 +797,8 @@ int main(int argc, char** argv) {
             "(duplicates < 0.1 s merged, ±0.3 s). **K** for a recording is fitted on the bouts "
             "of the other %zu recordings (leave-one-recording-out); a bout's estimated length "
             "is the sum of its detected steps except the one on its first contact. **Turn**: "
-            "the net heading change between the bout's first and last step against the sum of "
-            "the reference turn angles.",
+            "the net change of the pipeline's continuous heading from the bout's start to its end "
+            "against the sum of the reference turn angles.",
             real.size(), real.empty() ? 0 : real.size() - 1));
     line("");
     std::vector<std::vector<core::PdrStep>> real_steps(real.size());
@@ -807,7 +825,8 @@ int main(int argc, char** argv) {
         }
         core::StepLengthSettings sl = base;
         sl.k = core::fitK(others);
-        const auto steps = track(real[i].samples, sl);
+        HeadingTrace heading;
+        const auto steps = track(real[i].samples, sl, {}, &heading);
         const core::StepLengthSettings asl = core::fitStepLength(others, base).settings;
         const auto asteps = track(real[i].samples, asl);
         for (std::size_t bi = 0; bi < real[i].bouts.size(); ++bi) {
@@ -844,13 +863,10 @@ int main(int argc, char** argv) {
                 err_fixed[c].add(pct);
                 err_adapt[c].add(apct);
             }
-            // Net turn over the bout from the unwrapped step headings: a sum of wrapped
-            // step-to-step differences is ambiguous when one step spans a half turn.
-            const double turn =
-                bs.in.size() > 1
-                    ? (bs.in.back().heading_unwrapped_rad - bs.in.front().heading_unwrapped_rad) *
-                          core::kRadToDeg
-                    : 0.0;
+            // Net turn over the bout: the continuous heading from its start to its end (the
+            // instants the reference's turns lie between). Step headings are averages over
+            // each step's period, so the first one reaches back before the bout.
+            const double turn = (heading.at(b.end_s) - heading.at(b.start_s)) * core::kRadToDeg;
             std::string turn_ref = b.turns ? fmt("%+.0f", b.ref_turn_deg) : std::string("none");
             if (b.turns)
                 turn_err.add(turn - b.ref_turn_deg);
