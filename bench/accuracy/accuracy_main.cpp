@@ -920,41 +920,65 @@ int main(int argc, char** argv) {
     line("");
     line("| person | K | recording | bout | speed (m/s) | length (m) | estimated (m) | error % |");
     line("|---|---|---|---|---|---|---|---|");
-    Stats pw_repeat, pw_brisk, pw_slow;
-    for (const RealWalk& cal : real) {
-        const std::string suffix = "_Test5_Trial1";
-        if (cal.name.size() <= suffix.size() ||
-            cal.name.compare(cal.name.size() - suffix.size(), suffix.size(), suffix) != 0)
-            continue;
-        const std::string person = cal.name.substr(0, cal.name.size() - suffix.size());
-        const auto cal_steps = track(cal.samples, base);
-        std::vector<core::KnownDistanceWalk> walks;
-        for (const Bout& b : cal.bouts)
-            walks.push_back(known(boutSteps(cal_steps, b).lengths, b.length_m));
-        core::StepLengthSettings sl = base;
-        sl.k = core::fitK(walks);
-        for (const RealWalk& w : real) {
-            if (w.name == cal.name || w.name.rfind(person + "_", 0) != 0)
+    struct PerWalker {
+        Stats repeat, brisk, slow;
+    };
+    // The protocol for one exponent p of the model; prints the bouts when `rows`.
+    auto perWalker = [&](double exponent, bool print_rows) {
+        PerWalker r;
+        for (const RealWalk& cal : real) {
+            const std::string suffix = "_Test5_Trial1";
+            if (cal.name.size() <= suffix.size() ||
+                cal.name.compare(cal.name.size() - suffix.size(), suffix.size(), suffix) != 0)
                 continue;
-            const auto steps = track(w.samples, sl);
-            const bool repeat = w.name.find("_Test5_") != std::string::npos;
-            for (std::size_t bi = 0; bi < w.bouts.size(); ++bi) {
-                const Bout& b = w.bouts[bi];
-                const double est = distanceOf(boutSteps(steps, b).lengths);
-                const double pct = 100.0 * (est - b.length_m) / b.length_m;
-                (repeat ? pw_repeat : b.speed_mps < 0.6 ? pw_slow : pw_brisk).add(pct);
-                line(fmt("| %s | %.4f | %s | %zu | %.2f | %.2f | %.2f | %+.1f |", person.c_str(),
-                         sl.k, w.name.c_str(), bi + 1, b.speed_mps, b.length_m, est, pct));
+            const std::string person = cal.name.substr(0, cal.name.size() - suffix.size());
+            core::StepLengthSettings sl = base;
+            sl.exponent = exponent;
+            const auto cal_steps = track(cal.samples, sl);
+            std::vector<core::KnownDistanceWalk> walks;
+            for (const Bout& b : cal.bouts)
+                walks.push_back(known(boutSteps(cal_steps, b).lengths, b.length_m));
+            sl.k = core::fitK(walks, exponent);
+            for (const RealWalk& w : real) {
+                if (w.name == cal.name || w.name.rfind(person + "_", 0) != 0)
+                    continue;
+                const auto steps = track(w.samples, sl);
+                const bool repeat = w.name.find("_Test5_") != std::string::npos;
+                for (std::size_t bi = 0; bi < w.bouts.size(); ++bi) {
+                    const Bout& b = w.bouts[bi];
+                    const double est = distanceOf(boutSteps(steps, b).lengths);
+                    const double pct = 100.0 * (est - b.length_m) / b.length_m;
+                    (repeat ? r.repeat : b.speed_mps < 0.6 ? r.slow : r.brisk).add(pct);
+                    if (print_rows)
+                        line(fmt("| %s | %.4f | %s | %zu | %.2f | %.2f | %.2f | %+.1f |",
+                                 person.c_str(), sl.k, w.name.c_str(), bi + 1, b.speed_mps,
+                                 b.length_m, est, pct));
+                }
             }
         }
-    }
+        return r;
+    };
+    const PerWalker pw = perWalker(base.exponent, true);
     line("");
-    if (!pw_repeat.v.empty() && !pw_brisk.v.empty() && !pw_slow.v.empty())
+    if (!pw.repeat.v.empty() && !pw.brisk.v.empty() && !pw.slow.v.empty())
         line(
             fmt("Mean |error|: the repeat straight walk %.1f %% (%zu walks); daily-life bouts "
                 "≥ 0.6 m/s %.1f %% (%zu), < 0.6 m/s %.1f %% (%zu).",
-                pw_repeat.meanAbs(), pw_repeat.v.size(), pw_brisk.meanAbs(), pw_brisk.v.size(),
-                pw_slow.meanAbs(), pw_slow.v.size()));
+                pw.repeat.meanAbs(), pw.repeat.v.size(), pw.brisk.meanAbs(), pw.brisk.v.size(),
+                pw.slow.meanAbs(), pw.slow.v.size()));
+    line("");
+    line(
+        "The same protocol with other exponents p of SL = K·(a_max − a_min)^p, K refitted on "
+        "the straight walk each time (mean |error|):");
+    line("");
+    line("| p | repeat straight walk | daily-life bouts ≥ 0.6 m/s | < 0.6 m/s |");
+    line("|---|---|---|---|");
+    for (double p : {0.25, 0.5, 1.0, 1.5}) {
+        const PerWalker e = perWalker(p, false);
+        if (!e.repeat.v.empty() && !e.brisk.v.empty() && !e.slow.v.empty())
+            line(fmt("| %.2f | %.1f %% | %.1f %% | %.1f %% |", p, e.repeat.meanAbs(),
+                     e.brisk.meanAbs(), e.slow.meanAbs()));
+    }
 
     QFile f(out_path);
     if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) ||
