@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace beltnav::core {
 
@@ -157,6 +159,86 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         sq += e * e;
     }
     fit.rms_residual_m = walks.empty() ? kNaN : std::sqrt(sq / static_cast<double>(walks.size()));
+    return fit;
+}
+
+namespace {
+
+/// K and the squared relative errors' sum of the walks at one exponent (relative least
+/// squares); NaN K when no walk has steps and a distance.
+std::pair<double, double> relativeFit(const std::vector<KnownDistanceWalk>& walks,
+                                      const StepLengthSettings& model) {
+    const StepLengthModel unit(model);
+    std::vector<double> q;
+    for (const auto& w : walks) {
+        if (w.steps.empty() || !(w.distance_m > 0.0))
+            continue;
+        double sum_r = 0.0;
+        for (std::size_t i = 0; i < w.steps.size(); ++i)
+            sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
+        q.push_back(sum_r / w.distance_m);
+    }
+    double sq = 0.0;
+    double sqq = 0.0;
+    for (double x : q) {
+        sq += x;
+        sqq += x * x;
+    }
+    if (!(sqq > 0.0))
+        return {kNaN, kNaN};
+    const double k = sq / sqq;
+    double cost = 0.0;
+    for (double x : q)
+        cost += (k * x - 1.0) * (k * x - 1.0);
+    return {k, cost};
+}
+
+}  // namespace
+
+ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks, const StepLengthSettings& base,
+                        double min_amplitude_spread, double p_min, double p_max) {
+    ExponentFit fit;
+    fit.settings = base;
+    fit.settings.k_per_hz = 0.0;
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = 0.0;
+    for (const auto& w : walks) {
+        if (w.steps.empty() || !(w.distance_m > 0.0))
+            continue;
+        double sum = 0.0;
+        for (const auto& st : w.steps)
+            sum += st.a_max_mps2 - st.a_min_mps2;
+        const double mean = sum / static_cast<double>(w.steps.size());
+        lo = std::min(lo, mean);
+        hi = std::max(hi, mean);
+        ++fit.walks_used;
+    }
+    if (fit.walks_used == 0) {
+        fit.settings.k = kNaN;
+        return fit;
+    }
+    fit.amplitude_spread = lo > 0.0 ? hi / lo : kNaN;
+    const bool identifiable = fit.walks_used >= 2 && fit.amplitude_spread >= min_amplitude_spread;
+    double best_p = base.exponent;
+    auto [best_k, best_cost] = relativeFit(walks, fit.settings);
+    if (identifiable) {
+        const int n = static_cast<int>(std::floor((p_max - p_min) / 0.01 + 1e-9));
+        best_cost = std::numeric_limits<double>::infinity();
+        for (int i = 0; i <= n; ++i) {
+            StepLengthSettings trial = fit.settings;
+            trial.exponent = p_min + 0.01 * i;
+            const auto [k, cost] = relativeFit(walks, trial);
+            if (cost < best_cost) {
+                best_cost = cost;
+                best_k = k;
+                best_p = trial.exponent;
+            }
+        }
+        fit.fitted = true;
+    }
+    fit.settings.exponent = best_p;
+    fit.settings.k = best_k;
+    fit.rms_relative_error = std::sqrt(best_cost / fit.walks_used);
     return fit;
 }
 

@@ -47,6 +47,7 @@ class TestStepLength : public QObject {
     void fitKRecoversTrueK();
     void adaptiveFitRecoversSlope();
     void oneSpeedFallsBackToFixedK();
+    void exponentFitRecoversTrueExponent();
 };
 
 void TestStepLength::weinbergClosedForm() {
@@ -162,6 +163,45 @@ void TestStepLength::adaptiveFitRecoversSlope() {
         sq += std::pow(k_fixed * s - w.distance_m, 2);
     }
     QVERIFY(std::sqrt(sq / 6.0) > 0.1);
+}
+
+// Walks of different gaits whose distances follow SL = K·(a_max − a_min)^p with p = 0.75:
+// the fit must find that p and K, and refuse to tell p from walks of one gait.
+void TestStepLength::exponentFitRecoversTrueExponent() {
+    const double k_true = 0.31;
+    const double p_true = 0.75;
+    auto walk = [&](double lo, double hi, int n, unsigned seed) {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> range(lo, hi);
+        core::KnownDistanceWalk w;
+        for (int i = 0; i < n; ++i) {
+            const double r = range(rng);
+            w.steps.push_back(step(0.6 * i, r));
+            w.distance_m += (i == 0 ? kEnd : 1.0) * k_true * std::pow(r, p_true);
+        }
+        return w;
+    };
+    // A brisk walk, a slow one and one in between: mean ranges about 5, 1.5 and 3 m/s².
+    const std::vector<core::KnownDistanceWalk> walks{walk(4.0, 6.0, 20, 1), walk(1.0, 2.0, 15, 2),
+                                                     walk(2.5, 3.5, 12, 3)};
+    const core::ExponentFit fit = core::fitExponent(walks);
+    QVERIFY(fit.fitted);
+    QCOMPARE(fit.walks_used, 3);
+    QVERIFY(fit.amplitude_spread > 2.5);
+    BELTNAV_COMPARE_NEAR(fit.settings.exponent, p_true, 1e-9);
+    BELTNAV_COMPARE_NEAR(fit.settings.k, k_true, 1e-9);
+    QVERIFY(fit.rms_relative_error < 1e-9);
+    // Two brisk walks cannot tell p: only K is fitted, at 1/4, which misfits them by ~1 %.
+    core::StepLengthSettings quarter;
+    const core::ExponentFit one_gait = core::fitExponent({walks[0], walk(4.2, 5.8, 18, 4)});
+    QVERIFY(!one_gait.fitted);  // both brisk: spread ~1.0
+    BELTNAV_COMPARE_NEAR(one_gait.settings.exponent, quarter.exponent, 0.0);
+    qInfo("exponent fit: p %.2f, K %.4f; one gait at p = 1/4: K %.4f, rms %.4f",
+          fit.settings.exponent, fit.settings.k, one_gait.settings.k, one_gait.rms_relative_error);
+    QVERIFY(one_gait.rms_relative_error > 1e-3);
+    // Nothing to fit.
+    const core::ExponentFit none = core::fitExponent({});
+    QVERIFY(!none.fitted && std::isnan(none.settings.k) && none.walks_used == 0);
 }
 
 void TestStepLength::oneSpeedFallsBackToFixedK() {

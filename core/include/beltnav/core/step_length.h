@@ -91,4 +91,27 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
                             const StepLengthSettings& base = {},
                             double min_frequency_spread_hz = 0.2);
 
+/// Result of fitExponent().
+struct ExponentFit {
+    /// `base` with exponent and k fitted (k_per_hz = 0); when not `fitted`, base's exponent
+    /// with k fitted as fitK() does.
+    StepLengthSettings settings;
+    bool fitted = false;  ///< false: the walks' amplitudes are too alike to tell p apart
+    double rms_relative_error = kNaN;  ///< RMS over walks of (predicted − true) / true
+    /// Largest over smallest of the walks' mean a_max − a_min (how different their gaits are).
+    double amplitude_spread = kNaN;
+    int walks_used = 0;
+};
+
+/// Fits the exponent p of SL = K·(a_max − a_min)^p together with a fixed K, from walks of
+/// known distance and different gaits (a brisk and a slow walk, say). For each p on a grid of
+/// 0.01 over [p_min, p_max], K minimises the walks' squared relative distance errors (so a
+/// short walk counts as much as a long one, K = Σ q_w / Σ q_w², q_w = S_w / D_w, with S_w the
+/// walk-end-weighted sum of (a_max − a_min)^p as in fitK); the p with the least error wins.
+/// When the walks' mean amplitudes span less than `min_amplitude_spread` (one gait) p is not
+/// identifiable and only K is fitted, at base's exponent.
+ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks,
+                        const StepLengthSettings& base = {}, double min_amplitude_spread = 1.3,
+                        double p_min = 0.05, double p_max = 2.0);
+
 }  // namespace beltnav::core
