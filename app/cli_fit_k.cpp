@@ -1,6 +1,8 @@
 // beltnav-cli fit-k: K of the step-length model (and its step-frequency slope when the walks
 // differ in speed) from walks of known length; writes the walker profile track --profile reads.
 #include <QJsonArray>
+#include <cstdio>
+#include <optional>
 
 #include "beltnav/device/walker_profile.h"
 #include "cli_commands.h"
@@ -12,7 +14,7 @@ int runFitK(const QStringList& argv) {
         argv,
         {QStringLiteral("distance"), QStringLiteral("calibration"), QStringLiteral("mount"),
          QStringLiteral("profile-out"), QStringLiteral("json"), QStringLiteral("name")},
-        {QStringLiteral("fixed")});
+        {QStringLiteral("fixed"), QStringLiteral("fit-exponent")});
     const QStringList inputs = args.positional();
     if (inputs.isEmpty())
         throw CliError(kExitUsage, "fit-k needs at least one INPUT walk");
@@ -53,7 +55,19 @@ int runFitK(const QStringList& argv) {
     }
     core::StepLengthSettings base = settings.step_length;
     core::StepLengthFit fit;
-    if (args.flag(QStringLiteral("fixed"))) {
+    std::optional<core::ExponentFit> exponent_fit;
+    if (args.flag(QStringLiteral("fit-exponent"))) {
+        // The exponent with a fixed K, from walks of different gaits (core::fitExponent).
+        exponent_fit = core::fitExponent(walks, base);
+        fit.settings = exponent_fit->settings;
+        fit.walks_used = exponent_fit->walks_used;
+        if (!exponent_fit->fitted)
+            std::fprintf(stderr,
+                         "beltnav-cli fit-k: the walks' step amplitudes span only %.2fx (less than "
+                         "1.3x): too alike to tell the exponent, so only K was fitted, at p = %g. "
+                         "Add a walk of another pace (slow or brisk).\n",
+                         exponent_fit->amplitude_spread, base.exponent);
+    } else if (args.flag(QStringLiteral("fixed"))) {
         fit.settings = base;
         fit.settings.k = core::fitK(walks, base);
         fit.settings.k_per_hz = 0.0;
@@ -75,23 +89,30 @@ int runFitK(const QStringList& argv) {
         o[QStringLiteral("fitted_distance_m")] = sum;
         walk_json[i] = o;
     }
-    const QJsonObject out{
-        {QStringLiteral("k"), fit.settings.k},
-        {QStringLiteral("k_per_hz"), fit.settings.k_per_hz},
-        {QStringLiteral("reference_frequency_hz"), fit.settings.reference_frequency_hz},
-        {QStringLiteral("adaptive"), fit.adaptive},
-        {QStringLiteral("fixed_k"), core::fitK(walks, base)},
-        {QStringLiteral("walks"), walk_json}};
+    QJsonObject out{{QStringLiteral("k"), fit.settings.k},
+                    {QStringLiteral("exponent"), fit.settings.exponent},
+                    {QStringLiteral("k_per_hz"), fit.settings.k_per_hz},
+                    {QStringLiteral("reference_frequency_hz"), fit.settings.reference_frequency_hz},
+                    {QStringLiteral("adaptive"), fit.adaptive},
+                    {QStringLiteral("fixed_k"), core::fitK(walks, base)},
+                    {QStringLiteral("walks"), walk_json}};
+    if (exponent_fit) {
+        out[QStringLiteral("exponent_fitted")] = exponent_fit->fitted;
+        out[QStringLiteral("amplitude_spread")] = exponent_fit->amplitude_spread;
+        out[QStringLiteral("rms_relative_error")] = exponent_fit->rms_relative_error;
+    }
     if (const auto p = args.value(QStringLiteral("profile-out"))) {
         // The workstation's walker-profile format (device/walker_profile.h).
         device::WalkerProfile profile;
         profile.name = args.value(QStringLiteral("name")).value_or(QStringLiteral("fit-k walker"));
         profile.speed_adaptive = fit.adaptive;
         profile.step_length = fit.settings;
-        profile.fit_note = QStringLiteral("beltnav-cli fit-k on %1 walk(s)%2")
-                               .arg(walks.size())
-                               .arg(fit.adaptive ? QStringLiteral(", speed-adaptive K(f)")
-                                                 : QStringLiteral(", fixed K"));
+        QString kind =
+            fit.adaptive ? QStringLiteral(", speed-adaptive K(f)") : QStringLiteral(", fixed K");
+        if (exponent_fit && exponent_fit->fitted)
+            kind += QStringLiteral(", exponent %1 fitted").arg(fit.settings.exponent);
+        profile.fit_note =
+            QStringLiteral("beltnav-cli fit-k on %1 walk(s)%2").arg(walks.size()).arg(kind);
         saveJson(device::toJson(profile), *p);
     }
     saveJson(out, args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));

@@ -980,6 +980,37 @@ int main(int argc, char** argv) {
                      e.brisk.meanAbs(), e.slow.meanAbs()));
     }
 
+    // The exponent fitted with K (fit-k --fit-exponent) on the other recordings' bouts, as the
+    // one-K-for-everyone table above fits K alone.
+    Stats fx_brisk, fx_slow;
+    std::vector<double> fx_p;
+    for (std::size_t i = 0; i < real.size(); ++i) {
+        std::vector<core::KnownDistanceWalk> others;
+        for (std::size_t j = 0; j < real.size(); ++j)
+            if (j != i)
+                for (const Bout& b : real[j].bouts)
+                    others.push_back(known(boutSteps(real_steps[j], b).lengths, b.length_m));
+        const core::ExponentFit ef = core::fitExponent(others, base);
+        fx_p.push_back(ef.settings.exponent);
+        const auto steps = track(real[i].samples, ef.settings);
+        for (const Bout& b : real[i].bouts) {
+            const double est = distanceOf(boutSteps(steps, b).lengths);
+            (b.speed_mps < 0.6 ? fx_slow : fx_brisk).add(100.0 * (est - b.length_m) / b.length_m);
+        }
+    }
+    if (!fx_p.empty() && !fx_brisk.v.empty() && !fx_slow.v.empty()) {
+        const auto [pmin, pmax] = std::minmax_element(fx_p.begin(), fx_p.end());
+        line("");
+        line(
+            fmt("With the exponent fitted together with K on the other recordings' bouts "
+                "(`fit-k --fit-exponent`, leave-one-recording-out; p = %.2f-%.2f over the "
+                "folds), the mean |bout distance error| is %.1f %% on bouts ≥ 0.6 m/s and "
+                "%.1f %% on slower ones, against %.1f %% and %.1f %% with K alone at p = 1/4 "
+                "(the table above).",
+                *pmin, *pmax, fx_brisk.meanAbs(), fx_slow.meanAbs(), err_fixed[2].meanAbs(),
+                err_fixed[1].meanAbs()));
+    }
+
     QFile f(out_path);
     if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) ||
         f.write(md.data(), static_cast<qint64>(md.size())) != static_cast<qint64>(md.size())) {

@@ -71,6 +71,7 @@ class TestCli : public QObject {
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
     void evaluateRulesAndTurns();
+    void fitExponentFromTwoPaces();
     void calibrationSession();
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
@@ -328,6 +329,40 @@ void TestCli::evaluateRulesAndTurns() {
              QStringLiteral("--rule"), QStringLiteral("strict")});
     QCOMPARE(bad.code, 2);
     QVERIFY(bad.err.contains("--rule"));
+}
+
+// fit-k --fit-exponent on the simulator's slow and brisk 14.7 m walks. Its walkers are
+// inverted pendulums, not Weinberg's formula, so finding Weinberg's empirical 1/4 there (to
+// a few hundredths) is a check of the fit against the literature; both walks must then come
+// out at their length. One pace alone cannot tell p: K only, with a warning.
+void TestCli::fitExponentFromTwoPaces() {
+    for (const char* v : {"0.7", "1.5"}) {
+        const Run r = cli({QStringLiteral("simulate"), QStringLiteral("line"),
+                           QStringLiteral("--seed"), QStringLiteral("3"), QStringLiteral("--speed"),
+                           QLatin1String(v), QStringLiteral("--errors"), QStringLiteral("perfect"),
+                           QStringLiteral("--out"), path(v) + QStringLiteral(".bnrec")});
+        QVERIFY2(r.code == 0, r.err.constData());
+    }
+    const Run two = cli({QStringLiteral("fit-k"), QStringLiteral("--distance"),
+                         QStringLiteral("14.7"), path("0.7") + QStringLiteral(".bnrec"),
+                         path("1.5") + QStringLiteral(".bnrec"), QStringLiteral("--fit-exponent")});
+    QVERIFY2(two.code == 0, two.err.constData());
+    const QJsonObject f = json(two.out);
+    qInfo("fit-exponent on two paces: p %.2f, K %.4f, amplitude spread %.2f, rms %.4f",
+          f.value("exponent").toDouble(), f.value("k").toDouble(),
+          f.value("amplitude_spread").toDouble(), f.value("rms_relative_error").toDouble());
+    QVERIFY(f.value("exponent_fitted").toBool());
+    QVERIFY(std::abs(f.value("exponent").toDouble() - 0.25) <= 0.05);
+    for (const auto& w : f.value("walks").toArray())
+        BELTNAV_COMPARE_NEAR(w.toObject().value("fitted_distance_m").toDouble(), 14.7,
+                             0.005 * 14.7);
+    const Run one =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
+             path("1.5") + QStringLiteral(".bnrec"), QStringLiteral("--fit-exponent")});
+    QVERIFY2(one.code == 0, one.err.constData());
+    QVERIFY(!json(one.out).value("exponent_fitted").toBool());
+    BELTNAV_COMPARE_NEAR(json(one.out).value("exponent").toDouble(), 0.25, 0.0);
+    QVERIFY2(one.err.contains("too alike to tell the exponent"), one.err.constData());
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold
