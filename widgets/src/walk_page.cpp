@@ -197,6 +197,7 @@ QGroupBox* WalkPage::buildWalkerBox() {
     profile_combo_ = new QComboBox(box);
     profile_combo_->setObjectName(QStringLiteral("walkerProfile"));
     auto* edit = new QPushButton(tr("Edit…"), box);
+    edit->setObjectName(QStringLiteral("editProfile"));
     auto* fit = new QPushButton(tr("Known distance…"), box);
     fit->setObjectName(QStringLiteral("knownDistance"));
     fit->setToolTip(tr("Fit K from the last walk over a measured distance"));

@@ -40,10 +40,17 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     k_->setObjectName(QStringLiteral("profileK"));
     k_->setValue(profile.step_length.k);
     k_->setToolTip(tr("SL = K·(a_max − a_min)^p, K in m per (m/s²)^p"));
+    exponent_ = spin(this, 0.05, 2.0, 2, QString());
+    exponent_->setObjectName(QStringLiteral("profileExponent"));
+    exponent_->setValue(profile.step_length.exponent);
+    exponent_->setToolTip(
+        tr("p of SL = K·(a_max − a_min)^p: 0.25 is Weinberg's; beltnav-cli fit-k "
+           "--fit-exponent measures it from walks at two paces"));
     slope_ = spin(this, -1.0, 1.0, 4, tr(" per Hz"));
     slope_->setObjectName(QStringLiteral("profileSlope"));
     slope_->setValue(profile.step_length.k_per_hz);
     f_ref_ = spin(this, 0.5, 3.5, 2, tr(" Hz"));
+    f_ref_->setObjectName(QStringLiteral("profileReferenceCadence"));
     f_ref_->setValue(profile.step_length.reference_frequency_hz);
     leg_ = spin(this, 0.4, 1.3, 2, tr(" m"));
     leg_->setObjectName(QStringLiteral("profileLeg"));
@@ -53,6 +60,7 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     form->addRow(tr("Name"), name_);
     form->addRow(tr("Model"), model_);
     form->addRow(tr("K"), k_);
+    form->addRow(tr("Exponent p"), exponent_);
     form->addRow(tr("dK/df"), slope_);
     form->addRow(tr("Reference cadence"), f_ref_);
     form->addRow(tr("Leg length"), leg_);
@@ -78,6 +86,7 @@ device::WalkerProfile WalkerProfileDialog::profile() const {
     p.name = name_->text().trimmed().isEmpty() ? base_.name : name_->text().trimmed();
     p.speed_adaptive = model_->currentIndex() == 1;
     p.step_length.k = k_->value();
+    p.step_length.exponent = exponent_->value();
     p.step_length.k_per_hz = slope_->value();
     p.step_length.reference_frequency_hz = f_ref_->value();
     p.leg_length_m = leg_->value();

@@ -1,4 +1,4 @@
-// Edits a walker profile: name, fixed K or the speed-adaptive K(f), leg length.
+// Edits a walker profile: name, fixed K or the speed-adaptive K(f), the exponent, leg length.
 #pragma once
 
 #include <QDialog>
@@ -25,6 +25,7 @@ class WalkerProfileDialog : public QDialog {
     QLineEdit* name_ = nullptr;
     QComboBox* model_ = nullptr;
     QDoubleSpinBox* k_ = nullptr;
+    QDoubleSpinBox* exponent_ = nullptr;
     QDoubleSpinBox* slope_ = nullptr;
     QDoubleSpinBox* f_ref_ = nullptr;
     QDoubleSpinBox* leg_ = nullptr;

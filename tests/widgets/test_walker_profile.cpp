@@ -1,0 +1,116 @@
+// The walker profile dialog driven as an operator does, offscreen: Walk ▸ Edit… opens it, the
+// fields show the walker, typed values come back in the profile, and the next replay's steps
+// are as long as SL = K·(a_max − a_min)^p gives with the typed K and p (computed here from each
+// step's own peaks).
+#include <QApplication>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <cmath>
+
+#include "beltnav/device/live_processor.h"
+#include "beltnav/device/scenario.h"
+#include "beltnav/device/truth.h"
+#include "beltnav/device/walk_session.h"
+#include "beltnav/device/walker_profile.h"
+#include "beltnav/widgets/replay_bar.h"
+#include "beltnav/widgets/walk_page.h"
+#include "beltnav/widgets/walker_profile_dialog.h"
+#include "test_support.h"
+#include "workstation.h"
+
+using namespace beltnav;
+
+namespace {
+// Replaces a spin box's text as typed keys do.
+void typeInto(QWidget* field, const QString& text) {
+    field->setFocus();
+    QTest::keyClick(field, Qt::Key_A, Qt::ControlModifier);
+    QTest::keyClicks(field, text);
+    QTest::keyClick(field, Qt::Key_Tab);
+}
+}  // namespace
+
+class TestWalkerProfile : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QFile::remove(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                      QStringLiteral("/walkers.json"));
+    }
+
+    void editedExponentDrivesTheNextWalk() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.walkPage();
+        QVERIFY(page);
+        device::WalkerProfile start;
+        start.name = QStringLiteral("Tester");
+        page->setProfile(start);
+
+        bool checked = false;
+        QTimer::singleShot(0, this, [&] {
+            auto* dialog =
+                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+            QVERIFY(dialog);
+            auto* k = dialog->findChild<QDoubleSpinBox*>("profileK");
+            auto* p = dialog->findChild<QDoubleSpinBox*>("profileExponent");
+            auto* name = dialog->findChild<QLineEdit*>("profileName");
+            QVERIFY(k && p && name);
+            // The fields show the walker being edited.
+            BELTNAV_COMPARE_NEAR(k->value(), start.step_length.k, 1e-9);
+            BELTNAV_COMPARE_NEAR(p->value(), 0.25, 1e-9);
+            typeInto(k, QStringLiteral("0.3100"));
+            typeInto(p, QStringLiteral("1.40"));
+            name->setFocus();
+            QTest::keyClick(name, Qt::Key_A, Qt::ControlModifier);
+            QTest::keyClicks(name, QStringLiteral("Shuffler"));
+            dialog->grab().save(test::testOutputDir() + "/walker_profile_dialog.png");
+            dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+            checked = true;
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        QVERIFY(checked);
+        QCOMPARE(page->profile().name, QStringLiteral("Shuffler"));
+        BELTNAV_COMPARE_NEAR(page->profile().step_length.k, 0.31, 1e-9);
+        BELTNAV_COMPARE_NEAR(page->profile().step_length.exponent, 1.4, 1e-9);
+
+        // The next walk uses them: replay a simulated line walk and recompute every step.
+        QTemporaryDir dir;
+        const QString rec = dir.filePath("line.bnrec");
+        device::Truth truth;
+        QString error;
+        QVERIFY2(device::recordScenario(device::straightWalkScenario(10.0, 5), rec, &truth, &error),
+                 qPrintable(error));
+        page->setCalibration(device::toCoreCalibration(truth.calibration));
+        page->replayBar()->setSpeed(0.0);
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(60000));
+        const auto& steps = page->processor()->pipeline().steps();
+        QVERIFY(steps.size() >= 10);
+        const double end = core::StepLengthSettings{}.walk_end_fraction;
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            const auto& s = steps[i];
+            const double factor = (std::isnan(s.period_s) || s.event.flushed) ? end : 1.0;
+            const double want =
+                factor * 0.31 * std::pow(s.event.a_max_mps2 - s.event.a_min_mps2, 1.4);
+            BELTNAV_COMPARE_NEAR(s.length_m, want, 1e-9);
+        }
+    }
+};
+
+QTEST_MAIN(TestWalkerProfile)
+#include "test_walker_profile.moc"
