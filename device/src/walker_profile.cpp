@@ -143,13 +143,31 @@ std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString
 
 std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                                               const std::vector<core::KnownDistanceWalk>& walks,
-                                              bool speed_adaptive) {
+                                              bool speed_adaptive, bool fit_exponent) {
     std::size_t steps = 0;
     for (const auto& w : walks)
         steps += w.steps.size();
     if (steps == 0)
         return std::nullopt;
     WalkerProfile p = base;
+    if (fit_exponent) {
+        const core::ExponentFit fit = core::fitExponent(walks, base.step_length);
+        if (!std::isfinite(fit.settings.k))
+            return std::nullopt;
+        p.step_length = fit.settings;
+        p.speed_adaptive = false;
+        p.fit_note = fit.fitted
+                         ? QStringLiteral("K and exponent p = %1 fitted on %2 walk(s), RMS %3 %")
+                               .arg(fit.settings.exponent, 0, 'f', 2)
+                               .arg(fit.walks_used)
+                               .arg(100.0 * fit.rms_relative_error, 0, 'f', 1)
+                         : QStringLiteral(
+                               "K fitted on %1 walk(s), p kept at %2: the walks' paces are "
+                               "too alike to tell p (add a slower or brisker walk)")
+                               .arg(fit.walks_used)
+                               .arg(fit.settings.exponent, 0, 'f', 2);
+        return p;
+    }
     if (speed_adaptive) {
         const core::StepLengthFit fit = core::fitStepLength(walks, base.step_length);
         if (!std::isfinite(fit.settings.k))

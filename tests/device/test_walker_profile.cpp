@@ -113,6 +113,17 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!p->speed_adaptive);
         QVERIFY(p->fit_note.contains("0.00 m"));
         QVERIFY(!fitWalkerProfile(WalkerProfile{}, {core::KnownDistanceWalk{}}, false));
+        // Asked for the exponent, the same two paces (ranges 4 and 2.5 m/s²) tell it: the
+        // walks were made with p = 1/4, and K comes back too.
+        const auto e = fitWalkerProfile(WalkerProfile{}, walks, false, true);
+        QVERIFY(e);
+        BELTNAV_COMPARE_NEAR(e->step_length.exponent, 0.25, 1e-9);
+        BELTNAV_COMPARE_NEAR(e->step_length.k, k_true, 1e-9);
+        QVERIFY2(e->fit_note.contains("exponent p = 0.25"), qPrintable(e->fit_note));
+        // One pace only: K alone, and the note says why.
+        const auto same = fitWalkerProfile(WalkerProfile{}, {walks[0], walks[0]}, false, true);
+        QVERIFY(same);
+        QVERIFY2(same->fit_note.contains("too alike"), qPrintable(same->fit_note));
     }
 
     void fitRecoversSpeedAdaptiveK() {

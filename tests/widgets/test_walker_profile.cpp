@@ -3,12 +3,14 @@
 // are as long as SL = K·(a_max − a_min)^p gives with the typed K and p (computed here from each
 // step's own peaks).
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QLineEdit>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -109,6 +111,67 @@ class TestWalkerProfile : public QObject {
                 factor * 0.31 * std::pow(s.event.a_max_mps2 - s.event.a_min_mps2, 1.4);
             BELTNAV_COMPARE_NEAR(s.length_m, want, 1e-9);
         }
+    }
+
+    // Walk ▸ Known distance… twice, as an operator calibrates a walker at two paces: a slow
+    // 14.7 m walk fits K, then a brisk one with "Fit the exponent p too". The simulator's
+    // pendulum walkers give Weinberg's 1/4 (as `fit-k --fit-exponent` finds, test cli), and
+    // the fitted profile must walk both distances to 1 %.
+    void knownDistanceFitsTheExponentFromTwoPaces() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.walkPage();
+        device::WalkerProfile start;
+        start.name = QStringLiteral("Two paces");
+        page->setProfile(start);
+        page->replayBar()->setSpeed(0.0);
+        QTemporaryDir dir;
+        int dialogs = 0;
+        for (const double speed : {0.7, 1.5}) {
+            device::Scenario sc = device::straightWalkScenario(14.7, 3);
+            sc.walker.speed_mps = speed;
+            const QString rec = dir.filePath(QStringLiteral("walk-%1.bnrec").arg(speed));
+            device::Truth truth;
+            QString error;
+            QVERIFY2(device::recordScenario(sc, rec, &truth, &error), qPrintable(error));
+            page->setCalibration(device::toCoreCalibration(truth.calibration));
+            QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+            QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
+            QVERIFY(finished.wait(60000));
+            const bool second = speed > 1.0;
+            QTimer::singleShot(0, this, [&, second] {
+                auto* dialog = QApplication::activeModalWidget();
+                QVERIFY(dialog);
+                auto* distance = dialog->findChild<QDoubleSpinBox*>("knownDistance");
+                auto* exponent = dialog->findChild<QCheckBox*>("fitExponent");
+                QVERIFY(distance && exponent);
+                typeInto(distance, QStringLiteral("14.70"));
+                if (second) {
+                    QTest::mouseClick(exponent, Qt::LeftButton);
+                    QVERIFY(exponent->isChecked());
+                    QTest::qWait(50);  // the relayout the new result line asks for
+                    dialog->grab().save(test::testOutputDir() + "/known_distance_exponent.png");
+                }
+                dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+                ++dialogs;
+            });
+            QTest::mouseClick(page->findChild<QPushButton*>("knownDistance"), Qt::LeftButton);
+        }
+        QCOMPARE(dialogs, 2);
+        const device::WalkerProfile fitted = page->profile();
+        qInfo("two paces: K %.4f, p %.2f (%s)", fitted.step_length.k, fitted.step_length.exponent,
+              qPrintable(fitted.fit_note));
+        QVERIFY2(fitted.fit_note.contains("exponent"), qPrintable(fitted.fit_note));
+        QVERIFY(std::abs(fitted.step_length.exponent - 0.25) <= 0.05);
+        QVERIFY(!fitted.speed_adaptive);
+        // Both walks reproduced: the note's RMS of the relative distance errors.
+        const QRegularExpressionMatch rms =
+            QRegularExpression(QStringLiteral("RMS ([0-9.]+) %")).match(fitted.fit_note);
+        QVERIFY2(rms.hasMatch(), qPrintable(fitted.fit_note));
+        QVERIFY(rms.captured(1).toDouble() < 1.0);
     }
 };
 

@@ -21,7 +21,8 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     auto* layout = new QVBoxLayout(this);
     auto* intro = new QLabel(
         tr("Walk a measured straight distance (20 m or more) with a 5 s stand at the start, "
-           "stop the walk, then type the distance. Walks at different speeds fit K(f)."),
+           "stop the walk, then type the distance. Walks at different speeds fit K(f), or K "
+           "with the walker's own exponent p."),
         this);
     intro->setWordWrap(true);
     layout->addWidget(intro);
@@ -35,11 +36,18 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     distance_->setValue(20.0);
     form->addRow(tr("Distance walked"), distance_);
     adaptive_ = new QCheckBox(tr("Speed-adaptive K(f) (needs walks at several speeds)"), this);
+    adaptive_->setObjectName(QStringLiteral("fitAdaptive"));
     adaptive_->setChecked(profile.speed_adaptive);
     form->addRow(QString(), adaptive_);
+    exponent_ = new QCheckBox(tr("Fit the exponent p too (needs a slow and a brisk walk)"), this);
+    exponent_->setObjectName(QStringLiteral("fitExponent"));
+    form->addRow(QString(), exponent_);
     result_ = new QLabel(this);
     result_->setObjectName(QStringLiteral("knownDistanceResult"));
     result_->setWordWrap(true);
+    // Room for three wrapped lines: a form row does not grow with its label's wrapped height.
+    result_->setMinimumHeight(3 * result_->fontMetrics().lineSpacing());
+    result_->setAlignment(Qt::AlignLeft | Qt::AlignTop);
     form->addRow(tr("Result"), result_);
     layout->addLayout(form);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
@@ -50,7 +58,17 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     layout->addWidget(buttons);
     connect(distance_, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
             [this](double) { update(); });
-    connect(adaptive_, &QCheckBox::toggled, this, [this](bool) { update(); });
+    // One model or the other: K(f) at Weinberg's p, or a fixed K with the walker's own p.
+    connect(adaptive_, &QCheckBox::toggled, this, [this](bool on) {
+        if (on)
+            exponent_->setChecked(false);
+        update();
+    });
+    connect(exponent_, &QCheckBox::toggled, this, [this](bool on) {
+        if (on)
+            adaptive_->setChecked(false);
+        update();
+    });
     update();
 }
 
@@ -67,7 +85,8 @@ std::vector<core::KnownDistanceWalk> KnownDistanceDialog::walks() const {
 std::optional<device::WalkerProfile> KnownDistanceDialog::fitted() const {
     if (steps_.empty())
         return std::nullopt;
-    return device::fitWalkerProfile(profile_, walks(), adaptive_->isChecked());
+    return device::fitWalkerProfile(profile_, walks(), adaptive_->isChecked(),
+                                    exponent_->isChecked());
 }
 
 void KnownDistanceDialog::update() {
@@ -80,6 +99,8 @@ void KnownDistanceDialog::update() {
                          .arg(p->step_length.k, 0, 'f', 4)
                          .arg(profile_.step_length.k, 0, 'f', 4)
                          .arg(p->fit_note));
+    // The walks so far, for the exponent's need of two paces.
+    result_->setToolTip(tr("%n walk(s) of known distance in this fit", "", int(walks().size())));
 }
 
 }  // namespace beltnav::widgets

@@ -42,10 +42,12 @@ bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path,
 std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error = nullptr);
 
 /// Fits `base`'s model from known-distance walks: fixed K (core::fitK) unless
-/// `speed_adaptive` and the walks span enough speeds (core::fitStepLength). Returns nullopt
-/// when no walk has steps.
+/// `speed_adaptive` and the walks span enough speeds (core::fitStepLength), or with
+/// `fit_exponent` a fixed K and the exponent when the walks differ enough in pace
+/// (core::fitExponent; else K alone at base's exponent, and the note says why). Returns
+/// nullopt when no walk has steps.
 std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                                               const std::vector<core::KnownDistanceWalk>& walks,
-                                              bool speed_adaptive);
+                                              bool speed_adaptive, bool fit_exponent = false);
 
 }  // namespace beltnav::device

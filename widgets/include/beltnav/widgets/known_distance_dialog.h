@@ -1,5 +1,6 @@
 // "Walk a known distance": the steps of the last walk and the distance really walked fit the
-// walker's K (or K(f) over several such walks) through device::fitWalkerProfile.
+// walker's K (or K(f), or K with the exponent p, over several such walks) through
+// device::fitWalkerProfile.
 #pragma once
 
 #include <QDialog>
@@ -38,6 +39,7 @@ class KnownDistanceDialog : public QDialog {
     std::vector<core::KnownDistanceWalk> earlier_;
     QDoubleSpinBox* distance_ = nullptr;
     QCheckBox* adaptive_ = nullptr;
+    QCheckBox* exponent_ = nullptr;
     QLabel* result_ = nullptr;
 };
 
