@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording_import.h"
 #include "cli_commands.h"
 
@@ -22,22 +21,15 @@ int runImport(const QStringList& argv) {
         throw CliError(kExitUsage, "import needs --out RECORDING");
     const QString in = args.positional().front();
 
-    std::vector<core::ImuSample> samples;
-    std::string err;
-    device::CsvImportReport csv;
-    if (!device::importImuCsv(in.toStdString(), samples, &err, &csv))
-        throw CliError(kExitInput,
-                       QStringLiteral("%1: %2").arg(in, QString::fromStdString(err)).toStdString());
-
     device::ImuImportSettings settings;
     settings.temperature_degc =
         args.number(QStringLiteral("temperature"), settings.temperature_degc);
-    settings.source = QFileInfo(in).fileName();
     settings.software = QStringLiteral("beltnav-cli %1").arg(QStringLiteral(BELTNAV_VERSION));
     device::ImuImportReport rep;
     QString error;
-    if (!device::writeImportedRecording(*out, samples, settings, &rep, &error))
-        throw CliError(kExitInput, QStringLiteral("%1: %2").arg(in, error).toStdString());
+    bool has_temperature = false;
+    if (!device::importCsvAsRecording(in, *out, settings, &rep, &error, &has_temperature))
+        throw CliError(kExitInput, error.toStdString());
 
     QJsonObject o{
         {QStringLiteral("input"), in},
@@ -49,7 +41,7 @@ int runImport(const QStringList& argv) {
         {QStringLiteral("clipped_gyro_readings"), static_cast<qint64>(rep.clipped_gyro)},
         {QStringLiteral("max_accel_quantisation_error_mps2"), rep.max_accel_error_mps2},
         {QStringLiteral("max_gyro_quantisation_error_radps"), rep.max_gyro_error_radps},
-        {QStringLiteral("temperature_column"), csv.has_temperature}};
+        {QStringLiteral("temperature_column"), has_temperature}};
     const auto json = args.value(QStringLiteral("json"));
     if (json)
         saveJson(o, *json);

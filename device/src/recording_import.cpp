@@ -2,6 +2,7 @@
 #include "beltnav/device/recording_import.h"
 
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonDocument>
 #include <QTimeZone>
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "beltnav/device/calibration_file.h"
+#include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
 
 namespace beltnav::device {
@@ -152,6 +154,31 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     }
     if (report)
         *report = rep;
+    return true;
+}
+
+bool importCsvAsRecording(const QString& csv_path, const QString& recording_path,
+                          const ImuImportSettings& settings, ImuImportReport* report,
+                          QString* error, bool* csv_has_temperature) {
+    std::vector<core::ImuSample> samples;
+    std::string err;
+    CsvImportReport csv;
+    if (!importImuCsv(csv_path.toStdString(), samples, &err, &csv)) {
+        if (error)
+            *error = QStringLiteral("%1: %2").arg(csv_path, QString::fromStdString(err));
+        return false;
+    }
+    if (csv_has_temperature)
+        *csv_has_temperature = csv.has_temperature;
+    ImuImportSettings s = settings;
+    if (s.source.isEmpty())
+        s.source = QFileInfo(csv_path).fileName();
+    QString werr;
+    if (!writeImportedRecording(recording_path, samples, s, report, &werr)) {
+        if (error)
+            *error = QStringLiteral("%1: %2").arg(csv_path, werr);
+        return false;
+    }
     return true;
 }
 

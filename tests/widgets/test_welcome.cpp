@@ -6,6 +6,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QFile>
 #include <QFileInfo>
 #include <QLabel>
 #include <QMenu>
@@ -14,6 +15,7 @@
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTabWidget>
+#include <QTemporaryDir>
 #include <QTest>
 
 #include "beltnav/core/metrics.h"
@@ -209,6 +211,46 @@ class TestWelcome : public QObject {
         QTest::qWait(150);  // a refresh tick and the plots' queued replot
         QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/real_walk_example.png"));
         QSettings().remove("calibration/current");  // the stand-in calibration stays here
+    }
+
+    // Open Recording… takes a CSV walk of another IMU: imported on the fly, it replays and
+    // its steps match the reference contacts; a CSV that is no IMU walk is refused with its
+    // name in the message and nothing started.
+    void csvWalkReplaysThroughImport() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.walkPage();
+        QTemporaryDir dir;
+        const QString bad = dir.filePath("not-a-walk.csv");
+        {
+            QFile f(bad);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("t_s,pressure_hpa\n0.00,1013.2\n");
+        }
+        QString error;
+        QVERIFY(!page->startReplay(bad, 0.0, &error));
+        QVERIFY2(error.contains("not-a-walk.csv"), qPrintable(error));
+        QVERIFY(!page->processor()->replaying());
+
+        const QString csv = test::mobgapDir() + QStringLiteral("/MS001_Test5_Trial1.csv");
+        test::RealWalk walk;
+        QVERIFY2(test::loadRealWalk(csv, walk, &error), qPrintable(error));
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QVERIFY2(page->startReplay(csv, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(60000));
+        QVERIFY(page->processor()->calibration() == core::Calibration{});
+        const auto& bout = walk.bouts.front();
+        std::vector<double> det;
+        for (const auto& s : page->processor()->pipeline().steps())
+            if (s.event.t_s >= bout.start_s - 0.3 && s.event.t_s <= bout.end_s + 0.3)
+                det.push_back(s.event.t_s);
+        const auto m = core::matchSteps(bout.initial_contacts_s, det, 0.3);
+        qInfo("CSV replay: %d of %d contacts matched, %d detections", m.true_positives, m.reference,
+              m.detected);
+        QVERIFY(m.reference >= 8);
+        QVERIFY(m.true_positives >= m.reference - 1 && m.detected <= m.reference + 1);
     }
 };
 

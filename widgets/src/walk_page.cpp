@@ -27,6 +27,7 @@
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/path_export.h"
+#include "beltnav/device/recording_import.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
@@ -410,6 +411,24 @@ void WalkPage::stopRecording() {
 }
 
 bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
+    // A CSV walk of another IMU is imported first (device/recording_import.h) into the cache,
+    // then replayed like a recording; its sidecars stay the CSV's.
+    QString recording = path;
+    if (QFileInfo(path).suffix().compare(QLatin1String("csv"), Qt::CaseInsensitive) == 0) {
+        const QString dir = QStandardPaths::writableLocation(QStandardPaths::CacheLocation) +
+                            QStringLiteral("/imported");
+        QDir().mkpath(dir);
+        recording = dir + u'/' + QFileInfo(path).completeBaseName() + QStringLiteral(".bnrec");
+        device::ImuImportSettings settings;
+        settings.software = QStringLiteral("beltnav");
+        device::ImuImportReport report;
+        if (!device::importCsvAsRecording(path, recording, settings, &report, error))
+            return false;
+        if (report.clipped_accel + report.clipped_gyro > 0)
+            emit activity(tr("%1: %2 readings beyond the belt module's range were clipped")
+                              .arg(QFileInfo(path).fileName())
+                              .arg(report.clipped_accel + report.clipped_gyro));
+    }
     const QString plan = sidecar(path, QStringLiteral(".plan.json"));
     if (QFileInfo::exists(plan)) {
         QFile f(plan);
@@ -426,7 +445,7 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
     replay_bar_->setSpeed(speed);
-    if (!processor_->startReplay(path, speed, error))
+    if (!processor_->startReplay(recording, speed, error))
         return false;
     session_->start();
     replay_bar_->setReplaying(true, QFileInfo(path).fileName());
@@ -436,8 +455,9 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
 }
 
 void WalkPage::openRecordingDialog() {
-    const QString path = QFileDialog::getOpenFileName(this, tr("Open recording"), QString(),
-                                                      tr("Recordings (*.bnrec);;All files (*)"));
+    const QString path =
+        QFileDialog::getOpenFileName(this, tr("Open recording"), QString(),
+                                     tr("Recordings and CSV walks (*.bnrec *.csv);;All files (*)"));
     if (path.isEmpty())
         return;
     QString error;

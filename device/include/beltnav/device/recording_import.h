@@ -45,4 +45,11 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
                             const ImuImportSettings& settings, ImuImportReport* report = nullptr,
                             QString* error = nullptr);
 
+/// Reads an IMU CSV (device::importImuCsv: SI, units in the column names) and writes it as a
+/// recording with writeImportedRecording(). False with a message naming the file for an
+/// unreadable CSV or a failed write; nothing is left at `recording_path` then.
+bool importCsvAsRecording(const QString& csv_path, const QString& recording_path,
+                          const ImuImportSettings& settings, ImuImportReport* report = nullptr,
+                          QString* error = nullptr, bool* csv_has_temperature = nullptr);
+
 }  // namespace beltnav::device

@@ -60,7 +60,9 @@ class WalkPage : public QWidget {
     bool startRecording(const QString& path, QString* error = nullptr);
     void stopRecording();
     /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
-    /// true-path overlay, a NAME.plan.json the plan alignment.
+    /// true-path overlay, a NAME.plan.json the plan alignment. A .csv walk of another IMU is
+    /// imported into the cache first (device::importCsvAsRecording). False with a message,
+    /// and nothing changed, when the file cannot be read.
     bool startReplay(const QString& path, double speed, QString* error = nullptr);
     /// Runs a walking scenario on the virtual module (after a fresh walk start).
     bool runDemo(QString* error = nullptr);
