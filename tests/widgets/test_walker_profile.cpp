@@ -17,6 +17,7 @@
 #include <QTest>
 #include <QTimer>
 #include <cmath>
+#include <memory>
 
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/scenario.h"
@@ -49,14 +50,18 @@ class TestWalkerProfile : public QObject {
         QFile::remove(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
                       QStringLiteral("/walkers.json"));
     }
-
-    void editedExponentDrivesTheNextWalk() {
+    // Each test drives a fresh workstation on its walk page, on the virtual module.
+    void init() {
         app::Workstation::Options options;
         options.force_virtual = true;
         options.page = QStringLiteral("walk");
-        app::Workstation ws(options);
-        ws.show();
-        auto* page = ws.walkPage();
+        ws_ = std::make_unique<app::Workstation>(options);
+        ws_->show();
+    }
+    void cleanup() { ws_.reset(); }
+
+    void editedExponentDrivesTheNextWalk() {
+        auto* page = ws_->walkPage();
         QVERIFY(page);
         device::WalkerProfile start;
         start.name = QStringLiteral("Tester");
@@ -118,12 +123,7 @@ class TestWalkerProfile : public QObject {
     // pendulum walkers give Weinberg's 1/4 (as `fit-k --fit-exponent` finds, test cli), and
     // the fitted profile must walk both distances to 1 %.
     void knownDistanceFitsTheExponentFromTwoPaces() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
-        app::Workstation ws(options);
-        ws.show();
-        auto* page = ws.walkPage();
+        auto* page = ws_->walkPage();
         device::WalkerProfile start;
         start.name = QStringLiteral("Two paces");
         page->setProfile(start);
@@ -173,6 +173,9 @@ class TestWalkerProfile : public QObject {
         QVERIFY2(rms.hasMatch(), qPrintable(fitted.fit_note));
         QVERIFY(rms.captured(1).toDouble() < 1.0);
     }
+
+  private:
+    std::unique_ptr<app::Workstation> ws_;
 };
 
 QTEST_MAIN(TestWalkerProfile)

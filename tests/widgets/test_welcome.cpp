@@ -44,6 +44,17 @@ QPushButton* button(QWidget* root, const char* name) {
 }
 }  // namespace
 
+namespace {
+// The replay's steps within a bout (widened by the ±0.3 s tolerance) against its contacts.
+core::StepMatchResult boutScore(const device::LiveProcessor& processor, const test::RealBout& b) {
+    std::vector<double> det;
+    for (const auto& s : processor.pipeline().steps())
+        if (s.event.t_s >= b.start_s - 0.3 && s.event.t_s <= b.end_s + 0.3)
+            det.push_back(s.event.t_s);
+    return core::matchSteps(b.initial_contacts_s, det, 0.3);
+}
+}  // namespace
+
 class TestWelcome : public QObject {
     Q_OBJECT
   private slots:
@@ -194,12 +205,7 @@ class TestWelcome : public QObject {
         QString error;
         QVERIFY2(test::loadRealWalk(csv, walk, &error), qPrintable(error));
         QCOMPARE(walk.bouts.size(), std::size_t(1));
-        const auto& bout = walk.bouts.front();
-        std::vector<double> det;
-        for (const auto& s : page->processor()->pipeline().steps())
-            if (s.event.t_s >= bout.start_s - 0.3 && s.event.t_s <= bout.end_s + 0.3)
-                det.push_back(s.event.t_s);
-        const auto m = core::matchSteps(bout.initial_contacts_s, det, 0.3);
+        const auto m = boutScore(*page->processor(), walk.bouts.front());
         qInfo("real walk example: %d steps in the bout, %d of %d contacts matched", m.detected,
               m.true_positives, m.reference);
         QCOMPARE(m.reference, 9);
@@ -241,12 +247,7 @@ class TestWelcome : public QObject {
         QVERIFY2(page->startReplay(csv, 0.0, &error), qPrintable(error));
         QVERIFY(finished.wait(60000));
         QVERIFY(page->processor()->calibration() == core::Calibration{});
-        const auto& bout = walk.bouts.front();
-        std::vector<double> det;
-        for (const auto& s : page->processor()->pipeline().steps())
-            if (s.event.t_s >= bout.start_s - 0.3 && s.event.t_s <= bout.end_s + 0.3)
-                det.push_back(s.event.t_s);
-        const auto m = core::matchSteps(bout.initial_contacts_s, det, 0.3);
+        const auto m = boutScore(*page->processor(), walk.bouts.front());
         qInfo("CSV replay: %d of %d contacts matched, %d detections", m.true_positives, m.reference,
               m.detected);
         QVERIFY(m.reference >= 8);
