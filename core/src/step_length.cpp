@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <utility>
 
 namespace beltnav::core {
@@ -62,14 +63,25 @@ double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent) {
     return fitK(walks, s);
 }
 
+namespace {
+
+/// S_w = Σ_i e_i·(a_max − a_min)^p over a walk's steps, e_i its walk-end factor: the walk's
+/// length per unit K, as the pipeline would measure it.
+double amplitudeSum(const StepLengthModel& unit, const KnownDistanceWalk& w) {
+    double sum_r = 0.0;
+    for (std::size_t i = 0; i < w.steps.size(); ++i)
+        sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
+    return sum_r;
+}
+
+}  // namespace
+
 double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSettings& model) {
     const StepLengthModel unit(model);
     double ss = 0.0;
     double sd = 0.0;
     for (const auto& w : walks) {
-        double sum_r = 0.0;
-        for (std::size_t i = 0; i < w.steps.size(); ++i)
-            sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
+        const double sum_r = amplitudeSum(unit, w);
         ss += sum_r * sum_r;
         sd += sum_r * w.distance_m;
     }
@@ -173,10 +185,7 @@ std::pair<double, double> relativeFit(const std::vector<KnownDistanceWalk>& walk
     for (const auto& w : walks) {
         if (w.steps.empty() || !(w.distance_m > 0.0))
             continue;
-        double sum_r = 0.0;
-        for (std::size_t i = 0; i < w.steps.size(); ++i)
-            sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
-        q.push_back(sum_r / w.distance_m);
+        q.push_back(amplitudeSum(unit, w) / w.distance_m);
     }
     double sq = 0.0;
     double sqq = 0.0;
@@ -220,10 +229,12 @@ ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks, const StepL
     fit.amplitude_spread = lo > 0.0 ? hi / lo : kNaN;
     const bool identifiable = fit.walks_used >= 2 && fit.amplitude_spread >= min_amplitude_spread;
     double best_p = base.exponent;
-    auto [best_k, best_cost] = relativeFit(walks, fit.settings);
-    if (identifiable) {
+    double best_k = kNaN;
+    double best_cost = std::numeric_limits<double>::infinity();
+    if (!identifiable) {
+        std::tie(best_k, best_cost) = relativeFit(walks, fit.settings);
+    } else {
         const int n = static_cast<int>(std::floor((p_max - p_min) / 0.01 + 1e-9));
-        best_cost = std::numeric_limits<double>::infinity();
         for (int i = 0; i <= n; ++i) {
             StepLengthSettings trial = fit.settings;
             trial.exponent = p_min + 0.01 * i;

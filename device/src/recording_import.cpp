@@ -112,8 +112,11 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
 
     const core::SensorScales& sc = settings.scales;
     const double gyro_lsb_per_radps = core::kRadToDeg * sc.gyro_lsb_per_dps;
-    const std::int16_t default_temperature_lsb = static_cast<std::int16_t>(
-        std::lround(std::clamp(sc.temperatureLsb(settings.temperature_degc), -32768.0, 32767.0)));
+    auto temperatureLsb = [&sc](double t_degc) {
+        return static_cast<std::int16_t>(
+            std::lround(std::clamp(sc.temperatureLsb(t_degc), -32768.0, 32767.0)));
+    };
+    const std::int16_t default_temperature_lsb = temperatureLsb(settings.temperature_degc);
     SampleFrame frame;
     bool ok = true;
     for (std::size_t i = 0; i < samples.size() && ok; ++i) {
@@ -128,11 +131,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
             frame.gyro_lsb[k] =
                 quantise(s.gyro_radps[k] * gyro_lsb_per_radps, settings.gyro_limit_lsb, clipped_g);
         }
-        frame.temperature_lsb =
-            std::isnan(s.temperature_degc)
-                ? default_temperature_lsb
-                : static_cast<std::int16_t>(std::lround(
-                      std::clamp(sc.temperatureLsb(s.temperature_degc), -32768.0, 32767.0)));
+        frame.temperature_lsb = std::isnan(s.temperature_degc) ? default_temperature_lsb
+                                                               : temperatureLsb(s.temperature_degc);
         rep.clipped_accel += clipped_a;
         rep.clipped_gyro += clipped_g;
         if (clipped_a == 0)

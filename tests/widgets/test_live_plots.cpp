@@ -12,6 +12,19 @@
 
 using namespace beltnav;
 
+namespace {
+// A processor and the plots drawing it, 900 × 500 px, with a time window (s).
+struct Rig {
+    explicit Rig(double window_s) {
+        plots.resize(900, 500);
+        plots.setProcessor(&processor);
+        plots.setWindow_s(window_s);
+    }
+    device::LiveProcessor processor;
+    widgets::LivePlots plots;
+};
+}  // namespace
+
 class TestLivePlots : public QObject {
     Q_OBJECT
   private slots:
@@ -20,11 +33,9 @@ class TestLivePlots : public QObject {
     void rateAxisShowsTurnsWhole() {
         // The rectangle's corners turn the body faster than the 2 rad/s floor of the ω3D axis:
         // after each refresh the axis spans every ω3D sample in the window.
-        device::LiveProcessor p;
-        widgets::LivePlots plots;
-        plots.resize(900, 500);
-        plots.setProcessor(&p);
-        plots.setWindow_s(20.0);
+        Rig rig(20.0);
+        auto& p = rig.processor;
+        auto& plots = rig.plots;
         device::ScenarioSimulator sim(device::rectangleWalkScenario(25.2, 7.0, 2));
         p.setCalibration(device::toCoreCalibration(sim.unitErrors()));
         core::RawSample raw;
@@ -51,11 +62,9 @@ class TestLivePlots : public QObject {
     }
 
     void drawsWhatTheProcessorBuffered() {
-        device::LiveProcessor p;
-        widgets::LivePlots plots;
-        plots.resize(900, 500);
-        plots.setProcessor(&p);
-        plots.setWindow_s(15.0);
+        Rig rig(15.0);
+        auto& p = rig.processor;
+        auto& plots = rig.plots;
         plots.show();
         QVERIFY(QTest::qWaitForWindowExposed(&plots));
         device::ScenarioSimulator sim(device::straightWalkScenario(20.0, 4));
