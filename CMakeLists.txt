@@ -18,6 +18,7 @@ option(BELTNAV_BUILD_GUI "Build the Qt Widgets application (widgets/, app/)" ON)
 option(BELTNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BELTNAV_WERROR "Treat compiler warnings as errors" OFF)
 option(BELTNAV_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(BELTNAV_HARDENING "Debian's hardening flags (ignored with sanitizers or fuzzing)" ON)
 
 # One reverse-DNS application id, used for the desktop file, AppStream metainfo, icons and
 # QGuiApplication::setDesktopFileName.

@@ -11,6 +11,14 @@ if(BELTNAV_SANITIZE)
     target_compile_options(beltnav_build_options INTERFACE
         -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(beltnav_build_options INTERFACE -fsanitize=address,undefined)
+elseif(BELTNAV_HARDENING AND NOT BELTNAV_FUZZ)
+    # Debian's hardening flags (dpkg-buildflags with hardening=+all): stack protector, fortified
+    # libc calls where the optimiser can see buffer sizes (not at -O0, where glibc warns),
+    # read-only relocations resolved at start-up. Not with sanitizers, which replace these checks.
+    target_compile_options(beltnav_build_options INTERFACE
+        -fstack-protector-strong -Wformat -Werror=format-security
+        $<$<NOT:$<CONFIG:Debug>>:-U_FORTIFY_SOURCE -D_FORTIFY_SOURCE=2>)
+    target_link_options(beltnav_build_options INTERFACE LINKER:-z,relro LINKER:-z,now)
 endif()
 
 # beltnav_target_defaults(<target>): the settings every beltnav target carries.

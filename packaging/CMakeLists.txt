@@ -68,13 +68,15 @@ foreach(_prog beltnav beltnav-cli beltnav-sim)
         list(APPEND _manpages "${_out}")
     endif()
 endforeach()
-configure_file(changelog.Debian.in "${_gen}/changelog.Debian" @ONLY)
-add_custom_command(OUTPUT "${_gen}/changelog.Debian.gz"
-    COMMAND "${BELTNAV_GZIP}" -9 -n -c "${_gen}/changelog.Debian" > "${_gen}/changelog.Debian.gz"
-    DEPENDS "${_gen}/changelog.Debian")
-add_custom_target(beltnav_package_docs ALL DEPENDS ${_manpages} "${_gen}/changelog.Debian.gz")
+# beltnav is a native package (its version has no Debian revision), so its Debian-format
+# changelog is doc/beltnav/changelog.gz, not changelog.Debian.gz (Debian policy 12.7).
+configure_file(changelog.Debian.in "${_gen}/changelog" @ONLY)
+add_custom_command(OUTPUT "${_gen}/changelog.gz"
+    COMMAND "${BELTNAV_GZIP}" -9 -n -c "${_gen}/changelog" > "${_gen}/changelog.gz"
+    DEPENDS "${_gen}/changelog")
+add_custom_target(beltnav_package_docs ALL DEPENDS ${_manpages} "${_gen}/changelog.gz")
 install(FILES ${_manpages} DESTINATION "${CMAKE_INSTALL_MANDIR}/man1")
-install(FILES "${_gen}/changelog.Debian.gz" README.Debian copyright DESTINATION "${_doc}")
+install(FILES "${_gen}/changelog.gz" README.Debian copyright DESTINATION "${_doc}")
 # The user guide with its screenshots (Help > User guide opens <exe>/../share/doc/beltnav/
 # user-guide.md); images/ beside it keeps the guide's relative links working.
 install(FILES "${PROJECT_SOURCE_DIR}/docs/user-guide.md" DESTINATION "${_doc}" OPTIONAL)
@@ -86,10 +88,31 @@ install(CODE "
         file(INSTALL \${_images} DESTINATION \"\${CMAKE_INSTALL_PREFIX}/${_doc}/images\")
     endif()")
 
+# A stripped install (CPack's, or cmake --install --strip) also drops the .comment sections
+# (compiler version strings), as Debian's dh_strip does. packaging/ is the last directory
+# added, so the programs are installed by the time this runs.
+find_program(BELTNAV_OBJCOPY NAMES objcopy)
+if(BELTNAV_OBJCOPY)
+    install(CODE "
+        if(CMAKE_INSTALL_DO_STRIP)
+            foreach(_prog beltnav beltnav-cli beltnav-sim)
+                set(_file \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/\${_prog}\")
+                if(EXISTS \"\${_file}\")
+                    execute_process(COMMAND \"${BELTNAV_OBJCOPY}\" --remove-section=.comment
+                                            \"\${_file}\" COMMAND_ERROR_IS_FATAL ANY)
+                endif()
+            endforeach()
+        endif()")
+endif()
+
 # Examples: the committed ones, plus the recordings resources/CMakeLists.examples.cmake
 # generates into ${PROJECT_BINARY_DIR}/examples at build time (when that file exists).
+# Their README (what each is, where the real walk comes from, its licence) is documentation,
+# so it goes under doc/ (Debian policy 12.3), beside the package's copyright file.
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/resources/examples/"
-        DESTINATION "${CMAKE_INSTALL_DATADIR}/beltnav/examples")
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/beltnav/examples" PATTERN "README.md" EXCLUDE)
+install(FILES "${PROJECT_SOURCE_DIR}/resources/examples/README.md"
+        DESTINATION "${_doc}/examples")
 install(DIRECTORY "${PROJECT_BINARY_DIR}/examples/"
         DESTINATION "${CMAKE_INSTALL_DATADIR}/beltnav/examples" OPTIONAL)
 

@@ -53,8 +53,8 @@ expect=(
     /usr/bin/beltnav /usr/bin/beltnav-cli /usr/bin/beltnav-sim
     "/usr/share/applications/$app_id.desktop" "/usr/share/metainfo/$app_id.metainfo.xml"
     "/usr/share/icons/hicolor/scalable/apps/$app_id.svg"
-    /usr/share/doc/beltnav/copyright /usr/share/doc/beltnav/changelog.Debian.gz
-    /usr/share/doc/beltnav/README.Debian
+    /usr/share/doc/beltnav/copyright /usr/share/doc/beltnav/changelog.gz
+    /usr/share/doc/beltnav/README.Debian /usr/share/doc/beltnav/examples/README.md
     /usr/share/man/man1/beltnav.1.gz /usr/share/man/man1/beltnav-cli.1.gz
     /usr/share/man/man1/beltnav-sim.1.gz
     /usr/share/beltnav/examples/floor-plan-courtyard.svg
@@ -77,6 +77,19 @@ done
 if grep -v '^/usr' "$work/contents.txt" | grep -vx '/' | grep -q .; then
     grep -v '^/usr' "$work/contents.txt"
     fail "files outside /usr"
+fi
+
+# lintian, Debian's package checker, down to its informational and pedantic tags: the package
+# is clean at every level, so any tag fails (experimental ones are printed only).
+if command -v lintian >/dev/null; then
+    step "lintian --display-info --pedantic"
+    lintian --display-info --pedantic --tag-display-limit 0 "$deb" >"$work/lintian.txt" 2>&1 ||
+        true
+    cat "$work/lintian.txt"
+    if grep -Eq '^[EWIP]: ' "$work/lintian.txt"; then fail "lintian tags the package"; fi
+    echo "lintian: no error, warning, info or pedantic tag"
+else
+    echo "== lintian not installed (Debian package lintian): package checks skipped"
 fi
 
 step "dpkg -i"

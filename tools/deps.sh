@@ -7,7 +7,7 @@ packages=(
     qt6-base-dev qt6-base-dev-tools qt6-serialport-dev qt6-svg-dev libqt6svg6
     libqcustomplot-dev libqcustomplot2.1-qt6 libeigen3-dev libgl-dev
     libbenchmark-dev clang libclang-rt-14-dev clang-format
-    desktop-file-utils appstream groff-base fonts-dejavu-core file dpkg-dev
+    desktop-file-utils appstream groff-base fonts-dejavu-core file dpkg-dev lintian
 )
 missing=()
 for p in "${packages[@]}"; do
