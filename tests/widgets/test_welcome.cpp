@@ -6,6 +6,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
 #include <QLabel>
@@ -17,6 +18,7 @@
 #include <QTabWidget>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/device_link.h"
@@ -252,6 +254,37 @@ class TestWelcome : public QObject {
               m.detected);
         QVERIFY(m.reference >= 8);
         QVERIFY(m.true_positives >= m.reference - 1 && m.detected <= m.reference + 1);
+    }
+
+    // The CSV is imported on a worker thread: while MS001's 227 s walk is converted, this
+    // thread's event loop keeps running (a 1 ms timer is served; a blocking import serves it
+    // not once), and the replay then starts on the imported file as before.
+    void csvImportKeepsTheEventLoopRunning() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.walkPage();
+        const QString csv = test::mobgapDir() + QStringLiteral("/MS001_Test11_Trial1.csv");
+        int ticks = 0;
+        QTimer tick;
+        tick.setInterval(1);
+        QObject::connect(&tick, &QTimer::timeout, [&ticks] { ++ticks; });
+        tick.start();
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QElapsedTimer clock;
+        clock.start();
+        QString error;
+        QVERIFY2(page->startReplay(csv, 0.0, &error), qPrintable(error));
+        const qint64 ms = clock.elapsed();
+        const int ticks_during = ticks;
+        tick.stop();
+        qInfo("import and replay start: %lld ms, %d timer ticks served meanwhile", ms,
+              ticks_during);
+        QVERIFY(ticks_during > 0);
+        QVERIFY(page->processor()->replaying() || finished.count() == 1);
+        QVERIFY(finished.count() == 1 || finished.wait(60000));
+        QVERIFY(page->processor()->pipeline().steps().size() > 100);
     }
 };
 

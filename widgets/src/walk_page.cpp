@@ -6,6 +6,7 @@
 #include <QComboBox>
 #include <QDateTime>
 #include <QDir>
+#include <QEventLoop>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QGroupBox>
@@ -14,6 +15,8 @@
 #include <QJsonDocument>
 #include <QLabel>
 #include <QMessageBox>
+#include <QMetaObject>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSaveFile>
 #include <QScrollArea>
@@ -23,6 +26,7 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <cmath>
+#include <thread>
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
@@ -410,6 +414,61 @@ void WalkPage::stopRecording() {
     session_->stopRecording();
 }
 
+bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
+                         device::ImuImportReport* report, QString* error) {
+    // The import runs on a worker thread while this one keeps its event loop: the window
+    // repaints, the link keeps delivering, and after a moment a window-modal busy dialog says
+    // what is happening (and keeps the page's buttons from starting a second replay). An hour
+    // of 100 Hz CSV takes about a second, an 8-hour one some ten.
+    struct Result {
+        bool ok = false;
+        device::ImuImportReport report;
+        QString error;
+    };
+    Result result;
+    bool done = false;
+    QEventLoop loop;
+    std::thread worker([&result, &loop, &done, csv_path, recording_path] {
+        device::ImuImportSettings settings;
+        settings.software = QStringLiteral("beltnav");
+        result.ok = device::importCsvAsRecording(csv_path, recording_path, settings, &result.report,
+                                                 &result.error);
+        // Runs on this (the GUI) thread, inside the loop or before it starts: `done` tells.
+        QMetaObject::invokeMethod(
+            &loop,
+            [&loop, &done] {
+                done = true;
+                loop.quit();
+            },
+            Qt::QueuedConnection);
+    });
+    QProgressDialog busy(tr("Importing %1…").arg(QFileInfo(csv_path).fileName()), QString(), 0, 0,
+                         this);
+    busy.setObjectName(QStringLiteral("importProgress"));
+    busy.setWindowTitle(tr("Open recording"));
+    busy.setWindowModality(Qt::WindowModal);
+    busy.setCancelButton(nullptr);
+    // Shown by this timer, not by QProgressDialog's own estimate, which needs setValue() calls
+    // that a busy indicator does not make.
+    QTimer show_busy;
+    show_busy.setSingleShot(true);
+    connect(&show_busy, &QTimer::timeout, &busy, &QWidget::show);
+    show_busy.start(400);
+    if (!done)
+        loop.exec(QEventLoop::ExcludeUserInputEvents);
+    worker.join();
+    show_busy.stop();
+    busy.hide();
+    if (!result.ok) {
+        if (error)
+            *error = result.error;
+        return false;
+    }
+    if (report)
+        *report = result.report;
+    return true;
+}
+
 bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
     // A CSV walk of another IMU is imported first (device/recording_import.h) into the cache,
     // then replayed like a recording; its sidecars stay the CSV's.
@@ -419,10 +478,8 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
                             QStringLiteral("/imported");
         QDir().mkpath(dir);
         recording = dir + u'/' + QFileInfo(path).completeBaseName() + QStringLiteral(".bnrec");
-        device::ImuImportSettings settings;
-        settings.software = QStringLiteral("beltnav");
         device::ImuImportReport report;
-        if (!device::importCsvAsRecording(path, recording, settings, &report, error))
+        if (!importCsv(path, recording, &report, error))
             return false;
         if (report.clipped_accel + report.clipped_gyro > 0)
             emit activity(tr("%1: %2 readings beyond the belt module's range were clipped")

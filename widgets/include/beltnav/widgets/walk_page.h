@@ -26,6 +26,7 @@ class LiveProcessor;
 class Transport;
 class WalkSession;
 class VirtualTransport;
+struct ImuImportReport;
 }  // namespace beltnav::device
 
 namespace beltnav::widgets {
@@ -92,6 +93,10 @@ class WalkPage : public QWidget {
     void saveProfiles();
     void applyStart();
     void openRecordingDialog();
+    /// device::importCsvAsRecording on a worker thread, this thread's events still served
+    /// (the window repaints, the link keeps delivering); a busy dialog after 0.4 s.
+    bool importCsv(const QString& csv_path, const QString& recording_path,
+                   device::ImuImportReport* report, QString* error);
     void knownDistance();
     void editProfile();
     void pickScale(QPointF a, QPointF b);
