@@ -184,7 +184,7 @@ void TestUserGuide::calibrate() {
     click(wiz, "startTemperature");
     QTRY_VERIFY_WITH_TIMEOUT(wiz->capture().state() == device::CaptureState::Capturing, 10000);
     QTest::qWait(2500);
-    shot(ws_->window(), QStringLiteral("calibrate-temperature"));
+    shot(ws_->window()->centralWidget(), QStringLiteral("calibrate-temperature"));
     QTRY_VERIFY_WITH_TIMEOUT(wiz->capture().state() == device::CaptureState::Done, kLongMs);
 
     wiz->showStep(CalibrationWizard::kPoses);
@@ -192,7 +192,7 @@ void TestUserGuide::calibrate() {
     QTRY_VERIFY_WITH_TIMEOUT(!wiz->busy(), kLongMs);
     for (const auto& p : wiz->capture().poses())
         QVERIFY(p.valid);
-    shot(ws_->window(), QStringLiteral("calibrate-poses"));
+    shot(ws_->window()->centralWidget(), QStringLiteral("calibrate-poses"));
 
     wiz->showStep(CalibrationWizard::kRateTable);
     click(wiz, "runRateTable");
@@ -200,21 +200,21 @@ void TestUserGuide::calibrate() {
     QTRY_VERIFY_WITH_TIMEOUT(!wiz->busy(), kLongMs);
     for (const auto& r : wiz->capture().rates())
         QVERIFY(r.valid);
-    shot(ws_->window(), QStringLiteral("calibrate-rate-table"));
+    shot(ws_->window()->centralWidget(), QStringLiteral("calibrate-rate-table"));
 
     wiz->showStep(CalibrationWizard::kResults);
     click(wiz, "computeResults");
     QVERIFY(wiz->solution());
     QVERIFY2(wiz->solution()->verdict == device::Verdict::Pass,
              wiz->solution()->verdict_reason.c_str());
-    shot(ws_->window(), QStringLiteral("calibrate-results"));
+    shot(ws_->window()->centralWidget(), QStringLiteral("calibrate-results"));
 
     wiz->showStep(CalibrationWizard::kSave);
     QSignalSpy changed(ws_.get(), &app::Workstation::calibrationChanged);
     click(wiz, "applyCalibration");
     QCOMPARE(changed.count(), 1);
     QVERIFY(ws_->calibration() == wiz->solution()->calibration);
-    shot(ws_->window(), QStringLiteral("calibrate-save"));
+    shot(ws_->window()->centralWidget(), QStringLiteral("calibrate-save"));
 }
 
 void TestUserGuide::walk() {

@@ -231,9 +231,19 @@ QWidget* CalibrationWizard::buildTemperaturePage() {
     temperature_plot_->setMinimumHeight(260);
     temperature_plot_->xAxis->setLabel(tr("Die temperature (°C)"));
     temperature_plot_->yAxis->setLabel(tr("Gyro bias at rest (°/s)"));
-    temperature_plot_->legend->setVisible(true);
-    temperature_plot_->axisRect()->insetLayout()->setInsetAlignment(0,
-                                                                    Qt::AlignTop | Qt::AlignRight);
+    // The legend sits above the axes, measured points in one row and fits in the next, so it
+    // never hides the points (a device's biases can lie anywhere in the plot).
+    QCPLegend* legend = temperature_plot_->legend;
+    legend->setVisible(true);
+    temperature_plot_->axisRect()->insetLayout()->take(legend);
+    temperature_plot_->axisRect()->insetLayout()->simplify();
+    temperature_plot_->plotLayout()->insertRow(0);
+    temperature_plot_->plotLayout()->addElement(0, 0, legend);
+    temperature_plot_->plotLayout()->setRowStretchFactor(0, 0.001);
+    legend->setFillOrder(QCPLayoutGrid::foColumnsFirst);
+    legend->setWrap(3);
+    legend->setBorderPen(Qt::NoPen);
+    legend->setMargins(QMargins(0, 4, 0, 0));
     for (int axis = 0; axis < 3; ++axis) {
         QCPGraph* g = temperature_plot_->addGraph();
         g->setName(tr("%1 measured").arg(QChar(u'x' + axis)));
@@ -335,7 +345,9 @@ QWidget* CalibrationWizard::buildRatePage() {
     rate_table_->setObjectName(QStringLiteral("rateSteps"));
     rate_table_->setHorizontalHeaderLabels({tr("Axis up"), tr("Rate (°/s)"), tr("Duration (s)"),
                                             tr("Mean reading (°/s)"), tr("Status")});
+    // The mean reading (three rates) takes the room it needs; the other columns share the rest.
     rate_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    rate_table_->horizontalHeader()->setSectionResizeMode(3, QHeaderView::ResizeToContents);
     rate_table_->verticalHeader()->setDefaultSectionSize(26);
     fillRateTable();
     tl->addWidget(rate_table_);
