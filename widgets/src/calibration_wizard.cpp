@@ -238,8 +238,15 @@ QWidget* CalibrationWizard::buildTemperaturePage() {
     temperature_plot_->axisRect()->insetLayout()->take(legend);
     temperature_plot_->axisRect()->insetLayout()->simplify();
     temperature_plot_->plotLayout()->insertRow(0);
-    temperature_plot_->plotLayout()->addElement(0, 0, legend);
     temperature_plot_->plotLayout()->setRowStretchFactor(0, 0.001);
+    // A row of its own, left-aligned at its natural width (an empty element takes the rest).
+    auto* legend_row = new QCPLayoutGrid;
+    temperature_plot_->plotLayout()->addElement(0, 0, legend_row);
+    legend_row->addElement(0, 0, legend);
+    legend_row->addElement(0, 1, new QCPLayoutElement(temperature_plot_));
+    legend_row->setColumnStretchFactor(0, 0.001);
+    legend_row->setColumnStretchFactor(1, 1.0);
+    legend_row->setMargins(QMargins(0, 0, 0, 0));
     legend->setFillOrder(QCPLayoutGrid::foColumnsFirst);
     legend->setWrap(3);
     legend->setBorderPen(Qt::NoPen);
