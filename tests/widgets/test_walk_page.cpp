@@ -6,12 +6,14 @@
 
 #include <QApplication>
 #include <QFile>
+#include <QImage>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <QToolButton>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/live_processor.h"
@@ -170,6 +172,20 @@ class TestWalkPage : public QObject {
         QCOMPARE(std::size_t(lines.size() - 1), steps.size());
         const QString out = beltnav::test::testOutputDir();
         QVERIFY(page->exportReport(out + "/walk_report.html", &e));
+        // The report's signal figure is the legend and the plots, without the controls above
+        // them: as wide as the plot, shorter than the whole widget by the control bar.
+        const QImage figure(out + "/walk_report-signals.png");
+        QVERIFY(!figure.isNull());
+        const auto* plot = page->plots()->plot();
+        const auto* pause = page->plots()->findChild<QToolButton*>("plotPause");
+        QVERIFY(pause);
+        QCOMPARE(figure.width(), plot->width());
+        QVERIFY(figure.height() > plot->height());
+        QVERIFY2(figure.height() <= page->plots()->height() - pause->height(),
+                 qPrintable(QString("figure %1 px, widget %2 px, control bar %3 px")
+                                .arg(figure.height())
+                                .arg(page->plots()->height())
+                                .arg(pause->height())));
         QVERIFY(page->floorPlan()->exportSvg(out + "/floor_plan.svg", &e));
 
         QTest::qWait(100);

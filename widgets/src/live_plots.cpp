@@ -6,6 +6,8 @@
 #include <QCheckBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QPainter>
+#include <QPixmap>
 #include <QSpinBox>
 #include <QToolButton>
 #include <QVBoxLayout>
@@ -93,6 +95,7 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
     bar->addWidget(raw_check_);
     bar->addStretch(1);
     auto* legend = new QLabel(this);
+    legend_ = legend;
     legend->setWordWrap(true);
     legend->setText(tr("<span style='color:%1'>━ filtered a3D</span>&nbsp;&nbsp;"
                        "<span style='color:%2'>┅ thresholds</span>&nbsp;&nbsp;"
@@ -258,6 +261,23 @@ void LivePlots::setRawVisible(bool visible) {
         raw_check_->setChecked(visible);
     raw_->setVisible(visible);
     plot_->replot(QCustomPlot::rpQueuedReplot);
+}
+
+QPixmap LivePlots::figure() const {
+    // The legend and the plot as drawn now, on the plot's white; the control bar is for the
+    // operator, not for a report. The legend is rendered without its window background.
+    const QPixmap plot = plot_->grab();
+    const qreal dpr = plot.devicePixelRatio();
+    const int gap = 4;
+    const QSize size(std::max(legend_->width(), plot_->width()),
+                     legend_->height() + gap + plot_->height());
+    QPixmap out(size * dpr);
+    out.setDevicePixelRatio(dpr);
+    out.fill(Qt::white);
+    QPainter p(&out);
+    legend_->render(&p, QPoint(0, 0), QRegion(), QWidget::DrawChildren);
+    p.drawPixmap(QPointF(0, legend_->height() + gap), plot);
+    return out;
 }
 
 void LivePlots::clear() {

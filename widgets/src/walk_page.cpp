@@ -590,7 +590,7 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     const QString plots_png = info.completeBaseName() + QStringLiteral("-signals.png");
     if (floor_plan_->exportPng(info.path() + QLatin1Char('/') + plan_png))
         r.images << plan_png;
-    if (plots_->grab().save(info.path() + QLatin1Char('/') + plots_png))
+    if (plots_->figure().save(info.path() + QLatin1Char('/') + plots_png))
         r.images << plots_png;
     return device::exportSessionReport(path, r, error);
 }

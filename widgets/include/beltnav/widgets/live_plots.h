@@ -13,6 +13,7 @@ class QCustomPlot;
 class QCPGraph;
 class QCPAxisRect;
 class QCheckBox;
+class QLabel;
 class QSpinBox;
 class QToolButton;
 
@@ -55,6 +56,10 @@ class LivePlots : public QWidget {
     /// Forgets the drawn data (a new walk).
     void clear();
 
+    /// The figure as a picture for reports: the legend line above the plots, without the
+    /// window, raw and pause controls.
+    QPixmap figure() const;
+
     const LivePlotsStats& stats() const { return stats_; }
     void resetStats();
 
@@ -91,6 +96,7 @@ class LivePlots : public QWidget {
     QCPGraph* heading_ = nullptr;
     QSpinBox* window_spin_ = nullptr;
     QToolButton* pause_button_ = nullptr;
+    QLabel* legend_ = nullptr;
     QCheckBox* raw_check_ = nullptr;
     QTimer timer_;
     QElapsedTimer clock_;
