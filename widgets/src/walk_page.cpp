@@ -418,8 +418,9 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
                          device::ImuImportReport* report, QString* error) {
     // The import runs on a worker thread while this one keeps its event loop: the window
     // repaints, the link keeps delivering, and after a moment a window-modal busy dialog says
-    // what is happening (and keeps the page's buttons from starting a second replay). An hour
-    // of 100 Hz CSV takes about a second, an 8-hour one some ten.
+    // what is happening. User input waits until the import is done, as it would behind a
+    // blocking call, so nothing starts a second replay meanwhile. An hour of 100 Hz CSV takes
+    // about a second, an 8-hour one some ten.
     struct Result {
         bool ok = false;
         device::ImuImportReport report;
