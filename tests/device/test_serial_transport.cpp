@@ -109,6 +109,9 @@ class TestSerialTransport : public QObject {
         qInfo("loss reported as: %s", qPrintable(lost[0][0].toString()));
 
         // Retries fail while the symlink points at nothing; then a new module appears there.
+        // (The link is pointed away from the old pty: its number is free once the transport
+        // closes it, and a pty opened meanwhile by another test may get it.)
+        QVERIFY(pointLink(link_path, dir.filePath(QStringLiteral("no-module"))));
         QTest::qWait(500);
         QCOMPARE(serial.state(), Transport::State::Reconnecting);
         QVERIFY(serial.diagnostics().open_attempts >= 3);
