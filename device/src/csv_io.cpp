@@ -2,6 +2,7 @@
 // SI) once, so rows are parsed with from_chars and no per-row lookups.
 #include "beltnav/device/csv_io.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <fstream>
@@ -163,12 +164,32 @@ bool exportSamplesCsv(const std::string& path, std::span<const core::RawSample> 
 }
 
 bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::string* error,
-                CsvImportReport* report) {
+                CsvImportReport* report, const ProgressCallback& progress) {
     auto fail = [&](const std::string& why) {
         if (error)
             *error = why;
         return false;
     };
+    // The stream's length, for the fraction read (0 when it cannot seek).
+    std::streamoff begin = -1;
+    std::streamoff length = 0;
+    if (progress) {
+        begin = in.tellg();
+        if (begin >= 0 && in.seekg(0, std::ios::end)) {
+            length = static_cast<std::streamoff>(in.tellg()) - begin;
+            in.seekg(begin);
+        }
+        in.clear();
+        if (!progress(0.0))
+            return fail("cancelled");
+    }
+    auto fractionRead = [&]() {
+        const std::streamoff at = length > 0 ? static_cast<std::streamoff>(in.tellg()) : -1;
+        return at >= begin && length > 0
+                   ? std::min(1.0, static_cast<double>(at - begin) / static_cast<double>(length))
+                   : 0.0;
+    };
+    constexpr std::size_t kProgressLines = 8192;
     CsvImportReport rep;
     std::string line;
     if (!std::getline(in, line))
@@ -213,6 +234,8 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
     double last_t = -std::numeric_limits<double>::infinity();
     while (std::getline(in, line)) {
         ++line_no;
+        if (progress && line_no % kProgressLines == 0 && !progress(fractionRead()))
+            return fail("cancelled");
         if (trim(line).empty())
             continue;
         values.fill(core::kNaN);
@@ -251,6 +274,8 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
         s.temperature_degc = values[kTemp];
         out.push_back(s);
     }
+    if (progress && !progress(1.0))
+        return fail("cancelled");
     rep.rows = out.size();
     samples = std::move(out);
     if (report)
@@ -259,14 +284,14 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
 }
 
 bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples,
-                  std::string* error, CsvImportReport* report) {
-    std::ifstream in(path);
+                  std::string* error, CsvImportReport* report, const ProgressCallback& progress) {
+    std::ifstream in(path, std::ios::binary);
     if (!in) {
         if (error)
             *error = path + ": cannot open file";
         return false;
     }
-    if (!readImuCsv(in, samples, error, report)) {
+    if (!readImuCsv(in, samples, error, report, progress)) {
         if (error)
             *error = path + ": " + *error;
         return false;

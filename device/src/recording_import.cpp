@@ -52,7 +52,7 @@ double medianRate_hz(std::span<const core::ImuSample> samples) {
 
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report,
-                            QString* error) {
+                            QString* error, const ProgressCallback& progress) {
     auto failWith = [error](const QString& message) {
         if (error)
             *error = message;
@@ -119,7 +119,14 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     const std::int16_t default_temperature_lsb = temperatureLsb(settings.temperature_degc);
     SampleFrame frame;
     bool ok = true;
+    bool cancelled = false;
+    constexpr std::size_t kProgressSamples = 8192;
     for (std::size_t i = 0; i < samples.size() && ok; ++i) {
+        if (progress && i % kProgressSamples == 0 &&
+            !progress(static_cast<double>(i) / static_cast<double>(samples.size()))) {
+            cancelled = true;
+            break;
+        }
         const core::ImuSample& s = samples[i];
         frame.sequence = static_cast<std::uint32_t>(i);
         frame.device_time_us = static_cast<std::uint64_t>(std::llround(s.t_s * 1e6));
@@ -147,6 +154,12 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     }
     const QString write_error = writer.lastError();
     writer.close();
+    if (!cancelled && progress && !progress(1.0))
+        cancelled = true;
+    if (cancelled) {
+        QFile::remove(path);
+        return failWith(QStringLiteral("cancelled"));
+    }
     if (!ok || writer.diagnostics().write_errors > 0) {
         QFile::remove(path);
         return failWith(QStringLiteral("%1: %2").arg(
@@ -159,11 +172,22 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
 
 bool importCsvAsRecording(const QString& csv_path, const QString& recording_path,
                           const ImuImportSettings& settings, ImuImportReport* report,
-                          QString* error, bool* csv_has_temperature) {
+                          QString* error, bool* csv_has_temperature,
+                          const ProgressCallback& progress) {
+    // Reading and parsing the CSV takes a quarter of the time, quantising and writing the
+    // samples the rest (an hour at 100 Hz here: 0.21 s and 0.67 s), so the progress is split
+    // the same way.
+    constexpr double kReadShare = 0.25;
+    ProgressCallback reading;
+    ProgressCallback writing;
+    if (progress) {
+        reading = [&progress](double f) { return progress(kReadShare * f); };
+        writing = [&progress](double f) { return progress(kReadShare + (1.0 - kReadShare) * f); };
+    }
     std::vector<core::ImuSample> samples;
     std::string err;
     CsvImportReport csv;
-    if (!importImuCsv(csv_path.toStdString(), samples, &err, &csv)) {
+    if (!importImuCsv(csv_path.toStdString(), samples, &err, &csv, reading)) {
         if (error)
             *error = QStringLiteral("%1: %2").arg(csv_path, QString::fromStdString(err));
         return false;
@@ -174,7 +198,7 @@ bool importCsvAsRecording(const QString& csv_path, const QString& recording_path
     if (s.source.isEmpty())
         s.source = QFileInfo(csv_path).fileName();
     QString werr;
-    if (!writeImportedRecording(recording_path, samples, s, report, &werr)) {
+    if (!writeImportedRecording(recording_path, samples, s, report, &werr, writing)) {
         if (error)
             *error = QStringLiteral("%1: %2").arg(csv_path, werr);
         return false;

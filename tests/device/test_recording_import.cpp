@@ -3,10 +3,12 @@
 // belt's range at its limit (and counted), the header must say what was done; bad input must
 // fail clearly and leave no file.
 #include <QDir>
+#include <QFile>
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QTemporaryDir>
 #include <QTest>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -173,6 +175,73 @@ class TestRecordingImport : public QObject {
         QVERIFY(!err.isEmpty());
         QVERIFY2(err.contains(message), qPrintable(err));
         QVERIFY(!QFileInfo::exists(path));
+    }
+
+    // A long CSV import tells its progress and can be cancelled: the fractions rise from 0 to
+    // 1 (reading the CSV, then writing the recording), the result is the same file as without
+    // a callback, and a cancel in either part fails with "cancelled" and leaves no file.
+    void reportsProgressAndCancels() {
+        QTemporaryDir dir;
+        const QString csv = dir.filePath("walk.csv");
+        constexpr int kRows = 40000;  // 400 s at 100 Hz: several progress calls per half
+        {
+            QFile f(csv);
+            QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Text));
+            QByteArray text =
+                "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
+                "gyr_z_radps\n";
+            for (int i = 0; i < kRows; ++i)
+                text += QByteArray::number(0.01 * i, 'f', 2) + ',' +
+                        QByteArray::number(std::sin(0.1 * i), 'f', 5) + ",0.1," +
+                        QByteArray::number(9.81 + std::cos(0.1 * i), 'f', 5) + ",0.01,0.02," +
+                        QByteArray::number(0.3 * std::sin(0.05 * i), 'f', 5) + '\n';
+            f.write(text);
+        }
+        const QString plain = dir.filePath("plain.bnrec");
+        QString err;
+        QVERIFY2(importCsvAsRecording(csv, plain, {}, nullptr, &err), qPrintable(err));
+
+        std::vector<double> seen;
+        const QString with = dir.filePath("with.bnrec");
+        QVERIFY2(importCsvAsRecording(csv, with, {}, nullptr, &err, nullptr,
+                                      [&seen](double f) {
+                                          seen.push_back(f);
+                                          return true;
+                                      }),
+                 qPrintable(err));
+        QVERIFY(seen.size() >= 2 * (kRows / 8192));
+        QCOMPARE(seen.front(), 0.0);
+        QCOMPARE(seen.back(), 1.0);
+        QVERIFY(std::is_sorted(seen.begin(), seen.end()));
+        // Calls in both parts (reading is the first quarter).
+        const auto reading_done =
+            std::find_if(seen.begin(), seen.end(), [](double f) { return f >= 0.25; });
+        QVERIFY(reading_done - seen.begin() >= kRows / 8192);
+        QVERIFY(seen.end() - reading_done >= kRows / 8192);
+        const auto a = readBack(plain);
+        const auto b = readBack(with);
+        QCOMPARE(b.size(), std::size_t{kRows});
+        QCOMPARE(a.size(), b.size());
+        for (std::size_t i = 0; i < a.size(); i += 997)
+            QVERIFY(std::equal(a[i].accel_lsb, a[i].accel_lsb + 3, b[i].accel_lsb) &&
+                    std::equal(a[i].gyro_lsb, a[i].gyro_lsb + 3, b[i].gyro_lsb) &&
+                    a[i].device_time_us == b[i].device_time_us);
+
+        for (const double at : {0.1, 0.8}) {
+            const QString out = dir.filePath(QStringLiteral("cancel-%1.bnrec").arg(at));
+            int calls_after = 0;
+            const bool ok =
+                importCsvAsRecording(csv, out, {}, nullptr, &err, nullptr, [&](double f) {
+                    if (f >= at)
+                        ++calls_after;
+                    return f < at;
+                });
+            QVERIFY(!ok);
+            QVERIFY2(err.endsWith(QStringLiteral("cancelled")), qPrintable(err));
+            QVERIFY2(err.contains(csv), qPrintable(err));
+            QCOMPARE(calls_after, 1);  // it stopped at the first refusal
+            QVERIFY(!QFileInfo::exists(out));
+        }
     }
 };
 

@@ -3,6 +3,7 @@
 // Plain C++ (no Qt), for the GUI and beltnav-cli alike.
 #pragma once
 
+#include <functional>
 #include <iosfwd>
 #include <span>
 #include <string>
@@ -26,6 +27,11 @@ void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples
 bool exportSamplesCsv(const std::string& path, std::span<const core::RawSample> samples,
                       const CsvExportSettings& settings = {}, std::string* error = nullptr);
 
+/// Told now and then how much of a long job is done (a fraction, 0 to 1, rising); returning
+/// false cancels the job, which then fails with the message "cancelled". Called on the thread
+/// doing the job.
+using ProgressCallback = std::function<bool(double fraction)>;
+
 /// What an import found besides the samples.
 struct CsvImportReport {
     std::size_t rows = 0;
@@ -41,10 +47,13 @@ struct CsvImportReport {
 /// Columns in raw counts (`_lsb`, as the exporter writes them) are ignored.
 /// in any order; other columns are ignored (listed in the report). Fails with a message
 /// naming the column or line for an unknown unit, a missing or repeated column, a bad
-/// number or a time that goes back. Output is SI, times in seconds as written.
+/// number or a time that goes back. Output is SI, times in seconds as written. `progress`,
+/// if given, is told the fraction of the stream read every few thousand lines (of a stream
+/// that can seek; others report 0 until the end) and may cancel; `samples` is untouched then.
 bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::string* error,
-                CsvImportReport* report = nullptr);
+                CsvImportReport* report = nullptr, const ProgressCallback& progress = {});
 bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples,
-                  std::string* error, CsvImportReport* report = nullptr);
+                  std::string* error, CsvImportReport* report = nullptr,
+                  const ProgressCallback& progress = {});
 
 }  // namespace beltnav::device

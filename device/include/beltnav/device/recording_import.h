@@ -11,6 +11,7 @@
 
 #include "beltnav/core/sensor_model.h"
 #include "beltnav/core/types.h"
+#include "beltnav/device/csv_io.h"
 
 namespace beltnav::device {
 
@@ -40,16 +41,22 @@ struct ImuImportReport {
 
 /// Writes `samples` (times ascending, s) to `path` as a recording. False with a message when
 /// there is nothing to write, a sample is not finite, a time goes back, is negative or is
-/// beyond 1e12 s, or the file cannot be written; a partial file is removed.
+/// beyond 1e12 s, or the file cannot be written; a partial file is removed. `progress`, if
+/// given, is told the fraction of samples written and may cancel: the message is then
+/// "cancelled" and no file is left.
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report = nullptr,
-                            QString* error = nullptr);
+                            QString* error = nullptr, const ProgressCallback& progress = {});
 
 /// Reads an IMU CSV (device::importImuCsv: SI, units in the column names) and writes it as a
 /// recording with writeImportedRecording(). False with a message naming the file for an
-/// unreadable CSV or a failed write; nothing is left at `recording_path` then.
+/// unreadable CSV or a failed write; nothing is left at `recording_path` then. `progress`,
+/// if given, is told the fraction done (reading the CSV is the first quarter, writing the
+/// recording the rest) and may cancel: false then with a message ending in "cancelled", and
+/// nothing at `recording_path`.
 bool importCsvAsRecording(const QString& csv_path, const QString& recording_path,
                           const ImuImportSettings& settings, ImuImportReport* report = nullptr,
-                          QString* error = nullptr, bool* csv_has_temperature = nullptr);
+                          QString* error = nullptr, bool* csv_has_temperature = nullptr,
+                          const ProgressCallback& progress = {});
 
 }  // namespace beltnav::device
