@@ -11,6 +11,7 @@
 #include <QFileInfo>
 #include <QLabel>
 #include <QMenu>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
@@ -19,6 +20,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <cmath>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/device_link.h"
@@ -285,6 +287,77 @@ class TestWelcome : public QObject {
         QVERIFY(page->processor()->replaying() || finished.count() == 1);
         QVERIFY(finished.count() == 1 || finished.wait(60000));
         QVERIFY(page->processor()->pipeline().steps().size() > 100);
+    }
+
+    // A long CSV import shows its progress and can be cancelled from its dialog: two hours of
+    // 100 Hz samples (some 2 s to import here) are still being converted when the dialog
+    // shows; once it reads 30 % the Cancel button is clicked. The replay does not start, no
+    // half-written recording is left in the cache, the activity line says so, and the page
+    // then imports and replays a real walk as before.
+    void csvImportCanBeCancelled() {
+        QTemporaryDir dir;
+        const QString csv = dir.filePath(QStringLiteral("two-hours.csv"));
+        {
+            QFile f(csv);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            QByteArray text =
+                "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
+                "gyr_z_radps\n";
+            text.reserve(46'000'000);
+            for (int i = 0; i < 720'000; ++i)
+                text += QByteArray::number(0.01 * i, 'f', 2) + ",0.12,-0.31," +
+                        QByteArray::number(9.81 + 0.5 * std::sin(0.07 * i), 'f', 4) +
+                        ",0.002,-0.001,0.004\n";
+            f.write(text);
+        }
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.walkPage();
+        const QString cached = QStandardPaths::writableLocation(QStandardPaths::CacheLocation) +
+                               QStringLiteral("/imported/two-hours.bnrec");
+        QFile::remove(cached);
+
+        int value_at_cancel = -1;
+        int polls_while_shown = 0;
+        QTimer poll;
+        poll.setInterval(10);
+        QObject::connect(&poll, &QTimer::timeout, [&] {
+            auto* busy = page->findChild<QProgressDialog*>(QStringLiteral("importProgress"));
+            if (!busy || !busy->isVisible() || value_at_cancel >= 0)
+                return;
+            ++polls_while_shown;
+            QCOMPARE(busy->maximum(), 100);
+            if (busy->value() >= 30) {
+                value_at_cancel = busy->value();
+                auto* cancel = busy->findChild<QPushButton*>();
+                QVERIFY(cancel);
+                QTest::mouseClick(cancel, Qt::LeftButton);
+            }
+        });
+        poll.start();
+        QSignalSpy activity(page, &widgets::WalkPage::activity);
+        QString error;
+        const bool started = page->startReplay(csv, 0.0, &error);
+        poll.stop();
+        qInfo("cancelled at %d %% after %d polls of the shown dialog: \"%s\"", value_at_cancel,
+              polls_while_shown, qPrintable(error));
+        QVERIFY(!started);
+        QVERIFY2(value_at_cancel >= 30 && value_at_cancel < 100, "the import ended uncancelled");
+        QVERIFY2(error.contains(QStringLiteral("cancelled")), qPrintable(error));
+        QVERIFY(!page->processor()->replaying());
+        QVERIFY(!QFileInfo::exists(cached));
+        bool said = false;
+        for (const auto& args : activity)
+            said = said || args.at(0).toString().contains(QStringLiteral("cancelled"));
+        QVERIFY(said);
+
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        const QString walk = test::mobgapDir() + QStringLiteral("/MS001_Test5_Trial1.csv");
+        QVERIFY2(page->startReplay(walk, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.count() == 1 || finished.wait(60000));
+        QVERIFY(page->processor()->pipeline().steps().size() > 5);
     }
 };
 

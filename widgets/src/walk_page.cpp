@@ -25,7 +25,9 @@
 #include <QStandardPaths>
 #include <QToolButton>
 #include <QVBoxLayout>
+#include <atomic>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "beltnav/device/device_link.h"
@@ -415,12 +417,13 @@ void WalkPage::stopRecording() {
 }
 
 bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
-                         device::ImuImportReport* report, QString* error) {
+                         device::ImuImportReport* report, QString* error, bool* cancelled) {
     // The import runs on a worker thread while this one keeps its event loop: the window
-    // repaints, the link keeps delivering, and after a moment a window-modal busy dialog says
-    // what is happening. User input waits until the import is done, as it would behind a
-    // blocking call, so nothing starts a second replay meanwhile. An hour of 100 Hz CSV takes
-    // about a second, an 8-hour one some ten.
+    // repaints and the link keeps delivering. An hour of 100 Hz CSV takes about a second, an
+    // 8-hour one some ten. After a moment a window-modal progress dialog names the file, shows
+    // how far the import is, and can cancel it. Until the dialog shows, and after a cancel
+    // while the worker stops, user input waits (as it would behind a blocking call), so
+    // nothing starts a second replay meanwhile; while it shows, its modality does that.
     struct Result {
         bool ok = false;
         device::ImuImportReport report;
@@ -428,13 +431,42 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
     };
     Result result;
     bool done = false;
+    std::atomic<bool> cancel{false};
+    std::atomic<int> percent{0};
     QEventLoop loop;
-    std::thread worker([&result, &loop, &done, csv_path, recording_path] {
+    QProgressDialog busy(tr("Importing %1…").arg(QFileInfo(csv_path).fileName()), tr("Cancel"), 0,
+                         100, this);
+    busy.setObjectName(QStringLiteral("importProgress"));
+    busy.setWindowTitle(tr("Open recording"));
+    busy.setWindowModality(Qt::WindowModal);
+    busy.setAutoClose(false);
+    busy.setAutoReset(false);
+    // Shown by this timer, not by QProgressDialog's own estimate; and setValue() is only
+    // called while it shows, because on a modal dialog it also serves pending events.
+    busy.setMinimumDuration(std::numeric_limits<int>::max());
+    busy.hide();
+    connect(&busy, &QProgressDialog::canceled, &loop, [&cancel, &loop] {
+        cancel = true;
+        loop.quit();
+    });
+    std::thread worker([&result, &loop, &done, &cancel, &percent, &busy, csv_path, recording_path] {
         device::ImuImportSettings settings;
         settings.software = QStringLiteral("beltnav");
+        const device::ProgressCallback progress = [&cancel, &percent, &busy](double fraction) {
+            const int p = static_cast<int>(fraction * 100.0);
+            if (percent.exchange(p) != p)
+                QMetaObject::invokeMethod(
+                    &busy,
+                    [&busy, &cancel, &percent] {
+                        if (busy.isVisible() && !cancel)
+                            busy.setValue(std::min(percent.load(), 99));
+                    },
+                    Qt::QueuedConnection);
+            return !cancel;
+        };
         result.ok = device::importCsvAsRecording(csv_path, recording_path, settings, &result.report,
-                                                 &result.error);
-        // Runs on this (the GUI) thread, inside the loop or before it starts: `done` tells.
+                                                 &result.error, nullptr, progress);
+        // Runs on this (the GUI) thread, inside a loop or between them: `done` tells.
         QMetaObject::invokeMethod(
             &loop,
             [&loop, &done] {
@@ -443,26 +475,30 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
             },
             Qt::QueuedConnection);
     });
-    QProgressDialog busy(tr("Importing %1…").arg(QFileInfo(csv_path).fileName()), QString(), 0, 0,
-                         this);
-    busy.setObjectName(QStringLiteral("importProgress"));
-    busy.setWindowTitle(tr("Open recording"));
-    busy.setWindowModality(Qt::WindowModal);
-    busy.setCancelButton(nullptr);
-    // Shown by this timer, not by QProgressDialog's own estimate, which needs setValue() calls
-    // that a busy indicator does not make.
     QTimer show_busy;
     show_busy.setSingleShot(true);
-    connect(&show_busy, &QTimer::timeout, &busy, &QWidget::show);
+    connect(&show_busy, &QTimer::timeout, &loop, &QEventLoop::quit);
     show_busy.start(400);
     if (!done)
         loop.exec(QEventLoop::ExcludeUserInputEvents);
-    worker.join();
     show_busy.stop();
+    if (!done && !cancel) {
+        busy.setValue(std::min(percent.load(), 99));
+        busy.show();
+        loop.exec();
+    }
     busy.hide();
+    while (!done)
+        loop.exec(QEventLoop::ExcludeUserInputEvents);
+    worker.join();
+    const bool was_cancelled = cancel && !result.ok;
+    if (cancelled)
+        *cancelled = was_cancelled;
     if (!result.ok) {
         if (error)
-            *error = result.error;
+            *error = was_cancelled
+                         ? tr("Import of %1 cancelled").arg(QFileInfo(csv_path).fileName())
+                         : result.error;
         return false;
     }
     if (report)
@@ -480,8 +516,13 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
         QDir().mkpath(dir);
         recording = dir + u'/' + QFileInfo(path).completeBaseName() + QStringLiteral(".bnrec");
         device::ImuImportReport report;
-        if (!importCsv(path, recording, &report, error))
+        bool cancelled = false;
+        if (!importCsv(path, recording, &report, error, &cancelled)) {
+            replay_cancelled_ = cancelled;
+            if (cancelled)
+                emit activity(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()));
             return false;
+        }
         if (report.clipped_accel + report.clipped_gyro > 0)
             emit activity(tr("%1: %2 readings beyond the belt module's range were clipped")
                               .arg(QFileInfo(path).fileName())
@@ -519,7 +560,8 @@ void WalkPage::openRecordingDialog() {
     if (path.isEmpty())
         return;
     QString error;
-    if (!startReplay(path, replay_bar_->speed(), &error))
+    replay_cancelled_ = false;
+    if (!startReplay(path, replay_bar_->speed(), &error) && !replay_cancelled_)
         QMessageBox::warning(this, tr("Replay"), error);
 }
 

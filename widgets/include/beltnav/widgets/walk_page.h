@@ -94,9 +94,10 @@ class WalkPage : public QWidget {
     void applyStart();
     void openRecordingDialog();
     /// device::importCsvAsRecording on a worker thread, this thread's events still served
-    /// (the window repaints, the link keeps delivering); a busy dialog after 0.4 s.
+    /// (the window repaints, the link keeps delivering); after 0.4 s a progress dialog that
+    /// can cancel it (`cancelled` says so, and nothing is left at `recording_path`).
     bool importCsv(const QString& csv_path, const QString& recording_path,
-                   device::ImuImportReport* report, QString* error);
+                   device::ImuImportReport* report, QString* error, bool* cancelled);
     void knownDistance();
     void editProfile();
     void pickScale(QPointF a, QPointF b);
@@ -122,6 +123,7 @@ class WalkPage : public QWidget {
     device::WalkerProfile profile_;
     std::vector<core::KnownDistanceWalk> known_walks_;
     QString source_;
+    bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
 };
 
 }  // namespace beltnav::widgets
