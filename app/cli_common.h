@@ -18,13 +18,15 @@
 namespace beltnav::cli {
 
 /// A bad input or usage: the subcommand stops, main() prints "beltnav-cli: <what>" and
-/// exits with kExitUsage or kExitInput.
+/// exits with kExitUsage, kExitInput or kExitInterrupted.
 struct CliError : std::runtime_error {
     CliError(int exit_code, const std::string& what) : std::runtime_error(what), code(exit_code) {}
     int code;
 };
 inline constexpr int kExitUsage = 2;  ///< wrong arguments
 inline constexpr int kExitInput = 1;  ///< an input that cannot be read or used
+/// Stopped by SIGINT or SIGTERM (128 + SIGINT, as a shell reports Ctrl-C).
+inline constexpr int kExitInterrupted = 130;
 
 /// Scans "--name value" options and positional arguments of one subcommand.
 class Args {

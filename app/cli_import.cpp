@@ -2,6 +2,7 @@
 // recording, so the workstation replays it and every tool reads it like a belt session.
 #include <QFileInfo>
 #include <QJsonObject>
+#include <csignal>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -10,6 +11,13 @@
 #include "cli_commands.h"
 
 namespace beltnav::cli {
+
+namespace {
+volatile std::sig_atomic_t g_stop_requested = 0;
+void onStopSignal(int) {
+    g_stop_requested = 1;
+}
+}  // namespace
 
 int runImport(const QStringList& argv) {
     const Args args(
@@ -28,7 +36,23 @@ int runImport(const QStringList& argv) {
     device::ImuImportReport rep;
     QString error;
     bool has_temperature = false;
-    if (!device::importCsvAsRecording(in, *out, settings, &rep, &error, &has_temperature))
+    // Ctrl-C or SIGTERM stops the import at its next progress call (every 8192 lines or
+    // samples), and the partial recording is removed instead of being left truncated.
+    struct sigaction stop {};
+    struct sigaction old_int {};
+    struct sigaction old_term {};
+    stop.sa_handler = onStopSignal;
+    sigemptyset(&stop.sa_mask);
+    g_stop_requested = 0;
+    sigaction(SIGINT, &stop, &old_int);
+    sigaction(SIGTERM, &stop, &old_term);
+    const bool ok = device::importCsvAsRecording(in, *out, settings, &rep, &error, &has_temperature,
+                                                 [](double) { return g_stop_requested == 0; });
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    if (!ok && g_stop_requested != 0)
+        throw CliError(kExitInterrupted, "interrupted; " + out->toStdString() + " was not written");
+    if (!ok)
         throw CliError(kExitInput, error.toStdString());
 
     QJsonObject o{

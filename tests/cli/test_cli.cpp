@@ -1,12 +1,17 @@
 // beltnav-cli end to end: simulated walks through simulate → fit-k → track → evaluate checked
 // against the simulator's truth, a real CSV walk, a simulated calibration session, and the
 // refusals of bad input.
+#include <QElapsedTimer>
+#include <QFile>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <cmath>
+#include <csignal>
 #include <numbers>
 
 #include "beltnav/core/metrics.h"
@@ -70,6 +75,7 @@ class TestCli : public QObject {
     void lineWalkMatchesTruth();
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
+    void importStopsOnCtrlC();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
     void calibrationSession();
@@ -205,6 +211,45 @@ void TestCli::realCsvWalk() {
     QCOMPARE(sc.value(QStringLiteral("reference")).toInt(), 9);
     QVERIFY2(sc.value(QStringLiteral("recall")).toDouble() >= 8.0 / 9.0, ev.out.constData());
     QVERIFY2(sc.value(QStringLiteral("precision")).toDouble() >= 8.0 / 9.0, ev.out.constData());
+}
+
+// Ctrl-C during a long import: beltnav-cli stops at its next progress call, says so, exits
+// 130 (as a shell reports Ctrl-C), and removes the half-written recording. The SIGINT is sent
+// once the recording exists, i.e. while the samples are being written (two hours of them,
+// over a second here).
+void TestCli::importStopsOnCtrlC() {
+    const QString csv = path("two-hours.csv");
+    {
+        QFile f(csv);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        QByteArray text =
+            "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n";
+        text.reserve(46'000'000);
+        for (int i = 0; i < 720'000; ++i)
+            text += QByteArray::number(0.01 * i, 'f', 2) + ",0.12,-0.31," +
+                    QByteArray::number(9.81 + 0.5 * std::sin(0.07 * i), 'f', 4) +
+                    ",0.002,-0.001,0.004\n";
+        f.write(text);
+    }
+    const QString out = path("two-hours.bnrec");
+    QProcess p;
+    p.start(QStringLiteral(BELTNAV_CLI),
+            {QStringLiteral("import"), csv, QStringLiteral("--out"), out});
+    QVERIFY(p.waitForStarted());
+    QElapsedTimer clock;
+    clock.start();
+    while (!QFileInfo::exists(out) && p.state() == QProcess::Running && clock.elapsed() < 60000)
+        QTest::qWait(5);
+    QVERIFY2(p.state() == QProcess::Running, "the import ended before it could be interrupted");
+    QVERIFY(QFileInfo::exists(out));
+    ::kill(static_cast<pid_t>(p.processId()), SIGINT);
+    QVERIFY(p.waitForFinished(60000));
+    const QByteArray err = p.readAllStandardError();
+    qInfo("interrupted after %lld ms: %s", clock.elapsed(), err.trimmed().constData());
+    QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(p.exitCode(), 130);
+    QVERIFY2(err.contains("interrupted"), err.constData());
+    QVERIFY(!QFileInfo::exists(out));
 }
 
 // A real walk imported as a recording: the belt's quantisation (4 mg, 1/14.375 °/s) is all
