@@ -3,7 +3,6 @@
 // belt's range at its limit (and counted), the header must say what was done; bad input must
 // fail clearly and leave no file.
 #include <QDir>
-#include <QFile>
 #include <QFileInfo>
 #include <QJsonDocument>
 #include <QTemporaryDir>
@@ -183,20 +182,8 @@ class TestRecordingImport : public QObject {
     void reportsProgressAndCancels() {
         QTemporaryDir dir;
         const QString csv = dir.filePath("walk.csv");
-        constexpr int kRows = 40000;  // 400 s at 100 Hz: several progress calls per half
-        {
-            QFile f(csv);
-            QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Text));
-            QByteArray text =
-                "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
-                "gyr_z_radps\n";
-            for (int i = 0; i < kRows; ++i)
-                text += QByteArray::number(0.01 * i, 'f', 2) + ',' +
-                        QByteArray::number(std::sin(0.1 * i), 'f', 5) + ",0.1," +
-                        QByteArray::number(9.81 + std::cos(0.1 * i), 'f', 5) + ",0.01,0.02," +
-                        QByteArray::number(0.3 * std::sin(0.05 * i), 'f', 5) + '\n';
-            f.write(text);
-        }
+        constexpr int kRows = 40000;  // 400 s at 100 Hz: several progress calls per part
+        QVERIFY(test::writeLongImuCsv(csv, kRows));
         const QString plain = dir.filePath("plain.bnrec");
         QString err;
         QVERIFY2(importCsvAsRecording(csv, plain, {}, nullptr, &err), qPrintable(err));

@@ -49,6 +49,19 @@ static std::vector<double> toDoubles(const QJsonArray& a) {
     return v;
 }
 
+bool writeLongImuCsv(const QString& path, int rows) {
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly))
+        return false;
+    QByteArray text = "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n";
+    text.reserve(static_cast<qsizetype>(rows) * 62);
+    for (int i = 0; i < rows; ++i)
+        text += QByteArray::number(0.01 * i, 'f', 2) + ',' +
+                QByteArray::number(9.81 + 0.5 * std::sin(0.07 * i), 'f', 4) +
+                ",0.12,-0.31,0.002,-0.001,0.004\n";
+    return f.write(text) == text.size();
+}
+
 bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error) {
     auto fail = [&](const QString& why) {
         if (error)

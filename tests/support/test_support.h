@@ -46,6 +46,11 @@ QStringList mobgapRecordings();
 /// Reads NAME.csv and NAME.truth.json; returns false (with a message in `error`) on failure.
 bool loadRealWalk(const QString& csv_path, RealWalk& walk, QString* error = nullptr);
 
+/// Writes `rows` samples at 100 Hz as an IMU CSV (t_s, acc_*_mps2, gyr_*_radps): gravity on x
+/// with a slow sway, the rest constant. For tests of long imports (720,000 rows: two hours,
+/// some 44 MB). False when the file cannot be written.
+bool writeLongImuCsv(const QString& path, int rows);
+
 /// How far a solved calibration is from the unit's true one, in the figures the calibration
 /// tests bound (the same arithmetic for the capture, the wizard and `beltnav-cli calibrate`).
 struct CalibrationErrors {

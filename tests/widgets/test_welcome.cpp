@@ -297,19 +297,7 @@ class TestWelcome : public QObject {
     void csvImportCanBeCancelled() {
         QTemporaryDir dir;
         const QString csv = dir.filePath(QStringLiteral("two-hours.csv"));
-        {
-            QFile f(csv);
-            QVERIFY(f.open(QIODevice::WriteOnly));
-            QByteArray text =
-                "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
-                "gyr_z_radps\n";
-            text.reserve(46'000'000);
-            for (int i = 0; i < 720'000; ++i)
-                text += QByteArray::number(0.01 * i, 'f', 2) + ",0.12,-0.31," +
-                        QByteArray::number(9.81 + 0.5 * std::sin(0.07 * i), 'f', 4) +
-                        ",0.002,-0.001,0.004\n";
-            f.write(text);
-        }
+        QVERIFY(test::writeLongImuCsv(csv, 720'000));
         app::Workstation::Options options;
         options.force_virtual = true;
         app::Workstation ws(options);
