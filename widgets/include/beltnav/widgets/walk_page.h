@@ -62,8 +62,9 @@ class WalkPage : public QWidget {
     void stopRecording();
     /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
     /// true-path overlay, a NAME.plan.json the plan alignment. A .csv walk of another IMU is
-    /// imported into the cache first (device::importCsvAsRecording). False with a message,
-    /// and nothing changed, when the file cannot be read.
+    /// imported into the cache first (device::importCsvAsRecording; a long import shows a
+    /// progress dialog that can cancel it). False with a message, and nothing changed, when
+    /// the file cannot be read or its import is cancelled.
     bool startReplay(const QString& path, double speed, QString* error = nullptr);
     /// Runs a walking scenario on the virtual module (after a fresh walk start).
     bool runDemo(QString* error = nullptr);
