@@ -292,8 +292,9 @@ class TestWelcome : public QObject {
     // A long CSV import shows its progress and can be cancelled from its dialog: two hours of
     // 100 Hz samples (some 2 s to import here) are still being converted when the dialog
     // shows; once it reads 30 % the Cancel button is clicked. The replay does not start, no
-    // half-written recording is left in the cache, the activity line says so, and the page
-    // then imports and replays a real walk as before.
+    // half-written recording is left in the cache, and the activity line says so. Cancelled
+    // while that same walk replays from its cache, the import leaves both alone: the replay
+    // goes on and the cached recording is whole. The page then replays a real walk as before.
     void csvImportCanBeCancelled() {
         QTemporaryDir dir;
         const QString csv = dir.filePath(QStringLiteral("two-hours.csv"));
@@ -307,33 +308,33 @@ class TestWelcome : public QObject {
                                QStringLiteral("/imported/two-hours.bnrec");
         QFile::remove(cached);
 
-        int value_at_cancel = -1;
-        int polls_while_shown = 0;
-        QTimer poll;
-        poll.setInterval(10);
-        QObject::connect(&poll, &QTimer::timeout, [&] {
-            auto* busy = page->findChild<QProgressDialog*>(QStringLiteral("importProgress"));
-            if (!busy || !busy->isVisible() || value_at_cancel >= 0)
-                return;
-            ++polls_while_shown;
-            QCOMPARE(busy->maximum(), 100);
-            if (busy->value() >= 30) {
-                value_at_cancel = busy->value();
-                auto* cancel = busy->findChild<QPushButton*>();
-                QVERIFY(cancel);
-                QTest::mouseClick(cancel, Qt::LeftButton);
-            }
-        });
-        poll.start();
+        // Opens `csv` and clicks Cancel once the progress dialog reads 30 %.
+        auto openAndCancel = [&](QString* error) {
+            int value_at_cancel = -1;
+            QTimer poll;
+            poll.setInterval(10);
+            QObject::connect(&poll, &QTimer::timeout, [&] {
+                auto* busy = page->findChild<QProgressDialog*>(QStringLiteral("importProgress"));
+                if (!busy || !busy->isVisible() || value_at_cancel >= 0)
+                    return;
+                QCOMPARE(busy->maximum(), 100);
+                if (busy->value() >= 30) {
+                    value_at_cancel = busy->value();
+                    auto* cancel = busy->findChild<QPushButton*>();
+                    QVERIFY(cancel);
+                    QTest::mouseClick(cancel, Qt::LeftButton);
+                }
+            });
+            poll.start();
+            const bool started = page->startReplay(csv, 1.0, error);
+            qInfo("cancelled at %d %%: \"%s\"", value_at_cancel, qPrintable(*error));
+            return !started && value_at_cancel >= 30 && value_at_cancel < 100 &&
+                   error->contains(QStringLiteral("cancelled"));
+        };
+
         QSignalSpy activity(page, &widgets::WalkPage::activity);
         QString error;
-        const bool started = page->startReplay(csv, 0.0, &error);
-        poll.stop();
-        qInfo("cancelled at %d %% after %d polls of the shown dialog: \"%s\"", value_at_cancel,
-              polls_while_shown, qPrintable(error));
-        QVERIFY(!started);
-        QVERIFY2(value_at_cancel >= 30 && value_at_cancel < 100, "the import ended uncancelled");
-        QVERIFY2(error.contains(QStringLiteral("cancelled")), qPrintable(error));
+        QVERIFY2(openAndCancel(&error), qPrintable(error));
         QVERIFY(!page->processor()->replaying());
         QVERIFY(!QFileInfo::exists(cached));
         bool said = false;
@@ -341,7 +342,21 @@ class TestWelcome : public QObject {
             said = said || args.at(0).toString().contains(QStringLiteral("cancelled"));
         QVERIFY(said);
 
+        // Replaying the walk in real time, then opening it again and cancelling.
+        QVERIFY2(page->startReplay(csv, 1.0, &error), qPrintable(error));
+        const qint64 cached_size = QFileInfo(cached).size();
+        QVERIFY(cached_size > 720'000 * 30);
+        const device::ReplayTransport* replay = page->processor()->replayTransport();
+        QVERIFY(replay);
         QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QVERIFY2(openAndCancel(&error), qPrintable(error));
+        QCOMPARE(page->processor()->replayTransport(), replay);
+        // It keeps delivering (the cancel did not stop or cut its file), from where it was.
+        const std::uint64_t samples = page->processor()->diagnostics().samples;
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > samples + 20, 5000);
+        QCOMPARE(finished.count(), 0);
+        QCOMPARE(QFileInfo(cached).size(), cached_size);
+
         const QString walk = test::mobgapDir() + QStringLiteral("/MS001_Test5_Trial1.csv");
         QVERIFY2(page->startReplay(walk, 0.0, &error), qPrintable(error));
         QVERIFY(finished.count() == 1 || finished.wait(60000));

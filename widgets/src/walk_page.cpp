@@ -26,7 +26,10 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <thread>
 
@@ -515,12 +518,25 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
                             QStringLiteral("/imported");
         QDir().mkpath(dir);
         recording = dir + u'/' + QFileInfo(path).completeBaseName() + QStringLiteral(".bnrec");
+        // Imported beside the cached recording, then put in its place in one rename: a replay
+        // still reading the old one (the same walk, or another CSV of that name) keeps its
+        // file, and a cancelled or failed import leaves the old one whole.
+        const QString part = recording + QStringLiteral(".part");
         device::ImuImportReport report;
         bool cancelled = false;
-        if (!importCsv(path, recording, &report, error, &cancelled)) {
+        if (!importCsv(path, part, &report, error, &cancelled)) {
             replay_cancelled_ = cancelled;
             if (cancelled)
                 emit activity(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()));
+            return false;
+        }
+        if (std::rename(QFile::encodeName(part).constData(),
+                        QFile::encodeName(recording).constData()) != 0) {
+            const int err = errno;
+            QFile::remove(part);
+            if (error)
+                *error = tr("%1: cannot replace the cached import: %2")
+                             .arg(recording, QString::fromLocal8Bit(std::strerror(err)));
             return false;
         }
         if (report.clipped_accel + report.clipped_gyro > 0)
