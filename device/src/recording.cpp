@@ -160,7 +160,10 @@ bool RecordingWriter::open(const QString& path, const RecordingHeader& header, Q
     diag_ = {};
     file_.setFileName(path);
     // Unbuffered: each write() goes straight to the OS, which is what makes kill -9 safe.
-    if (!file_.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Unbuffered)) {
+    QIODevice::OpenMode mode = QIODevice::WriteOnly | QIODevice::Truncate;
+    if (settings_.write_through)
+        mode |= QIODevice::Unbuffered;
+    if (!file_.open(mode)) {
         last_error_ = QStringLiteral("cannot create %1: %2").arg(path, file_.errorString());
         if (error)
             *error = last_error_;
@@ -224,6 +227,12 @@ bool RecordingWriter::flush() {
         return false;
     frames_since_sync_ = 0;
     since_sync_.start();
+    if (!settings_.write_through && !file_.flush()) {
+        ++diag_.write_errors;
+        last_error_ =
+            QStringLiteral("write to %1 failed: %2").arg(file_.fileName(), file_.errorString());
+        return false;
+    }
     if (!settings_.sync_to_disk)
         return true;
     ++diag_.syncs;

@@ -104,7 +104,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     header.calibration = QJsonDocument::fromJson(toJson(identity)).object();
 
     RecordingWriterSettings ws;
-    ws.sync_to_disk = false;  // a file made offline: the OS flushes it on close
+    ws.sync_to_disk = false;   // a file made offline: the OS flushes it on close
+    ws.write_through = false;  // and no one reads it while it grows
     RecordingWriter writer(ws);
     QString err;
     if (!writer.open(path, header, &err))
@@ -174,10 +175,10 @@ bool importCsvAsRecording(const QString& csv_path, const QString& recording_path
                           const ImuImportSettings& settings, ImuImportReport* report,
                           QString* error, bool* csv_has_temperature,
                           const ProgressCallback& progress) {
-    // Reading and parsing the CSV takes a quarter of the time, quantising and writing the
-    // samples the rest (an hour at 100 Hz here: 0.21 s and 0.67 s), so the progress is split
-    // the same way.
-    constexpr double kReadShare = 0.25;
+    // Reading and parsing the CSV takes most of the time, quantising and writing the samples
+    // the rest (an hour at 100 Hz here: 0.25 s and 0.06 s; bench_device_import), so the
+    // progress is split the same way.
+    constexpr double kReadShare = 0.8;
     ProgressCallback reading;
     ProgressCallback writing;
     if (progress) {

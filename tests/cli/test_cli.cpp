@@ -1,6 +1,10 @@
 // beltnav-cli end to end: simulated walks through simulate → fit-k → track → evaluate checked
 // against the simulator's truth, a real CSV walk, a simulated calibration session, and the
 // refusals of bad input.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
@@ -214,27 +218,54 @@ void TestCli::realCsvWalk() {
 }
 
 // Ctrl-C during a long import: beltnav-cli stops at its next progress call, says so, exits
-// 130 (as a shell reports Ctrl-C), and removes the half-written recording. The SIGINT is sent
-// once the recording exists, i.e. while the samples are being written (two hours of them,
-// over a second here).
+// 130 (as a shell reports Ctrl-C) and leaves no recording. The CSV comes through a FIFO, so
+// the SIGINT lands mid-file however fast the machine: 50,000 rows are written, then the
+// signal, then the rest would follow but the import has stopped reading by then. (The removal
+// of a half-written recording is device_recording_import's test.)
 void TestCli::importStopsOnCtrlC() {
-    const QString csv = path("two-hours.csv");
-    QVERIFY(test::writeLongImuCsv(csv, 720'000));
-    const QString out = path("two-hours.bnrec");
+    const QString fifo = path("walk.csv");
+    QVERIFY(::mkfifo(QFile::encodeName(fifo).constData(), 0600) == 0);
+    const QString out = path("walk.bnrec");
     QProcess p;
     p.start(QStringLiteral(BELTNAV_CLI),
-            {QStringLiteral("import"), csv, QStringLiteral("--out"), out});
+            {QStringLiteral("import"), fifo, QStringLiteral("--out"), out});
     QVERIFY(p.waitForStarted());
+    // Opening the write end without blocking fails until the import has opened the read end.
+    int fd = -1;
     QElapsedTimer clock;
     clock.start();
-    while (!QFileInfo::exists(out) && p.state() == QProcess::Running && clock.elapsed() < 60000)
-        QTest::qWait(5);
-    QVERIFY2(p.state() == QProcess::Running, "the import ended before it could be interrupted");
-    QVERIFY(QFileInfo::exists(out));
+    while (fd < 0 && p.state() == QProcess::Running && clock.elapsed() < 60000) {
+        fd = ::open(QFile::encodeName(fifo).constData(), O_WRONLY | O_NONBLOCK);
+        if (fd < 0)
+            QTest::qWait(5);
+    }
+    QVERIFY2(fd >= 0, "the import never opened its input");
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    std::signal(SIGPIPE, SIG_IGN);  // the import may close its end first
+    auto send = [fd](const QByteArray& bytes) {
+        for (qsizetype done = 0; done < bytes.size();) {
+            const ssize_t n = ::write(fd, bytes.constData() + done,
+                                      static_cast<std::size_t>(bytes.size() - done));
+            if (n <= 0)
+                return false;
+            done += n;
+        }
+        return true;
+    };
+    QByteArray rows = "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n";
+    for (int i = 0; i < 50'000; ++i)
+        rows += QByteArray::number(0.01 * i, 'f', 2) + ",9.81,0.12,-0.31,0.002,-0.001,0.004\n";
+    QVERIFY(send(rows));
     ::kill(static_cast<pid_t>(p.processId()), SIGINT);
+    // More rows: the import's next progress call (within 8192 lines) sees the request.
+    rows.clear();
+    for (int i = 50'000; i < 70'000; ++i)
+        rows += QByteArray::number(0.01 * i, 'f', 2) + ",9.81,0.12,-0.31,0.002,-0.001,0.004\n";
+    send(rows);
+    ::close(fd);
     QVERIFY(p.waitForFinished(60000));
     const QByteArray err = p.readAllStandardError();
-    qInfo("interrupted after %lld ms: %s", clock.elapsed(), err.trimmed().constData());
+    qInfo("interrupted: %s", err.trimmed().constData());
     QCOMPARE(p.exitStatus(), QProcess::NormalExit);
     QCOMPARE(p.exitCode(), 130);
     QVERIFY2(err.contains("interrupted"), err.constData());

@@ -3,6 +3,7 @@
 // back up to its last complete frame.
 #include <QDir>
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QProcess>
 #include <QTemporaryDir>
@@ -194,6 +195,47 @@ class TestRecording : public QObject {
         QCOMPARE(r.diagnostics().corrupt_bytes, 2 * kSampleFrameBytes);
         QCOMPARE(r.diagnostics().truncated_tail_bytes, kSampleFrameBytes - kSampleFrameBytes / 2);
         QVERIFY(r.describe().contains(QStringLiteral("truncated tail")));
+    }
+
+    // The buffered writer (write_through = false, for files made offline) writes the same
+    // bytes as the default one, and a write the OS refuses is still reported although the
+    // bytes were only buffered: on /dev/full (ENOSPC) the header's flush at open() fails,
+    // counted, with the device's name. Appends reach the OS through the same flush, at each
+    // sync point and at close().
+    void bufferedWriterSameBytesAndReportsFailedWrites() {
+        QTemporaryDir dir;
+        auto writeWith = [&](bool write_through, const QString& path) {
+            RecordingWriterSettings ws;
+            ws.sync_to_disk = false;
+            ws.write_through = write_through;
+            RecordingWriter w(ws);
+            QString error;
+            if (!w.open(path, exampleHeader(), &error))
+                return false;
+            for (std::uint32_t k = 0; k < 5000; ++k)
+                if (!w.appendMessage(sampleAt(k)))
+                    return false;
+            w.close();
+            return w.diagnostics().write_errors == 0 && w.diagnostics().frames_written == 5000;
+        };
+        const QString a = dir.filePath(QStringLiteral("through.bnrec"));
+        const QString b = dir.filePath(QStringLiteral("buffered.bnrec"));
+        QVERIFY(writeWith(true, a));
+        QVERIFY(writeWith(false, b));
+        QCOMPARE(fileBytes(b), fileBytes(a));
+        QVERIFY(fileBytes(a).size() > 5000 * 30);
+
+        if (!QFileInfo::exists(QStringLiteral("/dev/full")))
+            QSKIP("no /dev/full here");
+        RecordingWriterSettings ws;
+        ws.sync_to_disk = false;
+        ws.write_through = false;
+        RecordingWriter w(ws);
+        QString error;
+        // The header is flushed at open(): refused at once.
+        QVERIFY(!w.open(QStringLiteral("/dev/full"), exampleHeader(), &error));
+        QVERIFY2(error.contains(QStringLiteral("/dev/full")), qPrintable(error));
+        QCOMPARE(w.diagnostics().write_errors, 1u);
     }
 
     void writerKilledWhileWriting() {

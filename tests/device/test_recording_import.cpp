@@ -200,9 +200,9 @@ class TestRecordingImport : public QObject {
         QCOMPARE(seen.front(), 0.0);
         QCOMPARE(seen.back(), 1.0);
         QVERIFY(std::is_sorted(seen.begin(), seen.end()));
-        // Calls in both parts (reading is the first quarter).
+        // Calls in both parts (reading is the first 80 %).
         const auto reading_done =
-            std::find_if(seen.begin(), seen.end(), [](double f) { return f >= 0.25; });
+            std::find_if(seen.begin(), seen.end(), [](double f) { return f >= 0.8; });
         QVERIFY(reading_done - seen.begin() >= kRows / 8192);
         QVERIFY(seen.end() - reading_done >= kRows / 8192);
         const auto a = readBack(plain);
@@ -214,7 +214,7 @@ class TestRecordingImport : public QObject {
                     std::equal(a[i].gyro_lsb, a[i].gyro_lsb + 3, b[i].gyro_lsb) &&
                     a[i].device_time_us == b[i].device_time_us);
 
-        for (const double at : {0.1, 0.8}) {
+        for (const double at : {0.3, 0.9}) {
             const QString out = dir.filePath(QStringLiteral("cancel-%1.bnrec").arg(at));
             int calls_after = 0;
             const bool ok =

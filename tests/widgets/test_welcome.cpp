@@ -290,7 +290,7 @@ class TestWelcome : public QObject {
     }
 
     // A long CSV import shows its progress and can be cancelled from its dialog: two hours of
-    // 100 Hz samples (some 2 s to import here) are still being converted when the dialog
+    // 100 Hz samples (some 0.6 s to import here) are still being converted when the dialog
     // shows; once it reads 30 % the Cancel button is clicked. The replay does not start, no
     // half-written recording is left in the cache, and the activity line says so. Cancelled
     // while that same walk replays from its cache, the import leaves both alone: the replay
@@ -304,6 +304,9 @@ class TestWelcome : public QObject {
         app::Workstation ws(options);
         ws.show();
         auto* page = ws.walkPage();
+        // At once: two hours import in well under a second here, and a faster machine must
+        // still see the dialog before the import ends.
+        page->setImportDialogDelay(0);
         const QString cached = QStandardPaths::writableLocation(QStandardPaths::CacheLocation) +
                                QStringLiteral("/imported/two-hours.bnrec");
         QFile::remove(cached);

@@ -422,8 +422,8 @@ void WalkPage::stopRecording() {
 bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
                          device::ImuImportReport* report, QString* error, bool* cancelled) {
     // The import runs on a worker thread while this one keeps its event loop: the window
-    // repaints and the link keeps delivering. An hour of 100 Hz CSV takes about a second, an
-    // 8-hour one some ten. After a moment a window-modal progress dialog names the file, shows
+    // repaints and the link keeps delivering. An hour of 100 Hz CSV takes about 0.3 s, an
+    // 8-hour one some 2.5 s. After a moment a window-modal progress dialog names the file, shows
     // how far the import is, and can cancel it. Until the dialog shows, and after a cancel
     // while the worker stops, user input waits (as it would behind a blocking call), so
     // nothing starts a second replay meanwhile; while it shows, its modality does that.
@@ -481,7 +481,7 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
     QTimer show_busy;
     show_busy.setSingleShot(true);
     connect(&show_busy, &QTimer::timeout, &loop, &QEventLoop::quit);
-    show_busy.start(400);
+    show_busy.start(import_dialog_delay_ms_);
     if (!done)
         loop.exec(QEventLoop::ExcludeUserInputEvents);
     show_busy.stop();

@@ -42,12 +42,18 @@ bool fromJson(const QJsonObject& object, RecordingHeader& header, QString* error
 /// The header's bytes on disk (prelude, JSON, CRC): what RecordingWriter writes first.
 QByteArray encodeRecordingHeader(const RecordingHeader& header);
 
-/// Write policy. Every append goes to the OS at once (a killed process loses nothing it
-/// appended); these settings only say how often the OS is asked to put data on the disk.
+/// Write policy. By default every append goes to the OS at once (a killed process loses
+/// nothing it appended), and these settings say how often the OS is asked to put data on the
+/// disk; `write_through` = false trades that for speed where no one needs it.
 struct RecordingWriterSettings {
     int sync_interval_ms = 100;   ///< fdatasync at least this often while frames arrive
     int sync_every_frames = 200;  ///< and after this many frames, whichever comes first
     bool sync_to_disk = true;     ///< false: leave it to the OS (tests, tmpfs)
+    /// Each frame goes to the OS as it is appended (one write() per frame), so a kill -9
+    /// loses nothing appended. false: frames collect in QFile's buffer and reach the OS at each
+    /// sync point and at close(), where a failed write is still counted and reported; for files
+    /// made offline (an import writes a temporary file and renames it when complete).
+    bool write_through = true;
 };
 
 struct RecordingWriterDiagnostics {

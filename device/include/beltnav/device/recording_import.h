@@ -51,7 +51,7 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
 /// Reads an IMU CSV (device::importImuCsv: SI, units in the column names) and writes it as a
 /// recording with writeImportedRecording(). False with a message naming the file for an
 /// unreadable CSV or a failed write; nothing is left at `recording_path` then. `progress`,
-/// if given, is told the fraction done (reading the CSV is the first quarter, writing the
+/// if given, is told the fraction done (reading the CSV is the first 80 %, writing the
 /// recording the rest) and may cancel: false then with a message ending in "cancelled", and
 /// nothing at `recording_path`.
 bool importCsvAsRecording(const QString& csv_path, const QString& recording_path,

@@ -80,6 +80,10 @@ class WalkPage : public QWidget {
     const device::WalkerProfile& profile() const { return profile_; }
     void setProfile(const device::WalkerProfile& profile);
 
+    /// How long a CSV import runs before its progress dialog shows, in ms (default 400: an
+    /// hour of 100 Hz data imports in about 0.3 s, and a dialog that flashes is noise).
+    void setImportDialogDelay(int delay_ms) { import_dialog_delay_ms_ = delay_ms; }
+
   signals:
     void activity(const QString& text);
 
@@ -95,7 +99,8 @@ class WalkPage : public QWidget {
     void applyStart();
     void openRecordingDialog();
     /// device::importCsvAsRecording on a worker thread, this thread's events still served
-    /// (the window repaints, the link keeps delivering); after 0.4 s a progress dialog that
+    /// (the window repaints, the link keeps delivering); after setImportDialogDelay() (0.4 s) a
+    /// progress dialog that
     /// can cancel it (`cancelled` says so, and nothing is left at `recording_path`).
     bool importCsv(const QString& csv_path, const QString& recording_path,
                    device::ImuImportReport* report, QString* error, bool* cancelled);
@@ -125,6 +130,7 @@ class WalkPage : public QWidget {
     std::vector<core::KnownDistanceWalk> known_walks_;
     QString source_;
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
+    int import_dialog_delay_ms_ = 400;
 };
 
 }  // namespace beltnav::widgets
