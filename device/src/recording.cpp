@@ -159,7 +159,8 @@ bool RecordingWriter::open(const QString& path, const RecordingHeader& header, Q
     close();
     diag_ = {};
     file_.setFileName(path);
-    // Unbuffered: each write() goes straight to the OS, which is what makes kill -9 safe.
+    // Write-through (unbuffered): each write() goes straight to the OS, which is what makes
+    // kill -9 safe. Buffered only when the settings say no one needs that.
     QIODevice::OpenMode mode = QIODevice::WriteOnly | QIODevice::Truncate;
     if (settings_.write_through)
         mode |= QIODevice::Unbuffered;

@@ -512,6 +512,7 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
 bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
     // A CSV walk of another IMU is imported first (device/recording_import.h) into the cache,
     // then replayed like a recording; its sidecars stay the CSV's.
+    replay_cancelled_ = false;
     QString recording = path;
     if (QFileInfo(path).suffix().compare(QLatin1String("csv"), Qt::CaseInsensitive) == 0) {
         const QString dir = QStandardPaths::writableLocation(QStandardPaths::CacheLocation) +
@@ -523,10 +524,8 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
         // file, and a cancelled or failed import leaves the old one whole.
         const QString part = recording + QStringLiteral(".part");
         device::ImuImportReport report;
-        bool cancelled = false;
-        if (!importCsv(path, part, &report, error, &cancelled)) {
-            replay_cancelled_ = cancelled;
-            if (cancelled)
+        if (!importCsv(path, part, &report, error, &replay_cancelled_)) {
+            if (replay_cancelled_)
                 emit activity(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()));
             return false;
         }
@@ -576,7 +575,6 @@ void WalkPage::openRecordingDialog() {
     if (path.isEmpty())
         return;
     QString error;
-    replay_cancelled_ = false;
     if (!startReplay(path, replay_bar_->speed(), &error) && !replay_cancelled_)
         QMessageBox::warning(this, tr("Replay"), error);
 }
