@@ -4,7 +4,6 @@
 // recording writer's two write policies are measured figures. Printed, never asserted.
 #include <benchmark/benchmark.h>
 
-#include <QDir>
 #include <QFile>
 #include <QTemporaryDir>
 #include <cmath>

@@ -43,6 +43,11 @@ app::Workstation::Options firstRun() {
     o.welcome = true;
     return o;
 }
+app::Workstation::Options onVirtualModule() {
+    app::Workstation::Options o;
+    o.force_virtual = true;
+    return o;
+}
 QPushButton* button(QWidget* root, const char* name) {
     return root->findChild<QPushButton*>(QString::fromLatin1(name));
 }
@@ -182,9 +187,7 @@ class TestWelcome : public QObject {
     // whatever calibration the user has set) and its steps match the reference contacts of the
     // CSV's truth as well as `beltnav-cli track` on the CSV does (at least 8 of 9).
     void realWalkExampleReplays() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        app::Workstation ws(options);
+        app::Workstation ws(onVirtualModule());
         ws.window()->resize(1280, 800);
         ws.show();
         QAction* real = nullptr;
@@ -227,9 +230,7 @@ class TestWelcome : public QObject {
     // its steps match the reference contacts; a CSV that is no IMU walk is refused with its
     // name in the message and nothing started.
     void csvWalkReplaysThroughImport() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        app::Workstation ws(options);
+        app::Workstation ws(onVirtualModule());
         ws.show();
         auto* page = ws.walkPage();
         QTemporaryDir dir;
@@ -262,9 +263,7 @@ class TestWelcome : public QObject {
     // thread's event loop keeps running (a 1 ms timer is served; a blocking import serves it
     // not once), and the replay then starts on the imported file as before.
     void csvImportKeepsTheEventLoopRunning() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        app::Workstation ws(options);
+        app::Workstation ws(onVirtualModule());
         ws.show();
         auto* page = ws.walkPage();
         const QString csv = test::mobgapDir() + QStringLiteral("/MS001_Test11_Trial1.csv");
@@ -299,9 +298,7 @@ class TestWelcome : public QObject {
         QTemporaryDir dir;
         const QString csv = dir.filePath(QStringLiteral("two-hours.csv"));
         QVERIFY(test::writeLongImuCsv(csv, 720'000));
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        app::Workstation ws(options);
+        app::Workstation ws(onVirtualModule());
         ws.show();
         auto* page = ws.walkPage();
         // At once: two hours import in well under a second here, and a faster machine must

@@ -524,9 +524,12 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
         // file, and a cancelled or failed import leaves the old one whole.
         const QString part = recording + QStringLiteral(".part");
         device::ImuImportReport report;
-        if (!importCsv(path, part, &report, error, &replay_cancelled_)) {
+        QString why;
+        if (!importCsv(path, part, &report, &why, &replay_cancelled_)) {
             if (replay_cancelled_)
-                emit activity(tr("Import of %1 cancelled").arg(QFileInfo(path).fileName()));
+                emit activity(why);
+            if (error)
+                *error = why;
             return false;
         }
         if (std::rename(QFile::encodeName(part).constData(),
