@@ -78,8 +78,11 @@ void DeviceLink::resetSession() {
 }
 
 void DeviceLink::flushDecoderTail() {
-    // The partial frame of a connection that ended never completes: count it as skipped and
-    // start the next connection's bytes on a clean decoder.
+    // The connection ended: frames held behind a false sync are delivered now, the partial
+    // frame it cut off is counted as skipped, and the next connection starts on a clean
+    // decoder.
+    decoder_.finish();
+    deliverBatch();
     FrameDecoderDiagnostics d = decoder_.diagnostics();
     d.bytes_skipped += decoder_.bufferedBytes();
     addCounters(retired_, d);
@@ -90,17 +93,21 @@ void DeviceLink::onBytes(const QByteArray& bytes) {
     decode_ns_ = now();
     decoder_.feed(reinterpret_cast<const std::uint8_t*>(bytes.constData()),
                   static_cast<std::size_t>(bytes.size()));
-    if (!batch_.empty()) {
-        samples_.insert(samples_.end(), batch_.begin(), batch_.end());
-        const std::size_t cap = std::max<std::size_t>(settings_.max_retained_samples, 1);
-        if (samples_.size() > cap) {
-            const std::size_t drop = samples_.size() - cap;
-            samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(drop));
-            first_index_ += drop;
-        }
-        emit samplesReceived(batch_);
-        batch_.clear();
+    deliverBatch();
+}
+
+void DeviceLink::deliverBatch() {
+    if (batch_.empty())
+        return;
+    samples_.insert(samples_.end(), batch_.begin(), batch_.end());
+    const std::size_t cap = std::max<std::size_t>(settings_.max_retained_samples, 1);
+    if (samples_.size() > cap) {
+        const std::size_t drop = samples_.size() - cap;
+        samples_.erase(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(drop));
+        first_index_ += drop;
     }
+    emit samplesReceived(batch_);
+    batch_.clear();
 }
 
 void DeviceLink::onFrame(const Frame& frame) {
@@ -151,7 +158,6 @@ void DeviceLink::onFrame(const Frame& frame) {
 
 void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
     const double device_s = static_cast<double>(s.device_time_us) * 1e-6;
-    bool restart = false;
     if (has_sequence_) {
         const std::uint32_t step = s.sequence - last_sequence_;
         if (step >= 2 && step <= 0x80000000u) {
@@ -159,15 +165,16 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
             samples_lost_ += step - 1;
         } else if (step != 1) {
             ++sequence_restarts_;
-            restart = true;
         }
     }
     has_sequence_ = true;
     last_sequence_ = s.sequence;
+    // StartStreaming restarts the sequence but not the device clock, so a pause in streaming
+    // stays on the time line as it happened; only a clock that went back is spliced.
     if (!has_time_) {
         time_offset_s_ = -device_s;
         has_time_ = true;
-    } else if (restart || s.device_time_us <= last_device_us_) {
+    } else if (s.device_time_us <= last_device_us_) {
         // The module restarted its clock: continue the session one sample period on.
         const LinkSample* prev =
             batch_.empty() ? (samples_.empty() ? nullptr : &samples_.back()) : &batch_.back();

@@ -17,6 +17,45 @@ void FrameDecoder::reset() {
     held_ = 0;
 }
 
+namespace {
+
+/// CRC-valid frames seen, delivered or dropped: what a cut-off tail cannot contain.
+std::uint64_t framesFound(const FrameDecoderDiagnostics& d) {
+    return d.frames_ok + d.unknown_types + d.version_mismatches + d.malformed_payloads;
+}
+
+}  // namespace
+
+std::size_t FrameDecoder::finish() {
+    std::size_t delivered = 0;
+    std::size_t pos = 0;
+    // The earliest unfinished candidate after the last frame found, and the counters then.
+    std::size_t tail = held_;
+    FrameDecoderDiagnostics at_tail;
+    while (pos < held_) {
+        pos += scan(buffer_.data() + pos, held_ - pos, delivered);
+        if (pos >= held_)
+            break;
+        // The scan stopped at a candidate the end leaves unfinished: a cut-off frame or a
+        // false sync. Remember the first such after the last frame, then look past it.
+        if (tail == held_ || framesFound(diag_) != framesFound(at_tail)) {
+            tail = pos;
+            at_tail = diag_;
+        }
+        ++diag_.bytes_skipped;
+        ++pos;
+    }
+    std::size_t kept = 0;
+    if (tail < held_ && framesFound(diag_) == framesFound(at_tail)) {
+        // No frame behind it: the bytes from there on are one frame cut off by the end.
+        diag_ = at_tail;
+        kept = held_ - tail;
+        std::memmove(buffer_.data(), buffer_.data() + tail, kept);
+    }
+    held_ = kept;
+    return delivered;
+}
+
 std::size_t FrameDecoder::feed(const std::uint8_t* data, std::size_t n) {
     std::size_t delivered = 0;
     diag_.bytes_received += n;

@@ -350,6 +350,7 @@ bool RecordingReader::fill() {
 
 void RecordingReader::finish() {
     at_end_ = true;
+    decoder_.finish();  // good frames behind a damaged length are still read
     const FrameDecoderDiagnostics& d = decoder_.diagnostics();
     diag_.crc_errors = d.crc_errors;
     diag_.corrupt_bytes = d.bytes_skipped;

@@ -214,6 +214,47 @@ class TestDeviceLink : public QObject {
         for (std::size_t i = 1; i < all.size(); ++i)
             QVERIFY(all[i].raw.t_s > all[i - 1].raw.t_s);
         BELTNAV_COMPARE_NEAR(all[780].raw.t_s - all[779].raw.t_s, 0.01, 1e-9);
+
+        // Streaming stopped and started again 10 s later: the sequence restarts at 0 but the
+        // device clock went on, so the pause stays on the time line.
+        std::vector<std::uint8_t> resumed;
+        for (std::uint32_t k = 0; k < 10; ++k) {
+            SampleFrame s = sampleAt(k);
+            s.device_time_us = 100'000 + 10'000ull * 9 + 10'000'000ull + 10'000ull * k;
+            const auto f = encode(s);
+            resumed.insert(resumed.end(), f.begin(), f.end());
+        }
+        t.feed(resumed);
+        QCOMPARE(link.health().sequence_restarts, 2u);
+        QCOMPARE(all.size(), std::size_t{800});
+        BELTNAV_COMPARE_NEAR(all[790].raw.t_s - all[789].raw.t_s, 10.0, 1e-9);
+        BELTNAV_COMPARE_NEAR(all[799].raw.t_s - all[790].raw.t_s, 0.09, 1e-9);
+    }
+
+    // The link drops while a false sync's 240-byte length is still unfinished: the samples
+    // received behind it are kept, not thrown away with the partial frame.
+    void linkLossReleasesSamplesBehindAFalseSync() {
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        std::vector<std::uint8_t> bytes;
+        for (std::uint32_t k = 0; k < 10; ++k) {
+            if (k == 5)
+                bytes.insert(bytes.end(), {0xA5, 0x5A, 0x01, 0x01, 240, 0x00});
+            const auto f = encode(sampleAt(k));
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+        QCOMPARE(link.samples().size(), std::size_t{5});  // the rest waits for the length
+        QSignalSpy received(&link, &DeviceLink::samplesReceived);
+        t.lose();
+        QCOMPARE(received.count(), 1);
+        QCOMPARE(link.samples().size(), std::size_t{10});
+        for (std::uint32_t k = 0; k < 10; ++k)
+            QCOMPARE(link.samples()[k].sequence, k);
+        QCOMPARE(link.health().bytes_skipped, 6u);
+        QCOMPARE(link.health().samples_lost, 0u);
     }
 
     void ratesFromArrivalAndDeviceTime() {

@@ -276,6 +276,46 @@ class TestFrameCodec : public QObject {
         checkByteAccounting(c.decoder, 8 * kSampleFrameBytes);
     }
 
+    void endOfStreamReleasesFramesBehindAFalseSync() {
+        // The stream ends before the false sync's 240 bytes have come: without finish() the
+        // five frames behind it stay held, and a dropped link or a file's end loses them.
+        FrameEncoder enc;
+        const std::size_t cut = 10;  // bytes of a sixth frame that the end cuts off
+        Bytes stream;
+        std::vector<Bytes> sent;
+        for (std::uint32_t i = 0; i < 9; ++i) {
+            if (i == 3) {
+                const Bytes false_sync = {0xA5, 0x5A, 0x01, 0x01, 240, 0x00};
+                stream.insert(stream.end(), false_sync.begin(), false_sync.end());
+            }
+            sent.push_back(enc.frame(Message{sampleWithSequence(i)}));
+            stream.insert(stream.end(), sent.back().begin(), sent.back().end());
+        }
+        const Bytes last = enc.frame(Message{sampleWithSequence(9)});
+        stream.insert(stream.end(), last.begin(), last.begin() + cut);
+        QVERIFY(stream.size() - 3 * kSampleFrameBytes < 6 + 240 + 2);  // still held at the end
+
+        Collector c;
+        c.decoder.feed(stream);
+        QCOMPARE(c.frames.size(), std::size_t{3});
+        QCOMPARE(c.decoder.finish(), std::size_t{6});
+        QCOMPARE(c.frames.size(), sent.size());
+        for (std::size_t i = 0; i < sent.size(); ++i)
+            QCOMPARE(c.frames[i].bytes, sent[i]);
+        const auto& g = c.decoder.diagnostics();
+        QCOMPARE(g.bytes_skipped, std::uint64_t{6});  // the false sync's header, no more
+        QCOMPARE(g.samples_lost, std::uint64_t{0});
+        QCOMPARE(c.decoder.bufferedBytes(), cut);  // the cut-off frame, not counted as skipped
+        checkByteAccounting(c.decoder, sent.size() * kSampleFrameBytes);
+
+        // A stream that ends on a clean frame boundary holds nothing and finish() is a no-op.
+        Collector clean;
+        clean.decoder.feed(sent[0]);
+        QCOMPARE(clean.decoder.finish(), std::size_t{0});
+        QCOMPARE(clean.decoder.bufferedBytes(), std::size_t{0});
+        QCOMPARE(clean.decoder.diagnostics().bytes_skipped, std::uint64_t{0});
+    }
+
     void countersForEachKindOfBadFrame() {
         FrameEncoder enc;
         FrameEncoder v2(2);

@@ -197,6 +197,39 @@ class TestRecording : public QObject {
         QVERIFY(r.describe().contains(QStringLiteral("truncated tail")));
     }
 
+    // A damaged length near the end claims more bytes than the file has left: the frames
+    // after it are still read, and the file is not reported as cut mid-frame.
+    void damagedLengthNearTheEndKeepsTheFramesAfterIt() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("l.bnrec"));
+        {
+            RecordingWriter w;
+            QVERIFY(w.open(path, exampleHeader()));
+            for (std::uint32_t k = 0; k < 200; ++k)
+                QVERIFY(w.appendMessage(sampleAt(k)));
+        }
+        QByteArray bytes = fileBytes(path);
+        const qsizetype body = encodeRecordingHeader(exampleHeader()).size();
+        const auto frame = static_cast<qsizetype>(kSampleFrameBytes);
+        bytes[body + 195 * frame + 4] = static_cast<char>(240);  // length 240: past the end
+        QVERIFY(4 * frame < 240);
+        writeBytes(path, bytes);
+
+        RecordingReader r;
+        QString error;
+        QVERIFY2(r.open(path, &error), qPrintable(error));
+        const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{199});
+        std::size_t i = 0;
+        for (std::uint32_t k = 0; k < 200; ++k) {
+            if (k != 195)
+                QVERIFY(samples[i++] == sampleAt(k));
+        }
+        QCOMPARE(r.diagnostics().corrupt_bytes, kSampleFrameBytes);
+        QCOMPARE(r.diagnostics().truncated_tail_bytes, 0u);
+        QVERIFY(!r.describe().contains(QStringLiteral("truncated tail")));
+    }
+
     // The buffered writer (write_through = false, for files made offline) writes the same
     // bytes as the default one, and a write the OS refuses is still reported although the
     // bytes were only buffered: on /dev/full (ENOSPC) the header's flush at open() fails,

@@ -115,5 +115,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(g.bytes_received == size);
     // Dropped-but-valid frames are consumed too, so <= rather than ==.
     check(frame_bytes + g.bytes_skipped + decoder.bufferedBytes() <= size);
+    // The end of the stream releases what a false sync held, and still accounts every byte.
+    const std::size_t held = decoder.bufferedBytes();
+    const std::uint64_t before = frame_bytes;
+    decoder.finish();
+    check(decoder.bufferedBytes() <= held);
+    check(frame_bytes - before <= held);
+    check(frame_bytes + g.bytes_skipped + decoder.bufferedBytes() <= size);
     return 0;
 }

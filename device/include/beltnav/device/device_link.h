@@ -29,8 +29,9 @@ struct DeviceLinkSettings {
     int command_timeout_ms = 250;  ///< protocol: retry a command unanswered this long
     int command_retries = 2;       ///< retries before a command is given up
     int health_interval_ms = 100;  ///< health() refresh / recording flush timer
-    /// Sample period assumed when the device clock restarts (device reset), to splice the
-    /// session time line; the measured period is used once known.
+    /// Sample period assumed when the device clock goes back (a device reset), to splice the
+    /// session time line. A sequence restart with the clock going on (StartStreaming after a
+    /// pause) keeps the clock's time.
     double nominal_period_s = 0.01;
     /// Samples kept in memory (the oldest are dropped beyond it); 30 min at 200 Hz, about
     /// 17 MB. A long session goes to disk through the recorder; views keep their own windows.
@@ -151,6 +152,7 @@ class DeviceLink : public QObject {
     void sendHead();
     void answered(std::uint8_t command, bool ok, const QString& why);
     void flushDecoderTail();
+    void deliverBatch();  ///< moves batch_ into samples_ and emits samplesReceived
     std::int64_t now() const { return clock_(); }
 
     DeviceLinkSettings settings_;

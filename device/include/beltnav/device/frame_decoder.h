@@ -51,6 +51,15 @@ class FrameDecoder {
         return feed(bytes.data(), bytes.size());
     }
 
+    /// Ends the stream (the link dropped, the file ended): the held bytes will never be
+    /// completed, so they are scanned again as the last of the input. A false sync whose
+    /// length runs past the end then no longer hides the good frames behind it: its first byte
+    /// is skipped and the search goes on. Returns the frames delivered. What is still held
+    /// afterwards (bufferedBytes()) is the one frame the end cut off, from its sync on, and is
+    /// not counted in bytes_skipped; reset() before a new stream. Must not be called from
+    /// inside the handler.
+    std::size_t finish();
+
     /// Forgets buffered bytes, counters and the sequence history.
     void reset();
 
