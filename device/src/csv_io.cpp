@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -198,6 +199,8 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
     std::array<int, kSlots> column_of{};
     column_of.fill(-1);
     std::string_view rest(line);
+    if (rest.starts_with("\xEF\xBB\xBF"))
+        rest.remove_prefix(3);  // the UTF-8 byte order mark spreadsheet exports begin with
     for (int index = 0;; ++index) {
         const auto comma = rest.find(',');
         const std::string_view field = rest.substr(0, comma);
@@ -249,13 +252,22 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
             const Column& col = columns[index];
             if (col.slot != kIgnore) {
                 const std::string_view field = trim(r.substr(0, comma));
+                // from_chars takes no '+', which some exporters write before positive values.
+                std::string_view digits = field;
+                if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-')
+                    digits.remove_prefix(1);
                 double v = 0.0;
                 const auto [end, ec] =
-                    std::from_chars(field.data(), field.data() + field.size(), v);
-                if (ec != std::errc() || end != field.data() + field.size() || field.empty())
+                    std::from_chars(digits.data(), digits.data() + digits.size(), v);
+                if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty())
                     return fail("line " + std::to_string(line_no) + ": '" + std::string(field) +
                                 "' is not a number (" + std::string(kSlotNames[col.slot]) + ")");
-                values[static_cast<std::size_t>(col.slot)] = v * col.scale;
+                v *= col.scale;
+                if (!std::isfinite(v))  // nan, inf, or out of range once in SI
+                    return fail("line " + std::to_string(line_no) + ": '" + std::string(field) +
+                                "' is not a finite number (" + std::string(kSlotNames[col.slot]) +
+                                ")");
+                values[static_cast<std::size_t>(col.slot)] = v;
             }
             if (comma == std::string_view::npos)
                 break;

@@ -122,7 +122,40 @@ class TestCsvIo : public QObject {
                                                "gyr_y_radps,gyr_z_radps\n1,1,2,3,4,5,6\n") +
                                                good
                                         << QStringLiteral("line 3: time goes back");
+        const QString header = QStringLiteral(
+            "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n");
+        // from_chars reads these as numbers; a NaN time would also switch off the time check.
+        QTest::newRow("nan time") << header + good + QStringLiteral("nan,1,2,3,4,5,6\n")
+                                  << QStringLiteral("line 3: 'nan' is not a finite number (time");
+        QTest::newRow("inf accel") << header + QStringLiteral("0,1,-inf,3,4,5,6\n")
+                                   << QStringLiteral("line 2: '-inf' is not a finite number");
+        QTest::newRow("beyond double in SI")
+            << QStringLiteral(
+                   "t_s,acc_x_g,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n"
+                   "0,1e308,2,3,4,5,6\n")
+            << QStringLiteral("'1e308' is not a finite number (acc_x)");
+        QTest::newRow("plus minus") << header + QStringLiteral("0,+-1,2,3,4,5,6\n")
+                                    << QStringLiteral("'+-1' is not a number");
         QTest::newRow("empty") << QString() << QStringLiteral("no header line");
+    }
+
+    // What spreadsheets write: a byte order mark, CRLF line ends and '+' before positives.
+    void readsSpreadsheetExports() {
+        std::istringstream in(
+            "\xEF\xBB\xBFt_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
+            "gyr_z_radps\r\n"
+            "+0.00,+9.81,-0.5,+1e-1,0,0,+0.25\r\n"
+            "+0.01,9.80,0.5,0,0,0,-0.25\r\n");
+        std::vector<core::ImuSample> s;
+        std::string error;
+        QVERIFY2(readImuCsv(in, s, &error), error.c_str());
+        QCOMPARE(s.size(), std::size_t{2});
+        QCOMPARE(s[0].accel_mps2.x(), 9.81);
+        QCOMPARE(s[0].accel_mps2.y(), -0.5);
+        QCOMPARE(s[0].accel_mps2.z(), 0.1);
+        QCOMPARE(s[0].gyro_radps.z(), 0.25);
+        QCOMPARE(s[1].t_s, 0.01);
+        QCOMPARE(s[1].gyro_radps.z(), -0.25);
     }
     void rejectsBadFilesClearly() {
         QFETCH(QString, csv);

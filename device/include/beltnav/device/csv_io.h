@@ -46,10 +46,12 @@ struct CsvImportReport {
 ///   temperature:  temp, temperature            with degc (optional)
 /// Columns in raw counts (`_lsb`, as the exporter writes them) are ignored.
 /// in any order; other columns are ignored (listed in the report). Fails with a message
-/// naming the column or line for an unknown unit, a missing or repeated column, a bad
-/// number or a time that goes back. Output is SI, times in seconds as written. `progress`,
-/// if given, is told the fraction of the stream read every few thousand lines (of a stream
-/// that can seek; others report 0 until the end) and may cancel; `samples` is untouched then.
+/// naming the column or line for an unknown unit, a missing or repeated column, a bad or
+/// non-finite number (nan, inf, or out of range in SI) or a time that goes back. A UTF-8 byte
+/// order mark, CRLF line ends and a '+' before a number are accepted. Output is SI, times in
+/// seconds as written. `progress`, if given, is told the fraction of the stream read every few
+/// thousand lines (of a stream that can seek; others report 0 until the end) and may cancel;
+/// `samples` is untouched then.
 bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::string* error,
                 CsvImportReport* report = nullptr, const ProgressCallback& progress = {});
 bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples,
