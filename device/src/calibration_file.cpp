@@ -217,10 +217,11 @@ std::optional<CalibrationFile> parseCalibrationFile(const QByteArray& json, QStr
     if (!version.isDouble() || version.toDouble() != std::floor(version.toDouble()) ||
         version.toDouble() < 1)
         return refuse(QStringLiteral("\"schema_version\" must be a positive whole number"));
-    if (version.toInt() > CalibrationFile::kSchemaVersion)
+    // Compared as a double: toInt() reads a version beyond int's range as 0.
+    if (version.toDouble() > CalibrationFile::kSchemaVersion)
         return refuse(QStringLiteral("schema version %1 is newer than this beltnav reads (%2); "
                                      "update beltnav to read it")
-                          .arg(version.toInt())
+                          .arg(version.toDouble(), 0, 'f', 0)
                           .arg(CalibrationFile::kSchemaVersion));
 
     Reader r;
