@@ -11,6 +11,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/save_file.h"
 #include "beltnav/device/walker_profile.h"
 
 namespace beltnav::cli {
@@ -251,12 +252,17 @@ void saveJson(const QJsonObject& object, const QString& path) {
 }
 
 void saveBytes(const QByteArray& bytes, const QString& path) {
-    QFile f;
-    const bool ok = path == QLatin1String("-")
-                        ? f.open(stdout, QIODevice::WriteOnly)
-                        : (f.setFileName(path), f.open(QIODevice::WriteOnly | QIODevice::Truncate));
-    if (!ok || f.write(bytes) != bytes.size())
-        fail(kExitInput, QStringLiteral("%1: cannot write (%2)").arg(path, f.errorString()));
+    if (path == QLatin1String("-")) {
+        QFile out;
+        if (!out.open(stdout, QIODevice::WriteOnly) || out.write(bytes) != bytes.size() ||
+            !out.flush())
+            fail(kExitInput,
+                 QStringLiteral("cannot write to standard output (%1)").arg(out.errorString()));
+        return;
+    }
+    QString error;
+    if (!device::saveFile(path, bytes, &error))
+        fail(kExitInput, error);
 }
 
 core::PipelineSettings pipelineSettings(const Args& args) {

@@ -1,6 +1,8 @@
 // beltnav-cli: the headless front end (track, fit-k, calibrate, simulate, evaluate, import).
 #include <QCoreApplication>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 
 #include "cli_commands.h"
@@ -48,6 +50,24 @@ constexpr const char* kHelp =
     "Options: --help, --version. Exit status 0 on success, 1 for an unusable input,\n"
     "2 for wrong arguments, 130 for an import stopped by Ctrl-C. See docs/cli.md.\n";
 
+int run(const QString& command, const QStringList& args) {
+    if (command == QLatin1String("track"))
+        return beltnav::cli::runTrack(args);
+    if (command == QLatin1String("fit-k"))
+        return beltnav::cli::runFitK(args);
+    if (command == QLatin1String("calibrate"))
+        return beltnav::cli::runCalibrate(args);
+    if (command == QLatin1String("simulate"))
+        return beltnav::cli::runSimulate(args);
+    if (command == QLatin1String("evaluate"))
+        return beltnav::cli::runEvaluate(args);
+    if (command == QLatin1String("import"))
+        return beltnav::cli::runImport(args);
+    std::fprintf(stderr, "beltnav-cli: unknown command '%s' (try beltnav-cli --help)\n",
+                 qPrintable(command));
+    return beltnav::cli::kExitUsage;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,21 +90,14 @@ int main(int argc, char** argv) {
         return 0;
     }
     try {
-        if (command == QLatin1String("track"))
-            return beltnav::cli::runTrack(args);
-        if (command == QLatin1String("fit-k"))
-            return beltnav::cli::runFitK(args);
-        if (command == QLatin1String("calibrate"))
-            return beltnav::cli::runCalibrate(args);
-        if (command == QLatin1String("simulate"))
-            return beltnav::cli::runSimulate(args);
-        if (command == QLatin1String("evaluate"))
-            return beltnav::cli::runEvaluate(args);
-        if (command == QLatin1String("import"))
-            return beltnav::cli::runImport(args);
-        std::fprintf(stderr, "beltnav-cli: unknown command '%s' (try beltnav-cli --help)\n",
-                     qPrintable(command));
-        return beltnav::cli::kExitUsage;
+        const int rc = run(command, args);
+        // What went to stdout is the result: a full disk or a closed pipe is a failure too.
+        if (rc == 0 && (std::fflush(stdout) != 0 || std::ferror(stdout))) {
+            std::fprintf(stderr, "beltnav-cli %s: cannot write to standard output (%s)\n",
+                         qPrintable(command), std::strerror(errno));
+            return beltnav::cli::kExitInput;
+        }
+        return rc;
     } catch (const beltnav::cli::CliError& e) {
         std::fprintf(stderr, "beltnav-cli %s: %s\n", qPrintable(command), e.what());
         return e.code;

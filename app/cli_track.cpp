@@ -63,20 +63,16 @@ QJsonObject diagnosticsJson(const TrackRun& run) {
 }
 
 void writeCsv(const TrackRun& run, const QString& path) {
-    QFile f(path);
-    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Text))
-        throw CliError(
-            kExitInput,
-            QStringLiteral("%1: cannot write (%2)").arg(path, f.errorString()).toStdString());
-    QTextStream out(&f);
+    QByteArray bytes;
+    QTextStream out(&bytes);
     out << "index,t_s,period_s,length_m,heading_rad,x_m,y_m,a_max_mps2,a_min_mps2\n";
     out.setRealNumberPrecision(9);
     for (const auto& s : run.steps)
         out << s.event.index << ',' << s.event.t_s << ',' << s.period_s << ',' << s.length_m << ','
             << s.heading_rad << ',' << s.x_m << ',' << s.y_m << ',' << s.event.a_max_mps2 << ','
             << s.event.a_min_mps2 << '\n';
-    if (out.status() != QTextStream::Ok)
-        throw CliError(kExitInput, QStringLiteral("%1: write failed").arg(path).toStdString());
+    out.flush();
+    saveBytes(bytes, path);
 }
 
 }  // namespace

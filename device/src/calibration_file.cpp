@@ -5,8 +5,9 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QSaveFile>
 #include <cmath>
+
+#include "beltnav/device/save_file.h"
 
 namespace beltnav::device {
 
@@ -337,13 +338,7 @@ bool writeCalibrationFile(const QString& path, const CalibrationFile& f, QString
             *error = QStringLiteral("unusable calibration: %1").arg(QString::fromStdString(why));
         return false;
     }
-    QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly) || file.write(toJson(f)) < 0 || !file.commit()) {
-        if (error)
-            *error = QStringLiteral("cannot write %1: %2").arg(path, file.errorString());
-        return false;
-    }
-    return true;
+    return saveFile(path, toJson(f), error);
 }
 
 QByteArray deviceBlob(const CalibrationFile& file) {

@@ -5,6 +5,8 @@
 #include <QJsonDocument>
 #include <QJsonParseError>
 
+#include "beltnav/device/save_file.h"
+
 namespace beltnav::device {
 
 bool readJsonObjectFile(const QString& path, QJsonObject& object, QString* error) {
@@ -26,14 +28,7 @@ bool readJsonObjectFile(const QString& path, QJsonObject& object, QString* error
 }
 
 bool writeJsonObjectFile(const QString& path, const QJsonObject& object, QString* error) {
-    QFile file(path);
-    if (!file.open(QIODevice::WriteOnly | QIODevice::Truncate)) {
-        if (error)
-            *error = file.errorString();
-        return false;
-    }
-    file.write(QJsonDocument(object).toJson(QJsonDocument::Indented));
-    return true;
+    return saveFile(path, QJsonDocument(object).toJson(QJsonDocument::Indented), error);
 }
 
 }  // namespace beltnav::device

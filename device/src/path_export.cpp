@@ -1,21 +1,15 @@
 // Path CSV and session report HTML.
 #include "beltnav/device/path_export.h"
 
-#include <QSaveFile>
 #include <cmath>
+
+#include "beltnav/device/save_file.h"
 
 namespace beltnav::device {
 
 namespace {
 bool writeText(const QString& path, const QString& text, QString* error) {
-    QSaveFile f(path);
-    if (!f.open(QIODevice::WriteOnly | QIODevice::Text) || f.write(text.toUtf8()) < 0 ||
-        !f.commit()) {
-        if (error)
-            *error = f.errorString();
-        return false;
-    }
-    return true;
+    return saveFile(path, text.toUtf8(), error);
 }
 QString num(double v, int precision = 9) {
     return QString::number(v, 'g', precision);

@@ -4,8 +4,9 @@
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
-#include <QSaveFile>
 #include <cmath>
+
+#include "beltnav/device/save_file.h"
 
 namespace beltnav::device {
 
@@ -107,13 +108,7 @@ bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path, QStr
                      {"version", 1},
                      {"profiles", arr},
                      {"current", list.current}};
-    QSaveFile f(path);
-    if (!f.open(QIODevice::WriteOnly) || f.write(QJsonDocument(root).toJson()) < 0 || !f.commit()) {
-        if (error)
-            *error = f.errorString();
-        return false;
-    }
-    return true;
+    return saveFile(path, QJsonDocument(root).toJson(), error);
 }
 
 std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error) {

@@ -86,6 +86,7 @@ class TestCli : public QObject {
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
     void badInputsFailClearly();
+    void outputsGoWhereTheyAreSent();
 
   private:
     QTemporaryDir dir_;
@@ -614,6 +615,43 @@ void TestCli::badInputsFailClearly() {
     QVERIFY2(r.err.contains(message.toUtf8()), r.err.constData());
     QVERIFY2(r.err.startsWith("beltnav-cli"), r.err.constData());
     QVERIFY(r.out.isEmpty());
+}
+
+// Results written to a full stdout fail the command, and a special file named as an output
+// (a FIFO here, like /dev/null or /dev/stdout) is written into, not replaced by a plain file.
+void TestCli::outputsGoWhereTheyAreSent() {
+    const QString walk = path("outputs.bnrec");
+    const Run sim =
+        cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"), walk,
+             QStringLiteral("--truth"), path("outputs.truth.json")});
+    QCOMPARE(sim.code, 0);
+
+    QProcess p;
+    p.setStandardOutputFile(QStringLiteral("/dev/full"));
+    p.start(QStringLiteral(BELTNAV_CLI), {QStringLiteral("track"), walk});
+    QVERIFY(p.waitForFinished(60000));
+    const QByteArray err = p.readAllStandardError();
+    QCOMPARE(p.exitCode(), 1);
+    QVERIFY2(err.contains("cannot write to standard output (No space left on device)"),
+             err.constData());
+
+    const QString fifo = path("result.pipe");
+    const QByteArray native = QFile::encodeName(fifo);
+    QCOMPARE(::mkfifo(native.constData(), 0600), 0);
+    const int reader = ::open(native.constData(), O_RDONLY | O_NONBLOCK);
+    QVERIFY(reader >= 0);
+    const Run r = cli({QStringLiteral("track"), walk, QStringLiteral("--json"), fifo});
+    QCOMPARE(r.code, 0);
+    QByteArray got;
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(reader, buffer, sizeof buffer)) > 0;)
+        got.append(buffer, n);
+    ::close(reader);
+    struct stat st {};
+    QCOMPARE(::stat(native.constData(), &st), 0);
+    QVERIFY2(S_ISFIFO(st.st_mode), "the FIFO was replaced by a file");
+    QCOMPARE(json(got).value(QStringLiteral("steps")).toArray().size(),
+             jsonFile(path("outputs.truth.json")).value(QStringLiteral("steps")).toArray().size());
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -1,6 +1,7 @@
 // Tests of the simulator scenarios end to end: still poses against the true calibration, rate
 // table segments, mounts, JSON round trips, and core::StepDetector on a simulated walk.
 #include <Eigen/Geometry>
+#include <QDir>
 #include <QJsonDocument>
 #include <QTemporaryDir>
 #include <QTest>
@@ -313,6 +314,14 @@ class TestScenario : public QObject {
         QCOMPARE(back.trajectory[57].position_m, t.trajectory[57].position_m);
         QCOMPARE(back.distance_m, t.distance_m);
         QCOMPARE(back.calibration.gyro.A(), t.calibration.gyro.A());
+        // Overwriting goes through a temporary beside it; a failed write says why and leaves
+        // the directory as it was.
+        QVERIFY(saveTruth(t, path, &error));
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files),
+                 QStringList{QStringLiteral("truth.json")});
+        error.clear();
+        QVERIFY(!saveTruth(t, dir.filePath("missing/truth.json"), &error));
+        QVERIFY(!error.isEmpty());
         // The trajectory closes on the rectangle's start.
         QVERIFY((t.trajectory.back().position_m - t.trajectory.front().position_m).norm() < 1e-6);
     }

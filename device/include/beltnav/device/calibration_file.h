@@ -48,8 +48,8 @@ QByteArray toJson(const CalibrationFile& file, bool compact = false);
 /// version newer than this build reads.
 std::optional<CalibrationFile> parseCalibrationFile(const QByteArray& json, QString* error);
 std::optional<CalibrationFile> readCalibrationFile(const QString& path, QString* error);
-/// Atomic write (QSaveFile). False with a message when the file cannot be written or the
-/// calibration is unusable.
+/// Atomic write (saveFile(): the old file survives a failure, a device node stays one). False with
+/// a message when the file cannot be written or the calibration is unusable.
 bool writeCalibrationFile(const QString& path, const CalibrationFile& file, QString* error);
 /// The blob stored on the module: compact JSON without the quality figures (fits
 /// kMaxCalibrationBytes).

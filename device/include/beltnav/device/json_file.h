@@ -10,7 +10,9 @@ namespace beltnav::device {
 /// Reads `path` as one JSON object; false with `error` set (when given) if the file cannot be
 /// opened or is not a JSON object.
 bool readJsonObjectFile(const QString& path, QJsonObject& object, QString* error = nullptr);
-/// Writes `object` to `path` (indented); false with `error` set when the file cannot be opened.
+/// Writes `object` to `path` (indented) through a temporary file renamed over it, so a failed
+/// write leaves an existing file as it was; false with `error` set when the file cannot be
+/// written.
 bool writeJsonObjectFile(const QString& path, const QJsonObject& object, QString* error = nullptr);
 
 }  // namespace beltnav::device

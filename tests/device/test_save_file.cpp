@@ -1,0 +1,69 @@
+// saveFile(): whole-file output that keeps the old file on failure and never replaces a
+// special file (a FIFO here; /dev/null is one too) with a plain one.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include "beltnav/device/save_file.h"
+
+using namespace beltnav::device;
+
+class TestSaveFile : public QObject {
+    Q_OBJECT
+
+  private slots:
+    void writesAndReplacesWholeFiles() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("out.json"));
+        QString error;
+        QVERIFY2(saveFile(path, "first\n", &error), qPrintable(error));
+        QVERIFY2(saveFile(path, "second, longer\n", &error), qPrintable(error));
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readAll(), QByteArray("second, longer\n"));
+        // No temporary is left beside it.
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::System),
+                 QStringList{QStringLiteral("out.json")});
+    }
+
+    void refusesWhatCannotBeWritten() {
+        QTemporaryDir dir;
+        QString error;
+        QVERIFY(!saveFile(dir.filePath(QStringLiteral("missing/out.json")), "x", &error));
+        QVERIFY2(error.startsWith(QStringLiteral("cannot write ")), qPrintable(error));
+        QVERIFY(!saveFile(dir.path(), "x", &error));
+        QVERIFY2(error.contains(QStringLiteral("is a directory")), qPrintable(error));
+        QVERIFY(!saveFile(QString(), "x", &error));
+        QVERIFY2(error.contains(QStringLiteral("no file name")), qPrintable(error));
+    }
+
+    // A FIFO given as the output (as /dev/null or /dev/stdout would be) is written into, and
+    // is still a FIFO afterwards: renaming a temporary over it would have made it a file.
+    void writesIntoASpecialFileInPlace() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("pipe"));
+        const QByteArray native = QFile::encodeName(path);
+        QCOMPARE(::mkfifo(native.constData(), 0600), 0);
+        const int reader = ::open(native.constData(), O_RDONLY | O_NONBLOCK);
+        QVERIFY(reader >= 0);
+        QString error;
+        const QByteArray bytes("{\"steps\": 21}\n");
+        QVERIFY2(saveFile(path, bytes, &error), qPrintable(error));
+        struct stat st {};
+        QCOMPARE(::stat(native.constData(), &st), 0);
+        QVERIFY(S_ISFIFO(st.st_mode));
+        char got[64] = {};
+        QCOMPARE(::read(reader, got, sizeof got), static_cast<ssize_t>(bytes.size()));
+        QCOMPARE(QByteArray(got), bytes);
+        ::close(reader);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestSaveFile)
+#include "test_save_file.moc"
