@@ -362,6 +362,36 @@ class TestWelcome : public QObject {
         QVERIFY(finished.count() == 1 || finished.wait(60000));
         QVERIFY(page->processor()->pipeline().steps().size() > 5);
     }
+
+    // The application quits (the window is closed, --quit-after) while a CSV imports. A
+    // quitting application's event loops serve nothing, so the import must not wait for a
+    // queued "done": it is cancelled, joined, and starts no replay. It used to spin for ever.
+    void quittingDuringAnImportCancelsIt() {
+        QTemporaryDir dir;
+        const QString csv = dir.filePath(QStringLiteral("long.csv"));
+        QVERIFY(test::writeLongImuCsv(csv, 720'000));
+        app::Workstation ws(onVirtualModule());
+        ws.show();
+        auto* page = ws.walkPage();
+        for (const int delay_ms : {60'000, 0}) {  // before the dialog shows, and while it does
+            page->setImportDialogDelay(delay_ms);
+            QTimer quit;
+            quit.setSingleShot(true);
+            QObject::connect(&quit, &QTimer::timeout, [] { QCoreApplication::exit(0); });
+            quit.start(20);
+            QElapsedTimer clock;
+            clock.start();
+            QString error;
+            const bool started = page->startReplay(csv, 1.0, &error);
+            qInfo("returned after %lld ms: \"%s\"", clock.elapsed(), qPrintable(error));
+            QVERIFY(!started);
+            QVERIFY2(error.contains(QStringLiteral("cancelled")), qPrintable(error));
+            QVERIFY(!page->processor()->replaying());
+            // exec() clears the quit again when it starts and when it ends.
+            QTimer::singleShot(0, [] { QCoreApplication::exit(0); });
+            QCoreApplication::exec();
+        }
+    }
 };
 
 QTEST_MAIN(TestWelcome)

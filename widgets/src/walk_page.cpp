@@ -433,7 +433,7 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
         QString error;
     };
     Result result;
-    bool done = false;
+    std::atomic<bool> done{false};  // set by the worker itself: see `wait` below
     std::atomic<bool> cancel{false};
     std::atomic<int> percent{0};
     QEventLoop loop;
@@ -469,30 +469,34 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
         };
         result.ok = device::importCsvAsRecording(csv_path, recording_path, settings, &result.report,
                                                  &result.error, nullptr, progress);
-        // Runs on this (the GUI) thread, inside a loop or between them: `done` tells.
-        QMetaObject::invokeMethod(
-            &loop,
-            [&loop, &done] {
-                done = true;
-                loop.quit();
-            },
-            Qt::QueuedConnection);
+        done = true;
+        QMetaObject::invokeMethod(&loop, &QEventLoop::quit, Qt::QueuedConnection);
     });
+    // Serves events until the worker is done, the dialog is due or Cancel is pressed. While
+    // the application quits, exec() returns -1 at once and serves nothing, so the queued
+    // quit above would never run: the import is cancelled then and simply joined.
+    bool quitting = false;
+    auto wait = [&](QEventLoop::ProcessEventsFlags flags) {
+        if (!quitting && loop.exec(flags) == -1) {
+            quitting = true;
+            cancel = true;
+        }
+    };
     QTimer show_busy;
     show_busy.setSingleShot(true);
     connect(&show_busy, &QTimer::timeout, &loop, &QEventLoop::quit);
     show_busy.start(import_dialog_delay_ms_);
     if (!done)
-        loop.exec(QEventLoop::ExcludeUserInputEvents);
+        wait(QEventLoop::ExcludeUserInputEvents);
     show_busy.stop();
     if (!done && !cancel) {
         busy.setValue(std::min(percent.load(), 99));
         busy.show();
-        loop.exec();
+        wait(QEventLoop::AllEvents);
     }
     busy.hide();
-    while (!done)
-        loop.exec(QEventLoop::ExcludeUserInputEvents);
+    while (!done && !quitting)
+        wait(QEventLoop::ExcludeUserInputEvents);
     worker.join();
     const bool was_cancelled = cancel && !result.ok;
     if (cancelled)
