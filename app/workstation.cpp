@@ -153,6 +153,9 @@ Workstation::Workstation(const Options& options, QObject* parent)
 }
 
 Workstation::~Workstation() {
+    // The window goes first: its walk page detaches a running recording from the link (and
+    // the members would destroy the link before it).
+    window_.reset();
     link_->setTransport(nullptr);
 }
 

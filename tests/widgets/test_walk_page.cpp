@@ -5,7 +5,9 @@
 #include <qcustomplot.h>
 
 #include <QApplication>
+#include <QCheckBox>
 #include <QFile>
+#include <QFileInfo>
 #include <QImage>
 #include <QPushButton>
 #include <QSignalSpy>
@@ -14,9 +16,11 @@
 #include <QTest>
 #include <QTimer>
 #include <QToolButton>
+#include <memory>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/recording.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
@@ -216,6 +220,43 @@ class TestWalkPage : public QObject {
         QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_demo.png"));
         page->stopWalk();
         QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+    }
+
+    // Two walks recorded within one second keep two files, and closing the window while
+    // the second records keeps every sample it had written (it used to detach the recorder
+    // from a link already destroyed: a use-after-free under ASan).
+    void closingWhileRecordingKeepsTheWalk() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        auto ws = std::make_unique<app::Workstation>(options);
+        ws->show();
+        auto* page = ws->window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        auto* start = page->findChild<QPushButton*>(QStringLiteral("startWalk"));
+        QTRY_VERIFY_WITH_TIMEOUT(start->isEnabled() && ws->link()->sampleCount() > 0, 5000);
+        QTest::mouseClick(start, Qt::LeftButton);
+        const QString first = page->session()->recordingPath();
+        QVERIFY(page->session()->recording());
+        page->stopWalk();
+        QTest::mouseClick(start, Qt::LeftButton);
+        const QString second = page->session()->recordingPath();
+        QVERIFY(page->session()->recording());
+        QVERIFY2(second != first, qPrintable(second));
+        QVERIFY(QFileInfo::exists(first));
+        const std::size_t from = ws->link()->sampleCount();
+        QTRY_VERIFY_WITH_TIMEOUT(ws->link()->sampleCount() > from + 50, 5000);
+        const std::size_t received = ws->link()->sampleCount() - from;
+        ws.reset();
+
+        device::RecordingReader reader;
+        QString error;
+        QVERIFY2(reader.open(second, &error), qPrintable(error));
+        const auto samples = device::sampleFrames(reader.readAll());
+        QVERIFY2(samples.size() >= received, qPrintable(QString::number(samples.size())));
+        QVERIFY(!reader.diagnostics().truncated());
+        QCOMPARE(reader.diagnostics().corrupt_bytes, 0u);
     }
 
   private:

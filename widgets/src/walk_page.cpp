@@ -378,10 +378,14 @@ void WalkPage::startWalk() {
         const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
                             QStringLiteral("/recordings");
         QDir().mkpath(dir);
-        const QString path =
+        // Named by the local start time; a walk started within the same second (or in the
+        // hour that repeats when the clocks go back) gets a suffix rather than the old file.
+        const QString stem =
             dir + QStringLiteral("/walk-") +
-            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss")) +
-            QStringLiteral(".bnrec");
+            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
+        QString path = stem + QStringLiteral(".bnrec");
+        for (int n = 2; QFileInfo::exists(path); ++n)
+            path = stem + QStringLiteral("-%1.bnrec").arg(n);
         QString error;
         if (!startRecording(path, &error))
             QMessageBox::warning(this, tr("Record"), error);
