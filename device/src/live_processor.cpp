@@ -36,7 +36,10 @@ void LiveProcessor::setSettings(const LiveProcessorSettings& settings) {
 }
 
 void LiveProcessor::setCalibration(const core::Calibration& calibration) {
-    calibration_ = calibration;
+    if (live_calibration_)
+        live_calibration_ = calibration;  // the replay keeps its own until it ends
+    else
+        calibration_ = calibration;
 }
 
 void LiveProcessor::setStart(double x0_m, double y0_m, double heading_rad) {
@@ -177,8 +180,10 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
     if (!stored.isEmpty()) {
         QString ignored;
         if (auto file = parseCalibrationFile(QJsonDocument(stored).toJson(), &ignored);
-            file && file->calibration.validate().empty())
+            file && file->calibration.validate().empty()) {
+            live_calibration_ = calibration_;
             calibration_ = file->calibration;
+        }
     }
 
     live_link_before_replay_ = link_;
@@ -216,6 +221,11 @@ void LiveProcessor::endReplay() {
     // The transport may be inside its own signal (finished); delete it later.
     replay_.release()->deleteLater();
     replay_link_.release()->deleteLater();
+    if (live_calibration_) {
+        calibration_ = *live_calibration_;
+        live_calibration_.reset();
+    }
+    reset();
 }
 
 }  // namespace beltnav::device

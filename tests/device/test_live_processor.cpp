@@ -9,6 +9,7 @@
 #include "beltnav/core/metrics.h"
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/recording_import.h"
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/walk_session.h"
@@ -190,6 +191,48 @@ class TestLiveProcessor : public QObject {
         }
         QVERIFY(!p.startReplay(dir.filePath("missing.bnrec"), 0.0, &error));
         QVERIFY(!error.isEmpty());
+    }
+
+    // An imported CSV carries its own (identity) calibration in the header. It applies to
+    // the replay only: a calibration set meanwhile waits, and stopping the replay goes back
+    // to the live calibration with a fresh pipeline.
+    void replayKeepsItsCalibrationToItself() {
+        QTemporaryDir dir;
+        const QString csv = dir.filePath("walk.csv");
+        const QString recording = dir.filePath("walk.bnrec");
+        QVERIFY(test::writeLongImuCsv(csv, 500));
+        QString error;
+        QVERIFY2(importCsvAsRecording(csv, recording, {}, nullptr, &error), qPrintable(error));
+
+        core::RawSample raw;
+        raw.accel_lsb[0] = 240;
+        raw.gyro_lsb[2] = 1000;
+        raw.temperature_lsb = -13200;
+        auto applied = [&](const core::Calibration& c) {
+            const core::ImuSample u = c.apply(raw);
+            return std::pair(u.accel_mps2, u.gyro_radps);
+        };
+        const Scenario scenario = rectangleWalkScenario(10.0, 4.0, 1);
+        const core::Calibration live =
+            toCoreCalibration(ScenarioSimulator(scenario).truth().calibration);
+        core::Calibration newer = live;
+        newer.scales.gyro_lsb_per_dps *= 1.01;
+        QVERIFY(applied(newer) != applied(live));
+
+        LiveProcessor p;
+        p.setCalibration(live);
+        QSignalSpy finished(&p, &LiveProcessor::replayFinished);
+        QVERIFY2(p.startReplay(recording, 0.0, &error), qPrintable(error));
+        const auto during = applied(p.calibration());
+        QVERIFY(during != applied(live));  // the header's, not the live one
+        QVERIFY(finished.wait(20000));
+        QVERIFY(p.diagnostics().samples > 0);
+        p.setCalibration(newer);  // e.g. a calibration file imported while looking at it
+        QVERIFY(applied(p.calibration()) == during);
+        p.stopReplay();
+        QVERIFY(applied(p.calibration()) == applied(newer));
+        QCOMPARE(p.diagnostics().samples, std::uint64_t{0});
+        QVERIFY(p.pipeline().steps().empty());
     }
 
     void sessionCountsDownTheStand() {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "beltnav/core/calibration.h"
@@ -116,8 +117,10 @@ class LiveProcessor : public QObject {
     /// New settings; resets.
     void setSettings(const LiveProcessorSettings& settings);
     const LiveProcessorSettings& settings() const { return settings_; }
-    /// The calibration applied to every raw sample from now on.
+    /// The calibration for the live link, applied to every raw sample from now on; during a
+    /// replay that brought its own, from the replay's end on.
     void setCalibration(const core::Calibration& calibration);
+    /// The calibration in effect (a replay's own while it runs).
     const core::Calibration& calibration() const { return calibration_; }
     /// Start point and initial heading in the nav frame (the floor plan's alignment);
     /// takes effect at the next reset().
@@ -137,7 +140,9 @@ class LiveProcessor : public QObject {
     /// Replays a recording through the same chain at `speed` (1, 4, ..., 0 = as fast as the
     /// event loop goes), detached from the live link meanwhile. Uses the calibration stored in
     /// the recording's header when it has one, else the one in effect. False with a message
-    /// when the file cannot be read.
+    /// when the file cannot be read. Stopping it (or attach()) goes back to the live link with
+    /// the live calibration and a fresh pipeline: the replay's walk does not go on with live
+    /// samples.
     bool startReplay(const QString& path, double speed, QString* error = nullptr);
     void setReplaySpeed(double speed);
     void stopReplay();
@@ -165,6 +170,8 @@ class LiveProcessor : public QObject {
 
     LiveProcessorSettings settings_;
     core::Calibration calibration_;
+    /// The live calibration, kept while a replay applies its own.
+    std::optional<core::Calibration> live_calibration_;
     std::unique_ptr<core::Pipeline> pipeline_;
     RingBuffer<LiveSample> samples_;
     RingBuffer<LiveStep> steps_;
