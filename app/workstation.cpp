@@ -252,11 +252,15 @@ void Workstation::populateExampleMenu() {
     }
 }
 
-void Workstation::loadExamplePlan() {
+widgets::PlanAlignment Workstation::examplePlan() const {
     QString plan = device::findExample(example_dirs_, QLatin1String(kExamplePlan));
     if (plan.isEmpty())
         plan = QStringLiteral(":/beltnav/examples/") + QLatin1String(kExamplePlan);
-    walk_page_->floorPlan()->setAlignment(examplePlanAlignment(plan));
+    return examplePlanAlignment(plan);
+}
+
+void Workstation::loadExamplePlan() {
+    walk_page_->floorPlan()->setAlignment(examplePlan());
 }
 
 bool Workstation::openExample(const QString& path, QString* error) {
@@ -274,16 +278,19 @@ bool Workstation::openExample(const QString& path, QString* error) {
         }
         return walk_page_->floorPlan()->loadPlan(path, error);
     }
+    // What the example borrows for its replay only: the operator's own come back when it
+    // stops, and nothing of it is saved.
+    widgets::WalkPage::ReplayOverrides borrowed;
     // The simulated walks start at the plan's corridor; the plan goes under them.
     if (info.fileName().startsWith(QLatin1String("walk-")))
-        loadExamplePlan();
+        borrowed.plan = examplePlan();
     // Without a calibration of its own the operator would see a raw unit's drift: the
     // examples were simulated on one unit, whose true calibration is bundled beside them.
     if (calibration_ == core::Calibration{}) {
         const QString cal = device::findExample(example_dirs_, QLatin1String(kExampleCalibration));
         QString ignored;
         if (auto file = cal.isEmpty() ? std::nullopt : device::readCalibrationFile(cal, &ignored))
-            walk_page_->processor()->setCalibration(file->calibration);
+            borrowed.calibration = file->calibration;
     }
     // Likewise the step length: with the population default K the simulated walker's path is
     // some 8 % long. A walker of one's own (fitted or edited) is kept.
@@ -295,9 +302,9 @@ bool Workstation::openExample(const QString& path, QString* error) {
         QString ignored;
         if (!w.isEmpty() && device::readJsonObjectFile(w, o, &ignored) &&
             device::fromJson(o, profile, &ignored))
-            walk_page_->setProfile(profile);
+            borrowed.walker = profile;
     }
-    return walk_page_->startReplay(path, walk_page_->replayBar()->speed(), error);
+    return walk_page_->startReplay(path, walk_page_->replayBar()->speed(), error, borrowed);
 }
 
 void Workstation::openUserGuide() {

@@ -10,6 +10,7 @@
 #include "beltnav/core/calibration.h"
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/widgets/calibration_wizard.h"
+#include "beltnav/widgets/floor_plan_view.h"
 
 namespace beltnav::widgets {
 class MainWindow;
@@ -94,6 +95,7 @@ class Workstation : public QObject {
     void exportCalibration();
     void populateExampleMenu();
     void loadExamplePlan();
+    widgets::PlanAlignment examplePlan() const;
 
     Options options_;
     std::unique_ptr<widgets::MainWindow> window_;

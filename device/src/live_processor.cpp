@@ -160,7 +160,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
     return d;
 }
 
-bool LiveProcessor::startReplay(const QString& path, double speed, QString* error) {
+bool LiveProcessor::startReplay(const QString& path, double speed, QString* error,
+                                const std::optional<core::Calibration>& fallback) {
     if (replay_)
         endReplay();
     ReplaySettings rs;
@@ -176,14 +177,17 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
                                                    : replay->lastError();
         return false;
     }
+    std::optional<core::Calibration> own = fallback;
     const QJsonObject stored = replay->header().calibration;
     if (!stored.isEmpty()) {
         QString ignored;
         if (auto file = parseCalibrationFile(QJsonDocument(stored).toJson(), &ignored);
-            file && file->calibration.validate().empty()) {
-            live_calibration_ = calibration_;
-            calibration_ = file->calibration;
-        }
+            file && file->calibration.validate().empty())
+            own = file->calibration;
+    }
+    if (own) {
+        live_calibration_ = calibration_;
+        calibration_ = *own;
     }
 
     live_link_before_replay_ = link_;

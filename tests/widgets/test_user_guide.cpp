@@ -118,6 +118,7 @@ class TestUserGuide : public QObject {
     void shot(QWidget* w, const QString& name);
     std::unique_ptr<app::Workstation> ws_;
     QSet<QString> made_;
+    QString plan_before_replay_;  ///< the operator's plan before the example borrowed one
 };
 
 void TestUserGuide::initTestCase() {
@@ -255,6 +256,13 @@ void TestUserGuide::replayAnExample() {
             example = a;
     QVERIFY2(example, "File > Open Example has no walk-rectangle.bnrec");
     QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+    // The operator works without a plan (No plan); the example brings its own.
+    page->floorPlan()->setAlignment(widgets::PlanAlignment{});
+    plan_before_replay_ = page->floorPlan()->alignment().image_path;
+    const QByteArray saved_plan =
+        QSettings().value(QStringLiteral("walk/planAlignment")).toByteArray();
+    QVERIFY(!saved_plan.isEmpty());
+    const QString walker_before = page->profile().name;
     example->trigger();
     QVERIFY(page->processor()->replaying());
     QVERIFY(finished.wait(60000));
@@ -268,9 +276,9 @@ void TestUserGuide::replayAnExample() {
           page->truth()->distance_m);
     QVERIFY(steps.size() + 2 >= page->truth()->steps.size());
     QVERIFY(rms < 0.03 * page->truth()->distance_m);
-    // The unfitted default walker gave way to the example walker (K fitted on the example line
-    // walk only), so the rectangle's length comes out right too.
-    QCOMPARE(page->profile().name, QStringLiteral("Example walker (simulated)"));
+    // The replay ran with the example walker (K fitted on the example line walk only), so the
+    // rectangle's length comes out right too; the operator's unfitted walker stays theirs.
+    QCOMPARE(page->profile().name, walker_before);
     double walked_m = 0.0;
     for (const auto& st : steps)
         walked_m += st.length_m;
@@ -278,6 +286,9 @@ void TestUserGuide::replayAnExample() {
     QVERIFY(std::abs(walked_m - page->truth()->distance_m) < 0.02 * page->truth()->distance_m);
     page->floorPlan()->fitAll();
     shot(ws_->window(), QStringLiteral("replay"));
+    // The example's plan was borrowed: not saved, and given back when the replay stops.
+    QVERIFY(!page->floorPlan()->alignment().image_path.isEmpty());
+    QCOMPARE(QSettings().value(QStringLiteral("walk/planAlignment")).toByteArray(), saved_plan);
 }
 
 void TestUserGuide::exportTheWalk() {
@@ -303,6 +314,12 @@ void TestUserGuide::exportTheWalk() {
             box = g;
     QVERIFY(box);
     shot(box, QStringLiteral("export-buttons"));
+
+    // Stopping the replay gives the operator's plan back, and the live link's signals.
+    click(page, "replayStop");
+    QVERIFY(!page->processor()->replaying());
+    QCOMPARE(page->floorPlan()->alignment().image_path, plan_before_replay_);
+    QVERIFY(!page->truth().has_value());
 }
 
 void TestUserGuide::guideShowsOnlyWhatTheRunMade() {

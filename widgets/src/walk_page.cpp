@@ -140,16 +140,16 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
     connect(floor_plan_, &FloorPlanView::startChanged, this,
             [this](QPointF, double) { applyStart(); });
     connect(floor_plan_, &FloorPlanView::alignmentChanged, this, [this] {
-        QSettings().setValue(QLatin1String(kPlanKey),
-                             QJsonDocument(toJson(floor_plan_->alignment())).toJson());
+        if (!live_plan_)  // a replay's plan is not the operator's
+            QSettings().setValue(QLatin1String(kPlanKey),
+                                 QJsonDocument(toJson(floor_plan_->alignment())).toJson());
     });
     connect(floor_plan_, &FloorPlanView::scalePointsPicked, this, &WalkPage::pickScale);
 
     replay_bar_->setSpeed(QSettings().value(QLatin1String(kSpeedKey), 4.0).toDouble());
     connect(replay_bar_, &ReplayBar::openRequested, this, &WalkPage::openRecordingDialog);
     connect(replay_bar_, &ReplayBar::stopRequested, this, [this] {
-        processor_->stopReplay();
-        replay_bar_->setReplaying(false);
+        stopReplay();
         emit activity(tr("Replay stopped; back to the live link"));
     });
     connect(replay_bar_, &ReplayBar::speedChanged, this, [this](double speed) {
@@ -364,14 +364,28 @@ void WalkPage::setCalibration(const core::Calibration& calibration) {
 void WalkPage::setTransport(device::Transport* transport) {
     virtual_ = qobject_cast<device::VirtualTransport*>(transport);
     demo_box_->setEnabled(virtual_ != nullptr);
-    source_ = transport ? transport->description() : QString();
+    live_source_ = transport ? transport->description() : QString();
+    if (!processor_->replaying())
+        source_ = live_source_;
+}
+
+void WalkPage::stopReplay() {
+    processor_->stopReplay();
+    replay_bar_->setReplaying(false);
+    processor_->setStepLength(profile_.effectiveStepLength());
+    setTruth(std::nullopt);
+    source_ = live_source_;
+    if (live_plan_) {
+        const PlanAlignment plan = *live_plan_;
+        live_plan_.reset();
+        floor_plan_->setAlignment(plan);
+    }
+    applyStart();
 }
 
 void WalkPage::startWalk() {
-    if (processor_->replaying()) {
-        processor_->stopReplay();
-        replay_bar_->setReplaying(false);
-    }
+    if (processor_->replaying())
+        stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
     if (record_check_->isChecked()) {
@@ -517,7 +531,8 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
     return true;
 }
 
-bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
+bool WalkPage::startReplay(const QString& path, double speed, QString* error,
+                           const ReplayOverrides& overrides) {
     // A CSV walk of another IMU is imported first (device/recording_import.h) into the cache,
     // then replayed like a recording; its sidecars stay the CSV's.
     replay_cancelled_ = false;
@@ -554,12 +569,20 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
                               .arg(QFileInfo(path).fileName())
                               .arg(report.clipped_accel + report.clipped_gyro));
     }
-    const QString plan = sidecar(path, QStringLiteral(".plan.json"));
-    if (QFileInfo::exists(plan)) {
-        QFile f(plan);
-        if (f.open(QIODevice::ReadOnly))
-            floor_plan_->setAlignment(
-                planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object()));
+    // The walk being recorded live ends here, its file closed, rather than going on
+    // recording the live link behind the replay.
+    if (!processor_->replaying() && session_->state() != device::WalkState::kIdle &&
+        session_->state() != device::WalkState::kStopped)
+        stopWalk();
+    std::optional<PlanAlignment> plan = overrides.plan;
+    if (QFile f(sidecar(path, QStringLiteral(".plan.json")));
+        !plan && f.exists() && f.open(QIODevice::ReadOnly))
+        plan = planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object());
+    const std::optional<PlanAlignment> plan_before = live_plan_;
+    if (plan) {
+        if (!live_plan_)
+            live_plan_ = floor_plan_->alignment();
+        floor_plan_->setAlignment(*plan);
     }
     device::Truth truth;
     const QString truth_path = sidecar(path, QStringLiteral(".truth.json"));
@@ -568,14 +591,28 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error) {
     else
         setTruth(std::nullopt);
     applyStart();
-    processor_->setStepLength(profile_.effectiveStepLength());
+    processor_->setStepLength(overrides.walker ? overrides.walker->effectiveStepLength()
+                                               : profile_.effectiveStepLength());
     replay_bar_->setSpeed(speed);
-    if (!processor_->startReplay(recording, speed, error))
+    if (!processor_->startReplay(recording, speed, error, overrides.calibration)) {
+        if (live_plan_ && !plan_before) {
+            const PlanAlignment live = *live_plan_;
+            live_plan_.reset();
+            floor_plan_->setAlignment(live);
+            applyStart();
+        }
+        processor_->setStepLength(profile_.effectiveStepLength());
         return false;
+    }
     session_->start();
     replay_bar_->setReplaying(true, QFileInfo(path).fileName());
     source_ = QFileInfo(path).fileName();
-    emit activity(tr("Replaying %1").arg(QFileInfo(path).fileName()));
+    if (overrides.walker)
+        emit activity(tr("Replaying %1 with %2 (K %3; yours is kept)")
+                          .arg(QFileInfo(path).fileName(), overrides.walker->name)
+                          .arg(overrides.walker->step_length.k, 0, 'f', 3));
+    else
+        emit activity(tr("Replaying %1").arg(QFileInfo(path).fileName()));
     return true;
 }
 

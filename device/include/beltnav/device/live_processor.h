@@ -139,11 +139,13 @@ class LiveProcessor : public QObject {
 
     /// Replays a recording through the same chain at `speed` (1, 4, ..., 0 = as fast as the
     /// event loop goes), detached from the live link meanwhile. Uses the calibration stored in
-    /// the recording's header when it has one, else the one in effect. False with a message
+    /// the recording's header when it has one, else `fallback` when given (e.g. the bundled
+    /// examples' unit), else the one in effect. False with a message
     /// when the file cannot be read. Stopping it (or attach()) goes back to the live link with
     /// the live calibration and a fresh pipeline: the replay's walk does not go on with live
     /// samples.
-    bool startReplay(const QString& path, double speed, QString* error = nullptr);
+    bool startReplay(const QString& path, double speed, QString* error = nullptr,
+                     const std::optional<core::Calibration>& fallback = std::nullopt);
     void setReplaySpeed(double speed);
     void stopReplay();
     bool replaying() const { return replay_ != nullptr; }

@@ -13,6 +13,7 @@
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/truth.h"
 #include "beltnav/device/walker_profile.h"
+#include "beltnav/widgets/floor_plan_view.h"
 
 class QCheckBox;
 class QComboBox;
@@ -60,12 +61,23 @@ class WalkPage : public QWidget {
     /// Records the link to `path` while walking (plan alignment saved beside it).
     bool startRecording(const QString& path, QString* error = nullptr);
     void stopRecording();
+    /// What a replay borrows for itself: a bundled example's unit calibration, walker and
+    /// plan. The operator's own come back when the replay stops, and none of it is saved.
+    struct ReplayOverrides {
+        std::optional<core::Calibration> calibration;  ///< for a recording that stores none
+        std::optional<device::WalkerProfile> walker;   ///< step length during the replay
+        std::optional<PlanAlignment> plan;             ///< plan under it (else NAME.plan.json)
+    };
     /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
-    /// true-path overlay, a NAME.plan.json the plan alignment. A .csv walk of another IMU is
-    /// imported into the cache first (device::importCsvAsRecording; a long import shows a
-    /// progress dialog that can cancel it). False with a message, and nothing changed, when
-    /// the file cannot be read or its import is cancelled.
-    bool startReplay(const QString& path, double speed, QString* error = nullptr);
+    /// true-path overlay, a NAME.plan.json the plan alignment for the replay. A .csv walk of
+    /// another IMU is imported into the cache first (device::importCsvAsRecording; a long
+    /// import shows a progress dialog that can cancel it). False with a message, and nothing
+    /// changed, when the import fails or is cancelled; past the import, a live walk is
+    /// stopped (its recording closed) before the replay starts or its file is refused.
+    bool startReplay(const QString& path, double speed, QString* error = nullptr,
+                     const ReplayOverrides& overrides = {});
+    /// Ends a replay: back to the live link, the operator's plan, walker and calibration.
+    void stopReplay();
     /// Runs a walking scenario on the virtual module (after a fresh walk start).
     bool runDemo(QString* error = nullptr);
 
@@ -129,6 +141,8 @@ class WalkPage : public QWidget {
     device::WalkerProfile profile_;
     std::vector<core::KnownDistanceWalk> known_walks_;
     QString source_;
+    QString live_source_;                     ///< the link's transport, for reports of live walks
+    std::optional<PlanAlignment> live_plan_;  ///< the operator's plan while a replay borrows one
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
     int import_dialog_delay_ms_ = 400;
 };
