@@ -15,9 +15,11 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -471,14 +473,45 @@ int replayScale(const QString& path, const QString& truth_path, double every_s) 
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "Usage: beltnav-accuracy [OUT.md]                regenerate the accuracy tables\n"
+    "       beltnav-accuracy --steps line|rectangle [SEED]   per-step lengths\n"
+    "       beltnav-accuracy replay-scale RECORDING [TRUTH]  replay chain at full speed\n"
+    "tools/accuracy.sh runs the first and appends the findings and speed figures.\n";
+
+int usageError(const std::string& why) {
+    std::fprintf(stderr, "beltnav-accuracy: %s\n%s", why.c_str(), kUsage);
+    return 2;
+}
+
 int main(int argc, char** argv) {
-    if (argc > 1 && argv[1][0] == '-' && std::string(argv[1]) != "--steps") {
-        std::printf(
-            "Usage: beltnav-accuracy [OUT.md]                regenerate the accuracy tables\n"
-            "       beltnav-accuracy --steps line|rectangle [SEED]   per-step lengths\n"
-            "       beltnav-accuracy replay-scale RECORDING [TRUTH]  replay chain at full speed\n"
-            "tools/accuracy.sh runs the first and appends the findings and speed figures.\n");
-        return std::string(argv[1]) == "--help" ? 0 : 2;
+    const std::string first = argc > 1 ? argv[1] : "";
+    if (first == "--help" || first == "-h") {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    if (first == "--steps") {
+        const std::string mode = argc > 2 ? argv[2] : "";
+        if (mode != "line" && mode != "rectangle")
+            return usageError("--steps needs line or rectangle");
+        if (argc > 4)
+            return usageError("--steps takes at most a SEED after the walk");
+        if (argc > 3) {
+            const std::string text = argv[3];
+            std::uint64_t seed = 0;
+            const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+            if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+                return usageError("'" + text + "' is not a seed (a whole number 0 to 2^64 - 1)");
+        }
+    } else if (first == "replay-scale") {
+        if (argc < 3 || argc > 4)
+            return usageError("replay-scale needs a RECORDING and at most a TRUTH");
+        if (argc > 3 && !QFileInfo(QString::fromLocal8Bit(argv[3])).isFile())
+            return usageError(std::string(argv[3]) + ": no such truth file");
+    } else if (!first.empty() && first[0] == '-') {
+        return usageError("unknown option " + first);
+    } else if (argc > 2) {
+        return usageError("one OUT.md at most");
     }
     const QString out_path =
         argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("accuracy.md");
@@ -494,7 +527,9 @@ int main(int argc, char** argv) {
         k_normal.k = core::fitK({known(track(cal.samples, base), kLineM)});
         std::printf("K %.4f\n", k_normal.k);
         const bool rect = std::string(argv[2]) == "rectangle";
-        const std::uint64_t seed = argc > 3 ? std::stoull(argv[3]) : 5000;
+        std::uint64_t seed = 5000;  // checked above
+        if (argc > 3)
+            std::from_chars(argv[3], argv[3] + std::strlen(argv[3]), seed);
         return dumpSteps(walk(0.90, 1.3, 0.0, seed, rect ? kRectangle : kLine), k_normal);
     }
 
