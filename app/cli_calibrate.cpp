@@ -6,6 +6,9 @@
 // the gyro bias at rest and an identity gyro A⁻¹, as the file's reason says.
 #include <QDateTime>
 #include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QTime>
 #include <array>
 #include <cmath>
@@ -380,6 +383,7 @@ int runCalibrate(const QStringList& argv) {
     const auto out = args.value(QStringLiteral("out"));
     if (!out)
         throw CliError(kExitUsage, "calibrate needs --out FILE");
+    checkOutputs(args, {QStringLiteral("out")});
     const double table_rate_dps = args.number(QStringLiteral("table-rate"), 90.0);
     if (!(table_rate_dps > 0.0))
         throw CliError(kExitUsage, "--table-rate must be positive (deg/s)");
@@ -419,16 +423,29 @@ int runCalibrate(const QStringList& argv) {
     const core::Calibration& c = file.calibration;
     const double t_rest = st.all_still.meanTemp();
     const core::Vec3 gb = c.gyro_temperature.at(c.tauDegc(t_rest)) * core::kRadToDeg;
-    std::printf(
-        "{\"out\": \"%s\", \"verdict\": \"%s\", \"rate_table\": %s, \"temperature_calibrated\": "
-        "%s, \"accel_rms_residual_mg\": %.3f, \"gyro_rms_residual_dps\": %.4f, "
-        "\"gyro_scale\": [%.5f, %.5f, %.5f], \"gyro_bias_dps\": [%.4f, %.4f, %.4f], "
-        "\"still_s\": %.1f, \"plateaus\": %zu}\n",
-        qPrintable(*out), qPrintable(file.quality.verdict), rate_table ? "true" : "false",
-        file.quality.temperature_calibrated ? "true" : "false", file.quality.accel_rms_residual_mg,
-        rate_table ? file.quality.gyro_rms_residual_dps : 0.0, c.gyro_inv_a(0, 0),
-        c.gyro_inv_a(1, 1), c.gyro_inv_a(2, 2), gb.x(), gb.y(), gb.z(),
-        lengthS(st.all_still, s.rate_hz), st.turning.size());
+    // Rounded as a person reads them; QJsonDocument escapes the path.
+    const auto rounded = [](double v, int decimals) {
+        const double f = std::pow(10.0, decimals);
+        return std::round(v * f) / f;
+    };
+    const QJsonObject summary{
+        {QStringLiteral("out"), *out},
+        {QStringLiteral("verdict"), file.quality.verdict},
+        {QStringLiteral("rate_table"), rate_table},
+        {QStringLiteral("temperature_calibrated"), file.quality.temperature_calibrated},
+        {QStringLiteral("accel_rms_residual_mg"), rounded(file.quality.accel_rms_residual_mg, 3)},
+        {QStringLiteral("gyro_rms_residual_dps"),
+         rate_table ? rounded(file.quality.gyro_rms_residual_dps, 4) : 0.0},
+        {QStringLiteral("gyro_scale"),
+         QJsonArray{rounded(c.gyro_inv_a(0, 0), 5), rounded(c.gyro_inv_a(1, 1), 5),
+                    rounded(c.gyro_inv_a(2, 2), 5)}},
+        {QStringLiteral("gyro_bias_dps"),
+         QJsonArray{rounded(gb.x(), 4), rounded(gb.y(), 4), rounded(gb.z(), 4)}},
+        {QStringLiteral("still_s"), rounded(lengthS(st.all_still, s.rate_hz), 1)},
+        {QStringLiteral("plateaus"), static_cast<double>(st.turning.size())},
+    };
+    std::fputs(QJsonDocument(summary).toJson(QJsonDocument::Compact).constData(), stdout);
+    std::fputc('\n', stdout);
     return 0;
 }
 

@@ -1,7 +1,9 @@
 // Input reading, options and JSON helpers shared by the beltnav-cli subcommands.
 #include "cli_common.h"
 
+#include <QDir>
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <cmath>
@@ -245,6 +247,44 @@ core::StepLengthSettings loadProfile(const QString& path) {
             fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
     }
     return profile.effectiveStepLength();
+}
+
+void checkOutputs(const Args& args, const QStringList& outputs, const QStringList& input_options) {
+    // Two names are one file when their canonical paths agree (existing files, through
+    // symlinks) or, for a file not there yet, their absolute paths do.
+    const auto key = [](const QString& path) {
+        const QFileInfo info(path);
+        return info.exists() ? info.canonicalFilePath() : info.absoluteFilePath();
+    };
+    const auto special = [](const QString& path) {
+        const QFileInfo info(path);
+        return path == QLatin1String("-") || (info.exists() && !info.isFile());
+    };
+    QList<QPair<QString, QString>> seen;  // key, what it is
+    QStringList inputs = args.positional();
+    for (const QString& option : input_options)
+        if (const auto in = args.value(option))
+            inputs.append(*in);
+    for (const QString& in : inputs)
+        if (!special(in) && QFileInfo(in).isFile())
+            seen.append({key(in), QStringLiteral("the input %1").arg(in)});
+    for (const QString& option : outputs) {
+        const auto path = args.value(option);
+        if (!path || special(*path))
+            continue;
+        if (path->isEmpty())
+            fail(kExitUsage, QStringLiteral("--%1 needs a file name").arg(option));
+        const QString k = key(*path);
+        for (const auto& [other, what] : seen)
+            if (other == k)
+                fail(kExitUsage, QStringLiteral("--%1 %2 is %3: it would be overwritten")
+                                     .arg(option, *path, what));
+        const QFileInfo info(*path);
+        if (!info.absoluteDir().exists())
+            fail(kExitInput, QStringLiteral("cannot write %1: no directory %2")
+                                 .arg(*path, QDir::toNativeSeparators(info.absolutePath())));
+        seen.append({k, QStringLiteral("the file of --%1").arg(option)});
+    }
 }
 
 void saveJson(const QJsonObject& object, const QString& path) {

@@ -72,6 +72,12 @@ core::Calibration loadCalibration(const QString& path);
 /// Walker profile: {"format": "beltnav-walker-profile", "step_length": {...}}.
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s);
 core::StepLengthSettings loadProfile(const QString& path);
+/// Before any work: refuses (kExitUsage) an output option among `outputs` that names one of
+/// the inputs (the positional files and the `input_options`) or another output, and
+/// (kExitInput) one whose directory does not exist, so that a command fails before it has
+/// written or replaced anything. "-" and special files such as /dev/null are not compared.
+void checkOutputs(const Args& args, const QStringList& outputs,
+                  const QStringList& input_options = {});
 void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
 void saveBytes(const QByteArray& bytes, const QString& path);   ///< "-" is stdout
 QJsonObject loadJson(const QString& path);

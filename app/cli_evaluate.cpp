@@ -243,6 +243,7 @@ int runEvaluate(const QStringList& argv) {
         argv, {QStringLiteral("tolerance"), QStringLiteral("json"), QStringLiteral("rule")}, {});
     if (args.positional().size() != 2)
         fail(kExitUsage, QStringLiteral("evaluate needs RESULT.json TRUTH.json"));
+    checkOutputs(args, {QStringLiteral("json")});
     MatchRule rule = MatchRule::kBeltnav;
     if (const auto r = args.value(QStringLiteral("rule"))) {
         if (*r == QLatin1String("mobilise-d"))

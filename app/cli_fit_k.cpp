@@ -18,6 +18,8 @@ int runFitK(const QStringList& argv) {
     const QStringList inputs = args.positional();
     if (inputs.isEmpty())
         throw CliError(kExitUsage, "fit-k needs at least one INPUT walk");
+    checkOutputs(args, {QStringLiteral("profile-out"), QStringLiteral("json")},
+                 {QStringLiteral("calibration")});
     const QStringList d = args.values(QStringLiteral("distance"));
     if (d.isEmpty())
         throw CliError(kExitUsage, "fit-k needs --distance METRES (the true length of the walks)");

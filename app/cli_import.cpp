@@ -27,11 +27,17 @@ int runImport(const QStringList& argv) {
     const auto out = args.value(QStringLiteral("out"));
     if (!out)
         throw CliError(kExitUsage, "import needs --out RECORDING");
+    checkOutputs(args, {QStringLiteral("out"), QStringLiteral("json")});
     const QString in = args.positional().front();
 
     device::ImuImportSettings settings;
     settings.temperature_degc =
         args.number(QStringLiteral("temperature"), settings.temperature_degc);
+    // The ITG3200's operating range; beyond it the register would clip without a word.
+    if (!(settings.temperature_degc >= -40.0 && settings.temperature_degc <= 85.0))
+        throw CliError(kExitUsage,
+                       "--temperature must lie in the gyroscope's operating range, "
+                       "-40 to 85 degC");
     settings.software = QStringLiteral("beltnav-cli %1").arg(QStringLiteral(BELTNAV_VERSION));
     device::ImuImportReport rep;
     QString error;

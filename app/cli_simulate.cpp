@@ -51,6 +51,8 @@ int runSimulate(const QStringList& argv) {
     const auto out = args.value(QStringLiteral("out"));
     if (!out)
         fail(kExitUsage, QStringLiteral("simulate needs --out RECORDING"));
+    checkOutputs(args, {QStringLiteral("out"), QStringLiteral("truth"),
+                        QStringLiteral("calibration-out"), QStringLiteral("samples-csv")});
     const QString name = args.positional().front();
     device::Scenario scenario;
     if (QFileInfo::exists(name)) {

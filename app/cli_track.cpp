@@ -164,6 +164,8 @@ int runTrack(const QStringList& argv) {
                     {QStringLiteral("no-steps")});
     if (args.positional().size() != 1)
         throw CliError(kExitUsage, "track needs exactly one INPUT (see beltnav-cli --help)");
+    checkOutputs(args, {QStringLiteral("json"), QStringLiteral("csv")},
+                 {QStringLiteral("calibration"), QStringLiteral("profile")});
     const core::PipelineSettings settings = pipelineSettings(args);
     std::optional<core::Calibration> cal;
     if (const auto c = args.value(QStringLiteral("calibration")))

@@ -6,6 +6,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -297,6 +298,11 @@ bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::st
 
 bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples,
                   std::string* error, CsvImportReport* report, const ProgressCallback& progress) {
+    if (std::error_code ec; std::filesystem::is_directory(path, ec)) {
+        if (error)
+            *error = path + ": is a directory, not a CSV file";
+        return false;
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         if (error)

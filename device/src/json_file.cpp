@@ -20,7 +20,9 @@ bool readJsonObjectFile(const QString& path, QJsonObject& object, QString* error
     const QJsonDocument doc = QJsonDocument::fromJson(file.readAll(), &parse_error);
     if (!doc.isObject()) {
         if (error)
-            *error = parse_error.errorString();
+            *error = parse_error.error != QJsonParseError::NoError
+                         ? parse_error.errorString()
+                         : QStringLiteral("not a JSON object");
         return false;
     }
     object = doc.object();

@@ -323,7 +323,9 @@ bool RecordingReader::open(const QString& path, QString* error) {
     const QJsonDocument doc =
         QJsonDocument::fromJson(rest.left(static_cast<qsizetype>(json_length)), &parse_error);
     if (!doc.isObject())
-        return fail(QStringLiteral("header JSON: %1").arg(parse_error.errorString()));
+        return fail(parse_error.error != QJsonParseError::NoError
+                        ? QStringLiteral("header JSON: %1").arg(parse_error.errorString())
+                        : QStringLiteral("header JSON: not an object"));
     QString why;
     if (!fromJson(doc.object(), header_, &why))
         return fail(why);

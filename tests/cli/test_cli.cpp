@@ -589,6 +589,25 @@ void TestCli::badInputsFailClearly_data() {
         << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"), QStringLiteral("@OUT@")}
         << 1 << "garbage.bin";
+    QTest::newRow("output over the input")
+        << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"), QStringLiteral("@GARBAGE@")}
+        << 2 << "is the input";
+    QTest::newRow("two outputs, one file")
+        << QStringList{QStringLiteral("track"),  QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--json"), QStringLiteral("@OUT@"),
+                       QStringLiteral("--csv"),  QStringLiteral("@OUT@")}
+        << 2 << "--csv @OUT@ is the file of --json";
+    QTest::newRow("output directory missing")
+        << QStringList{QStringLiteral("track"),  QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--csv"),  QStringLiteral("@OUT@"),
+                       QStringLiteral("--json"), QStringLiteral("/nonexistent/result.json")}
+        << 1 << "no directory /nonexistent";
+    QTest::newRow("temperature beyond the sensor")
+        << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"),         QStringLiteral("@OUT@"),
+                       QStringLiteral("--temperature"), QStringLiteral("200")}
+        << 2 << "operating range";
     QTest::newRow("calibrate a csv")
         << QStringList{QStringLiteral("calibrate"),
                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
@@ -609,6 +628,7 @@ void TestCli::badInputsFailClearly() {
     args.replaceInStrings(QStringLiteral("@GARBAGE@"), garbage);
     const QString out = path("never-written.bnrec");
     args.replaceInStrings(QStringLiteral("@OUT@"), out);
+    message.replace(QStringLiteral("@OUT@"), out);  // the expected message names it too
     const Run r = cli(args);
     QVERIFY2(!QFileInfo::exists(out), "a failed command left its output behind");
     QCOMPARE(r.code, code);
