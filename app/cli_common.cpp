@@ -329,8 +329,10 @@ core::PipelineSettings pipelineSettings(const Args& args) {
         s.step_length = loadProfile(*profile);
     if (k) {
         s.step_length.k = parseNumber(*k, QStringLiteral("--k"));
-        if (s.step_length.k <= 0.0)
-            fail(kExitUsage, QStringLiteral("--k must be positive"));
+        if (!(s.step_length.k > 0.0 && s.step_length.k <= device::kMaxStepLengthK))
+            fail(
+                kExitUsage,
+                QStringLiteral("--k must be positive and at most %1").arg(device::kMaxStepLengthK));
     }
     return s;
 }

@@ -114,6 +114,26 @@ std::string Calibration::validate() const {
         !(scales.temperature_lsb_per_degc > 0.0)) {
         return "datasheet scales must be positive";
     }
+    const SensorScales datasheet;
+    const auto near = [](double v, double nominal) {
+        return v >= kMinGain * nominal && v <= kMaxGain * nominal;
+    };
+    if (!near(scales.accel_mps2_per_lsb, datasheet.accel_mps2_per_lsb) ||
+        !near(scales.gyro_lsb_per_dps, datasheet.gyro_lsb_per_dps) ||
+        !near(scales.temperature_lsb_per_degc, datasheet.temperature_lsb_per_degc)) {
+        return "datasheet scales are not the ADXL345's and ITG3200's (more than 2x off)";
+    }
+    const auto plausible = [](double t_degc) {
+        return t_degc >= kMinTemperatureDegc && t_degc <= kMaxTemperatureDegc;
+    };
+    if (!plausible(temperature_ref_degc) || !plausible(temperature_min_degc) ||
+        !plausible(temperature_max_degc) || !plausible(scales.temperature_offset_degc) ||
+        std::abs(scales.temperature_offset_lsb) > 32768.0) {
+        std::ostringstream why;
+        why << "temperatures outside " << kMinTemperatureDegc << " to " << kMaxTemperatureDegc
+            << " °C (or a temperature register offset beyond 16 bits)";
+        return why.str();
+    }
     if (std::string why = checkInverseGain(accel_inv_a, "accelerometer"); !why.empty()) {
         return why;
     }
@@ -124,6 +144,27 @@ std::string Calibration::validate() const {
         std::ostringstream why;
         why << "temperature range is inverted (min " << temperature_min_degc << " °C > max "
             << temperature_max_degc << " °C)";
+        return why.str();
+    }
+    // The largest bias over the valid range: a quadratic's extremes lie at the range's ends
+    // or at its vertex, so 65 points over the range bound it closely enough.
+    double accel_bias = 0.0, gyro_bias = 0.0;
+    for (int i = 0; i <= 64; ++i) {
+        const double t =
+            temperature_min_degc + (temperature_max_degc - temperature_min_degc) * i / 64.0;
+        const double tau = t - temperature_ref_degc;
+        accel_bias = std::max(accel_bias,
+                              (accel_bias_mps2 + accel_temperature.at(tau)).cwiseAbs().maxCoeff());
+        gyro_bias = std::max(gyro_bias, gyro_temperature.at(tau).cwiseAbs().maxCoeff());
+    }
+    if (accel_bias > kMaxAccelBias_mps2 || gyro_bias > kMaxGyroBias_radps) {
+        std::ostringstream why;
+        why << (accel_bias > kMaxAccelBias_mps2 ? "accelerometer" : "gyroscope")
+            << " bias implausible: up to "
+            << (accel_bias > kMaxAccelBias_mps2 ? accel_bias / kStandardGravity_mps2
+                                                : gyro_bias * kRadToDeg)
+            << (accel_bias > kMaxAccelBias_mps2 ? " g" : " °/s")
+            << " over the valid temperature range";
         return why.str();
     }
     return {};

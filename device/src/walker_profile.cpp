@@ -72,12 +72,21 @@ bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
         if (!number(key, *field))
             return fail(QStringLiteral("\"%1\" is not a number").arg(QLatin1String(key)));
     }
-    if (!(p.step_length.k > 0.0) || !std::isfinite(p.step_length.k))
-        return fail(QStringLiteral("K must be positive"));
+    // Bounds wide enough for any walker, narrow enough to refuse a garbled file: the
+    // exponent's are fitExponent()'s grid, K's and k_per_hz's keep steps under metres.
+    if (!(p.step_length.k > 0.0) || !(p.step_length.k <= kMaxStepLengthK))
+        return fail(QStringLiteral("K must be positive and at most %1").arg(kMaxStepLengthK));
+    if (!(p.step_length.exponent >= 0.05 && p.step_length.exponent <= 2.0))
+        return fail(QStringLiteral("the exponent p must be in [0.05, 2]"));
+    if (!(std::abs(p.step_length.k_per_hz) <= kMaxStepLengthK))
+        return fail(QStringLiteral("k_per_hz must be within ±%1").arg(kMaxStepLengthK));
+    if (!(p.step_length.reference_frequency_hz > 0.0 &&
+          p.step_length.reference_frequency_hz <= 10.0))
+        return fail(QStringLiteral("the reference step frequency must be in (0, 10] Hz"));
     if (!(p.step_length.walk_end_fraction > 0.0) || !(p.step_length.walk_end_fraction <= 1.5))
         return fail(QStringLiteral("the walk-end fraction must be in (0, 1.5]"));
-    if (!(p.leg_length_m > 0.0))
-        return fail(QStringLiteral("the leg length must be positive"));
+    if (!(p.leg_length_m > 0.0 && p.leg_length_m <= 3.0))
+        return fail(QStringLiteral("the leg length must be in (0, 3] m"));
     p.fit_note = o.value("fit_note").toString();
     out = p;
     return true;

@@ -4,6 +4,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <cmath>
+#include <tuple>
 
 #include "beltnav/device/walker_profile.h"
 #include "test_support.h"
@@ -70,6 +71,19 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!fromJson(QJsonObject{{"leg_length_m", 0.0}}, back, &error));
         QVERIFY(!fromJson(QJsonObject{{"walk_end_fraction", 0.0}}, back, &error));
         QVERIFY(error.contains("walk-end"));
+        // Finite but absurd: what a garbled file holds, refused before it reaches a walk.
+        for (const auto& [key, value, says] :
+             {std::tuple{"exponent", -1.0, "exponent"}, std::tuple{"exponent", 0.0, "exponent"},
+              std::tuple{"exponent", 1e300, "exponent"}, std::tuple{"k", 1e308, "K"},
+              std::tuple{"k_per_hz", 1e308, "k_per_hz"},
+              std::tuple{"reference_frequency_hz", 0.0, "frequency"},
+              std::tuple{"leg_length_m", 40.0, "leg length"}}) {
+            QJsonObject o = toJson(p);
+            o[QLatin1String(key)] = value;
+            QVERIFY2(!fromJson(o, back, &error), key);
+            QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
+        }
+        QVERIFY2(fromJson(toJson(p), back, &error), qPrintable(error));  // p itself is fine
         // A profile written before the factor existed reads with the default.
         QVERIFY(fromJson(QJsonObject{{"k", 0.5}}, back, &error));
         QCOMPARE(back.step_length.walk_end_fraction, core::StepLengthSettings{}.walk_end_fraction);

@@ -53,6 +53,14 @@ struct Calibration {
     /// A⁻¹ singular values outside [kMinGain, kMaxGain] are no calibration of this module.
     static constexpr double kMinGain = 0.5;
     static constexpr double kMaxGain = 2.0;
+    /// Largest plausible bias over the valid temperature range: 2 g for the accelerometer
+    /// (the ADXL345's 0 g offset is at most 0.25 g), 200 °/s for the gyroscope (ITG3200:
+    /// ±40 °/s). Beyond them a file is no calibration of this module.
+    static constexpr double kMaxAccelBias_mps2 = 2.0 * kStandardGravity_mps2;
+    static constexpr double kMaxGyroBias_radps = 200.0 * kDegToRad;
+    /// Temperatures a calibration may name (°C): beyond the sensors' storage range.
+    static constexpr double kMinTemperatureDegc = -60.0;
+    static constexpr double kMaxTemperatureDegc = 150.0;
 
     bool operator==(const Calibration& o) const;
 
@@ -72,7 +80,9 @@ struct Calibration {
 
     bool isFinite() const;
     /// Empty when usable; otherwise why not (non-finite, singular or implausible A⁻¹, inverted
-    /// temperature range, non-positive datasheet scales).
+    /// or implausible temperatures, datasheet scales not within kMinGain-kMaxGain of the
+    /// datasheets', a bias beyond kMaxAccelBias_mps2 / kMaxGyroBias_radps anywhere in the
+    /// valid temperature range).
     std::string validate() const;
 };
 

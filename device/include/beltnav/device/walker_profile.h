@@ -11,6 +11,10 @@
 
 namespace beltnav::device {
 
+/// Largest K (and |k_per_hz|) a walker profile may hold: K·(a_max − a_min)^p stays a step
+/// length for any p in [0.05, 2] only well below it.
+inline constexpr double kMaxStepLengthK = 10.0;
+
 struct WalkerProfile {
     QString name = QStringLiteral("Default walker");
     /// false: fixed K (step_length.k_per_hz is ignored and used as 0).
