@@ -86,6 +86,8 @@ int runSimulate(const QStringList& argv) {
         scenario.unit_errors.reset();
     }
 
+    if (const QString why = device::validateScenario(scenario); !why.isEmpty())
+        fail(kExitUsage, QStringLiteral("%1: unusable scenario: %2").arg(name, why));
     std::unique_ptr<device::ScenarioSimulator> sim;
     try {
         sim = std::make_unique<device::ScenarioSimulator>(scenario);

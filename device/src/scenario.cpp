@@ -442,7 +442,13 @@ bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
             return false;
         }
     } else if (o.contains("seed")) {
-        s.seed = static_cast<std::uint64_t>(std::max(0.0, o["seed"].toDouble()));
+        const double seed = o["seed"].toDouble(-1.0);
+        // Exact in a double up to 2^53; larger seeds are written as strings (toJson does).
+        if (!(seed >= 0.0 && seed <= 9007199254740992.0 && seed == std::floor(seed))) {
+            setError(error, QStringLiteral("seed must be a whole number 0 to 2^53, or a string"));
+            return false;
+        }
+        s.seed = static_cast<std::uint64_t>(seed);
     }
 
     const QJsonValue errors = o["errors"];
@@ -517,12 +523,76 @@ bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
             setError(error, QStringLiteral("path_m points must be [x, y]"));
             return false;
         }
+        if (!p[0].isDouble() || !p[1].isDouble()) {
+            setError(error, QStringLiteral("path_m points must be [x, y] numbers"));
+            return false;
+        }
         s.path_m.emplace_back(p[0].toDouble(), p[1].toDouble());
     }
     s.stand_start_s = o["stand_start_s"].toDouble(s.stand_start_s);
     s.stand_end_s = o["stand_end_s"].toDouble(s.stand_end_s);
+    if (const QString why = validateScenario(s); !why.isEmpty()) {
+        setError(error, why);
+        return false;
+    }
     scenario = std::move(s);
     return true;
+}
+
+QString validateScenario(const Scenario& s) {
+    const auto bad = [](double v, double lo, double hi) { return !(v >= lo && v <= hi); };
+    if (bad(s.errors.sample_loss_probability, 0.0, 0.5))
+        return QStringLiteral("errors.sample_loss_probability must be in [0, 0.5]");
+    for (const auto& f : kErrorFields)
+        if (!std::isfinite(s.errors.*f.member))
+            return QStringLiteral("errors.%1 must be a finite number").arg(QLatin1String(f.name));
+    for (const auto& f : kWalkerFields)
+        if (!std::isfinite(s.walker.*f.member))
+            return QStringLiteral("walker.%1 must be a finite number").arg(QLatin1String(f.name));
+    if (bad(s.pose_transition_s, 0.0, kMaxScenarioDurationS) ||
+        bad(s.rate_rest_s, 0.0, kMaxScenarioDurationS) ||
+        bad(s.stand_start_s, 0.0, kMaxScenarioDurationS) ||
+        bad(s.stand_end_s, 0.0, kMaxScenarioDurationS))
+        return QStringLiteral("transition, rest and stand times must be 0 to %1 s")
+            .arg(kMaxScenarioDurationS);
+    // How long the recording runs, roughly: what would fill a disk is refused here.
+    double duration_s = 0.0;
+    switch (s.kind) {
+        case ScenarioKind::Poses:
+            for (const PoseStep& p : s.poses) {
+                if (bad(p.duration_s, 0.0, kMaxScenarioDurationS))
+                    return QStringLiteral("pose duration_s must be 0 to %1 s")
+                        .arg(kMaxScenarioDurationS);
+                duration_s += p.duration_s + s.pose_transition_s;
+            }
+            break;
+        case ScenarioKind::RateTable:
+            for (const RateStep& r : s.rate_steps) {
+                if (bad(r.duration_s, 0.0, kMaxScenarioDurationS) || !std::isfinite(r.rate_dps))
+                    return QStringLiteral(
+                               "rate_table steps need a finite rate_dps and a "
+                               "duration_s of 0 to %1 s")
+                        .arg(kMaxScenarioDurationS);
+                duration_s += r.duration_s + s.rate_rest_s;
+            }
+            break;
+        case ScenarioKind::Walk: {
+            if (bad(s.walker.speed_mps, 0.05, 5.0))
+                return QStringLiteral("walker.speed_mps must be 0.05 to 5 m/s");
+            double length_m = 0.0;
+            for (std::size_t i = 1; i < s.path_m.size(); ++i)
+                length_m += (s.path_m[i] - s.path_m[i - 1]).norm();
+            if (!std::isfinite(length_m))
+                return QStringLiteral("path_m must hold finite points");
+            duration_s = s.stand_start_s + s.stand_end_s + length_m / s.walker.speed_mps;
+            break;
+        }
+    }
+    if (!(duration_s <= kMaxScenarioDurationS))
+        return QStringLiteral("the scenario would run %1 h; at most %2 h")
+            .arg(duration_s / 3600.0, 0, 'f', 1)
+            .arg(kMaxScenarioDurationS / 3600.0, 0, 'f', 0);
+    return {};
 }
 
 bool loadScenario(const QString& path, Scenario& scenario, QString* error) {

@@ -292,6 +292,25 @@ class TestScenario : public QObject {
         QVERIFY(!fromJson(QJsonObject{{"kind", "dance"}}, hand, &error));
         QVERIFY(!fromJson(QJsonDocument::fromJson(R"({"kind":"walk","errors":"fancy"})").object(),
                           hand, &error));
+        // What would run for ever, fill a disk or lose every sample is refused with its field.
+        for (const auto& [json, says] :
+             {std::pair{R"({"kind":"walk","path_m":[[0,0],[10,0]],"stand_start_s":1e308})",
+                        "stand times"},
+              std::pair{R"({"kind":"walk","path_m":[[0,0],[10,0]],"stand_end_s":-5})",
+                        "stand times"},
+              std::pair{R"({"kind":"walk","path_m":[[0,0],[1e6,0]]})", "at most 24 h"},
+              std::pair{R"({"kind":"walk","path_m":[["a","b"],[10,0]]})", "numbers"},
+              std::pair{R"({"kind":"walk","errors":{"sample_loss_probability":1}})",
+                        "sample_loss_probability"},
+              std::pair{R"({"kind":"walk","seed":-1})", "seed"},
+              std::pair{R"({"kind":"walk","seed":1.5})", "seed"},
+              std::pair{R"({"kind":"poses","poses":[{"up":"+z","duration_s":1e308}]})",
+                        "duration_s"}}) {
+            error.clear();
+            QVERIFY2(!fromJson(QJsonDocument::fromJson(json).object(), hand, &error), json);
+            QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
+        }
+        QVERIFY(validateScenario(rectangleWalkScenario(25.2, 7.0)).isEmpty());
     }
 
     void truthJsonRoundTrip() {

@@ -76,6 +76,12 @@ Scenario rectangleWalkScenario(double width_m, double height_m, std::uint64_t se
 QJsonObject toJson(const Scenario& scenario);
 /// Missing fields keep their defaults; an "errors" object may name a "preset" and override
 /// any of its fields. Returns false with a message on malformed input.
+/// Longest scenario the simulator runs (s): a day, some 8.6 million samples at 100 Hz.
+inline constexpr double kMaxScenarioDurationS = 24.0 * 3600.0;
+/// Empty when `scenario` can be simulated; otherwise why not (a non-finite or negative
+/// setting, a sample-loss probability beyond 0.5, a walk speed outside 0.05-5 m/s, or a run
+/// longer than kMaxScenarioDurationS). fromJson() refuses what this refuses.
+QString validateScenario(const Scenario& scenario);
 bool fromJson(const QJsonObject& object, Scenario& scenario, QString* error = nullptr);
 bool loadScenario(const QString& path, Scenario& scenario, QString* error = nullptr);
 bool saveScenario(const Scenario& scenario, const QString& path, QString* error = nullptr);
