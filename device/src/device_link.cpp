@@ -333,13 +333,17 @@ void DeviceLink::enqueue(const Message& message, std::uint32_t token) {
 }
 
 void DeviceLink::sendHead() {
-    if (queue_.empty() || transport_ == nullptr || transport_->state() != Transport::State::Open)
-        return;  // resent when the transport (re)opens
+    if (queue_.empty())
+        return;
     Pending& p = queue_.front();
     ++p.attempts;
     p.sent_ns = now();
-    transport_->write(QByteArray(reinterpret_cast<const char*>(p.frame.data()),
-                                 static_cast<qsizetype>(p.frame.size())));
+    // With the link down the attempt counts all the same, so a command fails after its
+    // retries instead of waiting for a reconnect that may never come; a link back within
+    // them resends it with its attempts renewed (onState).
+    if (transport_ != nullptr && transport_->state() == Transport::State::Open)
+        transport_->write(QByteArray(reinterpret_cast<const char*>(p.frame.data()),
+                                     static_cast<qsizetype>(p.frame.size())));
     command_timer_.start(settings_.command_timeout_ms);
 }
 
@@ -351,7 +355,10 @@ void DeviceLink::onTimeout() {
         sendHead();
         return;
     }
-    answered(p.type, false, QStringLiteral("no answer after %1 attempts").arg(p.attempts));
+    const bool down = transport_ == nullptr || transport_->state() != Transport::State::Open;
+    answered(p.type, false,
+             down ? QStringLiteral("no answer after %1 attempts: the link is down").arg(p.attempts)
+                  : QStringLiteral("no answer after %1 attempts").arg(p.attempts));
 }
 
 void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {

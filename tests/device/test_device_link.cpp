@@ -342,6 +342,25 @@ class TestDeviceLink : public QObject {
         hostFrames(t.written, &types);
         QCOMPARE(types.size(), std::size_t{2});
         QCOMPARE(link.health().commands_failed, 1u);
+
+        // With the link down a command still times out after its retries (it used to wait
+        // for ever, and the wizard said "Storing…"), saying why; nothing was written.
+        t.written.clear();
+        t.lose();
+        QVERIFY(link.storeCalibration(blob));
+        QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 2, 2000);
+        QVERIFY2(failed.last().at(1).toString().contains(QStringLiteral("the link is down")),
+                 qPrintable(failed.last().at(1).toString()));
+        QCOMPARE(stored.count(), 2);
+        QCOMPARE(stored.last().at(0).toBool(), false);
+        QVERIFY(t.written.isEmpty());
+        // Back within a command's retries: it is resent when the link reopens.
+        link.getInfo();
+        t.reconnect();
+        types.clear();
+        hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{1});
+        QCOMPARE(types[0], std::uint8_t(FrameType::GetInfo));
     }
 
     void recordsOnlyGoodFrames() {
