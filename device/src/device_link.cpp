@@ -112,8 +112,11 @@ void DeviceLink::deliverBatch() {
 
 void DeviceLink::onFrame(const Frame& frame) {
     last_frame_ns_ = decode_ns_;
-    if (recorder_ != nullptr)
-        recorder_->appendFrame(frame.bytes);
+    if (recorder_ != nullptr) {
+        const std::uint64_t errors = recorder_->diagnostics().write_errors;
+        if (!recorder_->appendFrame(frame.bytes) && recorder_->diagnostics().write_errors > errors)
+            failRecording();
+    }
     switch (frame.frameType()) {
         case FrameType::Sample:
             if (auto s = parseSample(frame))
@@ -258,9 +261,17 @@ LinkHealth DeviceLink::health() const {
 }
 
 void DeviceLink::onHealthTimer() {
-    if (recorder_ != nullptr && recorder_->isOpen())
-        recorder_->flush();
+    if (recorder_ != nullptr && recorder_->isOpen() && !recorder_->flush())
+        failRecording();
     emit healthUpdated(health());
+}
+
+void DeviceLink::failRecording() {
+    // Nothing more is appended: after a short write the file would hold a frame cut in two
+    // in its middle. What it holds so far stays readable.
+    const QString why = recorder_->lastError();
+    recorder_ = nullptr;
+    emit recordingFailed(why);
 }
 
 // ---------------------------------------------------------------------------------------------

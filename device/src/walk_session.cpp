@@ -77,10 +77,17 @@ bool WalkSession::startRecording(DeviceLink* link, const QString& path,
     recorded_link_ = link;
     recording_path_ = path;
     recorded_link_->setRecorder(writer_.get());
+    recording_failed_ =
+        connect(link, &DeviceLink::recordingFailed, this, [this](const QString& why) {
+            const QString failed = recording_path_;
+            stopRecording();
+            emit recordingFailed(failed, why);
+        });
     return true;
 }
 
 void WalkSession::stopRecording() {
+    disconnect(recording_failed_);
     if (recorded_link_)
         recorded_link_->setRecorder(nullptr);
     recorded_link_ = nullptr;

@@ -1,14 +1,20 @@
 // DeviceLink on an in-test transport: health counters for a stream with known CRC errors and
 // gaps fed in odd chunk sizes, the session surviving a link loss, the rates, the command queue
 // (ping, calibration chunks acked one by one, retry) and recording of the good frames.
+#include <sys/resource.h>
+
+#include <QFileInfo>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <csignal>
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/frame_decoder.h"
 #include "beltnav/device/frame_encoder.h"
+#include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/walk_session.h"
 #include "test_support.h"
 
 using namespace beltnav::device;
@@ -361,6 +367,49 @@ class TestDeviceLink : public QObject {
         hostFrames(t.written, &types);
         QCOMPARE(types.size(), std::size_t{1});
         QCOMPARE(types[0], std::uint8_t(FrameType::GetInfo));
+    }
+
+    // The disk fills during a walk (here: a file-size limit, so writes fail with EFBIG): the
+    // walk session hears of it once, the recorder is detached, the walk's samples keep coming,
+    // and the file holds every frame written before, readable.
+    void aFailedWriteStopsTheRecordingAndSaysSo() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("full.bnrec"));
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        LiveProcessor processor;
+        WalkSession session(&processor);
+        QVERIFY(session.startRecording(&link, path, RecordingHeader{}));
+        QSignalSpy failed(&session, &WalkSession::recordingFailed);
+
+        rlimit before{};
+        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
+        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit small = before;
+        small.rlim_cur = static_cast<rlim_t>(QFileInfo(path).size()) + 10 * kSampleFrameBytes + 7;
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
+        std::vector<std::uint8_t> stream;
+        for (std::uint32_t k = 0; k < 100; ++k) {
+            const auto f = encode(sampleAt(k));
+            stream.insert(stream.end(), f.begin(), f.end());
+        }
+        t.feed(stream);
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
+        std::signal(SIGXFSZ, old_handler);
+
+        QCOMPARE(failed.count(), 1);
+        QCOMPARE(failed[0][0].toString(), path);
+        QVERIFY2(!failed[0][1].toString().isEmpty(), "no reason given");
+        QVERIFY(!session.recording());
+        QCOMPARE(link.samples().size(), std::size_t{100});  // the walk goes on
+        RecordingReader r;
+        QVERIFY(r.open(path));
+        const auto samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{10});
+        for (std::uint32_t k = 0; k < 10; ++k)
+            QVERIFY(samples[k] == sampleAt(k));
     }
 
     void recordsOnlyGoodFrames() {

@@ -4,6 +4,7 @@
 // against the pipeline's step events, and screenshots are saved for people to look at.
 #include <qcustomplot.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QCheckBox>
 #include <QFile>
@@ -257,6 +258,33 @@ class TestWalkPage : public QObject {
         QVERIFY2(samples.size() >= received, qPrintable(QString::number(samples.size())));
         QVERIFY(!reader.diagnostics().truncated());
         QCOMPARE(reader.diagnostics().corrupt_bytes, 0u);
+    }
+
+    // Ctrl+R and the box are one setting; switched on during a live walk it records from
+    // then on, switched off it stops the recording (it used to wait for the next walk).
+    void recordSwitchesDuringAWalk() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        auto* box = page->findChild<QCheckBox*>(QStringLiteral("recordWalk"));
+        QAction* record = ws.window()->actions().record;
+        QVERIFY(!box->isChecked() && !record->isChecked());
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        page->startWalk();
+        QVERIFY(!page->session()->recording());
+        record->trigger();  // Ctrl+R
+        QVERIFY(box->isChecked());
+        QVERIFY(page->session()->recording());
+        const QString path = page->session()->recordingPath();
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 1000, 5000);
+        box->click();
+        QVERIFY(!record->isChecked());
+        QVERIFY(!page->session()->recording());
+        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);  // the walk goes on
+        page->stopWalk();
     }
 
   private:

@@ -191,6 +191,7 @@ QGroupBox* WalkPage::buildSessionBox() {
     grid->addWidget(stop_button_, 0, 1);
     grid->addWidget(record_check_, 1, 0, 1, 2);
     connect(start_button_, &QPushButton::clicked, this, &WalkPage::startWalk);
+    connect(record_check_, &QCheckBox::toggled, this, &WalkPage::onRecordToggled);
     connect(stop_button_, &QPushButton::clicked, this, &WalkPage::stopWalk);
     connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
         const bool running = s == device::WalkState::kCountdown || s == device::WalkState::kWalking;
@@ -198,6 +199,20 @@ QGroupBox* WalkPage::buildSessionBox() {
         stop_button_->setEnabled(running);
         updateFigures();
     });
+    connect(session_, &device::WalkSession::recordingFailed, this,
+            [this](const QString& path, const QString& why) {
+                const QString text =
+                    tr("Recording to %1 stopped: %2. What it holds so far is kept; the walk "
+                       "goes on unrecorded.")
+                        .arg(QFileInfo(path).fileName(), why);
+                emit activity(text);
+                // Not modal: the walk and its plots go on behind it.
+                auto* warning = new QMessageBox(QMessageBox::Warning, tr("Record"), text,
+                                                QMessageBox::Ok, this);
+                warning->setObjectName(QStringLiteral("recordingFailed"));
+                warning->setAttribute(Qt::WA_DeleteOnClose);
+                warning->open();
+            });
     return box;
 }
 
@@ -388,24 +403,44 @@ void WalkPage::startWalk() {
         stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
-    if (record_check_->isChecked()) {
-        const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
-                            QStringLiteral("/recordings");
-        QDir().mkpath(dir);
-        // Named by the local start time; a walk started within the same second (or in the
-        // hour that repeats when the clocks go back) gets a suffix rather than the old file.
-        const QString stem =
-            dir + QStringLiteral("/walk-") +
-            QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
-        QString path = stem + QStringLiteral(".bnrec");
-        for (int n = 2; QFileInfo::exists(path); ++n)
-            path = stem + QStringLiteral("-%1.bnrec").arg(n);
-        QString error;
-        if (!startRecording(path, &error))
-            QMessageBox::warning(this, tr("Record"), error);
-    }
+    if (record_check_->isChecked())
+        recordLiveWalk();
     session_->start();
     emit activity(tr("Walk started: stand still for 5 s, then walk"));
+}
+
+void WalkPage::recordLiveWalk() {
+    const QString dir = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                        QStringLiteral("/recordings");
+    QDir().mkpath(dir);
+    // Named by the local start time; a walk started within the same second (or in the hour
+    // that repeats when the clocks go back) gets a suffix rather than the old file.
+    const QString stem = dir + QStringLiteral("/walk-") +
+                         QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss"));
+    QString path = stem + QStringLiteral(".bnrec");
+    for (int n = 2; QFileInfo::exists(path); ++n)
+        path = stem + QStringLiteral("-%1.bnrec").arg(n);
+    QString error;
+    if (!startRecording(path, &error))
+        QMessageBox::warning(this, tr("Record"), error);
+}
+
+void WalkPage::setRecordWhileWalking(bool on) {
+    record_check_->setChecked(on);  // comes back here through toggled, once
+}
+
+void WalkPage::onRecordToggled(bool on) {
+    emit recordWhileWalkingChanged(on);
+    const bool live_walk =
+        !processor_->replaying() && (session_->state() == device::WalkState::kCountdown ||
+                                     session_->state() == device::WalkState::kWalking);
+    if (!on && session_->recording()) {
+        const QString path = session_->recordingPath();
+        stopRecording();
+        emit activity(tr("Recording stopped: %1").arg(QFileInfo(path).fileName()));
+    } else if (on && live_walk && !session_->recording()) {
+        recordLiveWalk();  // from now on: the walk so far was not recorded
+    }
 }
 
 void WalkPage::stopWalk() {
@@ -776,12 +811,9 @@ QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
     const auto& a = window->actions();
     QObject::connect(a.start_walk, &QAction::triggered, page, &WalkPage::startWalk);
     QObject::connect(a.stop_walk, &QAction::triggered, page, &WalkPage::stopWalk);
-    QObject::connect(a.record, &QAction::toggled, page, [page](bool on) {
-        if (auto* check = page->findChild<QCheckBox*>(QStringLiteral("recordWalk")))
-            check->setChecked(on);
-        if (!on)
-            page->stopRecording();
-    });
+    // Ctrl+R and the box are one setting, whichever is used.
+    QObject::connect(a.record, &QAction::toggled, page, &WalkPage::setRecordWhileWalking);
+    QObject::connect(page, &WalkPage::recordWhileWalkingChanged, a.record, &QAction::setChecked);
     QObject::connect(a.open_recording, &QAction::triggered, page, [page] {
         if (auto* b = page->findChild<QPushButton*>(QStringLiteral("replayOpen")))
             b->click();

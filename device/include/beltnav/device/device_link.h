@@ -125,6 +125,9 @@ class DeviceLink : public QObject {
     void calibrationProgress(int bytes_sent, int bytes_total);
     void calibrationStored(bool ok, const QString& message);
     void linkLost(const QString& reason);
+    /// The recorder could not write (a full disk, a USB stick pulled): it is detached, and
+    /// the frames written before stay in its file.
+    void recordingFailed(const QString& reason);
     void stateChanged(beltnav::device::Transport::State state);
     /// Emitted by the health timer.
     void healthUpdated(const beltnav::device::LinkHealth& health);
@@ -152,7 +155,8 @@ class DeviceLink : public QObject {
     void sendHead();
     void answered(std::uint8_t command, bool ok, const QString& why);
     void flushDecoderTail();
-    void deliverBatch();  ///< moves batch_ into samples_ and emits samplesReceived
+    void deliverBatch();   ///< moves batch_ into samples_ and emits samplesReceived
+    void failRecording();  ///< detaches the recorder after a failed write
     std::int64_t now() const { return clock_(); }
 
     DeviceLinkSettings settings_;

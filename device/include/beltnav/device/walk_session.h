@@ -47,7 +47,8 @@ class WalkSession : public QObject {
     /// Sample time since start() (s).
     double elapsed_s() const;
 
-    /// Records every good frame of `link` to `path` until stopRecording() or stop().
+    /// Records every good frame of `link` to `path` until stopRecording() or stop(), or a
+    /// write fails (recordingFailed; the file keeps what was written).
     bool startRecording(DeviceLink* link, const QString& path, const RecordingHeader& header,
                         QString* error = nullptr);
     void stopRecording();
@@ -57,6 +58,8 @@ class WalkSession : public QObject {
 
   signals:
     void stateChanged(beltnav::device::WalkState state);
+    /// The recording to `path` stopped because a write failed; the walk goes on.
+    void recordingFailed(const QString& path, const QString& reason);
 
   private:
     void onProcessed();
@@ -68,6 +71,7 @@ class WalkSession : public QObject {
     std::unique_ptr<RecordingWriter> writer_;
     DeviceLink* recorded_link_ = nullptr;
     QString recording_path_;
+    QMetaObject::Connection recording_failed_;
 };
 
 /// Simulates `scenario` into a recording at `path` (DeviceInfo, then every sample frame, the

@@ -61,6 +61,9 @@ class WalkPage : public QWidget {
     /// Records the link to `path` while walking (plan alignment saved beside it).
     bool startRecording(const QString& path, QString* error = nullptr);
     void stopRecording();
+    /// The "Record to disk while walking" box (and Ctrl+R): on during a live walk starts a
+    /// recording at once, off stops the one running.
+    void setRecordWhileWalking(bool on);
     /// What a replay borrows for itself: a bundled example's unit calibration, walker and
     /// plan. The operator's own come back when the replay stops, and none of it is saved.
     struct ReplayOverrides {
@@ -98,6 +101,7 @@ class WalkPage : public QWidget {
 
   signals:
     void activity(const QString& text);
+    void recordWhileWalkingChanged(bool on);
 
   private:
     QGroupBox* buildSessionBox();
@@ -110,6 +114,8 @@ class WalkPage : public QWidget {
     void saveProfiles();
     void applyStart();
     void openRecordingDialog();
+    void recordLiveWalk();  ///< starts a recording named by the time (recordings folder)
+    void onRecordToggled(bool on);
     /// device::importCsvAsRecording on a worker thread, this thread's events still served
     /// (the window repaints, the link keeps delivering); after setImportDialogDelay() (0.4 s) a
     /// progress dialog that
