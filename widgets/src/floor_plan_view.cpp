@@ -84,12 +84,8 @@ FloorPlanView::FloorPlanView(QWidget* parent) : QGraphicsView(parent) {
     truth_item_->setPen(truth_pen);
     truth_item_->setZValue(1);
 
-    QPen path_pen(kPath, 2.0);
-    path_pen.setCosmetic(true);
-    path_item_ = scene->addPath(QPainterPath(), path_pen);
-    path_item_->setZValue(2);
-    dots_item_ = scene->addPath(QPainterPath(), QPen(Qt::NoPen), QBrush(kPath));
-    dots_item_->setZValue(3);
+    path_pen_ = QPen(kPath, 2.0);
+    path_pen_.setCosmetic(true);
 
     start_item_ = scene->addPolygon(arrow(14.0), QPen(kStart, 1.5), QBrush(Qt::white));
     start_item_->setFlag(QGraphicsItem::ItemIgnoresTransformations);
@@ -257,9 +253,31 @@ void FloorPlanView::setTruthPath(const std::vector<QPointF>& path_m) {
 void FloorPlanView::clearPath() {
     steps_m_.clear();
     next_step_ = processor_ ? processor_->steps().beginSeq() : 0;
-    path_item_->setPath(QPainterPath());
-    dots_item_->setPath(QPainterPath());
+    for (const auto& [cell, tile] : tiles_) {
+        delete tile.line;
+        delete tile.dots;
+    }
+    tiles_.clear();
+    path_bounds_ = QRectF();
     pose_item_->setVisible(false);
+}
+
+FloorPlanView::PathTile& FloorPlanView::tileAt(const QPointF& p) {
+    const std::pair<int, int> cell(static_cast<int>(std::floor(p.x() / kTileM)),
+                                   static_cast<int>(std::floor(p.y() / kTileM)));
+    PathTile& tile = tiles_[cell];
+    if (tile.line == nullptr) {
+        tile.line = scene()->addPath(QPainterPath(), path_pen_);
+        tile.line->setZValue(2);
+        QPainterPath dots;
+        dots.setFillRule(Qt::WindingFill);  // overlapping dots stay filled
+        tile.dots = scene()->addPath(dots, QPen(Qt::NoPen), QBrush(kPath));
+        tile.dots->setZValue(3);
+        // Painted once into a pixmap per view transform, again only when a step lands here.
+        tile.line->setCacheMode(QGraphicsItem::DeviceCoordinateCache);
+        tile.dots->setCacheMode(QGraphicsItem::DeviceCoordinateCache);
+    }
+    return tile;
 }
 
 void FloorPlanView::refresh() {
@@ -271,21 +289,32 @@ void FloorPlanView::refresh() {
     const auto d = processor_->diagnostics();
     const bool moved = next_step_ < steps.endSeq();
     if (moved) {
-        QPainterPath line = path_item_->path();
-        QPainterPath dots = dots_item_->path();
-        if (line.elementCount() == 0) {
+        if (steps_m_.empty()) {
             const auto& s = processor_->settings().pipeline.dead_reckoner;
-            line.moveTo(toScene(QPointF(s.x0_m, s.y0_m)));
+            last_point_ = toScene(QPointF(s.x0_m, s.y0_m));
+            path_bounds_ = QRectF(last_point_, last_point_);
         }
+        // Edited copies of the tiles this batch touches, set once each at the end.
+        std::map<PathTile*, std::pair<QPainterPath, QPainterPath>> edits;
         for (; next_step_ < steps.endSeq(); ++next_step_) {
             const core::PdrStep& s = steps.at(next_step_).step;
-            const QPointF p(s.x_m, s.y_m);
-            steps_m_.push_back(p);
-            line.lineTo(toScene(p));
-            dots.addEllipse(toScene(p), kDotRadius_m, kDotRadius_m);
+            const QPointF p = toScene(QPointF(s.x_m, s.y_m));
+            steps_m_.push_back(QPointF(s.x_m, s.y_m));
+            PathTile* tile = &tileAt(p);
+            auto [it, added] = edits.try_emplace(tile);
+            if (added)
+                it->second = {tile->line->path(), tile->dots->path()};
+            it->second.first.moveTo(last_point_);
+            it->second.first.lineTo(p);
+            it->second.second.addEllipse(p, kDotRadius_m, kDotRadius_m);
+            last_point_ = p;
+            path_bounds_ |= QRectF(p - QPointF(kDotRadius_m, kDotRadius_m),
+                                   p + QPointF(kDotRadius_m, kDotRadius_m));
         }
-        path_item_->setPath(line);
-        dots_item_->setPath(dots);
+        for (auto& [tile, paths] : edits) {
+            tile->line->setPath(paths.first);
+            tile->dots->setPath(paths.second);
+        }
     }
     // The pose changes every sample (heading); redraw it when it moved visibly.
     const double rotation = -d.heading_rad * core::kRadToDeg;
@@ -303,7 +332,7 @@ void FloorPlanView::refresh() {
 }
 
 QRectF FloorPlanView::contentRect() const {
-    QRectF r = path_item_->path().boundingRect() | truth_item_->path().boundingRect();
+    QRectF r = path_bounds_ | truth_item_->path().boundingRect();
     if (plan_item_->isVisible())
         r |= plan_item_->sceneBoundingRect();
     const QPointF s = toScene(alignment_.start_m);

@@ -6,9 +6,13 @@
 
 #include <QGraphicsView>
 #include <QJsonObject>
+#include <QPen>
 #include <QPointF>
+#include <QRectF>
 #include <QTimer>
 #include <cstdint>
+#include <map>
+#include <utility>
 #include <vector>
 
 class QGraphicsPathItem;
@@ -104,8 +108,21 @@ class FloorPlanView : public QGraphicsView {
     Mode mode_ = Mode::kNavigate;
     QGraphicsPixmapItem* plan_item_ = nullptr;
     QGraphicsPathItem* truth_item_ = nullptr;
-    QGraphicsPathItem* path_item_ = nullptr;
-    QGraphicsPathItem* dots_item_ = nullptr;
+    /// The drawn path in square tiles of the plan (kTileM), a line and a dot item each, every
+    /// step in the tile of its point: a repaint paints only the tiles in its region, each
+    /// from its cache until a step lands in it, so hours of laps over one corridor stay cheap
+    /// (one QPainterPath took 0.1 s to repaint the pose arrow's small region at 40,000 steps
+    /// and 1 s for the view; bench_gui_floor_plan).
+    struct PathTile {
+        QGraphicsPathItem* line = nullptr;
+        QGraphicsPathItem* dots = nullptr;
+    };
+    static constexpr double kTileM = 4.0;
+    std::map<std::pair<int, int>, PathTile> tiles_;
+    QPointF last_point_;  ///< scene point of the last step drawn (or the start)
+    QRectF path_bounds_;  ///< scene rectangle of the whole path (contentRect())
+    QPen path_pen_;
+    PathTile& tileAt(const QPointF& scene_point);
     QGraphicsPolygonItem* pose_item_ = nullptr;
     QGraphicsPolygonItem* start_item_ = nullptr;
     QGraphicsLineItem* scale_item_ = nullptr;
