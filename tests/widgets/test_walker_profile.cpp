@@ -93,6 +93,29 @@ class TestWalkerProfile : public QObject {
         QCOMPARE(page->profile().name, QStringLiteral("Shuffler"));
         BELTNAV_COMPARE_NEAR(page->profile().step_length.k, 0.31, 1e-9);
         BELTNAV_COMPARE_NEAR(page->profile().step_length.exponent, 1.4, 1e-9);
+        // Renamed, not copied: the walker list holds Shuffler and no Tester any more.
+        auto* walkers = page->findChild<QComboBox*>(QStringLiteral("walkerProfile"));
+        QVERIFY(walkers);
+        QCOMPARE(walkers->findText(QStringLiteral("Tester")), -1);
+        QVERIFY(walkers->findText(QStringLiteral("Shuffler")) >= 0);
+
+        // OK on a fitted walker changes nothing, though the fields show rounded values.
+        device::WalkerProfile fitted = page->profile();
+        fitted.step_length.k = 0.123456789;
+        fitted.step_length.exponent = 1.18347;
+        page->setProfile(fitted);
+        QTimer::singleShot(0, this, [] {
+            auto* dialog =
+                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+            QVERIFY(dialog);
+            dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        QCOMPARE(page->profile().step_length.k, 0.123456789);
+        QCOMPARE(page->profile().step_length.exponent, 1.18347);
+        fitted.step_length.k = 0.31;  // back to the edited values the walk below checks
+        fitted.step_length.exponent = 1.4;
+        page->setProfile(fitted);
 
         // The next walk uses them: replay a simulated line walk and recompute every step.
         QTemporaryDir dir;
@@ -172,6 +195,31 @@ class TestWalkerProfile : public QObject {
             QRegularExpression(QStringLiteral("RMS ([0-9.]+) %")).match(fitted.fit_note);
         QVERIFY2(rms.hasMatch(), qPrintable(fitted.fit_note));
         QVERIFY(rms.captured(1).toDouble() < 1.0);
+        QVERIFY2(fitted.fit_note.contains("on 2 walk"), qPrintable(fitted.fit_note));
+
+        // Known distance again on the walk still shown: given again, not added a third time;
+        // and another walker starts from its own walks, none of Two paces'.
+        auto fitOnce = [&](bool exponent_too) {
+            QTimer::singleShot(0, this, [&, exponent_too] {
+                auto* dialog = QApplication::activeModalWidget();
+                QVERIFY(dialog);
+                typeInto(dialog->findChild<QDoubleSpinBox*>("knownDistance"),
+                         QStringLiteral("14.70"));
+                if (exponent_too)
+                    QTest::mouseClick(dialog->findChild<QCheckBox*>("fitExponent"), Qt::LeftButton);
+                dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+            });
+            QTest::mouseClick(page->findChild<QPushButton*>("knownDistance"), Qt::LeftButton);
+        };
+        fitOnce(true);
+        QVERIFY2(page->profile().fit_note.contains("on 2 walk"),
+                 qPrintable(page->profile().fit_note));
+        device::WalkerProfile other;
+        other.name = QStringLiteral("Other");
+        page->setProfile(other);
+        fitOnce(false);
+        QCOMPARE(page->profile().name, QStringLiteral("Other"));
+        QVERIFY2(page->profile().fit_note.contains("1 walk"), qPrintable(page->profile().fit_note));
     }
 
   private:

@@ -774,19 +774,43 @@ void WalkPage::setProfile(const device::WalkerProfile& profile) {
 
 void WalkPage::editProfile() {
     WalkerProfileDialog dialog(profile_, this);
-    if (dialog.exec() == QDialog::Accepted)
-        setProfile(dialog.profile());
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    const device::WalkerProfile edited = dialog.profile();
+    if (edited.name != profile_.name) {
+        // A new name renames this walker; it does not copy it, nor overwrite another one.
+        if (profiles_.find(edited.name)) {
+            QMessageBox::warning(this, tr("Walker profile"),
+                                 tr("A walker named %1 exists already; the profile was not "
+                                    "renamed.")
+                                     .arg(edited.name));
+            return;
+        }
+        const QString old_name = profile_.name;
+        std::erase_if(profiles_.profiles,
+                      [&](const device::WalkerProfile& p) { return p.name == old_name; });
+        if (auto walks = known_walks_.extract(old_name))
+            known_walks_[edited.name] = std::move(walks.mapped());
+    }
+    setProfile(edited);
 }
 
 void WalkPage::knownDistance() {
     std::vector<core::StepEvent> steps;
     for (const auto& s : processor_->pipeline().steps())
         steps.push_back(s.event);
-    KnownDistanceDialog dialog(profile_, steps, known_walks_, this);
+    // The walks fitted so far are this walker's; the walk on screen, if fitted before (the
+    // button pressed twice), is given again with its new distance rather than added twice.
+    std::vector<core::KnownDistanceWalk> earlier = known_walks_[profile_.name];
+    std::erase_if(earlier, [&](const core::KnownDistanceWalk& w) {
+        return !steps.empty() && w.steps.size() == steps.size() &&
+               w.steps.front().t_s == steps.front().t_s && w.steps.back().t_s == steps.back().t_s;
+    });
+    KnownDistanceDialog dialog(profile_, steps, earlier, this);
     if (dialog.exec() != QDialog::Accepted)
         return;
     if (auto fitted = dialog.fitted()) {
-        known_walks_ = dialog.walks();
+        known_walks_[fitted->name] = dialog.walks();
         setProfile(*fitted);
         emit activity(tr("%1: %2").arg(fitted->name, fitted->fit_note));
     }

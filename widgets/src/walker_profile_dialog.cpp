@@ -10,6 +10,8 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "beltnav/device/walker_profile.h"
+
 namespace beltnav::widgets {
 
 namespace {
@@ -36,20 +38,20 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     model_->addItem(tr("Fixed K (Weinberg)"));
     model_->addItem(tr("Speed-adaptive K(f)"));
     model_->setCurrentIndex(profile.speed_adaptive ? 1 : 0);
-    k_ = spin(this, 0.05, 2.0, 4, QString());
+    k_ = spin(this, 0.0001, device::kMaxStepLengthK, 4, QString());
     k_->setObjectName(QStringLiteral("profileK"));
     k_->setValue(profile.step_length.k);
     k_->setToolTip(tr("SL = K·(a_max − a_min)^p, K in m per (m/s²)^p"));
-    exponent_ = spin(this, 0.05, 2.0, 2, QString());
+    exponent_ = spin(this, 0.05, 2.0, 3, QString());
     exponent_->setObjectName(QStringLiteral("profileExponent"));
     exponent_->setValue(profile.step_length.exponent);
     exponent_->setToolTip(
         tr("p of SL = K·(a_max − a_min)^p: 0.25 is Weinberg's; beltnav-cli fit-k "
            "--fit-exponent measures it from walks at two paces"));
-    slope_ = spin(this, -1.0, 1.0, 4, tr(" per Hz"));
+    slope_ = spin(this, -device::kMaxStepLengthK, device::kMaxStepLengthK, 4, tr(" per Hz"));
     slope_->setObjectName(QStringLiteral("profileSlope"));
     slope_->setValue(profile.step_length.k_per_hz);
-    f_ref_ = spin(this, 0.5, 3.5, 2, tr(" Hz"));
+    f_ref_ = spin(this, 0.1, 10.0, 2, tr(" Hz"));
     f_ref_->setObjectName(QStringLiteral("profileReferenceCadence"));
     f_ref_->setValue(profile.step_length.reference_frequency_hz);
     leg_ = spin(this, 0.4, 1.3, 2, tr(" m"));
@@ -62,7 +64,7 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     form->addRow(tr("K"), k_);
     form->addRow(tr("Exponent p"), exponent_);
     form->addRow(tr("dK/df"), slope_);
-    form->addRow(tr("Reference cadence"), f_ref_);
+    form->addRow(tr("Reference step frequency"), f_ref_);
     form->addRow(tr("Leg length"), leg_);
     form->addRow(tr("Fit"), note_);
     layout->addLayout(form);
@@ -82,14 +84,19 @@ void WalkerProfileDialog::updateEnabled() {
 }
 
 device::WalkerProfile WalkerProfileDialog::profile() const {
+    // A spin box shows a fitted value rounded to its decimals: a field left as shown keeps
+    // the exact value (a fitted p of 1.1834 must not become 1.183 by pressing OK).
+    const auto kept = [](const QDoubleSpinBox* box, double exact) {
+        return box->value() == box->valueFromText(box->textFromValue(exact)) ? exact : box->value();
+    };
     device::WalkerProfile p = base_;
     p.name = name_->text().trimmed().isEmpty() ? base_.name : name_->text().trimmed();
     p.speed_adaptive = model_->currentIndex() == 1;
-    p.step_length.k = k_->value();
-    p.step_length.exponent = exponent_->value();
-    p.step_length.k_per_hz = slope_->value();
-    p.step_length.reference_frequency_hz = f_ref_->value();
-    p.leg_length_m = leg_->value();
+    p.step_length.k = kept(k_, base_.step_length.k);
+    p.step_length.exponent = kept(exponent_, base_.step_length.exponent);
+    p.step_length.k_per_hz = kept(slope_, base_.step_length.k_per_hz);
+    p.step_length.reference_frequency_hz = kept(f_ref_, base_.step_length.reference_frequency_hz);
+    p.leg_length_m = kept(leg_, base_.leg_length_m);
     return p;
 }
 

@@ -6,6 +6,7 @@
 #include <QString>
 #include <QTimer>
 #include <QWidget>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -145,7 +146,8 @@ class WalkPage : public QWidget {
     std::optional<device::Truth> truth_;
     device::WalkerProfileList profiles_;
     device::WalkerProfile profile_;
-    std::vector<core::KnownDistanceWalk> known_walks_;
+    /// Known-distance walks fitted this session, per walker (by profile name).
+    std::map<QString, std::vector<core::KnownDistanceWalk>> known_walks_;
     QString source_;
     QString live_source_;                     ///< the link's transport, for reports of live walks
     std::optional<PlanAlignment> live_plan_;  ///< the operator's plan while a replay borrows one
