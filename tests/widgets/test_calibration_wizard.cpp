@@ -218,12 +218,18 @@ void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Paused, 5000);
     const int kept = wiz_->capture().capturedSamples();
     QVERIFY(kept > 150 && kept < wiz_->capture().requiredSamples());
+    // The table is the running plan: it cannot be edited until the run ends.
+    auto* add = wiz_->findChild<QPushButton*>(QStringLiteral("addRateStep"));
+    auto* remove = wiz_->findChild<QPushButton*>(QStringLiteral("removeRateStep"));
+    QVERIFY(add && remove);
+    QTRY_VERIFY_WITH_TIMEOUT(!add->isEnabled() && !remove->isEnabled(), 2000);
     shot(CalibrationWizard::kRateTable, QStringLiteral("calibration-3-rate-table-paused"));
     QTest::qWait(300);
     QCOMPARE(wiz_->capture().capturedSamples(), kept);  // nothing lost, nothing invented
     fast_->restoreLink();
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().capturedSamples() > kept, 20000);
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    QTRY_VERIFY_WITH_TIMEOUT(add->isEnabled() && remove->isEnabled(), 2000);
     QCOMPARE(wiz_->capture().rest().samples, 500);
     for (const auto& r : wiz_->capture().rates())
         QVERIFY2(r.valid, qPrintable(wiz_->statusText(CalibrationWizard::kRateTable)));

@@ -366,8 +366,13 @@ QWidget* CalibrationWizard::buildRatePage() {
     one->setObjectName(QStringLiteral("captureRateStep"));
     auto* all = new QPushButton(tr("Run whole table"), table_box);
     all->setObjectName(QStringLiteral("runRateTable"));
-    for (auto* b : {add, remove, defaults})
+    for (auto* b : {add, remove, defaults}) {
         buttons->addWidget(b);
+        rate_edit_buttons_.push_back(b);
+    }
+    add->setObjectName(QStringLiteral("addRateStep"));
+    remove->setObjectName(QStringLiteral("removeRateStep"));
+    rate_edit_triggers_ = rate_table_->editTriggers();
     buttons->addStretch(1);
     buttons->addWidget(one);
     buttons->addWidget(all);
@@ -792,6 +797,15 @@ void CalibrationWizard::refresh() {
     }
     if (!active)
         showIdleProgress();
+    // The table is the run's plan: not edited while a capture or a queued run uses it.
+    const bool editable = !busy();
+    for (QPushButton* b : rate_edit_buttons_)
+        b->setEnabled(editable);
+    rate_table_->setEditTriggers(editable ? rate_edit_triggers_
+                                          : QAbstractItemView::NoEditTriggers);
+    for (int r = 0; r < rate_table_->rowCount(); ++r)
+        if (QWidget* axis = rate_table_->cellWidget(r, 0))
+            axis->setEnabled(editable);
     const auto& diag = capture_.stillness();
     const core::PoseEstimate est = capture_.livePose();
     if (step == kTemperature) {

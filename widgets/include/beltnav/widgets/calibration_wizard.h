@@ -4,9 +4,11 @@
 // its state, and on the virtual module places the module for the operator (SimCommands).
 #pragma once
 
+#include <QAbstractItemView>
 #include <QWidget>
 #include <deque>
 #include <optional>
+#include <vector>
 
 #include "beltnav/device/calibration_capture.h"
 #include "beltnav/device/calibration_file.h"
@@ -151,6 +153,8 @@ class CalibrationWizard : public QWidget {
     QLabel* detected_label_ = nullptr;
     // Rate table.
     QTableWidget* rate_table_ = nullptr;
+    std::vector<QPushButton*> rate_edit_buttons_;  ///< add, remove, defaults
+    QAbstractItemView::EditTriggers rate_edit_triggers_;
     QLabel* rest_label_ = nullptr;
     // Results.
     QTextBrowser* results_view_ = nullptr;
