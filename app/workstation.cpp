@@ -407,14 +407,24 @@ void Workstation::exportCalibration() {
     if (path.isEmpty())
         return;
     QString error;
-    // A fresh wizard result is exported with its report; otherwise the file in effect.
+    // A fresh wizard result is exported with its report; otherwise the file in effect. A
+    // result that failed its checks goes out only when asked for, and says so in its file.
+    if (wizard_->solution() && wizard_->solution()->verdict == device::Verdict::Fail &&
+        QMessageBox::question(window_.get(), tr("Export calibration"),
+                              tr("This calibration FAILED its checks (%1). Export it anyway?")
+                                  .arg(QString::fromStdString(
+                                      wizard_->solution()->verdict_reason))) != QMessageBox::Yes)
+        return;
     bool ok = false;
     if (wizard_->solution()) {
         ok = wizard_->exportTo(path, &error);
         const QString report = QFileInfo(path).path() + QLatin1Char('/') +
                                QFileInfo(path).completeBaseName() + QStringLiteral("-report.pdf");
-        if (ok)
-            wizard_->saveReport(report, &error);
+        QString report_error;
+        if (ok && !wizard_->saveReport(report, &report_error))
+            QMessageBox::warning(window_.get(), tr("Export calibration"),
+                                 tr("%1 was written, but its report was not: %2")
+                                     .arg(QFileInfo(path).fileName(), report_error));
     } else {
         ok = device::writeCalibrationFile(path, calibration_file_, &error);
     }

@@ -311,7 +311,11 @@ void TestCalibrationWizard::saveStep() {
     QTRY_VERIFY_WITH_TIMEOUT(
         wiz_->statusText(CalibrationWizard::kSave).contains(QStringLiteral("Stored on the device")),
         10000);
-    (void)blob;
+    // The device panel learns what the module now holds (it said "none" until a reconnect).
+    QTRY_VERIFY_WITH_TIMEOUT(
+        ws_->link()->deviceInfo() &&
+            ws_->link()->deviceInfo()->calibration_bytes == static_cast<std::uint16_t>(blob.size()),
+        10000);
 
     QSignalSpy changed(ws_.get(), &app::Workstation::calibrationChanged);
     click(wiz_, "applyCalibration");

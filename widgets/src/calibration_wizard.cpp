@@ -501,7 +501,7 @@ QWidget* CalibrationWizard::buildSavePage() {
     al->addStretch(1);
     l->addWidget(actions);
     l->addWidget(makeIntro(tr("Export the file and a printable report with File ▸ Export "
-                              "Calibration, or from here with the buttons of the main window."),
+                              "Calibration."),
                            page));
     l->addStretch(1);
     connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyCalibration);
@@ -1150,6 +1150,8 @@ void CalibrationWizard::storeOnDevice() {
                           ok ? tr("Stored on the device.")
                              : tr("Storing on the device failed: %1").arg(message),
                           !ok);
+                if (ok)
+                    link_->getInfo();  // the device panel then shows what the module holds
                 link_->startStreaming();
             });
     const QByteArray blob = device::deviceBlob(resultFile());
