@@ -22,6 +22,7 @@
 #include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
 #include "beltnav/device/virtual_transport.h"
+#include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
@@ -123,6 +124,21 @@ Workstation::Workstation(const Options& options, QObject* parent)
                 0, walk, [this, walk] { window_->showPage(window_->pages()->indexOf(walk)); });
     }
     // END walk page
+
+    // Closing the window ends what runs: the operator confirms it first.
+    window_->setCloseGuard([this] {
+        QStringList running;
+        if (walk_page_ && walk_page_->session()->recording())
+            running << tr("A walk is being recorded to %1")
+                           .arg(QFileInfo(walk_page_->session()->recordingPath()).fileName());
+        else if (walk_page_ && !walk_page_->processor()->replaying() &&
+                 (walk_page_->session()->state() == device::WalkState::kCountdown ||
+                  walk_page_->session()->state() == device::WalkState::kWalking))
+            running << tr("A walk is running");
+        if (wizard_ && wizard_->busy())
+            running << tr("A calibration capture is running");
+        return running.join(QStringLiteral("; "));
+    });
 
     example_dirs_ = device::exampleDirectories();
     populateExampleMenu();

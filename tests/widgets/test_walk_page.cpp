@@ -10,6 +10,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QStandardPaths>
@@ -285,6 +286,40 @@ class TestWalkPage : public QObject {
         QVERIFY(!page->session()->recording());
         QCOMPARE(page->session()->state(), device::WalkState::kCountdown);  // the walk goes on
         page->stopWalk();
+    }
+
+    // Closing the window while a walk is recorded asks first: No keeps everything running,
+    // Yes closes and the recording is complete on disk.
+    void closingDuringARecordedWalkAsks() {
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.page = QStringLiteral("walk");
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        page->startWalk();
+        const QString path = page->session()->recordingPath();
+        QVERIFY(page->session()->recording());
+        QString asked;
+        auto answer = [&](QMessageBox::StandardButton button) {
+            QTimer::singleShot(0, this, [&asked, button] {
+                auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+                QVERIFY(box);
+                QCOMPARE(box->objectName(), QStringLiteral("confirmQuit"));
+                asked = box->text();
+                box->button(button)->click();
+            });
+        };
+        answer(QMessageBox::No);
+        QVERIFY(!ws.window()->close());
+        QVERIFY2(asked.contains(QFileInfo(path).fileName()), qPrintable(asked));
+        QVERIFY(ws.window()->isVisible());
+        QVERIFY(page->session()->recording());
+        answer(QMessageBox::Yes);
+        QVERIFY(ws.window()->close());
+        QVERIFY(!ws.window()->isVisible());
     }
 
   private:

@@ -193,6 +193,17 @@ void MainWindow::restoreWindowState() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+    if (const QString running = close_guard_ ? close_guard_() : QString(); !running.isEmpty()) {
+        QMessageBox ask(QMessageBox::Question, tr("Quit beltnav"),
+                        tr("%1. Quit anyway?").arg(running), QMessageBox::Yes | QMessageBox::No,
+                        this);
+        ask.setObjectName(QStringLiteral("confirmQuit"));
+        ask.setDefaultButton(QMessageBox::No);
+        if (ask.exec() != QMessageBox::Yes) {
+            event->ignore();
+            return;
+        }
+    }
     QSettings settings;
     settings.setValue(QLatin1String(kGeometryKey), saveGeometry());
     settings.setValue(QLatin1String(kStateKey), saveState());

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <QMainWindow>
+#include <QString>
+#include <functional>
 
 class QAction;
 class QLabel;
@@ -56,6 +58,10 @@ class MainWindow : public QMainWindow {
     /// Restores geometry and dock layout saved by a previous run (call after adding docks).
     void restoreWindowState();
 
+    /// Asked when the window is about to close: what closing would end (e.g. "A walk is
+    /// being recorded"), or empty when nothing. With a text, the operator confirms first.
+    void setCloseGuard(std::function<QString()> guard) { close_guard_ = std::move(guard); }
+
   signals:
     void closing();
 
@@ -64,6 +70,7 @@ class MainWindow : public QMainWindow {
     bool eventFilter(QObject* watched, QEvent* event) override;
 
   private:
+    std::function<QString()> close_guard_;
     void createActions();
     void createMenus();
     void showAbout();
