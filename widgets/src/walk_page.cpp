@@ -37,6 +37,7 @@
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/path_export.h"
 #include "beltnav/device/recording_import.h"
+#include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
@@ -160,7 +161,8 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
             &ReplayBar::setProgress);
     connect(processor_, &device::LiveProcessor::replayFinished, this, [this] {
         session_->stop();
-        emit activity(tr("Replay finished: %1 steps, %2 m")
+        emit activity(tr("Replay finished: %1 steps, %2 m; Stop in the replay bar returns to "
+                         "the live link")
                           .arg(processor_->diagnostics().steps)
                           .arg(processor_->diagnostics().distance_m, 0, 'f', 2));
     });
@@ -406,6 +408,7 @@ void WalkPage::startWalk() {
     if (record_check_->isChecked())
         recordLiveWalk();
     session_->start();
+    session_started_ = QDateTime::currentDateTime();
     emit activity(tr("Walk started: stand still for 5 s, then walk"));
 }
 
@@ -640,6 +643,9 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
         return false;
     }
     session_->start();
+    // A recording knows when it was made; an imported CSV does not.
+    const QDateTime recorded = processor_->replayTransport()->header().start_time_utc;
+    session_started_ = recorded.isValid() ? recorded.toLocalTime() : QDateTime();
     replay_bar_->setReplaying(true, QFileInfo(path).fileName());
     source_ = QFileInfo(path).fileName();
     if (overrides.walker)
@@ -710,7 +716,8 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     device::SessionReport r;
     r.walker = profile_.name;
     r.source = source_;
-    r.started = QDateTime::currentDateTime().toString(Qt::ISODate);
+    // When the walk was made: Start walk, or the replayed recording's own start time.
+    r.started = session_started_.isValid() ? session_started_.toString(Qt::ISODate) : tr("unknown");
     r.duration_s = d.elapsed_s;
     r.steps = int(d.steps);
     r.distance_m = d.distance_m;

@@ -3,6 +3,7 @@
 // connects views; on the virtual module it can run a walking scenario as a demo.
 #pragma once
 
+#include <QDateTime>
 #include <QString>
 #include <QTimer>
 #include <QWidget>
@@ -149,6 +150,7 @@ class WalkPage : public QWidget {
     /// Known-distance walks fitted this session, per walker (by profile name).
     std::map<QString, std::vector<core::KnownDistanceWalk>> known_walks_;
     QString source_;
+    QDateTime session_started_;               ///< the last Start walk or replay, for the report
     QString live_source_;                     ///< the link's transport, for reports of live walks
     std::optional<PlanAlignment> live_plan_;  ///< the operator's plan while a replay borrows one
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
