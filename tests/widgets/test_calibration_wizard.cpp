@@ -206,6 +206,16 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
     click(wiz_, "capturePose4");
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
     QVERIFY(wiz_->capture().poses()[4].valid);
+
+    // Disconnect mid-window (no link loss is reported for it) pauses the capture as a lost
+    // link does, and Connect resumes it; it used to go on capturing across the gap.
+    click(wiz_, "capturePose4");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
+    fast_->close();
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Paused, 5000);
+    fast_->open();
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    QVERIFY(wiz_->capture().poses()[4].valid);
 }
 
 void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {

@@ -145,6 +145,12 @@ void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
         if (s == device::Transport::State::Open) {
             pump();
             capture_.linkRestored();
+        } else if (s == device::Transport::State::Closed && busy()) {
+            // Disconnect pressed during a capture: no linkLost comes, but it pauses the same
+            // way, and Connect resumes it.
+            pump();
+            capture_.linkLost();
+            emit activity(tr("Disconnected: capture paused until the link is open again"));
         }
     });
 }
