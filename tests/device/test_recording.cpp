@@ -56,6 +56,17 @@ QByteArray fileBytes(const QString& path) {
     return f.readAll();
 }
 
+/// A recording of `count` sample frames, sampleAt(0..count-1), under exampleHeader().
+bool writeSamples(const QString& path, std::uint32_t count) {
+    RecordingWriter w;
+    if (!w.open(path, exampleHeader()))
+        return false;
+    for (std::uint32_t k = 0; k < count; ++k)
+        if (!w.appendMessage(sampleAt(k)))
+            return false;
+    return true;
+}
+
 void writeBytes(const QString& path, const QByteArray& bytes) {
     QFile f(path);
     QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
@@ -112,12 +123,7 @@ class TestRecording : public QObject {
     void damagedHeadersAreRejectedClearly() {
         QTemporaryDir dir;
         const QString good = dir.filePath(QStringLiteral("good.bnrec"));
-        {
-            RecordingWriter w;
-            QVERIFY(w.open(good, exampleHeader()));
-            for (std::uint32_t k = 0; k < 3; ++k)
-                QVERIFY(w.appendMessage(sampleAt(k)));
-        }
+        QVERIFY(writeSamples(good, 3));
         const QByteArray bytes = fileBytes(good);
         const qsizetype header_size = encodeRecordingHeader(exampleHeader()).size();
         const QString bad = dir.filePath(QStringLiteral("bad.bnrec"));
@@ -165,12 +171,7 @@ class TestRecording : public QObject {
     void corruptBodyKeepsTheGoodFrames() {
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("c.bnrec"));
-        {
-            RecordingWriter w;
-            QVERIFY(w.open(path, exampleHeader()));
-            for (std::uint32_t k = 0; k < 200; ++k)
-                QVERIFY(w.appendMessage(sampleAt(k)));
-        }
+        QVERIFY(writeSamples(path, 200));
         QByteArray bytes = fileBytes(path);
         const qsizetype body = encodeRecordingHeader(exampleHeader()).size();
         const auto frame = static_cast<qsizetype>(kSampleFrameBytes);
@@ -202,12 +203,7 @@ class TestRecording : public QObject {
     void damagedLengthNearTheEndKeepsTheFramesAfterIt() {
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("l.bnrec"));
-        {
-            RecordingWriter w;
-            QVERIFY(w.open(path, exampleHeader()));
-            for (std::uint32_t k = 0; k < 200; ++k)
-                QVERIFY(w.appendMessage(sampleAt(k)));
-        }
+        QVERIFY(writeSamples(path, 200));
         QByteArray bytes = fileBytes(path);
         const qsizetype body = encodeRecordingHeader(exampleHeader()).size();
         const auto frame = static_cast<qsizetype>(kSampleFrameBytes);

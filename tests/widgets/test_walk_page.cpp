@@ -61,6 +61,13 @@ bool replay(WalkPage* page, const QString& path) {
     }
     return finished.wait(60000);
 }
+/// The workstation on the virtual module, opened on the walk page.
+app::Workstation::Options onTheWalkPage() {
+    app::Workstation::Options options;
+    options.force_virtual = true;
+    options.page = QStringLiteral("walk");
+    return options;
+}
 }  // namespace
 
 class TestWalkPage : public QObject {
@@ -72,9 +79,7 @@ class TestWalkPage : public QObject {
     }
 
     void rectangleReplayThroughTheGui() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
+        const app::Workstation::Options options = onTheWalkPage();
         app::Workstation ws(options);
         ws.window()->resize(1280, 800);
         ws.show();
@@ -201,9 +206,7 @@ class TestWalkPage : public QObject {
     }
 
     void demoRunsOnTheVirtualModule() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
+        const app::Workstation::Options options = onTheWalkPage();
         app::Workstation ws(options);
         ws.window()->resize(1280, 800);
         ws.show();
@@ -228,9 +231,7 @@ class TestWalkPage : public QObject {
     // the second records keeps every sample it had written (it used to detach the recorder
     // from a link already destroyed: a use-after-free under ASan).
     void closingWhileRecordingKeepsTheWalk() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
+        const app::Workstation::Options options = onTheWalkPage();
         auto ws = std::make_unique<app::Workstation>(options);
         ws->show();
         auto* page = ws->window()->findChild<WalkPage*>();
@@ -264,9 +265,7 @@ class TestWalkPage : public QObject {
     // Ctrl+R and the box are one setting; switched on during a live walk it records from
     // then on, switched off it stops the recording (it used to wait for the next walk).
     void recordSwitchesDuringAWalk() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
+        const app::Workstation::Options options = onTheWalkPage();
         app::Workstation ws(options);
         ws.show();
         auto* page = ws.window()->findChild<WalkPage*>();
@@ -291,9 +290,7 @@ class TestWalkPage : public QObject {
     // Closing the window while a walk is recorded asks first: No keeps everything running,
     // Yes closes and the recording is complete on disk.
     void closingDuringARecordedWalkAsks() {
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.page = QStringLiteral("walk");
+        const app::Workstation::Options options = onTheWalkPage();
         app::Workstation ws(options);
         ws.show();
         auto* page = ws.window()->findChild<WalkPage*>();

@@ -392,9 +392,13 @@ void WalkPage::stopReplay() {
     processor_->setStepLength(profile_.effectiveStepLength());
     setTruth(std::nullopt);
     source_ = live_source_;
+    restoreLivePlan();
+}
+
+void WalkPage::restoreLivePlan() {
     if (live_plan_) {
         const PlanAlignment plan = *live_plan_;
-        live_plan_.reset();
+        live_plan_.reset();  // first: setAlignment() saves the operator's plan again
         floor_plan_->setAlignment(plan);
     }
     applyStart();
@@ -633,12 +637,8 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
                                                : profile_.effectiveStepLength());
     replay_bar_->setSpeed(speed);
     if (!processor_->startReplay(recording, speed, error, overrides.calibration)) {
-        if (live_plan_ && !plan_before) {
-            const PlanAlignment live = *live_plan_;
-            live_plan_.reset();
-            floor_plan_->setAlignment(live);
-            applyStart();
-        }
+        if (!plan_before)
+            restoreLivePlan();  // a replay still running keeps the plan it borrowed
         processor_->setStepLength(profile_.effectiveStepLength());
         return false;
     }

@@ -118,6 +118,7 @@ class WalkPage : public QWidget {
     void openRecordingDialog();
     void recordLiveWalk();  ///< starts a recording named by the time (recordings folder)
     void onRecordToggled(bool on);
+    void restoreLivePlan();  ///< gives back the plan a replay borrowed (if any); applyStart()
     /// device::importCsvAsRecording on a worker thread, this thread's events still served
     /// (the window repaints, the link keeps delivering); after setImportDialogDelay() (0.4 s) a
     /// progress dialog that
