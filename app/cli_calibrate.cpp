@@ -19,6 +19,7 @@
 #include "beltnav/device/calibration_capture.h"
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/session_clock.h"
 #include "cli_commands.h"
 
 namespace beltnav::cli {
@@ -112,19 +113,17 @@ Session readSession(const QString& path) {
         throw CliError(kExitInput, QStringLiteral("%1: %2").arg(path, err).toStdString());
     s.header = reader.header();
     device::RecordedFrame frame;
-    std::uint64_t t0_us = 0;
+    device::SessionClock clock(nominalPeriod_s(s.header));
     while (reader.next(frame)) {
         if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
             continue;
         const auto f = device::parseSample(frame.frame());
         if (!f)
             continue;
-        if (s.samples.empty())
-            t0_us = f->device_time_us;
         device::LinkSample ls;
         ls.sequence = f->sequence;
         ls.device_time_us = f->device_time_us;
-        ls.raw.t_s = static_cast<double>(f->device_time_us - t0_us) * 1e-6;
+        ls.raw.t_s = clock.map(f->device_time_us);
         for (int i = 0; i < 3; ++i) {
             ls.raw.accel_lsb[i] = f->accel_lsb[i];
             ls.raw.gyro_lsb[i] = f->gyro_lsb[i];
@@ -132,6 +131,7 @@ Session readSession(const QString& path) {
         ls.raw.temperature_lsb = f->temperature_lsb;
         s.samples.push_back(ls);
     }
+    warnClockSplices(path, clock.splices());
     if (s.samples.size() < 2)
         throw CliError(
             kExitInput,

@@ -7,6 +7,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "beltnav/core/mounting.h"
@@ -14,6 +15,7 @@
 #include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/save_file.h"
+#include "beltnav/device/session_clock.h"
 #include "beltnav/device/walker_profile.h"
 
 namespace beltnav::cli {
@@ -87,6 +89,19 @@ double parseNumber(const QString& text, const QString& what) {
     return v;
 }
 
+double nominalPeriod_s(const device::RecordingHeader& header) {
+    const double rate_hz = header.sample_rate_hz;
+    return std::isfinite(rate_hz) && rate_hz > 0.0 ? 1.0 / rate_hz : 0.01;
+}
+
+void warnClockSplices(const QString& path, std::size_t splices) {
+    if (splices > 0)
+        std::fprintf(stderr,
+                     "beltnav-cli: %s: the module's clock went back %zu time(s) (a reset); the "
+                     "time line goes on one sample period after the last sample there\n",
+                     qPrintable(QFileInfo(path).fileName()), splices);
+}
+
 bool isRecording(const QString& path) {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
@@ -133,8 +148,7 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             info.calibration_source = QStringLiteral("recording-header");
         }
         device::RecordedFrame frame;
-        bool first = true;
-        std::uint64_t t0_us = 0;
+        device::SessionClock clock(nominalPeriod_s(reader.header()));
         core::RawSample raw;
         while (reader.next(frame)) {
             if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
@@ -142,11 +156,7 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             const auto s = device::parseSample(frame.frame());
             if (!s)
                 continue;
-            if (first) {
-                t0_us = s->device_time_us;
-                first = false;
-            }
-            raw.t_s = static_cast<double>(s->device_time_us - t0_us) * 1e-6;
+            raw.t_s = clock.map(s->device_time_us);
             for (int i = 0; i < 3; ++i) {
                 raw.accel_lsb[i] = s->accel_lsb[i];
                 raw.gyro_lsb[i] = s->gyro_lsb[i];
@@ -162,8 +172,10 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             {QStringLiteral("crc_errors"), static_cast<double>(d.crc_errors)},
             {QStringLiteral("corrupt_bytes"), static_cast<double>(d.corrupt_bytes)},
             {QStringLiteral("truncated_tail_bytes"), static_cast<double>(d.truncated_tail_bytes)},
+            {QStringLiteral("clock_splices"), static_cast<double>(clock.splices())},
             {QStringLiteral("summary"), reader.describe()},
         };
+        warnClockSplices(path, clock.splices());
     } else {
         info.format = QStringLiteral("csv");
         std::vector<core::ImuSample> samples;

@@ -14,6 +14,7 @@
 #include "beltnav/core/calibration.h"
 #include "beltnav/core/pipeline.h"
 #include "beltnav/core/step_length.h"
+#include "beltnav/device/recording.h"
 
 namespace beltnav::cli {
 
@@ -59,10 +60,19 @@ struct InputInfo {
 /// True when the file starts with the beltnav recording magic.
 bool isRecording(const QString& path);
 
+/// Sample period a recording's header implies (1 / sample_rate_hz), 0.01 s when it has none:
+/// the step a SessionClock assumes across a device clock that went back.
+double nominalPeriod_s(const device::RecordingHeader& header);
+/// On stderr, when a recording's device clock went back `splices` times (a module reset): says
+/// that the time line was spliced there, as the live link does.
+void warnClockSplices(const QString& path, std::size_t splices);
+
 /// Calls `sink` with each calibrated sample of INPUT in time order, streaming (a recording is
 /// read frame by frame, so memory does not grow with its length). A recording's times start
-/// at 0 s at its first sample. `calibration` replaces the recording header's calibration;
-/// for a CSV (already SI) it is applied only when given. Throws CliError on a bad input.
+/// at 0 s at its first sample and follow the device clock; where that clock went back (a
+/// module reset) the time line is spliced one sample period on (device::SessionClock).
+/// `calibration` replaces the recording header's calibration; for a CSV (already SI) it is applied
+/// only when given. Throws CliError on a bad input.
 InputInfo forEachSample(const QString& path, const std::optional<core::Calibration>& calibration,
                         const std::function<void(const core::ImuSample&)>& sink);
 

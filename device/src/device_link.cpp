@@ -24,7 +24,10 @@ void addCounters(FrameDecoderDiagnostics& into, const FrameDecoderDiagnostics& d
 }  // namespace
 
 DeviceLink::DeviceLink(const DeviceLinkSettings& settings, QObject* parent)
-    : QObject(parent), settings_(settings), decoder_([this](const Frame& f) { onFrame(f); }) {
+    : QObject(parent),
+      settings_(settings),
+      decoder_([this](const Frame& f) { onFrame(f); }),
+      session_clock_(settings.nominal_period_s) {
     elapsed_.start();
     clock_ = [this] { return elapsed_.nsecsElapsed(); };
     command_timer_.setSingleShot(true);
@@ -69,8 +72,7 @@ void DeviceLink::resetSession() {
     samples_.clear();
     first_index_ = 0;
     has_sequence_ = false;
-    has_time_ = false;
-    time_offset_s_ = 0.0;
+    session_clock_.reset();
     samples_lost_ = sequence_gaps_ = sequence_restarts_ = 0;
     link_losses_ = commands_failed_ = 0;
     reconnects_base_ = transport_ ? -transport_->reconnects() : 0;
@@ -160,7 +162,6 @@ void DeviceLink::onFrame(const Frame& frame) {
 }
 
 void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
-    const double device_s = static_cast<double>(s.device_time_us) * 1e-6;
     if (has_sequence_) {
         const std::uint32_t step = s.sequence - last_sequence_;
         if (step >= 2 && step <= 0x80000000u) {
@@ -174,22 +175,12 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
     last_sequence_ = s.sequence;
     // StartStreaming restarts the sequence but not the device clock, so a pause in streaming
     // stays on the time line as it happened; only a clock that went back is spliced.
-    if (!has_time_) {
-        time_offset_s_ = -device_s;
-        has_time_ = true;
-    } else if (s.device_time_us <= last_device_us_) {
-        // The module restarted its clock: continue the session one sample period on.
-        const LinkSample* prev =
-            batch_.empty() ? (samples_.empty() ? nullptr : &samples_.back()) : &batch_.back();
-        const double last_t = prev ? prev->raw.t_s : 0.0;
-        time_offset_s_ = last_t + settings_.nominal_period_s - device_s;
-    }
-    last_device_us_ = s.device_time_us;
+    const double t_s = session_clock_.map(s.device_time_us);
     LinkSample out;
     out.sequence = s.sequence;
     out.device_time_us = s.device_time_us;
     out.arrival_s = static_cast<double>(now_ns) * 1e-9;
-    out.raw.t_s = device_s + time_offset_s_;
+    out.raw.t_s = t_s;
     std::copy(std::begin(s.accel_lsb), std::end(s.accel_lsb), out.raw.accel_lsb);
     std::copy(std::begin(s.gyro_lsb), std::end(s.gyro_lsb), out.raw.gyro_lsb);
     out.raw.temperature_lsb = s.temperature_lsb;
@@ -232,6 +223,7 @@ LinkHealth DeviceLink::health() const {
     h.samples_lost = samples_lost_;
     h.sequence_gaps = sequence_gaps_;
     h.sequence_restarts = sequence_restarts_;
+    h.clock_splices = session_clock_.splices();
     h.link_losses = link_losses_;
     h.reconnects = reconnects_base_ + (transport_ ? transport_->reconnects() : 0);
     h.commands_pending = static_cast<int>(queue_.size());

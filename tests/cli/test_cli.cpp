@@ -87,6 +87,7 @@ class TestCli : public QObject {
     void badInputsFailClearly_data();
     void badInputsFailClearly();
     void outputsGoWhereTheyAreSent();
+    void moduleResetIsSpliced();
 
   private:
     QTemporaryDir dir_;
@@ -672,6 +673,88 @@ void TestCli::outputsGoWhereTheyAreSent() {
     QVERIFY2(S_ISFIFO(st.st_mode), "the FIFO was replaced by a file");
     QCOMPARE(json(got).value(QStringLiteral("steps")).toArray().size(),
              jsonFile(path("outputs.truth.json")).value(QStringLiteral("steps")).toArray().size());
+}
+
+// A module that resets mid-walk restarts its clock. Copy a simulated walk and restamp the
+// second half as a module restarted from 0 µs would; spliced one period on, its time line is
+// the original's, so `track` must find the same steps at the same times (the oracle is the
+// untouched recording), and say that it spliced.
+void TestCli::moduleResetIsSpliced() {
+    const QString original = path("reset-original.bnrec");
+    const Run sim =
+        cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"), original,
+             QStringLiteral("--truth"), path("reset.truth.json")});
+    QVERIFY2(sim.code == 0, sim.err.constData());
+
+    device::RecordingReader reader;
+    QString err;
+    QVERIFY2(reader.open(original, &err), qPrintable(err));
+    const std::vector<device::RecordedFrame> frames = reader.readAll();
+    const std::size_t samples = reader.diagnostics().sample_frames;
+    QVERIFY(samples > 1000);
+    const QString reset = path("reset-spliced.bnrec");
+    device::RecordingWriter writer({.sync_to_disk = false});
+    QVERIFY2(writer.open(reset, reader.header(), &err), qPrintable(err));
+    std::size_t k = 0;
+    std::uint64_t first_us = 0, before_us = 0, restart_us = 0;
+    for (const auto& f : frames) {
+        auto s = f.type == static_cast<std::uint8_t>(device::FrameType::Sample)
+                     ? device::parseSample(f.frame())
+                     : std::nullopt;
+        if (!s) {
+            QVERIFY(writer.appendFrame(f.bytes));
+            continue;
+        }
+        if (k == 0)
+            first_us = s->device_time_us;
+        if (k + 1 == samples / 2)
+            before_us = s->device_time_us;
+        if (k == samples / 2)
+            restart_us = s->device_time_us;  // this sample is the reset module's first, at 0
+        if (k >= samples / 2) {
+            s->device_time_us -= restart_us;
+            s->sequence -= static_cast<std::uint32_t>(samples / 2);
+        }
+        QVERIFY(writer.appendMessage(*s));
+        ++k;
+    }
+    writer.close();
+    QVERIFY(restart_us > 1'000'000);
+    // The splice puts the first sample after the reset one nominal period after the last one
+    // before it; the simulated clock's own interval there may differ by a few microseconds,
+    // and every later time by as much.
+    const double reset_s = static_cast<double>(restart_us - first_us) * 1e-6;
+    const double shift_s =
+        1.0 / reader.header().sample_rate_hz - static_cast<double>(restart_us - before_us) * 1e-6;
+    QVERIFY(std::abs(shift_s) < 1e-4);
+
+    const Run a =
+        cli({QStringLiteral("track"), original, QStringLiteral("--json"), QStringLiteral("-")});
+    const Run b =
+        cli({QStringLiteral("track"), reset, QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(a.code == 0, a.err.constData());
+    QVERIFY2(b.code == 0, b.err.constData());
+    QVERIFY2(!a.err.contains("clock went back"), a.err.constData());
+    QVERIFY2(b.err.contains("clock went back 1 time(s)"), b.err.constData());
+    const QJsonObject ja = json(a.out), jb = json(b.out);
+    QCOMPARE(jb.value(QStringLiteral("input"))
+                 .toObject()
+                 .value(QStringLiteral("reader"))
+                 .toObject()
+                 .value(QStringLiteral("clock_splices"))
+                 .toInt(),
+             1);
+    const QJsonArray sa = ja.value(QStringLiteral("steps")).toArray();
+    const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
+    QVERIFY(sa.size() > 10);
+    QCOMPARE(sb.size(), sa.size());
+    for (qsizetype i = 0; i < sa.size(); ++i) {
+        const double t = sa[i].toObject().value(QStringLiteral("t_s")).toDouble();
+        BELTNAV_COMPARE_NEAR(sb[i].toObject().value(QStringLiteral("t_s")).toDouble(),
+                             t >= reset_s ? t + shift_s : t, 1e-6);
+    }
+    BELTNAV_COMPARE_NEAR(jb.value(QStringLiteral("distance_m")).toDouble(),
+                         ja.value(QStringLiteral("distance_m")).toDouble(), 1e-6);
 }
 
 QTEST_GUILESS_MAIN(TestCli)

@@ -215,6 +215,7 @@ class TestDeviceLink : public QObject {
         }
         t.feed(reset);
         QCOMPARE(link.health().sequence_restarts, 1u);
+        QCOMPARE(link.health().clock_splices, 1u);
         const auto& all = link.samples();
         QCOMPARE(all.size(), std::size_t{790});
         for (std::size_t i = 1; i < all.size(); ++i)
@@ -232,6 +233,7 @@ class TestDeviceLink : public QObject {
         }
         t.feed(resumed);
         QCOMPARE(link.health().sequence_restarts, 2u);
+        QCOMPARE(link.health().clock_splices, 1u);  // the clock went on: nothing spliced
         QCOMPARE(all.size(), std::size_t{800});
         BELTNAV_COMPARE_NEAR(all[790].raw.t_s - all[789].raw.t_s, 10.0, 1e-9);
         BELTNAV_COMPARE_NEAR(all[799].raw.t_s - all[790].raw.t_s, 0.09, 1e-9);

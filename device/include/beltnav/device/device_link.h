@@ -18,6 +18,7 @@
 #include "beltnav/device/frame_decoder.h"
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/protocol.h"
+#include "beltnav/device/session_clock.h"
 #include "beltnav/device/transport.h"
 
 namespace beltnav::device {
@@ -59,6 +60,7 @@ struct LinkHealth {
     std::uint64_t samples_lost = 0;  ///< sequence numbers missing, across link losses too
     std::uint64_t sequence_gaps = 0;
     std::uint64_t sequence_restarts = 0;  ///< device resets (sequence went back)
+    std::uint64_t clock_splices = 0;      ///< device clock went back, time line spliced
     std::uint64_t link_losses = 0;
     int reconnects = 0;
     double last_frame_age_s = -1.0;  ///< -1 before the first frame
@@ -177,9 +179,7 @@ class DeviceLink : public QObject {
     // Sequence and device time tracking over the whole session.
     bool has_sequence_ = false;
     std::uint32_t last_sequence_ = 0;
-    std::uint64_t last_device_us_ = 0;
-    double time_offset_s_ = 0.0;  // t_s = device_time_us·1e-6 + offset
-    bool has_time_ = false;
+    SessionClock session_clock_;
     std::uint64_t samples_lost_ = 0, sequence_gaps_ = 0, sequence_restarts_ = 0;
     std::uint64_t link_losses_ = 0, commands_failed_ = 0;
     int reconnects_base_ = 0;

@@ -1,0 +1,42 @@
+#pragma once
+// The session time line from the module's clock. Every reader of sample frames (the live link,
+// the command-line readers of recordings) goes through it, so they agree on time.
+#include <cstddef>
+#include <cstdint>
+
+namespace beltnav::device {
+
+/// Maps the module's microsecond clock to session time in seconds: 0 at the first sample, then
+/// the clock's own time, so a pause in streaming stays on the time line as it happened. A clock
+/// that does not go forward (a module that reset) is spliced: the session goes on one nominal
+/// sample period after the last sample, and the splice is counted.
+class SessionClock {
+  public:
+    /// `nominal_period_s` (default 0.01 s, 100 Hz) is the step assumed across a splice; a
+    /// value that is not positive and finite keeps the default.
+    explicit SessionClock(double nominal_period_s = 0.01);
+
+    /// Session time of a sample stamped `device_time_us`, in seconds.
+    double map(std::uint64_t device_time_us);
+
+    /// Starts a new session: the next sample is at 0 again; the splice count is cleared.
+    void reset();
+
+    /// Whether a sample has been mapped since construction or reset().
+    bool started() const { return started_; }
+    /// Times the device clock went back (or stood still) and was spliced.
+    std::size_t splices() const { return splices_; }
+    /// Session time of the last sample mapped, in seconds (0 before the first).
+    double lastTime_s() const { return last_t_s_; }
+
+  private:
+    double period_s_;
+    bool started_ = false;
+    std::uint64_t base_us_ = 0;  // device time at the start of the current run
+    std::uint64_t last_us_ = 0;  // device time of the last sample
+    double base_t_s_ = 0.0;      // session time at base_us_
+    double last_t_s_ = 0.0;
+    std::size_t splices_ = 0;
+};
+
+}  // namespace beltnav::device
