@@ -81,6 +81,14 @@ bool SerialTransport::write(const QByteArray& bytes) {
     return true;
 }
 
+void SerialTransport::setStreamingExpected(bool expected) {
+    streaming_expected_ = expected;
+    if (!expected)
+        silence_timer_.stop();
+    else if (state() == State::Open && got_bytes_ && settings_.silence_timeout_ms > 0)
+        silence_timer_.start(settings_.silence_timeout_ms);
+}
+
 void SerialTransport::onReadyRead() {
     if (state() != State::Open)
         return;
@@ -94,7 +102,7 @@ void SerialTransport::onReadyRead() {
     }
     diag_.bytes_read += bytes.size();
     got_bytes_ = true;
-    if (settings_.silence_timeout_ms > 0)
+    if (streaming_expected_ && settings_.silence_timeout_ms > 0)
         silence_timer_.start(settings_.silence_timeout_ms);
     emit bytesReceived(bytes);
 }
@@ -118,7 +126,7 @@ void SerialTransport::onError(QSerialPort::SerialPortError error) {
 }
 
 void SerialTransport::onSilence() {
-    if (state() != State::Open || !got_bytes_)
+    if (state() != State::Open || !got_bytes_ || !streaming_expected_)
         return;
     ++diag_.losses_on_silence;
     lose(QStringLiteral("%1: no data for %2 ms")

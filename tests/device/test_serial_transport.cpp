@@ -170,6 +170,36 @@ class TestSerialTransport : public QObject {
         ::close(master);
     }
 
+    // A module told to stop streaming is silent by request: no loss, no reconnect. Asked to
+    // stream again and still silent, it is lost after the timeout.
+    void silenceAfterStopStreamingIsNoLoss() {
+        QString slave;
+        const int master = openMaster(slave);
+        QVERIFY(master >= 0);
+        SerialTransportSettings settings;
+        settings.path = slave;
+        settings.silence_timeout_ms = 300;
+        SerialTransport serial(settings);
+        DeviceLink link;
+        link.setTransport(&serial);
+        QSignalSpy lost(&serial, &Transport::linkLost);
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Open);
+        stream(master, 0, 20, 1000.0);
+        QTRY_COMPARE_WITH_TIMEOUT(link.sampleCount(), std::size_t{20}, 2000);
+        link.stopStreaming();
+        QTest::qWait(1000);  // more than three timeouts
+        QCOMPARE(lost.count(), 0);
+        QCOMPARE(serial.diagnostics().losses_on_silence, 0);
+        QCOMPARE(serial.state(), Transport::State::Open);
+        QCOMPARE(serial.diagnostics().open_attempts, 1);
+        link.startStreaming();
+        QTRY_COMPARE_WITH_TIMEOUT(lost.count(), 1, 2000);
+        QCOMPARE(serial.diagnostics().losses_on_silence, 1);
+        serial.close();
+        ::close(master);
+    }
+
     void badPathFailsFast() {
         SerialTransportSettings settings;
         settings.path = QStringLiteral("/nonexistent/ttyBELT");

@@ -18,7 +18,8 @@ struct SerialTransportSettings {
     int reconnect_initial_ms = 250;  ///< first retry delay after a loss
     int reconnect_max_ms = 4000;     ///< the delay doubles up to this cap
     /// Fallback loss detection: once bytes have flowed on a connection, this long without
-    /// any is a link loss (a radio link can die without an error). 0 disables it.
+    /// any is a link loss (a radio link can die without an error), while the module is
+    /// expected to stream (Transport::setStreamingExpected). 0 disables it.
     int silence_timeout_ms = 2000;
 };
 
@@ -44,6 +45,9 @@ class SerialTransport : public Transport {
     void open() override;
     void close() override;
     bool write(const QByteArray& bytes) override;
+    /// Pauses the silence watchdog while the module is told not to stream; turned back on,
+    /// it waits `silence_timeout_ms` from now for the first bytes.
+    void setStreamingExpected(bool expected) override;
 
     const SerialTransportSettings& settings() const { return settings_; }
     const SerialTransportDiagnostics& diagnostics() const { return diag_; }
@@ -62,6 +66,7 @@ class SerialTransport : public Transport {
     QTimer retry_timer_;
     QTimer silence_timer_;
     bool got_bytes_ = false;  // on the current connection
+    bool streaming_expected_ = true;
 };
 
 }  // namespace beltnav::device

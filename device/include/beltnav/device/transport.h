@@ -35,6 +35,10 @@ class Transport : public QObject {
     virtual void close() = 0;
     /// Queues bytes (host commands) for the module; returns false when not open.
     virtual bool write(const QByteArray& bytes) = 0;
+    /// Whether the module is asked to stream (true until said otherwise). A transport that
+    /// takes a long silence for a lost link watches only while it is: a module told to stop
+    /// streaming is silent by request. The default ignores it.
+    virtual void setStreamingExpected(bool expected) { (void)expected; }
 
     State state() const { return state_; }
     /// How many times the link was re-established after a loss since open().
