@@ -378,6 +378,24 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
     command_timer_.stop();
     const Pending done = std::move(queue_.front());
     queue_.pop_front();
+    // The queue is settled before any signal goes out, as a slot may queue more commands.
+    if (done.calibration_chunk && !ok) {
+        // Drop the rest of this blob: the module expects offset 0 again.
+        while (!queue_.empty() && queue_.front().calibration_chunk)
+            queue_.pop_front();
+    }
+    // A command sent more than once may be answered more than once, and every answer to a type
+    // looks alike (an Ack names the command type only). Before the next command of that type,
+    // a Ping: the module answers in order, so a late duplicate arrives before its Pong and is
+    // dropped as unsolicited instead of being credited to the next command (the next chunk of
+    // a calibration, over a Bluetooth link slower than the timeout).
+    if (done.attempts > 1 && !queue_.empty() && queue_.front().type == done.type) {
+        Pending barrier;
+        barrier.type = static_cast<std::uint8_t>(FrameType::Ping);
+        barrier.ping_token = next_token_++;
+        encoder_.append(Ping{barrier.ping_token}, barrier.frame);
+        queue_.push_front(std::move(barrier));
+    }
     if (!ok) {
         if (why.startsWith(QStringLiteral("no answer")))
             ++commands_failed_;
@@ -386,9 +404,6 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
     if (done.calibration_chunk) {
         const int total = wire::getU16(done.frame.data() + kHeaderBytes);
         if (!ok) {
-            // Drop the rest of this blob: the module expects offset 0 again.
-            while (!queue_.empty() && queue_.front().calibration_chunk)
-                queue_.pop_front();
             emit calibrationStored(
                 false,
                 QStringLiteral("calibration chunk at %1 failed: %2").arg(done.chunk_end).arg(why));
@@ -398,7 +413,9 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
                 emit calibrationStored(true, QStringLiteral("%1 bytes stored").arg(total));
         }
     }
-    sendHead();
+    // A slot may already have sent the new head (enqueue() sends into an empty queue).
+    if (!queue_.empty() && queue_.front().attempts == 0)
+        sendHead();
 }
 
 }  // namespace beltnav::device

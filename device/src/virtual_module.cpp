@@ -236,9 +236,17 @@ void VirtualModule::handleStoreCalibration(const StoreCalibrationChunk& chunk) {
         sendAck(kType, AckStatus::Busy);
         return;
     }
+    if (chunk.offset > 0 && last_chunk_ && last_chunk_->offset == chunk.offset &&
+        last_chunk_->blob_length == chunk.blob_length && last_chunk_->blob_crc == chunk.blob_crc &&
+        std::equal(chunk.data.begin(), chunk.data.end(), last_chunk_->data.begin(),
+                   last_chunk_->data.end())) {
+        sendAck(kType, AckStatus::Ok);  // a retry of what was already taken
+        return;
+    }
     auto refuse = [this] {
         pending_blob_.clear();
         pending_length_ = 0;
+        last_chunk_.reset();
         sendAck(kType, AckStatus::CalibrationSequence);
     };
     if (chunk.offset == 0) {
@@ -256,6 +264,8 @@ void VirtualModule::handleStoreCalibration(const StoreCalibrationChunk& chunk) {
         return;
     }
     pending_blob_.insert(pending_blob_.end(), chunk.data.begin(), chunk.data.end());
+    last_chunk_ = AcceptedChunk{chunk.blob_length, chunk.offset, chunk.blob_crc,
+                                std::vector<std::uint8_t>(chunk.data.begin(), chunk.data.end())};
     if (pending_blob_.size() < pending_length_) {
         sendAck(kType, AckStatus::Ok);
         return;

@@ -371,6 +371,68 @@ class TestDeviceLink : public QObject {
         QCOMPARE(types[0], std::uint8_t(FrameType::GetInfo));
     }
 
+    // Bluetooth slower than the command timeout: chunk 0 is sent, resent, and both copies are
+    // acked. The second Ack must not count for chunk 1, which the module has not seen: a Ping
+    // goes first, and chunk 1 only after its Pong.
+    void aLateAckIsNotCreditedToTheNextChunk() {
+        FeedTransport t;
+        DeviceLinkSettings settings;
+        settings.command_timeout_ms = 200;  // resent at 200 ms, again at 400 ms
+        settings.command_retries = 2;
+        DeviceLink link(settings);
+        link.setTransport(&t);
+        t.open();
+        QSignalSpy stored(&link, &DeviceLink::calibrationStored);
+        QSignalSpy progress(&link, &DeviceLink::calibrationProgress);
+        QByteArray blob(600, '\0');
+        for (int i = 0; i < blob.size(); ++i)
+            blob[i] = static_cast<char>((i * 11) & 0xFF);
+        QVERIFY(link.storeCalibration(blob));
+        std::vector<std::uint8_t> types;
+        const auto sent = [&] {
+            types.clear();
+            hostFrames(t.written, &types);
+            return types.size();
+        };
+        QTRY_COMPARE_WITH_TIMEOUT(sent(), std::size_t{2}, 1000);
+        QCOMPARE(types[0], std::uint8_t(FrameType::StoreCalibration));
+        QCOMPARE(types[1], std::uint8_t(FrameType::StoreCalibration));
+        const Ack ok{std::uint8_t(FrameType::StoreCalibration), AckStatus::Ok};
+        t.written.clear();
+        t.feed(encode(ok));  // the first copy's Ack, late
+        QCOMPARE(progress.count(), 1);
+        types.clear();
+        auto payloads = hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{1});
+        QCOMPARE(types[0], std::uint8_t(FrameType::Ping));
+        const std::uint32_t token = wire::getU32(payloads[0].data());
+        t.feed(encode(ok));  // the second copy's Ack: a duplicate, dropped
+        QCOMPARE(progress.count(), 1);
+        types.clear();
+        hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{1});  // chunk 1 still waits for the Pong
+        t.written.clear();
+        t.feed(encode(Pong{token}));
+        types.clear();
+        payloads = hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{1});
+        QCOMPARE(types[0], std::uint8_t(FrameType::StoreCalibration));
+        QCOMPARE(int(wire::getU16(payloads[0].data() + 2)), 250);  // chunk 1's offset
+        // Answered at once, the rest go without a barrier. The wizard asks for the device's
+        // info when the store is done: sent once, not once by the slot and again by the link.
+        connect(&link, &DeviceLink::calibrationStored, &link, [&link] { link.getInfo(); });
+        for (int chunk = 1; chunk < 3; ++chunk)
+            t.feed(encode(ok));
+        types.clear();
+        hostFrames(t.written, &types);
+        QCOMPARE(types.size(), std::size_t{3});
+        QCOMPARE(types[2], std::uint8_t(FrameType::GetInfo));
+        QCOMPARE(progress.count(), 3);
+        QCOMPARE(progress.last().at(0).toInt(), 600);
+        QCOMPARE(stored.count(), 1);
+        QVERIFY(stored[0][0].toBool());
+    }
+
     // The disk fills during a walk (here: a file-size limit, so writes fail with EFBIG): the
     // walk session hears of it once, the recorder is detached, the walk's samples keep coming,
     // and the file holds every frame written before, readable.

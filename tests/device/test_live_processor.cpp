@@ -12,6 +12,7 @@
 #include "beltnav/device/recording_import.h"
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
+#include "beltnav/device/session_clock.h"
 #include "beltnav/device/walk_session.h"
 #include "test_support.h"
 
@@ -25,15 +26,10 @@ namespace {
 Truth runDirect(LiveProcessor& p, const Scenario& scenario) {
     ScenarioSimulator sim(scenario);
     core::RawSample raw;
-    bool first = true;
-    double offset_s = 0.0;
+    SessionClock clock;  // the session time line of the link and of every reader
     while (sim.next(raw)) {
         const auto us = static_cast<std::uint64_t>(std::llround(std::max(0.0, raw.t_s) * 1e6));
-        const double device_s = static_cast<double>(us) * 1e-6;
-        if (first)
-            offset_s = -device_s;
-        first = false;
-        raw.t_s = device_s + offset_s;
+        raw.t_s = clock.map(us);
         p.processRaw(raw, raw.t_s);
     }
     return sim.truth();

@@ -300,6 +300,24 @@ class TestVirtualModule : public QObject {
         QCOMPARE(ackOf(ask(m, frameOf(good[1]))).status, AckStatus::Ok);
         QCOMPARE(infoOf(m).calibration_bytes, std::uint16_t{300});
         QVERIFY(m.storedCalibration() == other);
+        // The host's retry of the last chunk after its Ack was late: acked, nothing changes.
+        QCOMPARE(ackOf(ask(m, frameOf(good[1]))).status, AckStatus::Ok);
+        QVERIFY(m.storedCalibration() == other);
+
+        // A retry in the middle of a blob is taken once; a chunk at the same offset with other
+        // data is no retry.
+        for (std::size_t i : {0, 1, 1, 2, 2, 3})
+            QCOMPARE(ackOf(ask(m, frameOf(chunks[i]))).status, AckStatus::Ok);
+        QVERIFY(m.storedCalibration() == blob);
+        QCOMPARE(ackOf(ask(m, frameOf(chunks[0]))).status, AckStatus::Ok);
+        QCOMPARE(ackOf(ask(m, frameOf(chunks[1]))).status, AckStatus::Ok);
+        std::vector<std::uint8_t> changed(chunks[1].data.begin(), chunks[1].data.end());
+        changed[0] ^= 1;
+        StoreCalibrationChunk forged = chunks[1];
+        forged.data = changed;
+        QCOMPARE(ackOf(ask(m, frameOf(forged))).status, AckStatus::CalibrationSequence);
+        QCOMPARE(ackOf(ask(m, frameOf(chunks[2]))).status, AckStatus::CalibrationSequence);
+        QVERIFY(m.storedCalibration() == blob);
 
         // Not while streaming.
         ask(m, frameOf(StartStreaming{}));

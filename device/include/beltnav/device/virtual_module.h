@@ -199,6 +199,13 @@ class VirtualModule {
     std::uint16_t pending_length_ = 0;
     std::uint16_t pending_crc_ = 0;
     std::vector<std::uint8_t> stored_blob_;
+    // The last chunk accepted (offset > 0): the same chunk again is the host's retry after a
+    // lost or late Ack, acknowledged again without touching the blob.
+    struct AcceptedChunk {
+        std::uint16_t blob_length = 0, offset = 0, blob_crc = 0;
+        std::vector<std::uint8_t> data;
+    };
+    std::optional<AcceptedChunk> last_chunk_;
 
     // Link faults.
     double drop_p_ = 0.0;
