@@ -159,9 +159,17 @@ void TestCalibrationWizard::temperatureStep() {
     wiz_->warmupMinutes()->setValue(4.0);
     click(wiz_, "startTemperature");
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 10000);
+    // While it runs, a second click on Start cannot throw the warm-up away; Stop can end it.
+    auto* start = wiz_->findChild<QPushButton*>(QStringLiteral("startTemperature"));
+    auto* stop = wiz_->findChild<QPushButton*>(QStringLiteral("stopTemperature"));
+    QVERIFY(start && stop);
+    QVERIFY(!start->isEnabled());
+    QVERIFY(stop->isEnabled());
     QTest::qWait(2000);
     shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature-running"));
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    QVERIFY(start->isEnabled());
+    QVERIFY(!stop->isEnabled());
     qInfo("warm-up span %.2f degC over %zu blocks", wiz_->capture().temperatureSpan_degc(),
           wiz_->capture().temperatureBlocks().size());
     QVERIFY(wiz_->capture().temperatureSpanEnough());
@@ -214,6 +222,31 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
     fast_->close();
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Paused, 5000);
     fast_->open();
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    QVERIFY(wiz_->capture().poses()[4].valid);
+
+    // Cancel: while a capture runs the buttons that would start another are off and Cancel is
+    // on; Cancel stops it, leaves the other poses, and gives the buttons back.
+    auto* other = wiz_->findChild<QPushButton*>(QStringLiteral("capturePose0"));
+    auto* cancel = wiz_->findChild<QPushButton*>(QStringLiteral("cancelCapture1"));
+    QVERIFY(other && cancel);
+    QVERIFY(other->isEnabled());
+    QVERIFY(!cancel->isEnabled());
+    const auto kept = wiz_->capture().poses();
+    click(wiz_, "capturePose4");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
+    QVERIFY(!other->isEnabled());
+    QVERIFY(cancel->isEnabled());
+    click(wiz_, "cancelCapture1");
+    QVERIFY(!wiz_->busy());
+    QVERIFY(other->isEnabled());
+    QVERIFY(!cancel->isEnabled());
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kPoses), QStringLiteral("Cancelled."));
+    QVERIFY(!wiz_->capture().poses()[4].valid);  // the redo was cancelled
+    for (int i = 0; i < 4; ++i)
+        QVERIFY(wiz_->capture().poses()[static_cast<std::size_t>(i)].accel_mps2 ==
+                kept[static_cast<std::size_t>(i)].accel_mps2);
+    click(wiz_, "capturePose4");
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
     QVERIFY(wiz_->capture().poses()[4].valid);
 }

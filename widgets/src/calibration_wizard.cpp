@@ -214,6 +214,8 @@ QWidget* CalibrationWizard::buildTemperaturePage() {
     row->addWidget(start);
     row->addWidget(stop);
     row->addWidget(skip);
+    start_buttons_.push_back(start);
+    stop_temperature_ = stop;
     row->addStretch(1);
     temperature_live_ = new QLabel(box);
     temperature_live_->setFont(monospace());
@@ -304,6 +306,7 @@ QWidget* CalibrationWizard::buildPosesPage() {
         auto* b = new QPushButton(tr("Capture %1").arg(QString::fromUtf8(kPoseNames[i])), grid_box);
         b->setObjectName(QStringLiteral("capturePose%1").arg(i));
         connect(b, &QPushButton::clicked, this, [this, i] { capturePose(i); });
+        start_buttons_.push_back(b);
         cell->addWidget(b);
         grid->addLayout(cell, i / 3, i % 3);
     }
@@ -322,10 +325,16 @@ QWidget* CalibrationWizard::buildPosesPage() {
     all->setToolTip(tr("On the virtual module the wizard places it in each pose"));
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::captureAllPoses);
     ll->addWidget(all);
+    start_buttons_.push_back(all);
     l->addWidget(live);
     progress_[kPoses] = new QProgressBar(page);
     progress_[kPoses]->setObjectName(QStringLiteral("posesProgress"));
-    l->addWidget(progress_[kPoses]);
+    {
+        auto* bar_row = new QHBoxLayout;
+        bar_row->addWidget(progress_[kPoses], 1);
+        bar_row->addWidget(makeCancelButton(kPoses, page));
+        l->addLayout(bar_row);
+    }
     status_[kPoses] = makeStatus(page);
     l->addWidget(status_[kPoses]);
     setStatus(kPoses, tr("No pose captured yet."));
@@ -347,6 +356,7 @@ QWidget* CalibrationWizard::buildRatePage() {
     rest->setObjectName(QStringLiteral("captureRest"));
     connect(rest, &QPushButton::clicked, this, &CalibrationWizard::captureRest);
     rl->addWidget(rest);
+    start_buttons_.push_back(rest);
     rest_label_ = new QLabel(tr("not captured"), rest_box);
     rest_label_->setFont(monospace());
     rl->addWidget(rest_label_, 1);
@@ -382,6 +392,8 @@ QWidget* CalibrationWizard::buildRatePage() {
     buttons->addStretch(1);
     buttons->addWidget(one);
     buttons->addWidget(all);
+    start_buttons_.push_back(one);
+    start_buttons_.push_back(all);
     tl->addLayout(buttons);
     l->addWidget(table_box, 1);
     connect(add, &QPushButton::clicked, this, [this] {
@@ -408,7 +420,12 @@ QWidget* CalibrationWizard::buildRatePage() {
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::runRateTable);
     progress_[kRateTable] = new QProgressBar(page);
     progress_[kRateTable]->setObjectName(QStringLiteral("rateTableProgress"));
-    l->addWidget(progress_[kRateTable]);
+    {
+        auto* bar_row = new QHBoxLayout;
+        bar_row->addWidget(progress_[kRateTable], 1);
+        bar_row->addWidget(makeCancelButton(kRateTable, page));
+        l->addLayout(bar_row);
+    }
     status_[kRateTable] = makeStatus(page);
     l->addWidget(status_[kRateTable]);
     setStatus(kRateTable, tr("Not captured yet."));
@@ -424,6 +441,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
     compute->setObjectName(QStringLiteral("computeResults"));
     connect(compute, &QPushButton::clicked, this, &CalibrationWizard::computeResults);
     row->addWidget(compute);
+    start_buttons_.push_back(compute);
     verdict_label_ = new QLabel(tr("Not computed yet."), page);
     verdict_label_->setObjectName(QStringLiteral("verdictLabel"));
     verdict_label_->setWordWrap(true);
@@ -454,6 +472,7 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     all->setObjectName(QStringLiteral("verifyAllPoses"));
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::verifyAllPoses);
     ll->addWidget(all);
+    start_buttons_.push_back(all);
     l->addWidget(live_box);
     verify_table_ = new QTableWidget(6, 4, page);
     verify_table_->setObjectName(QStringLiteral("verifyTable"));
@@ -474,7 +493,12 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     l->addWidget(verify_table_, 1);
     progress_[kVerify] = new QProgressBar(page);
     progress_[kVerify]->setObjectName(QStringLiteral("verifyProgress"));
-    l->addWidget(progress_[kVerify]);
+    {
+        auto* bar_row = new QHBoxLayout;
+        bar_row->addWidget(progress_[kVerify], 1);
+        bar_row->addWidget(makeCancelButton(kVerify, page));
+        l->addLayout(bar_row);
+    }
     status_[kVerify] = makeStatus(page);
     l->addWidget(status_[kVerify]);
     return page;
@@ -504,6 +528,7 @@ QWidget* CalibrationWizard::buildSavePage() {
     store->setObjectName(QStringLiteral("storeOnDevice"));
     al->addWidget(apply);
     al->addWidget(store);
+    start_buttons_.push_back(store);  // it stops the stream a capture needs
     al->addStretch(1);
     l->addWidget(actions);
     l->addWidget(makeIntro(tr("Export the file and a printable report with File ▸ Export "
@@ -585,12 +610,71 @@ void CalibrationWizard::startJob(const Job& job) {
             break;
     }
     seen_finished_ = capture_.finishedCount();
+    updateButtons();
 }
 
 bool CalibrationWizard::busy() const {
     const CaptureState s = capture_.state();
     return !queue_.empty() || s == CaptureState::Settling || s == CaptureState::Capturing ||
            s == CaptureState::Paused;
+}
+
+int CalibrationWizard::stepOf(device::CaptureKind kind) {
+    switch (kind) {
+        case CaptureKind::Temperature:
+            return kTemperature;
+        case CaptureKind::Pose:
+            return kPoses;
+        case CaptureKind::Verify:
+            return kVerify;
+        default:
+            return kRateTable;
+    }
+}
+
+QPushButton* CalibrationWizard::makeCancelButton(int step, QWidget* parent) {
+    auto* b = new QPushButton(tr("Cancel"), parent);
+    b->setObjectName(QStringLiteral("cancelCapture%1").arg(step));
+    b->setToolTip(
+        tr("Stop this capture and the ones queued after it; what was captured before "
+           "stays"));
+    b->setEnabled(false);
+    connect(b, &QPushButton::clicked, this, &CalibrationWizard::cancelRun);
+    cancel_buttons_[step] = b;
+    return b;
+}
+
+void CalibrationWizard::updateButtons() {
+    const bool running = busy();
+    for (QPushButton* b : start_buttons_)
+        b->setEnabled(!running);
+    for (QPushButton* b : rate_edit_buttons_)
+        b->setEnabled(!running);
+    const int step = running ? stepOf(running_.kind) : -1;
+    if (stop_temperature_)
+        stop_temperature_->setEnabled(step == kTemperature);
+    for (int i = 0; i < kStepCount; ++i)
+        if (cancel_buttons_[i])
+            cancel_buttons_[i]->setEnabled(step == i);
+}
+
+void CalibrationWizard::cancelRun() {
+    if (!busy())
+        return;
+    const int step = stepOf(running_.kind);
+    const bool table = running_.kind == CaptureKind::Rate || running_.kind == CaptureKind::Rest;
+    queue_.clear();
+    if (running_.kind == CaptureKind::Temperature) {
+        capture_.cancel();  // a warm-up ends as Stop and accept; jobEnded reports it
+        updateButtons();
+        return;
+    }
+    capture_.cancel();
+    if (table && virtual_)
+        sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // the table stops
+    setStatus(step, tr("Cancelled."));
+    emit activity(statusText(step));
+    updateButtons();
 }
 
 void CalibrationWizard::startTemperature() {
@@ -721,6 +805,7 @@ void CalibrationWizard::jobEnded() {
         if (virtual_)
             sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // table stops
     }
+    updateButtons();
 }
 
 void CalibrationWizard::pump() {
@@ -796,17 +881,16 @@ void CalibrationWizard::refresh() {
             progress_[pstep]->setValue(static_cast<int>(capture_.progress() * 100.0));
         }
         const QString msg = QString::fromStdString(capture_.message());
-        status_[pstep]->setText(st == CaptureState::Paused ? tr("⏸ %1").arg(msg) : msg);
+        status_[pstep]->setText(msg);  // a pause says so itself, in the colour below
         status_[pstep]->setStyleSheet(st == CaptureState::Paused
                                           ? QStringLiteral("QLabel { color: #9a6700; }")
                                           : QStringLiteral("QLabel { color: #1f2a36; }"));
     }
     if (!active)
         showIdleProgress();
+    updateButtons();
     // The table is the run's plan: not edited while a capture or a queued run uses it.
     const bool editable = !busy();
-    for (QPushButton* b : rate_edit_buttons_)
-        b->setEnabled(editable);
     rate_table_->setEditTriggers(editable ? rate_edit_triggers_
                                           : QAbstractItemView::NoEditTriggers);
     for (int r = 0; r < rate_table_->rowCount(); ++r)

@@ -60,7 +60,9 @@ class CalibrationWizard : public QWidget {
     int currentStep() const;
     QWidget* page(int step) const;
 
-    // Operator actions (the buttons call these; tests may too).
+    // Operator actions (the buttons call these; tests may too). A capture started here replaces
+    // a running one; the buttons that start one are disabled while another runs, and each
+    // capture page has a Cancel button instead.
     void startTemperature();
     void stopTemperature();
     void skipTemperature();
@@ -74,6 +76,9 @@ class CalibrationWizard : public QWidget {
     void computeResults();
     void verifyPose(int pose);
     void verifyAllPoses();
+    /// Stops the running capture and its queue, keeping what earlier captures took (a warm-up
+    /// keeps its blocks so far, as Stop and accept does).
+    void cancelRun();
     bool exportTo(const QString& path, QString* error);
     bool saveReport(const QString& path, QString* error);
     void storeOnDevice();
@@ -111,6 +116,10 @@ class CalibrationWizard : public QWidget {
     void pump();
     void showIdleProgress();
     void refresh();
+    /// Enables what applies now: starters while idle, Stop and Cancel while their capture runs.
+    void updateButtons();
+    static int stepOf(device::CaptureKind kind);
+    QPushButton* makeCancelButton(int step, QWidget* parent);
     void startJob(const Job& job);
     void jobEnded();
     void readRateTable();
@@ -154,6 +163,9 @@ class CalibrationWizard : public QWidget {
     // Rate table.
     QTableWidget* rate_table_ = nullptr;
     std::vector<QPushButton*> rate_edit_buttons_;  ///< add, remove, defaults
+    std::vector<QPushButton*> start_buttons_;      ///< start a capture, compute, store
+    QPushButton* stop_temperature_ = nullptr;
+    QPushButton* cancel_buttons_[kStepCount] = {};  ///< per step; null where there is none
     QAbstractItemView::EditTriggers rate_edit_triggers_;
     QLabel* rest_label_ = nullptr;
     // Results.
