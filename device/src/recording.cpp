@@ -203,8 +203,16 @@ bool RecordingWriter::appendFrame(std::span<const std::uint8_t> frame) {
         ++diag_.rejected_frames;
         return false;
     }
-    if (!writeAll(reinterpret_cast<const char*>(frame.data()), static_cast<qint64>(frame.size())))
+    const std::uint64_t before = diag_.bytes_written;
+    if (!writeAll(reinterpret_cast<const char*>(frame.data()), static_cast<qint64>(frame.size()))) {
+        // A short write (a full disk, a size limit) left part of this frame in the file: cut
+        // it off, so the file ends on a whole frame. Truncating needs no space. Buffered
+        // files only reach the OS at a sync point, where this frame's bytes are not known.
+        if (settings_.write_through && diag_.bytes_written > before &&
+            file_.resize(static_cast<qint64>(before)))
+            diag_.bytes_written = before;
         return false;
+    }
     ++diag_.frames_written;
     ++frames_since_sync_;
     if (frames_since_sync_ >= settings_.sync_every_frames ||

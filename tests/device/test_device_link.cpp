@@ -472,6 +472,7 @@ class TestDeviceLink : public QObject {
         QVERIFY(r.open(path));
         const auto samples = sampleFrames(r.readAll());
         QCOMPARE(samples.size(), std::size_t{10});
+        QVERIFY2(r.diagnostics().clean(), qPrintable(r.describe()));  // the cut frame is gone
         for (std::uint32_t k = 0; k < 10; ++k)
             QVERIFY(samples[k] == sampleAt(k));
     }

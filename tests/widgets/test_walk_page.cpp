@@ -3,6 +3,7 @@
 // through the GUI. The drawn path is judged against the simulator's truth, the plot markers
 // against the pipeline's step events, and screenshots are saved for people to look at.
 #include <qcustomplot.h>
+#include <sys/resource.h>
 
 #include <QAction>
 #include <QApplication>
@@ -18,6 +19,7 @@
 #include <QTest>
 #include <QTimer>
 #include <QToolButton>
+#include <csignal>
 #include <memory>
 
 #include "beltnav/core/metrics.h"
@@ -306,6 +308,8 @@ class TestWalkPage : public QObject {
                 QVERIFY(box);
                 QCOMPARE(box->objectName(), QStringLiteral("confirmQuit"));
                 asked = box->text();
+                if (button == QMessageBox::No)
+                    box->grab().save(test::testOutputDir() + QStringLiteral("/confirm_quit.png"));
                 box->button(button)->click();
             });
         };
@@ -317,6 +321,55 @@ class TestWalkPage : public QObject {
         answer(QMessageBox::Yes);
         QVERIFY(ws.window()->close());
         QVERIFY(!ws.window()->isVisible());
+    }
+
+    // The disk fills during a recorded walk (here: a file-size limit, so writes fail with
+    // EFBIG): the page says so in a warning naming the file, the walk goes on with its samples
+    // and steps, and the file keeps what was written.
+    void aFailedRecordingWarnsAndTheWalkGoesOn() {
+        app::Workstation ws(onTheWalkPage());
+        ws.window()->resize(1280, 800);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        page->startWalk();
+        const QString path = page->session()->recordingPath();
+        QVERIFY(page->session()->recording());
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 4096, 5000);
+
+        rlimit before{};
+        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
+        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit small = before;
+        small.rlim_cur = static_cast<rlim_t>(QFileInfo(path).size()) + 2000;
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
+        QMessageBox* warning = nullptr;
+        const bool warned = QTest::qWaitFor(
+            [&] {
+                warning = page->findChild<QMessageBox*>(QStringLiteral("recordingFailed"));
+                return warning != nullptr && warning->isVisible();
+            },
+            10000);
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
+        std::signal(SIGXFSZ, old_handler);
+        QVERIFY(warned);
+        QVERIFY2(warning->text().contains(QFileInfo(path).fileName()), qPrintable(warning->text()));
+        QVERIFY(!page->session()->recording());
+        const std::size_t samples = ws.link()->sampleCount();
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > samples + 50, 5000);  // goes on
+        QVERIFY(page->session()->state() == device::WalkState::kWalking ||
+                page->session()->state() == device::WalkState::kCountdown);
+        QTest::qWait(200);
+        QVERIFY(warning->grab().save(test::testOutputDir() +
+                                     QStringLiteral("/walk_recording_failed.png")));
+        device::RecordingReader reader;
+        QVERIFY(reader.open(path));
+        const auto frames = reader.readAll();
+        QVERIFY(!frames.empty());
+        QVERIFY(reader.diagnostics().clean());  // whole frames only, none cut in two
+        warning->button(QMessageBox::Ok)->click();
+        page->stopWalk();
     }
 
   private:

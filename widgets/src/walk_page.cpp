@@ -208,7 +208,8 @@ QGroupBox* WalkPage::buildSessionBox() {
                        "goes on unrecorded.")
                         .arg(QFileInfo(path).fileName(), why);
                 emit activity(text);
-                // Not modal: the walk and its plots go on behind it.
+                // open() returns at once: the walk and its plots go on behind the box (it
+                // is window-modal, so Stop waits for OK).
                 auto* warning = new QMessageBox(QMessageBox::Warning, tr("Record"), text,
                                                 QMessageBox::Ok, this);
                 warning->setObjectName(QStringLiteral("recordingFailed"));
