@@ -90,7 +90,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
 
     RecordingHeader header;
     header.software = settings.software;
-    header.start_time_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
+    // When the source was recorded is not known: the header says so (an empty time) rather
+    // than 1970, which the walk report showed as the walk's start. Imports stay deterministic.
     header.sample_rate_hz = std::round(rep.sample_rate_hz * 1000.0) / 1000.0;
     header.notes =
         QStringLiteral(
@@ -99,7 +100,7 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
             "in effect is the identity")
             .arg(settings.source.isEmpty() ? QStringLiteral("SI samples") : settings.source);
     CalibrationFile identity;
-    identity.created_utc = header.start_time_utc;
+    identity.created_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
     identity.quality.reason = QStringLiteral("imported SI samples: no calibration applies");
     header.calibration = QJsonDocument::fromJson(toJson(identity)).object();
 

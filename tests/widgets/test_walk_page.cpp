@@ -17,6 +17,7 @@
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimeZone>
 #include <QTimer>
 #include <QToolButton>
 #include <csignal>
@@ -94,7 +95,10 @@ class TestWalkPage : public QObject {
         const QString rect_path = dir_.filePath("rectangle.bnrec");
         device::Truth truth;
         QString error;
-        QVERIFY2(device::recordScenario(rect, rect_path, &truth, &error), qPrintable(error));
+        device::RecordingHeader rect_header;  // recorded in another season, another hour
+        rect_header.start_time_utc = QDateTime(QDate(2024, 1, 2), QTime(3, 4, 5), QTimeZone::utc());
+        QVERIFY2(device::recordScenario(rect, rect_path, &truth, &error, rect_header),
+                 qPrintable(error));
         QVERIFY(device::saveTruth(truth, dir_.filePath("rectangle.truth.json")));
         const QString line_path = dir_.filePath("line.bnrec");
         device::Truth line_truth;
@@ -185,6 +189,13 @@ class TestWalkPage : public QObject {
         QCOMPARE(std::size_t(lines.size() - 1), steps.size());
         const QString out = beltnav::test::testOutputDir();
         QVERIFY(page->exportReport(out + "/walk_report.html", &e));
+        // The walk started when its recording did, not when the report was written.
+        QFile report(out + "/walk_report.html");
+        QVERIFY(report.open(QIODevice::ReadOnly));
+        const QString started = rect_header.start_time_utc.toLocalTime().toString(Qt::ISODate);
+        QVERIFY2(QString::fromUtf8(report.readAll())
+                     .contains(QStringLiteral("<tr><th>Started</th><td>%1</td></tr>").arg(started)),
+                 qPrintable(started));
         // The report's signal figure is the legend and the plots, without the controls above
         // them: as wide as the plot, shorter than the whole widget by the control bar.
         const QImage figure(out + "/walk_report-signals.png");

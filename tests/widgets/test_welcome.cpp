@@ -223,6 +223,14 @@ class TestWelcome : public QObject {
         page->floorPlan()->fitAll();
         QTest::qWait(150);  // a refresh tick and the plots' queued replot
         QVERIFY(ws.saveScreenshot(test::testOutputDir() + "/real_walk_example.png"));
+        // It came from a CSV: when it was recorded is not known, and its report says so (it
+        // used to say 1970-01-01, the time an import wrote in the header).
+        const QString report = test::testOutputDir() + "/real_walk_example_report.html";
+        QVERIFY2(page->exportReport(report, &error), qPrintable(error));
+        QFile html(report);
+        QVERIFY(html.open(QIODevice::ReadOnly));
+        const QByteArray text = html.readAll();
+        QVERIFY2(text.contains("<tr><th>Started</th><td>unknown</td></tr>"), text.constData());
         QSettings().remove("calibration/current");  // the stand-in calibration stays here
     }
 

@@ -646,7 +646,10 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
     session_->start();
     // A recording knows when it was made; an imported CSV does not.
     const QDateTime recorded = processor_->replayTransport()->header().start_time_utc;
-    session_started_ = recorded.isValid() ? recorded.toLocalTime() : QDateTime();
+    // Imports cached by earlier versions say 1970 for "not known".
+    session_started_ = recorded.isValid() && recorded.toSecsSinceEpoch() != 0
+                           ? recorded.toLocalTime()
+                           : QDateTime();
     replay_bar_->setReplaying(true, QFileInfo(path).fileName());
     source_ = QFileInfo(path).fileName();
     if (overrides.walker)
