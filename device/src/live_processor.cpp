@@ -171,7 +171,7 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
     // ReplayTransport reads the file at open(); a bad file ends in Failed at once.
     replay->pause();
     replay->open();
-    if (replay->state() == Transport::State::Failed || replay->frameCount() == 0) {
+    if (replay->state() == Transport::State::Failed || !replay->hasFrames()) {
         if (error)
             *error = replay->lastError().isEmpty() ? tr("%1 holds no frames").arg(path)
                                                    : replay->lastError();

@@ -4,6 +4,7 @@
 #include "beltnav/device/replay_transport.h"
 
 #include <QFileInfo>
+#include <QMetaObject>
 #include <algorithm>
 
 namespace beltnav::device {
@@ -37,45 +38,105 @@ bool ReplayTransport::rewind(QString* error) {
     clock_ = Clock{};
     next_ = 0;
     has_ahead_ = false;
+    clock_end_s_ = 0.0;
     advance();
     return true;
 }
 
 void ReplayTransport::advance() {
     has_ahead_ = reader_ && reader_->next(ahead_);
-    if (has_ahead_)
+    if (has_ahead_) {
         ahead_t_s_ = clock_.timeOf(ahead_, static_cast<std::uint64_t>(settings_.max_gap_s * 1e6));
+        clock_end_s_ = ahead_t_s_;
+    }
+}
+
+ReplayTransport::~ReplayTransport() {
+    stopScan();
+}
+
+void ReplayTransport::stopScan() {
+    scan_cancel_ = true;
+    if (scan_thread_.joinable())
+        scan_thread_.join();
+    scan_cancel_ = false;
+}
+
+ReplayTransport::Scan ReplayTransport::scanFile(const QString& path, std::uint64_t max_gap_us,
+                                                const std::atomic<bool>* cancel) {
+    // One pass for the length, the frame count and the reader's verdict on the file.
+    Scan scan;
+    RecordingReader reader;
+    if (!reader.open(path, &scan.error))
+        return scan;
+    RecordedFrame f;
+    Clock clock;
+    while (reader.next(f)) {
+        if (cancel && cancel->load(std::memory_order_relaxed))
+            return scan;
+        scan.duration_s = clock.timeOf(f, max_gap_us);
+        ++scan.frames;
+    }
+    scan.diagnostics = reader.diagnostics();
+    scan.summary = reader.describe();
+    scan.ok = true;
+    return scan;
+}
+
+void ReplayTransport::applyScan(const Scan& scan) {
+    frame_count_ = scan.frames;
+    duration_s_ = scan.duration_s;
+    read_diag_ = scan.diagnostics;
+    duration_known_ = true;
+    setLastError(read_diag_.clean() ? QString() : scan.summary);
 }
 
 void ReplayTransport::open() {
+    timer_.stop();
+    stopScan();
     setState(State::Opening);
-    // One pass for the length, the frame count and the reader's verdict on the file.
-    RecordingReader reader;
-    QString error;
-    if (!reader.open(settings_.path, &error)) {
+    const auto fail = [this](const QString& error) {
         setLastError(error);
         setState(State::Failed);
         emit errorOccurred(error);
-        return;
-    }
-    header_ = reader.header();
-    RecordedFrame f;
-    Clock clock;
-    const auto max_gap_us = static_cast<std::uint64_t>(settings_.max_gap_s * 1e6);
+    };
     frame_count_ = 0;
     duration_s_ = 0.0;
-    while (reader.next(f)) {
-        duration_s_ = clock.timeOf(f, max_gap_us);
-        ++frame_count_;
+    duration_known_ = false;
+    read_diag_ = {};
+    QString error;
+    if (!rewind(&error))  // the header, and the first frame
+        return fail(error);
+    header_ = reader_->header();
+    has_frames_ = has_ahead_;
+    if (!has_frames_)
+        return fail(QStringLiteral("%1 holds no frames").arg(description()));
+    const auto max_gap_us = static_cast<std::uint64_t>(settings_.max_gap_s * 1e6);
+    if (QFileInfo(settings_.path).size() <= settings_.sync_scan_max_bytes) {
+        const Scan scan = scanFile(settings_.path, max_gap_us, nullptr);
+        if (!scan.ok)  // the file went away between the two opens
+            return fail(scan.error);
+        applyScan(scan);
+    } else {
+        setLastError({});
+        // The worker reads its own handle of the file; its result comes back as an event to
+        // this object, dropped if the transport is gone (the destructor joins the worker).
+        scan_thread_ = std::thread([this, path = settings_.path, max_gap_us] {
+            const Scan scan = scanFile(path, max_gap_us, &scan_cancel_);
+            if (scan_cancel_)
+                return;
+            QMetaObject::invokeMethod(
+                this,
+                [this, scan] {
+                    if (!scan.ok || duration_known_)
+                        return;  // gone, or the playback reached the end first
+                    applyScan(scan);
+                    emit scanned();
+                    emit progress(position_s_, duration_s());
+                },
+                Qt::QueuedConnection);
+        });
     }
-    read_diag_ = reader.diagnostics();
-    if (!rewind(&error)) {  // the file went away between the two opens
-        setLastError(error);
-        setState(State::Failed);
-        emit errorOccurred(error);
-        return;
-    }
-    setLastError(read_diag_.clean() ? QString() : reader.describe());
     position_s_ = 0.0;
     setState(State::Open);
     schedule();
@@ -117,7 +178,8 @@ void ReplayTransport::seek(double t_s) {
         ++next_;
         advance();
     }
-    position_s_ = std::clamp(t_s, 0.0, duration_s());
+    position_s_ = duration_known_ ? std::clamp(t_s, 0.0, duration_s_)
+                                  : std::max(0.0, has_ahead_ ? std::min(t_s, ahead_t_s_) : t_s);
     emit progress(position_s_, duration_s());
     schedule();
 }
@@ -142,12 +204,21 @@ void ReplayTransport::tick() {
     if (settings_.speed <= 0.0) {
         for (int n = std::max(1, settings_.frames_per_chunk_fast); n > 0 && has_ahead_; --n)
             take();
-        position_s_ = has_ahead_ ? ahead_t_s_ : duration_s();
+        position_s_ = has_ahead_ ? ahead_t_s_ : clock_end_s_;
     } else {
         position_s_ += static_cast<double>(wall_.restart()) * 1e-3 * settings_.speed;
         while (has_ahead_ && ahead_t_s_ <= position_s_)
             take();
-        position_s_ = std::min(position_s_, duration_s());
+        if (!has_ahead_)
+            position_s_ = std::min(position_s_, clock_end_s_);
+    }
+    if (!has_ahead_ && !duration_known_) {
+        // Played to the end before the background scan: the end is the length.
+        stopScan();
+        duration_s_ = clock_end_s_;
+        frame_count_ = next_;
+        duration_known_ = true;
+        emit scanned();
     }
     if (!chunk_.isEmpty())
         emit bytesReceived(chunk_);

@@ -1,6 +1,7 @@
 // ReplayTransport: a recording replayed at full speed through DeviceLink gives back exactly
 // the recorded samples; pause holds the stream, seek jumps to a device time, speed N paces
 // by the device timestamps; a bad file ends in Failed with the reader's message.
+#include <QFile>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -187,6 +188,61 @@ class TestReplayTransport : public QObject {
         QCOMPARE(errors.count(), 1);
         QVERIFY2(replay.lastError().contains(QStringLiteral("not a beltnav recording")),
                  qPrintable(replay.lastError()));
+
+        // A header and no frame: nothing to replay, said at open().
+        const QString empty = dir.filePath(QStringLiteral("empty.bnrec"));
+        {
+            RecordingWriter w;
+            QVERIFY(w.open(empty, RecordingHeader{}));
+        }
+        settings.path = empty;
+        ReplayTransport none(settings);
+        none.open();
+        QCOMPARE(none.state(), Transport::State::Failed);
+        QVERIFY2(none.lastError().contains(QStringLiteral("holds no frames")),
+                 qPrintable(none.lastError()));
+    }
+
+    // A file above sync_scan_max_bytes plays at once and is measured in the background: the
+    // length and frame count arrive with scanned(), the same as a scan inside open() gives.
+    void aLargeFileIsScannedInTheBackground() {
+        QTemporaryDir dir;
+        ReplaySettings settings;
+        settings.path = makeRecording(dir);
+        settings.speed = 0.0;
+        settings.sync_scan_max_bytes = 0;  // every file is "large"
+        ReplayTransport replay(settings);
+        QSignalSpy scanned(&replay, &ReplayTransport::scanned);
+        QSignalSpy progress(&replay, &ReplayTransport::progress);
+        replay.pause();
+        replay.open();
+        QCOMPARE(replay.state(), Transport::State::Open);
+        QVERIFY(replay.hasFrames());
+        QVERIFY(!replay.durationKnown());  // the result comes back as an event
+        QCOMPARE(replay.duration_s(), -1.0);
+        QVERIFY(scanned.wait(10000));
+        QVERIFY(replay.durationKnown());
+        QCOMPARE(replay.frameCount(), std::size_t{2001});
+        BELTNAV_COMPARE_NEAR(replay.duration_s(), 1999 * 0.005, 1e-9);
+        QCOMPARE(progress.last().at(1).toDouble(), replay.duration_s());
+
+        // Played to its end, whichever comes first (the scan or the end), the same figures.
+        ReplayTransport racing(settings);
+        DeviceLink link;
+        link.setTransport(&racing);
+        QSignalSpy finished(&racing, &ReplayTransport::finished);
+        racing.open();
+        QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 10000);
+        QVERIFY(racing.durationKnown());
+        QCOMPARE(racing.frameCount(), std::size_t{2001});
+        BELTNAV_COMPARE_NEAR(racing.duration_s(), 1999 * 0.005, 1e-9);
+        QCOMPARE(link.sampleCount(), std::size_t{2000});
+
+        // Destroyed while its scan runs: the worker is stopped and joined, nothing left behind.
+        {
+            ReplayTransport gone(settings);
+            gone.open();
+        }
     }
 };
 

@@ -51,6 +51,11 @@ void ReplayBar::setSpeed(double speed) {
 }
 
 void ReplayBar::setProgress(double position_s, double duration_s) {
+    if (duration_s < 0.0) {  // a long recording, its length still being read
+        progress_->setValue(0);
+        progress_->setFormat(tr("%1 s / length being read…").arg(position_s, 0, 'f', 1));
+        return;
+    }
     const double f = duration_s > 0.0 ? std::clamp(position_s / duration_s, 0.0, 1.0) : 0.0;
     progress_->setValue(int(std::lround(f * 1000.0)));
     progress_->setFormat(tr("%1 / %2 s").arg(position_s, 0, 'f', 1).arg(duration_s, 0, 'f', 1));
