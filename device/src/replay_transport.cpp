@@ -94,6 +94,7 @@ void ReplayTransport::applyScan(const Scan& scan) {
 void ReplayTransport::open() {
     timer_.stop();
     stopScan();
+    ++scan_generation_;
     setState(State::Opening);
     const auto fail = [this](const QString& error) {
         setLastError(error);
@@ -121,15 +122,18 @@ void ReplayTransport::open() {
         setLastError({});
         // The worker reads its own handle of the file; its result comes back as an event to
         // this object, dropped if the transport is gone (the destructor joins the worker).
-        scan_thread_ = std::thread([this, path = settings_.path, max_gap_us] {
+        const std::uint64_t generation = scan_generation_;
+        scan_thread_ = std::thread([this, path = settings_.path, max_gap_us, generation] {
             const Scan scan = scanFile(path, max_gap_us, &scan_cancel_);
             if (scan_cancel_)
                 return;
             QMetaObject::invokeMethod(
                 this,
-                [this, scan] {
-                    if (!scan.ok || duration_known_)
-                        return;  // gone, or the playback reached the end first
+                [this, scan, generation] {
+                    // Gone, the playback reached the end first, or the result of an earlier
+                    // open() still queued.
+                    if (!scan.ok || duration_known_ || generation != scan_generation_)
+                        return;
                     applyScan(scan);
                     emit scanned();
                     emit progress(position_s_, duration_s());

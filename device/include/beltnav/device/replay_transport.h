@@ -118,6 +118,7 @@ class ReplayTransport : public Transport {
     bool has_frames_ = false;
     std::thread scan_thread_;
     std::atomic<bool> scan_cancel_{false};
+    std::uint64_t scan_generation_ = 0;        // GUI thread only: which open() a result belongs to
     std::unique_ptr<RecordingReader> reader_;  // playback cursor
     Clock clock_;
     RecordedFrame ahead_;  // the next frame to send (valid while has_ahead_)
