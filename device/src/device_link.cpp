@@ -269,7 +269,6 @@ void DeviceLink::failRecording() {
 // ---------------------------------------------------------------------------------------------
 
 void DeviceLink::startStreaming() {
-    streaming_expected_ = true;
     if (transport_)
         transport_->setStreamingExpected(true);
     enqueue(StartStreaming{});
@@ -277,7 +276,6 @@ void DeviceLink::startStreaming() {
 void DeviceLink::stopStreaming() {
     // Silent by request from now on: a transport that watches for silence must not take it
     // for a lost link.
-    streaming_expected_ = false;
     if (transport_)
         transport_->setStreamingExpected(false);
     enqueue(StopStreaming{});

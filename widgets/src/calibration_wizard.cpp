@@ -329,12 +329,7 @@ QWidget* CalibrationWizard::buildPosesPage() {
     l->addWidget(live);
     progress_[kPoses] = new QProgressBar(page);
     progress_[kPoses]->setObjectName(QStringLiteral("posesProgress"));
-    {
-        auto* bar_row = new QHBoxLayout;
-        bar_row->addWidget(progress_[kPoses], 1);
-        bar_row->addWidget(makeCancelButton(kPoses, page));
-        l->addLayout(bar_row);
-    }
+    l->addLayout(progressRow(kPoses, page));
     status_[kPoses] = makeStatus(page);
     l->addWidget(status_[kPoses]);
     setStatus(kPoses, tr("No pose captured yet."));
@@ -420,12 +415,7 @@ QWidget* CalibrationWizard::buildRatePage() {
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::runRateTable);
     progress_[kRateTable] = new QProgressBar(page);
     progress_[kRateTable]->setObjectName(QStringLiteral("rateTableProgress"));
-    {
-        auto* bar_row = new QHBoxLayout;
-        bar_row->addWidget(progress_[kRateTable], 1);
-        bar_row->addWidget(makeCancelButton(kRateTable, page));
-        l->addLayout(bar_row);
-    }
+    l->addLayout(progressRow(kRateTable, page));
     status_[kRateTable] = makeStatus(page);
     l->addWidget(status_[kRateTable]);
     setStatus(kRateTable, tr("Not captured yet."));
@@ -493,12 +483,7 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     l->addWidget(verify_table_, 1);
     progress_[kVerify] = new QProgressBar(page);
     progress_[kVerify]->setObjectName(QStringLiteral("verifyProgress"));
-    {
-        auto* bar_row = new QHBoxLayout;
-        bar_row->addWidget(progress_[kVerify], 1);
-        bar_row->addWidget(makeCancelButton(kVerify, page));
-        l->addLayout(bar_row);
-    }
+    l->addLayout(progressRow(kVerify, page));
     status_[kVerify] = makeStatus(page);
     l->addWidget(status_[kVerify]);
     return page;
@@ -632,8 +617,10 @@ int CalibrationWizard::stepOf(device::CaptureKind kind) {
     }
 }
 
-QPushButton* CalibrationWizard::makeCancelButton(int step, QWidget* parent) {
-    auto* b = new QPushButton(tr("Cancel"), parent);
+QHBoxLayout* CalibrationWizard::progressRow(int step, QWidget* page) {
+    auto* row = new QHBoxLayout;
+    row->addWidget(progress_[step], 1);
+    auto* b = new QPushButton(tr("Cancel"), page);
     b->setObjectName(QStringLiteral("cancelCapture%1").arg(step));
     b->setToolTip(
         tr("Stop this capture and the ones queued after it; what was captured before "
@@ -641,7 +628,8 @@ QPushButton* CalibrationWizard::makeCancelButton(int step, QWidget* parent) {
     b->setEnabled(false);
     connect(b, &QPushButton::clicked, this, &CalibrationWizard::cancelRun);
     cancel_buttons_[step] = b;
-    return b;
+    row->addWidget(b);
+    return row;
 }
 
 void CalibrationWizard::updateButtons() {
@@ -661,19 +649,14 @@ void CalibrationWizard::updateButtons() {
 void CalibrationWizard::cancelRun() {
     if (!busy())
         return;
-    const int step = stepOf(running_.kind);
-    const bool table = running_.kind == CaptureKind::Rate || running_.kind == CaptureKind::Rest;
     queue_.clear();
-    if (running_.kind == CaptureKind::Temperature) {
-        capture_.cancel();  // a warm-up ends as Stop and accept; jobEnded reports it
-        updateButtons();
-        return;
+    capture_.cancel();  // a warm-up ends as Stop and accept does; jobEnded reports it
+    if (running_.kind != CaptureKind::Temperature) {
+        if (virtual_ && (running_.kind == CaptureKind::Rate || running_.kind == CaptureKind::Rest))
+            sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // the table stops
+        setStatus(stepOf(running_.kind), tr("Cancelled."));
+        emit activity(statusText(stepOf(running_.kind)));
     }
-    capture_.cancel();
-    if (table && virtual_)
-        sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // the table stops
-    setStatus(step, tr("Cancelled."));
-    emit activity(statusText(step));
     updateButtons();
 }
 
@@ -769,10 +752,7 @@ void CalibrationWizard::verifyAllPoses() {
 
 void CalibrationWizard::jobEnded() {
     const CaptureState s = capture_.state();
-    const int step = running_.kind == CaptureKind::Temperature ? kTemperature
-                     : running_.kind == CaptureKind::Pose      ? kPoses
-                     : running_.kind == CaptureKind::Verify    ? kVerify
-                                                               : kRateTable;
+    const int step = stepOf(running_.kind);
     const QString what = running_.kind == CaptureKind::Pose || running_.kind == CaptureKind::Verify
                              ? QString::fromUtf8(kPoseNames[running_.target])
                          : running_.kind == CaptureKind::Rate
@@ -872,10 +852,7 @@ void CalibrationWizard::refresh() {
     const bool active =
         st == CaptureState::Settling || st == CaptureState::Capturing || st == CaptureState::Paused;
     if (active) {
-        const int pstep = running_.kind == CaptureKind::Temperature ? kTemperature
-                          : running_.kind == CaptureKind::Pose      ? kPoses
-                          : running_.kind == CaptureKind::Verify    ? kVerify
-                                                                    : kRateTable;
+        const int pstep = stepOf(running_.kind);
         if (progress_[pstep]) {
             progress_[pstep]->setFormat(QStringLiteral("%p %"));
             progress_[pstep]->setValue(static_cast<int>(capture_.progress() * 100.0));

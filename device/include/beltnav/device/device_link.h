@@ -180,7 +180,6 @@ class DeviceLink : public QObject {
     bool has_sequence_ = false;
     std::uint32_t last_sequence_ = 0;
     SessionClock session_clock_;
-    bool streaming_expected_ = true;  // last StartStreaming / StopStreaming asked for
     std::uint64_t samples_lost_ = 0, sequence_gaps_ = 0, sequence_restarts_ = 0;
     std::uint64_t link_losses_ = 0, commands_failed_ = 0;
     int reconnects_base_ = 0;

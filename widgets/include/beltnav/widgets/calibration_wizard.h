@@ -20,6 +20,7 @@ class QLabel;
 class QLineEdit;
 class QListWidget;
 class QProgressBar;
+class QHBoxLayout;
 class QPushButton;
 class QDoubleSpinBox;
 class QStackedWidget;
@@ -119,7 +120,8 @@ class CalibrationWizard : public QWidget {
     /// Enables what applies now: starters while idle, Stop and Cancel while their capture runs.
     void updateButtons();
     static int stepOf(device::CaptureKind kind);
-    QPushButton* makeCancelButton(int step, QWidget* parent);
+    /// The step's progress bar with its Cancel button beside it.
+    QHBoxLayout* progressRow(int step, QWidget* page);
     void startJob(const Job& job);
     void jobEnded();
     void readRateTable();
