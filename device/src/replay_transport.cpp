@@ -38,17 +38,15 @@ bool ReplayTransport::rewind(QString* error) {
     clock_ = Clock{};
     next_ = 0;
     has_ahead_ = false;
-    clock_end_s_ = 0.0;
+    ahead_t_s_ = 0.0;
     advance();
     return true;
 }
 
 void ReplayTransport::advance() {
     has_ahead_ = reader_ && reader_->next(ahead_);
-    if (has_ahead_) {
+    if (has_ahead_)  // at the end, ahead_t_s_ stays the last frame's time
         ahead_t_s_ = clock_.timeOf(ahead_, static_cast<std::uint64_t>(settings_.max_gap_s * 1e6));
-        clock_end_s_ = ahead_t_s_;
-    }
 }
 
 ReplayTransport::~ReplayTransport() {
@@ -182,8 +180,10 @@ void ReplayTransport::seek(double t_s) {
         ++next_;
         advance();
     }
-    position_s_ = duration_known_ ? std::clamp(t_s, 0.0, duration_s_)
-                                  : std::max(0.0, has_ahead_ ? std::min(t_s, ahead_t_s_) : t_s);
+    // Not beyond the end: the length when known, else the last frame if the cursor got there.
+    position_s_ = std::max(0.0, t_s);
+    if (duration_known_ || !has_ahead_)
+        position_s_ = std::min(position_s_, duration_known_ ? duration_s_ : ahead_t_s_);
     emit progress(position_s_, duration_s());
     schedule();
 }
@@ -208,18 +208,18 @@ void ReplayTransport::tick() {
     if (settings_.speed <= 0.0) {
         for (int n = std::max(1, settings_.frames_per_chunk_fast); n > 0 && has_ahead_; --n)
             take();
-        position_s_ = has_ahead_ ? ahead_t_s_ : clock_end_s_;
+        position_s_ = ahead_t_s_;
     } else {
         position_s_ += static_cast<double>(wall_.restart()) * 1e-3 * settings_.speed;
         while (has_ahead_ && ahead_t_s_ <= position_s_)
             take();
         if (!has_ahead_)
-            position_s_ = std::min(position_s_, clock_end_s_);
+            position_s_ = std::min(position_s_, ahead_t_s_);
     }
     if (!has_ahead_ && !duration_known_) {
         // Played to the end before the background scan: the end is the length.
         stopScan();
-        duration_s_ = clock_end_s_;
+        duration_s_ = ahead_t_s_;
         frame_count_ = next_;
         duration_known_ = true;
         emit scanned();

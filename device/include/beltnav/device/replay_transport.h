@@ -123,10 +123,9 @@ class ReplayTransport : public Transport {
     Clock clock_;
     RecordedFrame ahead_;  // the next frame to send (valid while has_ahead_)
     bool has_ahead_ = false;
-    double ahead_t_s_ = 0.0;
-    double clock_end_s_ = 0.0;  // replay time of the last frame read by the cursor
-    QByteArray chunk_;          // the frames of one bytesReceived, reused
-    std::size_t next_ = 0;      // index of ahead_ = frames sent
+    double ahead_t_s_ = 0.0;  // its replay time; after the end, the last frame's
+    QByteArray chunk_;        // the frames of one bytesReceived, reused
+    std::size_t next_ = 0;    // index of ahead_ = frames sent
     double position_s_ = 0.0;
     bool paused_ = false;
     QTimer timer_;
