@@ -20,6 +20,7 @@
 #include <QTest>
 #include <QTimer>
 #include <memory>
+#include <optional>
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/transport.h"
@@ -72,6 +73,8 @@ class FastVirtualTransport : public device::Transport {
         setState(State::Open);
     }
     device::VirtualModule* module() { return module_.get(); }
+    /// Module seconds per wall second from now on.
+    void setSpeed(double speed) { speed_ = speed; }
 
   private:
     void tick() {
@@ -94,7 +97,24 @@ class FastVirtualTransport : public device::Transport {
 
 namespace {
 constexpr double kSpeed = 40.0;
+// Where a test acts while a capture runs (tips the module, disconnects, cancels), a window of
+// 3 s at 40x is 75 ms of wall time: the event loop can miss it under load. Those parts run at
+// this speed, the window then lasting about a second.
+constexpr double kActSpeed = 4.0;
 constexpr int kTimeoutMs = 120000;
+
+// Runs the fast module at `speed` for a scope, at kSpeed again after it (also when a check
+// fails and returns early).
+class SpeedFor {
+  public:
+    SpeedFor(beltnav::test::FastVirtualTransport* t, double speed) : t_(t) { t_->setSpeed(speed); }
+    ~SpeedFor() { t_->setSpeed(kSpeed); }
+    SpeedFor(const SpeedFor&) = delete;
+    SpeedFor& operator=(const SpeedFor&) = delete;
+
+  private:
+    beltnav::test::FastVirtualTransport* t_;
+};
 
 void click(QWidget* root, const char* name) {
     auto* b = root->findChild<QPushButton*>(QString::fromLatin1(name));
@@ -195,6 +215,7 @@ void TestCalibrationWizard::posesStep() {
 }
 
 void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
+    const SpeedFor slow(fast_, kActSpeed);
     const auto before = wiz_->capture().poses();
     click(wiz_, "capturePose4");  // +Z: the wizard places the module
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
@@ -253,7 +274,8 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
 
 void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
     wiz_->showStep(CalibrationWizard::kRateTable);
-    click(wiz_, "runRateTable");  // rest first, then the table
+    std::optional<SpeedFor> slow(std::in_place, fast_, kActSpeed);  // until the link is back
+    click(wiz_, "runRateTable");                                    // rest first, then the table
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().kind() == device::CaptureKind::Rest &&
                                  wiz_->capture().capturedSamples() > 150,
                              20000);
@@ -271,6 +293,7 @@ void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
     QCOMPARE(wiz_->capture().capturedSamples(), kept);  // nothing lost, nothing invented
     fast_->restoreLink();
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().capturedSamples() > kept, 20000);
+    slow.reset();
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
     QTRY_VERIFY_WITH_TIMEOUT(add->isEnabled() && remove->isEnabled(), 2000);
     QCOMPARE(wiz_->capture().rest().samples, 500);
