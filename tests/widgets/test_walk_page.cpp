@@ -71,6 +71,18 @@ app::Workstation::Options onTheWalkPage() {
     options.page = QStringLiteral("walk");
     return options;
 }
+
+// Shows the workstation, waits for the virtual module's first samples and starts a walk
+// recorded to disk; null when any of that fails.
+WalkPage* startRecordedWalk(app::Workstation& ws) {
+    ws.show();
+    auto* page = ws.window()->findChild<WalkPage*>();
+    if (!page || !QTest::qWaitFor([&] { return ws.link()->sampleCount() > 0; }, 5000))
+        return nullptr;
+    page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+    page->startWalk();
+    return page->session()->recording() ? page : nullptr;
+}
 }  // namespace
 
 class TestWalkPage : public QObject {
@@ -303,15 +315,10 @@ class TestWalkPage : public QObject {
     // Closing the window while a walk is recorded asks first: No keeps everything running,
     // Yes closes and the recording is complete on disk.
     void closingDuringARecordedWalkAsks() {
-        const app::Workstation::Options options = onTheWalkPage();
-        app::Workstation ws(options);
-        ws.show();
-        auto* page = ws.window()->findChild<WalkPage*>();
-        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
-        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
-        page->startWalk();
+        app::Workstation ws(onTheWalkPage());
+        WalkPage* page = startRecordedWalk(ws);
+        QVERIFY(page);
         const QString path = page->session()->recordingPath();
-        QVERIFY(page->session()->recording());
         QString asked;
         auto answer = [&](QMessageBox::StandardButton button) {
             QTimer::singleShot(0, this, [&asked, button] {
@@ -340,13 +347,9 @@ class TestWalkPage : public QObject {
     void aFailedRecordingWarnsAndTheWalkGoesOn() {
         app::Workstation ws(onTheWalkPage());
         ws.window()->resize(1280, 800);
-        ws.show();
-        auto* page = ws.window()->findChild<WalkPage*>();
-        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
-        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
-        page->startWalk();
+        WalkPage* page = startRecordedWalk(ws);
+        QVERIFY(page);
         const QString path = page->session()->recordingPath();
-        QVERIFY(page->session()->recording());
         QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 4096, 5000);
 
         rlimit before{};
