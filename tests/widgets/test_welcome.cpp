@@ -6,6 +6,8 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QDateTime>
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
@@ -21,6 +23,7 @@
 #include <QTest>
 #include <QTimer>
 #include <cmath>
+#include <utility>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/device_link.h"
@@ -236,11 +239,27 @@ class TestWelcome : public QObject {
 
     // Open Recording… takes a CSV walk of another IMU: imported on the fly, it replays and
     // its steps match the reference contacts; a CSV that is no IMU walk is refused with its
-    // name in the message and nothing started.
+    // name in the message and nothing started. What an import cut short by a crash left in
+    // the cache two hours ago is removed by the next import, and said; a .part written a
+    // minute ago (another beltnav importing now) is left alone.
     void csvWalkReplaysThroughImport() {
         app::Workstation ws(onVirtualModule());
         ws.show();
         auto* page = ws.walkPage();
+        const QString cache = QStandardPaths::writableLocation(QStandardPaths::CacheLocation) +
+                              QStringLiteral("/imported");
+        QVERIFY(QDir().mkpath(cache));
+        const QString crashed = cache + QStringLiteral("/crashed.bnrec.part");
+        const QString importing = cache + QStringLiteral("/importing.bnrec.part");
+        for (const auto& [path, age_s] : {std::pair{crashed, 7200}, std::pair{importing, 60}}) {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("BNREC partial");
+            QVERIFY(f.flush());  // a write after setFileTime would make it new again
+            QVERIFY(f.setFileTime(QDateTime::currentDateTimeUtc().addSecs(-age_s),
+                                  QFileDevice::FileModificationTime));
+        }
+        QSignalSpy activity(page, &widgets::WalkPage::activity);
         QTemporaryDir dir;
         const QString bad = dir.filePath("not-a-walk.csv");
         {
@@ -265,6 +284,13 @@ class TestWelcome : public QObject {
               m.detected);
         QVERIFY(m.reference >= 8);
         QVERIFY(m.true_positives >= m.reference - 1 && m.detected <= m.reference + 1);
+        QVERIFY(!QFileInfo::exists(crashed));
+        QVERIFY(QFileInfo::exists(importing));
+        QVERIFY(QFile::remove(importing));
+        bool said = false;
+        for (const auto& args : activity)
+            said = said || args.at(0).toString().contains(QStringLiteral("crashed.bnrec.part"));
+        QVERIFY(said);
     }
 
     // The CSV is imported on a worker thread: while MS001's 227 s walk is converted, this

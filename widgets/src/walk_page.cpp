@@ -574,6 +574,19 @@ bool WalkPage::importCsv(const QString& csv_path, const QString& recording_path,
     return true;
 }
 
+void WalkPage::sweepStaleImports(const QString& dir) {
+    // An import that a crash or a kill cut short leaves its .part behind. One that is still
+    // being written (by another beltnav) is touched every few milliseconds, so a .part that
+    // has not changed for an hour is left over, and it goes.
+    const QDateTime cutoff = QDateTime::currentDateTimeUtc().addSecs(-kStaleImportAge_s);
+    const QFileInfoList parts =
+        QDir(dir).entryInfoList({QStringLiteral("*.bnrec.part")}, QDir::Files | QDir::Hidden);
+    for (const QFileInfo& part : parts)
+        if (part.lastModified().toUTC() < cutoff && QFile::remove(part.filePath()))
+            emit activity(tr("Removed %1, left over from an import that did not finish")
+                              .arg(part.fileName()));
+}
+
 bool WalkPage::startReplay(const QString& path, double speed, QString* error,
                            const ReplayOverrides& overrides) {
     // A CSV walk of another IMU is imported first (device/recording_import.h) into the cache,
@@ -589,6 +602,7 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
         // still reading the old one (the same walk, or another CSV of that name) keeps its
         // file, and a cancelled or failed import leaves the old one whole.
         const QString part = recording + QStringLiteral(".part");
+        sweepStaleImports(dir);
         device::ImuImportReport report;
         QString why;
         if (!importCsv(path, part, &report, &why, &replay_cancelled_)) {

@@ -76,7 +76,8 @@ class WalkPage : public QWidget {
     /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
     /// true-path overlay, a NAME.plan.json the plan alignment for the replay. A .csv walk of
     /// another IMU is imported into the cache first (device::importCsvAsRecording; a long
-    /// import shows a progress dialog that can cancel it). False with a message, and nothing
+    /// import shows a progress dialog that can cancel it; what crashed imports left in the
+    /// cache an hour or more ago is removed first). False with a message, and nothing
     /// changed, when the import fails or is cancelled; past the import, a live walk is
     /// stopped (its recording closed) before the replay starts or its file is refused.
     bool startReplay(const QString& path, double speed, QString* error = nullptr,
@@ -125,6 +126,10 @@ class WalkPage : public QWidget {
     /// can cancel it (`cancelled` says so, and nothing is left at `recording_path`).
     bool importCsv(const QString& csv_path, const QString& recording_path,
                    device::ImuImportReport* report, QString* error, bool* cancelled);
+    /// Removes the `*.bnrec.part` in `dir` unchanged for kStaleImportAge_s: imports that a
+    /// crash cut short (an import still running writes its file continuously).
+    void sweepStaleImports(const QString& dir);
+    static constexpr qint64 kStaleImportAge_s = 3600;
     void knownDistance();
     void editProfile();
     void pickScale(QPointF a, QPointF b);
