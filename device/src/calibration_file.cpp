@@ -154,7 +154,10 @@ QByteArray toJson(const CalibrationFile& file, bool compact) {
     QJsonObject root;
     root[QStringLiteral("format")] = QString::fromLatin1(CalibrationFile::kFormat);
     root[QStringLiteral("schema_version")] = CalibrationFile::kSchemaVersion;
-    root[QStringLiteral("created_utc")] = file.created_utc.toUTC().toString(Qt::ISODate);
+    // Not known for the datasheet calibration beltnav starts with (it was never computed).
+    root[QStringLiteral("created_utc")] =
+        file.created_utc.isValid() ? QJsonValue(file.created_utc.toUTC().toString(Qt::ISODate))
+                                   : QJsonValue(QJsonValue::Null);
     root[QStringLiteral("operator")] = file.operator_name;
     root[QStringLiteral("device")] = QJsonObject{
         {QStringLiteral("serial"),
@@ -228,9 +231,11 @@ std::optional<CalibrationFile> parseCalibrationFile(const QByteArray& json, QStr
     Reader r;
     CalibrationFile f;
     core::Calibration& c = f.calibration;
+    const bool created_known = !root.value(QStringLiteral("created_utc")).isNull();
     const QString created =
-        r.string(root, QStringLiteral("created_utc"), QStringLiteral("created_utc"));
-    if (r.ok()) {
+        created_known ? r.string(root, QStringLiteral("created_utc"), QStringLiteral("created_utc"))
+                      : QString();
+    if (r.ok() && created_known) {
         f.created_utc = QDateTime::fromString(created, Qt::ISODate);
         if (!f.created_utc.isValid())
             r.fail(QStringLiteral("\"created_utc\" is not an ISO 8601 date and time"));

@@ -41,7 +41,9 @@ QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolu
     row(QStringLiteral("Device serial"),
         QStringLiteral("%1").arg(file.device_serial, 8, 16, QLatin1Char('0')).toUpper());
     row(QStringLiteral("Firmware"), file.firmware);
-    row(QStringLiteral("Created (UTC)"), file.created_utc.toUTC().toString(Qt::ISODate));
+    row(QStringLiteral("Created (UTC)"), file.created_utc.isValid()
+                                             ? file.created_utc.toUTC().toString(Qt::ISODate)
+                                             : QStringLiteral("unknown"));
     row(QStringLiteral("Operator"), file.operator_name.toHtmlEscaped());
     row(QStringLiteral("Valid temperature"),
         QStringLiteral("%1 – %2 °C (reference %3 °C)%4")

@@ -54,6 +54,7 @@ class TestCalibrationFile : public QObject {
   private slots:
     void roundTripKeepsEveryField();
     void writeRefusesUnusable();
+    void unknownCreationTimeIsNull();
     void deviceBlobFitsTheProtocol();
     void goodCorpusFileLoads();
     void badCorpus_data();
@@ -90,6 +91,25 @@ void TestCalibrationFile::writeRefusesUnusable() {
     QVERIFY(!device::writeCalibrationFile(dir.filePath(QStringLiteral("x.json")), f, &error));
     QVERIFY2(error.contains(QStringLiteral("singular")), qPrintable(error));
     QVERIFY(!QFile::exists(dir.filePath(QStringLiteral("x.json"))));
+}
+
+// The datasheet calibration beltnav starts with was never computed: exported, it says
+// "created_utc": null, and reads back as not known (it was refused on import before). A date
+// that is there but no date is still refused (the corpus' bad_date.json), and so is none at all.
+void TestCalibrationFile::unknownCreationTimeIsNull() {
+    device::CalibrationFile f = sample();
+    f.created_utc = QDateTime();
+    const QByteArray json = device::toJson(f, false);
+    QVERIFY(QJsonDocument::fromJson(json).object().value(QStringLiteral("created_utc")).isNull());
+    QString error;
+    const auto back = device::parseCalibrationFile(json, &error);
+    QVERIFY2(back, qPrintable(error));
+    QVERIFY(!back->created_utc.isValid());
+    QVERIFY(back->calibration == f.calibration);
+    QJsonObject without = QJsonDocument::fromJson(json).object();
+    without.remove(QStringLiteral("created_utc"));
+    QVERIFY(!device::parseCalibrationFile(QJsonDocument(without).toJson(), &error));
+    QVERIFY2(error.contains(QStringLiteral("created_utc")), qPrintable(error));
 }
 
 void TestCalibrationFile::deviceBlobFitsTheProtocol() {
