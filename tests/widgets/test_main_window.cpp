@@ -1,14 +1,27 @@
 // The workstation's main window: the calibrate page and the connection dock are there, the
 // menu actions carry their shortcuts, the status bar follows the virtual link, the window
-// opens at 1280×800 and keeps its state; a screenshot of the whole window is saved.
+// opens at 1280×800 and keeps its state; a screenshot of the whole window is saved. Export
+// Calibration, driven through its file dialog, asks before it writes a calibration that failed
+// its checks.
 #include <QAction>
+#include <QApplication>
+#include <QDialogButtonBox>
 #include <QDockWidget>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QLabel>
+#include <QLineEdit>
+#include <QMessageBox>
+#include <QPushButton>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QTabWidget>
+#include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
+#include <utility>
 
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
@@ -28,6 +41,7 @@ class TestMainWindow : public QObject {
     void opensOnTheVirtualModule();
     void actionsHaveShortcuts();
     void keepsWindowState();
+    void exportingAFailedCalibrationAsks();
 };
 
 void TestMainWindow::opensOnTheVirtualModule() {
@@ -74,6 +88,97 @@ void TestMainWindow::keepsWindowState() {
     again.show();
     QCOMPARE(again.window()->size(), QSize(1300, 760));
     QSettings().clear();
+}
+
+namespace {
+// Answers the modal dialogs that Export Calibration opens, as an operator would: the file
+// dialog gets `path`, a question gets `answer` (its text is kept in `asked`).
+class ExportOperator : public QObject {
+  public:
+    ExportOperator(QString path, QMessageBox::StandardButton answer)
+        : path_(std::move(path)), answer_(answer) {
+        connect(&poll_, &QTimer::timeout, this, &ExportOperator::act);
+        poll_.start(20);
+    }
+    QStringList asked;
+    int file_dialogs = 0;
+
+  private:
+    void act() {
+        QWidget* modal = QApplication::activeModalWidget();
+        if (auto* files = qobject_cast<QFileDialog*>(modal)) {
+            ++file_dialogs;
+            // Typed into the name box as a person would (selectFile() races the dialog's
+            // own choice of name when the folder changes).
+            auto* name = files->findChild<QLineEdit*>(QStringLiteral("fileNameEdit"));
+            QVERIFY(name);
+            name->setText(path_);
+            auto* buttons = files->findChild<QDialogButtonBox*>();
+            QVERIFY(buttons);
+            for (QAbstractButton* b : buttons->buttons())
+                if (buttons->buttonRole(b) == QDialogButtonBox::AcceptRole)
+                    b->click();  // Save
+        } else if (auto* box = qobject_cast<QMessageBox*>(modal)) {
+            asked << box->text();
+            box->button(answer_)->click();
+        }
+    }
+    QString path_;
+    QMessageBox::StandardButton answer_;
+    QTimer poll_;
+};
+}  // namespace
+
+// With no wizard result the calibration in effect is exported, no question asked. A wizard
+// result that failed its checks (here: computed with nothing captured, so no six-pose fit)
+// is exported only after a question that names the failure: No writes nothing, Yes writes the
+// file, marked "fail", and its report beside it.
+void TestMainWindow::exportingAFailedCalibrationAsks() {
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    QTemporaryDir dir;
+    QAction* export_action = ws.window()->actions().export_calibration;
+    QString error;
+    {
+        const QString path = dir.filePath(QStringLiteral("in-effect.json"));
+        ExportOperator op(path, QMessageBox::No);
+        export_action->trigger();
+        QCOMPARE(op.file_dialogs, 1);
+        QVERIFY2(op.asked.isEmpty(), qPrintable(op.asked.join(u'|')));
+        const auto back = device::readCalibrationFile(path, &error);
+        QVERIFY2(back, qPrintable(error));
+        QVERIFY(back->calibration == ws.calibration());
+    }
+
+    widgets::CalibrationWizard* wizard = ws.calibrationWizard();
+    wizard->computeResults();
+    QVERIFY(wizard->solution());
+    QVERIFY(wizard->solution()->verdict == device::Verdict::Fail);
+    const QString reason = QString::fromStdString(wizard->solution()->verdict_reason);
+    QVERIFY(!reason.isEmpty());
+    const QString path = dir.filePath(QStringLiteral("failed.json"));
+    const QString report = dir.filePath(QStringLiteral("failed-report.pdf"));
+    {
+        ExportOperator op(path, QMessageBox::No);
+        export_action->trigger();
+        QCOMPARE(op.file_dialogs, 1);
+        QCOMPARE(op.asked.size(), 1);
+        QVERIFY2(op.asked.front().contains(QStringLiteral("FAILED")) &&
+                     op.asked.front().contains(reason),
+                 qPrintable(op.asked.front()));
+        QVERIFY(!QFileInfo::exists(path));
+        QVERIFY(!QFileInfo::exists(report));
+    }
+    {
+        ExportOperator op(path, QMessageBox::Yes);
+        export_action->trigger();
+        QCOMPARE(op.asked.size(), 1);
+        const auto back = device::readCalibrationFile(path, &error);
+        QVERIFY2(back, qPrintable(error));
+        QCOMPARE(back->quality.verdict, QStringLiteral("fail"));
+        QVERIFY(back->calibration == wizard->solution()->calibration);
+        QVERIFY(QFileInfo(report).size() > 0);
+    }
 }
 
 QTEST_MAIN(TestMainWindow)
