@@ -114,9 +114,9 @@ Workstation::Workstation(const Options& options, QObject* parent)
     {
         // Declared here so the walk wiring stays in this block; defined beside the page.
         QWidget* installWalkPage(widgets::MainWindow*, device::DeviceLink*, QObject*,
-                                 const core::Calibration&, const QString&);
+                                 const device::CalibrationFile&, const QString&);
         QWidget* walk =
-            installWalkPage(window_.get(), link_.get(), this, calibration_, options_.replay);
+            installWalkPage(window_.get(), link_.get(), this, calibration_file_, options_.replay);
         walk_page_ = qobject_cast<widgets::WalkPage*>(walk);
         // After the window state is restored (it brings back the last page).
         if (options_.page == QLatin1String("walk"))
@@ -196,6 +196,7 @@ void Workstation::setCalibrationFile(const device::CalibrationFile& file) {
     calibration_ = file.calibration;
     if (calibration_.validate().empty())
         QSettings().setValue(QLatin1String(kCalibrationKey), device::toJson(file, true));
+    emit calibrationFileChanged(calibration_file_);
     emit calibrationChanged(calibration_);
 }
 

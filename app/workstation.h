@@ -86,6 +86,9 @@ class Workstation : public QObject {
 
   signals:
     void calibrationChanged(const beltnav::core::Calibration& calibration);
+    /// The same change with the file's provenance (created, operator, device, quality); it
+    /// comes first.
+    void calibrationFileChanged(const beltnav::device::CalibrationFile& file);
     void transportChanged(beltnav::device::Transport* transport);
 
   private:

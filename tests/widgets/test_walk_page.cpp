@@ -11,6 +11,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
+#include <QJsonDocument>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSignalSpy>
@@ -24,6 +25,7 @@
 #include <memory>
 
 #include "beltnav/core/metrics.h"
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/scenario.h"
@@ -384,6 +386,52 @@ class TestWalkPage : public QObject {
         QVERIFY(reader.diagnostics().clean());  // whole frames only, none cut in two
         warning->button(QMessageBox::Ok)->click();
         page->stopWalk();
+    }
+
+    // A walk recorded in the workstation keeps the calibration it was corrected with, and
+    // the module's rate, in its header: the file read back says so field by field (provenance
+    // included), and a replay after the operator has recalibrated still runs on the
+    // recording's calibration, not on the new one. Recordings used to store neither, so the
+    // CLI tracked them with datasheet scales and a replay with whatever was in effect then.
+    void aRecordingKeepsTheCalibrationInEffect() {
+        app::Workstation ws(onTheWalkPage());
+        device::CalibrationFile in_effect;
+        core::Calibration& c = in_effect.calibration;
+        c.accel_bias_mps2 = core::Vec3(0.12, -0.08, 0.21);
+        c.accel_inv_a.diagonal() = core::Vec3(1.011, 0.994, 1.006);
+        c.gyro_temperature.k0 = core::Vec3(0.021, -0.013, 0.034);
+        in_effect.operator_name = QStringLiteral("R. Tester");
+        in_effect.created_utc = QDateTime(QDate(2026, 5, 1), QTime(8, 15, 0), QTimeZone::utc());
+        in_effect.quality.verdict = QStringLiteral("pass");
+        QVERIFY(c.validate().empty());
+        ws.setCalibrationFile(in_effect);
+
+        WalkPage* page = startRecordedWalk(ws);
+        QVERIFY(page);
+        const QString path = page->session()->recordingPath();
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 4096, 5000);
+        page->stopWalk();
+        QVERIFY(!page->session()->recording());
+
+        device::RecordingReader reader;
+        QString error;
+        QVERIFY2(reader.open(path, &error), qPrintable(error));
+        QVERIFY(ws.link()->deviceInfo());
+        QCOMPARE(reader.header().sample_rate_hz, double(ws.link()->deviceInfo()->sample_rate_hz));
+        QVERIFY(!reader.header().calibration.isEmpty());
+        const auto stored = device::parseCalibrationFile(
+            QJsonDocument(reader.header().calibration).toJson(), &error);
+        QVERIFY2(stored, qPrintable(error));
+        QVERIFY(stored->calibration == c);
+        QCOMPARE(stored->operator_name, in_effect.operator_name);
+        QCOMPARE(stored->created_utc, in_effect.created_utc);
+        QCOMPARE(stored->quality.verdict, in_effect.quality.verdict);
+
+        ws.setCalibration(core::Calibration{});  // recalibrated since
+        QVERIFY2(page->startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(page->processor()->calibration() == c);
+        page->stopReplay();
+        QVERIFY(page->processor()->calibration() == core::Calibration{});
     }
 
   private:

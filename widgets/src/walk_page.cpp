@@ -375,7 +375,16 @@ void WalkPage::applyStart() {
     processor_->setStart(a.start_m.x(), a.start_m.y(), a.start_heading_rad);
 }
 
+void WalkPage::setCalibrationFile(const device::CalibrationFile& file) {
+    calibration_file_ = file;
+    processor_->setCalibration(file.calibration);
+}
+
 void WalkPage::setCalibration(const core::Calibration& calibration) {
+    if (!(calibration == calibration_file_.calibration)) {
+        calibration_file_ = device::CalibrationFile{};
+        calibration_file_.calibration = calibration;
+    }
     processor_->setCalibration(calibration);
 }
 
@@ -463,6 +472,11 @@ bool WalkPage::startRecording(const QString& path, QString* error) {
     h.software = QStringLiteral("beltnav ") + QStringLiteral(BELTNAV_VERSION);
     h.start_time_utc = QDateTime::currentDateTimeUtc();
     h.device = link_->deviceInfo();
+    if (h.device)
+        h.sample_rate_hz = h.device->sample_rate_hz;
+    // What the samples are corrected with, so that replays and the CLI use the same.
+    if (calibration_file_.calibration.validate().empty())
+        h.calibration = QJsonDocument::fromJson(device::toJson(calibration_file_)).object();
     h.notes = tr("walker: %1").arg(profile_.name);
     if (!session_->startRecording(link_, path, h, error))
         return false;
@@ -846,14 +860,14 @@ void WalkPage::knownDistance() {
 namespace beltnav::app {
 
 QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
-                         QObject* workstation, const core::Calibration& calibration,
+                         QObject* workstation, const device::CalibrationFile& calibration,
                          const QString& replay) {
     using widgets::WalkPage;
     auto* page = new WalkPage(link);
-    page->setCalibration(calibration);
+    page->setCalibrationFile(calibration);
     window->addPage(page, QObject::tr("Walk"));
-    QObject::connect(workstation, SIGNAL(calibrationChanged(beltnav::core::Calibration)), page,
-                     SLOT(setCalibration(beltnav::core::Calibration)));
+    QObject::connect(workstation, SIGNAL(calibrationFileChanged(beltnav::device::CalibrationFile)),
+                     page, SLOT(setCalibrationFile(beltnav::device::CalibrationFile)));
     QObject::connect(workstation, SIGNAL(transportChanged(beltnav::device::Transport*)), page,
                      SLOT(setTransport(beltnav::device::Transport*)));
     QObject::connect(page, &WalkPage::activity, window, &widgets::MainWindow::setActivity);

@@ -13,6 +13,7 @@
 
 #include "beltnav/core/calibration.h"
 #include "beltnav/core/step_length.h"
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/truth.h"
 #include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -53,6 +54,11 @@ class WalkPage : public QWidget {
     ReplayBar* replayBar() const { return replay_bar_; }
 
   public slots:
+    /// The calibration in effect for the live link. A recording made on the page stores it
+    /// in its header, so a replay or `beltnav-cli track` of the file uses what was in effect.
+    void setCalibrationFile(const beltnav::device::CalibrationFile& file);
+    /// The same without provenance: the recording's copy then has no creation time, operator
+    /// or quality.
     void setCalibration(const beltnav::core::Calibration& calibration);
     /// The link's transport changed: the demo needs a virtual module.
     void setTransport(beltnav::device::Transport* transport);
@@ -135,6 +141,7 @@ class WalkPage : public QWidget {
     void pickScale(QPointF a, QPointF b);
 
     device::DeviceLink* link_;
+    device::CalibrationFile calibration_file_;  ///< in effect live; copied into recordings
     device::LiveProcessor* processor_ = nullptr;
     device::WalkSession* session_ = nullptr;
     device::VirtualTransport* virtual_ = nullptr;
@@ -173,6 +180,6 @@ namespace beltnav::app {
 /// calibrationChanged and transportChanged signals) and the window's walk menu actions.
 /// `replay`: a recording to replay at start. Called from Workstation's walk page block.
 QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
-                         QObject* workstation, const core::Calibration& calibration,
+                         QObject* workstation, const device::CalibrationFile& calibration,
                          const QString& replay);
 }  // namespace beltnav::app
