@@ -245,6 +245,12 @@ core::StepLengthSettings loadProfile(const QString& path) {
         if (!list)
             fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         const device::WalkerProfile* p = list->find(list->current);
+        // The current profile unreadable: no other walker's model is taken in its place.
+        for (const QJsonObject& bad : list->unreadable)
+            if (!p && bad.value(QStringLiteral("name")).toString() == list->current)
+                fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
+        if (!err.isEmpty())
+            std::fprintf(stderr, "beltnav-cli: %s: %s\n", qPrintable(path), qPrintable(err));
         if (!p && !list->profiles.empty())
             p = &list->profiles.front();
         if (!p)
@@ -255,6 +261,12 @@ core::StepLengthSettings loadProfile(const QString& path) {
             fail(kExitInput, QStringLiteral("%1: not a walker profile (no \"k\"; write "
                                             "one with fit-k --profile-out)")
                                  .arg(path));
+        // fit-k's result (--json) has a "k" too, but not the model it belongs to.
+        if (o.contains(QStringLiteral("walks")))
+            fail(kExitInput,
+                 QStringLiteral("%1: this is fit-k's result (--json), not a walker profile; "
+                                "write the profile with fit-k --profile-out")
+                     .arg(path));
         if (!device::fromJson(o, profile, &err))
             fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
     }

@@ -4,6 +4,7 @@
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
+#include <QStringList>
 #include <cmath>
 
 #include "beltnav/device/save_file.h"
@@ -31,6 +32,25 @@ QJsonObject toJson(const WalkerProfile& p) {
     if (!p.fit_note.isEmpty())
         o["fit_note"] = p.fit_note;
     return o;
+}
+
+QString validate(const WalkerProfile& p) {
+    // Bounds wide enough for any walker, narrow enough to refuse a garbled file: the
+    // exponent's are fitExponent()'s grid, K's and k_per_hz's keep steps under metres.
+    if (!(p.step_length.k > 0.0) || !(p.step_length.k <= kMaxStepLengthK))
+        return QStringLiteral("K must be positive and at most %1").arg(kMaxStepLengthK);
+    if (!(p.step_length.exponent >= 0.05 && p.step_length.exponent <= 2.0))
+        return QStringLiteral("the exponent p must be in [0.05, 2]");
+    if (!(std::abs(p.step_length.k_per_hz) <= kMaxStepLengthK))
+        return QStringLiteral("k_per_hz must be within ±%1").arg(kMaxStepLengthK);
+    if (!(p.step_length.reference_frequency_hz > 0.0 &&
+          p.step_length.reference_frequency_hz <= 10.0))
+        return QStringLiteral("the reference step frequency must be in (0, 10] Hz");
+    if (!(p.step_length.walk_end_fraction > 0.0) || !(p.step_length.walk_end_fraction <= 1.5))
+        return QStringLiteral("the walk-end fraction must be in (0, 1.5]");
+    if (!(p.leg_length_m > 0.0 && p.leg_length_m <= 3.0))
+        return QStringLiteral("the leg length must be in (0, 3] m");
+    return {};
 }
 
 bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
@@ -72,21 +92,8 @@ bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
         if (!number(key, *field))
             return fail(QStringLiteral("\"%1\" is not a number").arg(QLatin1String(key)));
     }
-    // Bounds wide enough for any walker, narrow enough to refuse a garbled file: the
-    // exponent's are fitExponent()'s grid, K's and k_per_hz's keep steps under metres.
-    if (!(p.step_length.k > 0.0) || !(p.step_length.k <= kMaxStepLengthK))
-        return fail(QStringLiteral("K must be positive and at most %1").arg(kMaxStepLengthK));
-    if (!(p.step_length.exponent >= 0.05 && p.step_length.exponent <= 2.0))
-        return fail(QStringLiteral("the exponent p must be in [0.05, 2]"));
-    if (!(std::abs(p.step_length.k_per_hz) <= kMaxStepLengthK))
-        return fail(QStringLiteral("k_per_hz must be within ±%1").arg(kMaxStepLengthK));
-    if (!(p.step_length.reference_frequency_hz > 0.0 &&
-          p.step_length.reference_frequency_hz <= 10.0))
-        return fail(QStringLiteral("the reference step frequency must be in (0, 10] Hz"));
-    if (!(p.step_length.walk_end_fraction > 0.0) || !(p.step_length.walk_end_fraction <= 1.5))
-        return fail(QStringLiteral("the walk-end fraction must be in (0, 1.5]"));
-    if (!(p.leg_length_m > 0.0 && p.leg_length_m <= 3.0))
-        return fail(QStringLiteral("the leg length must be in (0, 3] m"));
+    if (const QString why = validate(p); !why.isEmpty())
+        return fail(why);
     p.fit_note = o.value("fit_note").toString();
     out = p;
     return true;
@@ -113,6 +120,8 @@ bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path, QStr
     QJsonArray arr;
     for (const auto& p : list.profiles)
         arr.append(toJson(p));
+    for (const auto& kept : list.unreadable)
+        arr.append(kept);
     QJsonObject root{{"format", "beltnav-walkers"},
                      {"version", 1},
                      {"profiles", arr},
@@ -135,19 +144,28 @@ std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString
         return std::nullopt;
     }
     WalkerProfileList list;
+    QStringList skipped;
     for (const QJsonValue& v : doc.object().value("profiles").toArray()) {
         WalkerProfile p;
-        if (!fromJson(v.toObject(), p, error))
-            return std::nullopt;
-        list.profiles.push_back(p);
+        QString why;
+        if (fromJson(v.toObject(), p, &why)) {
+            list.profiles.push_back(p);
+        } else {
+            list.unreadable.push_back(v.toObject());
+            skipped << QStringLiteral("profile \"%1\" skipped: %2")
+                           .arg(v.toObject().value("name").toString(), why);
+        }
     }
     list.current = doc.object().value("current").toString();
+    if (error)
+        *error = skipped.join(QStringLiteral("; "));
     return list;
 }
 
-std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
-                                              const std::vector<core::KnownDistanceWalk>& walks,
-                                              bool speed_adaptive, bool fit_exponent) {
+namespace {
+std::optional<WalkerProfile> fitUnchecked(const WalkerProfile& base,
+                                          const std::vector<core::KnownDistanceWalk>& walks,
+                                          bool speed_adaptive, bool fit_exponent) {
     std::size_t steps = 0;
     for (const auto& w : walks)
         steps += w.steps.size();
@@ -204,6 +222,34 @@ std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                      .arg(walks.size())
                      .arg(std::sqrt(sq / static_cast<double>(walks.size())), 0, 'f', 2);
     return p;
+}
+
+}  // namespace
+
+std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
+                                              const std::vector<core::KnownDistanceWalk>& walks,
+                                              bool speed_adaptive, bool fit_exponent,
+                                              QString* why) {
+    auto fitted = fitUnchecked(base, walks, speed_adaptive, fit_exponent);
+    if (!fitted) {
+        if (why)
+            *why = QStringLiteral("no steps in the walks");
+        return std::nullopt;
+    }
+    // A K that a profile may not hold means the steps and the distance disagree: steps
+    // missed (a loose belt, a dropped stream) or a distance mistyped. Refused here, it is
+    // never saved where it would later be refused on reading.
+    if (const QString bad = validate(*fitted); !bad.isEmpty()) {
+        if (why)
+            *why = QStringLiteral(
+                       "the fit gives K %1, k_per_hz %2 (%3): the distance does not match the "
+                       "steps counted; check the distance and that every step was seen")
+                       .arg(fitted->step_length.k, 0, 'g', 4)
+                       .arg(fitted->step_length.k_per_hz, 0, 'g', 4)
+                       .arg(bad);
+        return std::nullopt;
+    }
+    return fitted;
 }
 
 }  // namespace beltnav::device

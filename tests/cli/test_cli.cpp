@@ -77,6 +77,7 @@ class TestCli : public QObject {
     void initTestCase();
     void helpAndVersion();
     void lineWalkMatchesTruth();
+    void misleadingProfilesAreRefused();
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
     void importStopsOnCtrlC();
@@ -191,6 +192,42 @@ void TestCli::lineWalkMatchesTruth() {
     // plus half the step width.
     const double rms = e.value(QStringLiteral("rms_position_error_m")).toDouble();
     QVERIFY2(rms >= 0.0 && rms < 0.3, qPrintable(QString::number(rms)));
+}
+
+// Profiles that would mislead. fit-k's result (its --json) has a "k" but not the model:
+// given as --profile it is refused with a pointer to --profile-out (it was read as fixed K,
+// which drops a speed-adaptive slope). A distance that the steps cannot have walked (400 m
+// for a 14.7 m walk: K near 12, beyond what a profile may hold) is refused by fit-k, with no
+// profile written, instead of a profile that track then refuses. And a profile list whose
+// current walker cannot be read is refused rather than tracked with another walker's model.
+void TestCli::misleadingProfilesAreRefused() {
+    const Run fit =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
+             QStringLiteral("--json"), path("fit-result.json"), path("line1.bnrec")});
+    QVERIFY2(fit.code == 0, fit.err.constData());
+    const Run as_profile = cli({QStringLiteral("track"), path("line2.bnrec"),
+                                QStringLiteral("--profile"), path("fit-result.json")});
+    QCOMPARE(as_profile.code, 1);
+    QVERIFY2(as_profile.err.contains("--profile-out"), as_profile.err.constData());
+
+    const Run far =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("400"),
+             QStringLiteral("--profile-out"), path("far-walker.json"), path("line1.bnrec")});
+    QCOMPARE(far.code, 1);
+    QVERIFY2(far.err.contains("at most 10") && far.err.contains("--distance"), far.err.constData());
+    QVERIFY(!QFileInfo::exists(path("far-walker.json")));
+    QVERIFY(far.out.isEmpty());
+
+    {
+        QFile list(path("walkers.json"));
+        QVERIFY(list.open(QIODevice::WriteOnly));
+        list.write(R"({"current": "Bob", "profiles": [{"name": "Anna", "k": 0.52},)"
+                   R"({"name": "Bob", "k": 12.5}]})");
+    }
+    const Run bob = cli({QStringLiteral("track"), path("line2.bnrec"), QStringLiteral("--profile"),
+                         path("walkers.json")});
+    QCOMPARE(bob.code, 1);
+    QVERIFY2(bob.err.contains("Bob") && bob.err.contains("at most 10"), bob.err.constData());
 }
 
 // A real lower-back walk (CSV with units in the header): the sensor's x axis points up

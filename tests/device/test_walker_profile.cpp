@@ -1,5 +1,8 @@
 // Walker profiles: JSON round trip and refusals, the profile file, and the known-distance
 // fit recovering K (and K(f)) from synthetic steps whose true model is known in closed form.
+#include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
 #include <QJsonObject>
 #include <QTemporaryDir>
 #include <QTest>
@@ -115,6 +118,48 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!loadWalkerProfiles(dir.filePath("none.json"), &error));
     }
 
+    // A profile that cannot be read (here K 12.5, beyond kMaxStepLengthK) costs only itself:
+    // the list loads with the others, names the bad one and why, and a save writes it back
+    // as it was. It used to fail the whole list, and the workstation then saved the default
+    // walker over every profile.
+    void anUnreadableProfileIsKeptAside() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("walkers.json");
+        const QJsonObject bob{{"name", "Bob"}, {"model", "fixed-k"}, {"k", 12.5}};
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(QJsonDocument(
+                        QJsonObject{{"format", "beltnav-walkers"},
+                                    {"version", 1},
+                                    {"profiles",
+                                     QJsonArray{QJsonObject{{"name", "Anna"}, {"k", 0.52}}, bob}},
+                                    {"current", "Anna"}})
+                        .toJson());
+        }
+        QString error;
+        auto list = loadWalkerProfiles(path, &error);
+        QVERIFY(list);
+        QCOMPARE(list->profiles.size(), std::size_t(1));
+        QVERIFY(list->find("Anna"));
+        QVERIFY(!list->find("Bob"));
+        QVERIFY2(error.contains("Bob") && error.contains("at most 10"), qPrintable(error));
+        QCOMPARE(list->unreadable.size(), std::size_t(1));
+
+        WalkerProfile carla;
+        carla.name = QStringLiteral("Carla");
+        list->upsert(carla);
+        QVERIFY2(saveWalkerProfiles(*list, path, &error), qPrintable(error));
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonArray saved =
+            QJsonDocument::fromJson(f.readAll()).object().value("profiles").toArray();
+        QCOMPARE(saved.size(), 3);
+        QVERIFY(saved.contains(bob));  // byte for byte the entry it was
+        const auto again = loadWalkerProfiles(path, &error);
+        QVERIFY(again && again->find("Anna") && again->find("Carla"));
+    }
+
     void fitRecoversFixedK() {
         const double k_true = 0.4321;
         const std::vector<core::KnownDistanceWalk> walks = {
@@ -127,6 +172,24 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!p->speed_adaptive);
         QVERIFY(p->fit_note.contains("0.00 m"));
         QVERIFY(!fitWalkerProfile(WalkerProfile{}, {core::KnownDistanceWalk{}}, false));
+        // Two steps seen of a walk 20 or 100 times as long: the K that fits, 20 · k_true
+        // (8.6), is still a profile's; 100 · k_true (43) is not, and the fit says so instead
+        // of handing out a profile that no reader would take back.
+        core::KnownDistanceWalk few = walks[0];
+        few.steps.resize(2);  // the first has no length; the second k_true · 4^(1/4)
+        for (const double factor : {20.0, 100.0}) {
+            core::KnownDistanceWalk w = few;
+            w.distance_m = factor * k_true * std::pow(4.0, 0.25);
+            QString why;
+            const auto big = fitWalkerProfile(WalkerProfile{}, {w}, false, false, &why);
+            if (factor * k_true <= kMaxStepLengthK) {
+                QVERIFY2(big, qPrintable(why));
+                BELTNAV_COMPARE_NEAR(big->step_length.k, factor * k_true, 1e-9);
+            } else {
+                QVERIFY(!big);
+                QVERIFY2(why.contains("at most 10") && why.contains("distance"), qPrintable(why));
+            }
+        }
         // Asked for the exponent, the same two paces (ranges 4 and 2.5 m/s²) tell it: the
         // walks were made with p = 1/4, and K comes back too.
         const auto e = fitWalkerProfile(WalkerProfile{}, walks, false, true);

@@ -6,8 +6,11 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDialogButtonBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QFile>
+#include <QFileInfo>
+#include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
 #include <QRegularExpression>
@@ -24,6 +27,7 @@
 #include "beltnav/device/truth.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
+#include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/replay_bar.h"
 #include "beltnav/widgets/walk_page.h"
 #include "beltnav/widgets/walker_profile_dialog.h"
@@ -220,6 +224,89 @@ class TestWalkerProfile : public QObject {
         fitOnce(false);
         QCOMPARE(page->profile().name, QStringLiteral("Other"));
         QVERIFY2(page->profile().fit_note.contains("1 walk"), qPrintable(page->profile().fit_note));
+    }
+
+    // Profiles on disk that cannot all be read. One with K 12.5 (beyond what a profile may
+    // hold) is left out of the walk page's list, named on the activity line, and kept in the
+    // file when the page saves; the others load as before. A file that is no JSON at all is
+    // put aside under a new name instead of being saved over. Both used to end with the
+    // default walker written over every profile.
+    void unreadableProfilesAreNotSavedOver() {
+        ws_.reset();
+        const QString path = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                             QStringLiteral("/walkers.json");
+        const QByteArray file =
+            R"({"format": "beltnav-walkers", "version": 1, "current": "Bob", "profiles": [)"
+            R"({"name": "Anna", "model": "fixed-k", "k": 0.52},)"
+            R"({"name": "Bob", "model": "fixed-k", "k": 12.5}]})";
+        auto write = [&](const QByteArray& bytes) {
+            QFile f(path);
+            return f.open(QIODevice::WriteOnly) && f.write(bytes) == bytes.size();
+        };
+        auto read = [&] {
+            QFile f(path);
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+        };
+        QVERIFY(write(file));
+        init();
+        auto* page = ws_->walkPage();
+        QSignalSpy activity(page, &widgets::WalkPage::activity);
+        QTRY_VERIFY(!activity.isEmpty());
+        QVERIFY2(activity.front().at(0).toString().contains(QStringLiteral("Bob")),
+                 qPrintable(activity.front().at(0).toString()));
+        auto* combo = page->findChild<QComboBox*>(QStringLiteral("walkerProfile"));
+        QVERIFY(combo);
+        QCOMPARE(combo->count(), 1);
+        QCOMPARE(combo->itemText(0), QStringLiteral("Anna"));
+        QCOMPARE(page->profile().step_length.k, 0.52);
+        QString error;
+        const auto saved = device::loadWalkerProfiles(path, &error);
+        QVERIFY(saved && saved->find(QStringLiteral("Anna")));
+        QVERIFY2(read().contains(R"("k": 12.5)"), read().constData());  // Bob is still there
+
+        const QByteArray garbage = "{\"profiles\": [ cut off here";
+        QVERIFY(write(garbage));
+        ws_.reset();
+        init();
+        page = ws_->walkPage();
+        QSignalSpy activity2(page, &widgets::WalkPage::activity);
+        QTRY_VERIFY(!activity2.isEmpty());
+        const QString said = activity2.front().at(0).toString();
+        const QRegularExpression aside(QStringLiteral("walkers\\.json\\.unreadable-\\d{8}-\\d{6}"));
+        const QRegularExpressionMatch m = aside.match(said);
+        QVERIFY2(m.hasMatch(), qPrintable(said));
+        QFile kept(QFileInfo(path).dir().filePath(m.captured(0)));
+        QVERIFY(kept.open(QIODevice::ReadOnly));
+        QCOMPARE(kept.readAll(), garbage);
+        QVERIFY(kept.remove());
+        QCOMPARE(page->profile().name, device::WalkerProfile{}.name);
+    }
+
+    // The known-distance dialog with a walk of two detected steps: 50 m typed gives a K no
+    // profile may hold, so the result line says why and OK is disabled; 1 m fits.
+    void knownDistanceRefusesAnImpossibleK() {
+        std::vector<core::StepEvent> steps(2);
+        for (int i = 0; i < 2; ++i) {
+            steps[i].index = i;
+            steps[i].t_s = 0.5 * (i + 1);
+            steps[i].a_max_mps2 = 12.0;
+            steps[i].a_min_mps2 = 8.0;
+        }
+        device::WalkerProfile walker;
+        widgets::KnownDistanceDialog dialog(walker, steps, {});
+        auto* ok = dialog.findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+        auto* result = dialog.findChild<QLabel*>(QStringLiteral("knownDistanceResult"));
+        QVERIFY(ok && result);
+        // K · 4^(1/4) per step, the first a walk end at walk_end_fraction: a closed form.
+        const double per_k = std::pow(4.0, 0.25) * (1.0 + walker.step_length.walk_end_fraction);
+        dialog.setDistance_m(50.0);
+        QVERIFY(50.0 / per_k > device::kMaxStepLengthK);
+        QVERIFY(!ok->isEnabled());
+        QVERIFY2(result->text().contains(QStringLiteral("at most 10")), qPrintable(result->text()));
+        dialog.setDistance_m(1.0);
+        QVERIFY(ok->isEnabled());
+        QVERIFY2(result->text().contains(QString::number(1.0 / per_k, 'f', 4)),
+                 qPrintable(result->text()));
     }
 
   private:

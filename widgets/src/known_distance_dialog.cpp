@@ -52,7 +52,7 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     layout->addLayout(form);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
     buttons->button(QDialogButtonBox::Ok)->setText(tr("Use for %1").arg(profile.name));
-    buttons->button(QDialogButtonBox::Ok)->setEnabled(!steps_.empty());
+    ok_ = buttons->button(QDialogButtonBox::Ok);
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
     layout->addWidget(buttons);
@@ -82,17 +82,23 @@ std::vector<core::KnownDistanceWalk> KnownDistanceDialog::walks() const {
     return w;
 }
 
-std::optional<device::WalkerProfile> KnownDistanceDialog::fitted() const {
-    if (steps_.empty())
+std::optional<device::WalkerProfile> KnownDistanceDialog::fitted(QString* why) const {
+    if (steps_.empty()) {
+        if (why)
+            *why = tr("No steps in the last walk: walk first.");
         return std::nullopt;
+    }
     return device::fitWalkerProfile(profile_, walks(), adaptive_->isChecked(),
-                                    exponent_->isChecked());
+                                    exponent_->isChecked(), why);
 }
 
 void KnownDistanceDialog::update() {
-    const auto p = fitted();
+    QString why;
+    const auto p = fitted(&why);
+    // Nothing to use: OK stays disabled rather than keeping a model the profile cannot hold.
+    ok_->setEnabled(p.has_value());
     if (!p) {
-        result_->setText(tr("No steps in the last walk: walk first."));
+        result_->setText(why.isEmpty() ? tr("No fit") : why.left(1).toUpper() + why.mid(1));
         return;
     }
     result_->setText(tr("K %1 (was %2) · %3")

@@ -780,9 +780,28 @@ void WalkPage::updateFigures() {
 }
 
 void WalkPage::loadProfiles() {
+    // Called while the page is built, before anyone listens: what it has to say waits for
+    // the event loop.
+    auto say = [this](const QString& text) {
+        QTimer::singleShot(0, this, [this, text] { emit activity(text); });
+    };
     QString error;
-    if (auto list = device::loadWalkerProfiles(profilesPath(), &error))
+    const QString path = profilesPath();
+    if (auto list = device::loadWalkerProfiles(path, &error)) {
         profiles_ = *list;
+        if (!error.isEmpty())  // kept in the file as they are, not used
+            say(tr("Walker profiles: %1").arg(error));
+    } else if (QFileInfo::exists(path)) {
+        // Unreadable as a whole: put aside for the operator, not overwritten by the next save.
+        const QString aside =
+            path + QStringLiteral(".unreadable-") +
+            QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyyMMdd-HHmmss"));
+        if (QFile::rename(path, aside))
+            say(tr("Walker profiles could not be read (%1); the file was kept as %2")
+                    .arg(error, QFileInfo(aside).fileName()));
+        else
+            say(tr("Walker profiles could not be read: %1").arg(error));
+    }
     if (profiles_.profiles.empty())
         profiles_.upsert(device::WalkerProfile{});
     const device::WalkerProfile* current = profiles_.find(profiles_.current);

@@ -29,29 +29,41 @@ struct WalkerProfile {
 };
 
 QJsonObject toJson(const WalkerProfile& profile);
-/// Missing fields keep their defaults; false with a message for a wrong type or a
-/// non-positive K or leg length.
+/// Empty when `profile` may be saved and used; else why not (K or |k_per_hz| beyond
+/// kMaxStepLengthK, p outside [0.05, 2], a reference frequency, walk-end fraction or leg
+/// length out of range).
+QString validate(const WalkerProfile& profile);
+/// Missing fields keep their defaults; false with a message for a wrong type or a value
+/// validate() refuses.
 bool fromJson(const QJsonObject& object, WalkerProfile& profile, QString* error = nullptr);
 
 /// {"profiles": [...], "current": name} on disk.
 struct WalkerProfileList {
     std::vector<WalkerProfile> profiles;
     QString current;
+    /// Entries of the file that could not be read (loadWalkerProfiles says why). They are
+    /// written back unchanged, so a profile no version can read is never lost by a save.
+    std::vector<QJsonObject> unreadable;
     const WalkerProfile* find(const QString& name) const;
     /// Replaces the profile of the same name or appends it.
     void upsert(const WalkerProfile& profile);
 };
 bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path,
                         QString* error = nullptr);
+/// nullopt (and `error`) when the file cannot be read or is no JSON object. Otherwise the
+/// profiles it holds; a profile that cannot be read is kept aside in `unreadable` and named
+/// in `error` (empty when every profile was read).
 std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error = nullptr);
 
 /// Fits `base`'s model from known-distance walks: fixed K (core::fitK) unless
 /// `speed_adaptive` and the walks span enough speeds (core::fitStepLength), or with
 /// `fit_exponent` a fixed K and the exponent when the walks differ enough in pace
 /// (core::fitExponent; else K alone at base's exponent, and the note says why). Returns
-/// nullopt when no walk has steps.
+/// nullopt, and `why`, when no walk has steps or the fitted model fails validate() (the
+/// distance does not match the steps).
 std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                                               const std::vector<core::KnownDistanceWalk>& walks,
-                                              bool speed_adaptive, bool fit_exponent = false);
+                                              bool speed_adaptive, bool fit_exponent = false,
+                                              QString* why = nullptr);
 
 }  // namespace beltnav::device

@@ -13,6 +13,7 @@
 class QDoubleSpinBox;
 class QCheckBox;
 class QLabel;
+class QPushButton;
 
 namespace beltnav::widgets {
 
@@ -26,8 +27,10 @@ class KnownDistanceDialog : public QDialog {
                         QWidget* parent = nullptr);
 
     void setDistance_m(double distance_m);
-    /// The fitted profile for the distance typed (nullopt without steps).
-    std::optional<device::WalkerProfile> fitted() const;
+    /// The fitted profile for the distance typed; nullopt and `why` without steps or when
+    /// the fit is out of a profile's bounds (device::fitWalkerProfile). OK is enabled only
+    /// with a fit.
+    std::optional<device::WalkerProfile> fitted(QString* why = nullptr) const;
     /// The walks used: the earlier ones plus this one.
     std::vector<core::KnownDistanceWalk> walks() const;
 
@@ -41,6 +44,7 @@ class KnownDistanceDialog : public QDialog {
     QCheckBox* adaptive_ = nullptr;
     QCheckBox* exponent_ = nullptr;
     QLabel* result_ = nullptr;
+    QPushButton* ok_ = nullptr;
 };
 
 }  // namespace beltnav::widgets
