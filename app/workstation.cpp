@@ -153,10 +153,10 @@ Workstation::Workstation(const Options& options, QObject* parent)
     if (!options_.force_virtual) {
         port = options_.port;
         if (port.isEmpty()) {
+            // As typed: a /dev/serial/by-id link stays the adapter's name across replugs.
             const QString last = QSettings().value(QLatin1String(kLastPortKey)).toString();
-            for (const auto& p : device::availableSerialPorts())
-                if (p.path == last)
-                    port = last;
+            if (device::isListedPort(last, device::availableSerialPorts()))
+                port = last;
         }
     }
     if (port.isEmpty())

@@ -3,6 +3,7 @@
 #include "beltnav/device/serial_ports.h"
 
 #include <QDir>
+#include <QFileInfo>
 #include <QSerialPortInfo>
 #include <algorithm>
 
@@ -34,6 +35,18 @@ std::vector<SerialPortEntry> availableSerialPorts(const QString& dev_dir) {
     std::sort(out.begin(), out.end(),
               [](const SerialPortEntry& a, const SerialPortEntry& b) { return a.path < b.path; });
     return out;
+}
+
+bool isListedPort(const QString& wanted, const std::vector<SerialPortEntry>& ports) {
+    if (wanted.isEmpty())
+        return false;
+    // QSerialPort takes a name without a slash as one in /dev.
+    const QString path = wanted.contains(u'/') ? wanted : QStringLiteral("/dev/") + wanted;
+    const QString target = QFileInfo(path).canonicalFilePath();  // empty when it is not there
+    return std::any_of(ports.begin(), ports.end(), [&](const SerialPortEntry& e) {
+        return e.path == path ||
+               (!target.isEmpty() && QFileInfo(e.path).canonicalFilePath() == target);
+    });
 }
 
 }  // namespace beltnav::device

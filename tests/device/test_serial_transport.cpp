@@ -224,6 +224,36 @@ class TestSerialTransport : public QObject {
         QVERIFY(!it->listed_by_qt);
         QVERIFY(it->description.contains(QStringLiteral("rfcomm")));
     }
+
+    // A remembered port is reconnected to at start when it is a listed one, named as the
+    // operator typed it: the listed path, a symlink to it (how /dev/serial/by-id names an
+    // adapter), a bare name in /dev. Not a link to something unlisted, a removed adapter's
+    // dangling link, or nothing at all. Typed links used to fall back to the virtual module.
+    void rememberedPortsMatchTheList() {
+        QTemporaryDir dir;
+        const QString tty = dir.filePath(QStringLiteral("ttyUSB7"));
+        const QString other = dir.filePath(QStringLiteral("notes.txt"));
+        for (const QString& p : {tty, other}) {
+            QFile f(p);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+        }
+        QVERIFY(QDir().mkpath(dir.filePath(QStringLiteral("by-id"))));
+        const QString by_id = dir.filePath(QStringLiteral("by-id/usb-FTDI_FT232R-if00-port0"));
+        QVERIFY(QFile::link(tty, by_id));
+        const QString to_other = dir.filePath(QStringLiteral("by-id/usb-other"));
+        QVERIFY(QFile::link(other, to_other));
+        const QString dangling = dir.filePath(QStringLiteral("by-id/usb-unplugged"));
+        QVERIFY(QFile::link(dir.filePath(QStringLiteral("ttyUSB9")), dangling));
+        const std::vector<SerialPortEntry> ports = {{tty, QStringLiteral("FT232R"), true}};
+        QVERIFY(isListedPort(tty, ports));
+        QVERIFY(isListedPort(by_id, ports));
+        QVERIFY(!isListedPort(to_other, ports));
+        QVERIFY(!isListedPort(dangling, ports));
+        QVERIFY(!isListedPort(other, ports));
+        QVERIFY(!isListedPort(QString(), ports));
+        QVERIFY(isListedPort(QStringLiteral("ttyUSB0"),
+                             {{QStringLiteral("/dev/ttyUSB0"), QString(), true}}));
+    }
 };
 
 QTEST_GUILESS_MAIN(TestSerialTransport)

@@ -16,4 +16,10 @@ struct SerialPortEntry {
 /// Ports sorted by path, without duplicates. `dev_dir` is for tests (default /dev).
 std::vector<SerialPortEntry> availableSerialPorts(const QString& dev_dir = QStringLiteral("/dev"));
 
+/// True when `wanted` (a port as the operator typed it: a listed path, a symlink to one such
+/// as /dev/serial/by-id/..., or a bare name such as ttyUSB0, meaning /dev/ttyUSB0) is one of
+/// `ports`. What the workstation asks of a remembered port before it reconnects to it at
+/// start: a pty or a plain file that happens to exist is never one.
+bool isListedPort(const QString& wanted, const std::vector<SerialPortEntry>& ports);
+
 }  // namespace beltnav::device
