@@ -1,7 +1,9 @@
 // Floor plan view: the metric grid, scale from two points of a plan, start point and heading by
 // mouse drag, square metres, alignment JSON, PNG/SVG export, and the path from a processor.
+#include <QDir>
 #include <QFile>
 #include <QImage>
+#include <QJsonObject>
 #include <QPainter>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -60,6 +62,43 @@ class TestFloorPlanView : public QObject {
 
         QVERIFY(!view.loadPlan(dir_.filePath("missing.png"), &error));
         QVERIFY(!error.isEmpty());
+    }
+
+    // A recording folder (recording, NAME.plan.json, the plan image in plans/) copied to
+    // another machine, where the old absolute path does not exist: the sidecar's relative
+    // image path finds the copy and the view shows it. Where the relative file is missing,
+    // the absolute path is used as before.
+    void planSidecarTravelsWithItsFolder() {
+        QTemporaryDir field;
+        QVERIFY(QDir().mkpath(field.filePath("plans")));
+        const QString image_path = field.filePath("plans/floor.png");
+        QImage image(300, 120, QImage::Format_RGB32);
+        image.fill(Qt::white);
+        QVERIFY(image.save(image_path));
+        widgets::PlanAlignment a;
+        a.image_path = image_path;
+        a.metres_per_pixel = 0.04;
+        a.start_m = QPointF(2.0, -1.5);
+        const QJsonObject o = widgets::toJson(a, field.path());
+        QCOMPARE(o.value("image_relative").toString(), QStringLiteral("plans/floor.png"));
+
+        QTemporaryDir office;  // the copy
+        QVERIFY(QDir().mkpath(office.filePath("plans")));
+        QVERIFY(QFile::copy(image_path, office.filePath("plans/floor.png")));
+        QVERIFY(QFile::remove(image_path));
+        const widgets::PlanAlignment back = widgets::planAlignmentFromJson(o, office.path());
+        QCOMPARE(back.image_path, office.filePath("plans/floor.png"));
+        QCOMPARE(back.metres_per_pixel, a.metres_per_pixel);
+        QCOMPARE(back.start_m, a.start_m);
+        FloorPlanView view;
+        view.setAlignment(back);
+        QVERIFY(view.hasPlan());
+        QCOMPARE(view.alignment().image_path, office.filePath("plans/floor.png"));
+
+        // Nothing at the relative place: the absolute path as written.
+        QTemporaryDir elsewhere;
+        QCOMPARE(widgets::planAlignmentFromJson(o, elsewhere.path()).image_path, image_path);
+        QCOMPARE(widgets::planAlignmentFromJson(o).image_path, image_path);
     }
 
     void startByDragging() {

@@ -2,6 +2,7 @@
 // path, the dots and the pose; grid in drawBackground; path appended on a ~30 Hz timer.
 #include "beltnav/widgets/floor_plan_view.h"
 
+#include <QDir>
 #include <QFileInfo>
 #include <QGraphicsEllipseItem>
 #include <QGraphicsLineItem>
@@ -37,19 +38,28 @@ QPolygonF arrow(double length_px) {
 }
 }  // namespace
 
-QJsonObject toJson(const PlanAlignment& a) {
-    return QJsonObject{{"image", a.image_path},
-                       {"metres_per_pixel", a.metres_per_pixel},
-                       {"origin_x_m", a.origin_m.x()},
-                       {"origin_y_m", a.origin_m.y()},
-                       {"start_x_m", a.start_m.x()},
-                       {"start_y_m", a.start_m.y()},
-                       {"start_heading_rad", a.start_heading_rad}};
+QJsonObject toJson(const PlanAlignment& a, const QString& sidecar_dir) {
+    QJsonObject o{{"image", a.image_path},
+                  {"metres_per_pixel", a.metres_per_pixel},
+                  {"origin_x_m", a.origin_m.x()},
+                  {"origin_y_m", a.origin_m.y()},
+                  {"start_x_m", a.start_m.x()},
+                  {"start_y_m", a.start_m.y()},
+                  {"start_heading_rad", a.start_heading_rad}};
+    if (!sidecar_dir.isEmpty() && !a.image_path.isEmpty())
+        o["image_relative"] = QDir(sidecar_dir).relativeFilePath(a.image_path);
+    return o;
 }
 
-PlanAlignment planAlignmentFromJson(const QJsonObject& o) {
+PlanAlignment planAlignmentFromJson(const QJsonObject& o, const QString& sidecar_dir) {
     PlanAlignment a;
     a.image_path = o.value("image").toString();
+    if (const QString rel = o.value("image_relative").toString();
+        !sidecar_dir.isEmpty() && !rel.isEmpty()) {
+        const QString beside = QDir::cleanPath(QDir(sidecar_dir).absoluteFilePath(rel));
+        if (QFileInfo::exists(beside))
+            a.image_path = beside;
+    }
     a.metres_per_pixel = o.value("metres_per_pixel").toDouble(a.metres_per_pixel);
     if (!(a.metres_per_pixel > 0.0))
         a.metres_per_pixel = 0.05;

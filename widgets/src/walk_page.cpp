@@ -483,7 +483,8 @@ bool WalkPage::startRecording(const QString& path, QString* error) {
     // The plan alignment goes with the session.
     QSaveFile f(sidecar(path, QStringLiteral(".plan.json")));
     if (f.open(QIODevice::WriteOnly)) {
-        f.write(QJsonDocument(toJson(floor_plan_->alignment())).toJson());
+        f.write(QJsonDocument(toJson(floor_plan_->alignment(), QFileInfo(path).absolutePath()))
+                    .toJson());
         f.commit();
     }
     emit activity(tr("Recording to %1").arg(QFileInfo(path).fileName()));
@@ -648,7 +649,8 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
     std::optional<PlanAlignment> plan = overrides.plan;
     if (QFile f(sidecar(path, QStringLiteral(".plan.json")));
         !plan && f.exists() && f.open(QIODevice::ReadOnly))
-        plan = planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object());
+        plan = planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object(),
+                                     QFileInfo(path).absolutePath());
     const std::optional<PlanAlignment> plan_before = live_plan_;
     if (plan) {
         if (!live_plan_)

@@ -36,8 +36,13 @@ struct PlanAlignment {
     QPointF start_m{0.0, 0.0};  ///< where the walk starts (nav frame, m)
     double start_heading_rad = 0.0;
 };
-QJsonObject toJson(const PlanAlignment& alignment);
-PlanAlignment planAlignmentFromJson(const QJsonObject& object);
+/// With `sidecar_dir` (the folder of the NAME.plan.json being written) the image is also
+/// stored relative to it ("image_relative"), so a recording folder copied to another machine
+/// with its plan keeps the plan.
+QJsonObject toJson(const PlanAlignment& alignment, const QString& sidecar_dir = {});
+/// With `sidecar_dir`, "image_relative" is tried first when that file exists there; else the
+/// absolute "image".
+PlanAlignment planAlignmentFromJson(const QJsonObject& object, const QString& sidecar_dir = {});
 
 class FloorPlanView : public QGraphicsView {
     Q_OBJECT
