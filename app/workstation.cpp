@@ -21,6 +21,7 @@
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
+#include "beltnav/device/truth.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
@@ -252,8 +253,9 @@ void Workstation::populateExampleMenu() {
         QString text = e.title;
         if (e.kind == device::ExampleFile::Kind::FloorPlan)
             text = tr("%1 (floor plan)").arg(e.title);
-        else if (!e.truth_path.isEmpty())
-            text = tr("%1 (with true path)").arg(e.title);
+        else if (device::Truth truth;
+                 !e.truth_path.isEmpty() && device::loadTruth(e.truth_path, truth))
+            text = tr("%1 (with true path)").arg(e.title);  // not a real walk's reference steps
         QAction* a = menu->addAction(text);
         a->setObjectName(QStringLiteral("example:") + QFileInfo(e.path).fileName());
         a->setData(e.path);

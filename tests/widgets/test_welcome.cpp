@@ -174,6 +174,18 @@ class TestWelcome : public QObject {
         for (const char* want : {"walk-rectangle.bnrec", "walk-line.bnrec",
                                  "calibration-six-poses.bnrec", "floor-plan-courtyard.svg"})
             QVERIFY2(files.contains(QLatin1String(want)), qPrintable(files.join(", ")));
+        // "with true path" only where a path overlay will show: the simulated walks, not the
+        // real walk, whose reference is contacts and bouts.
+        auto text = [menu](const char* file) {
+            for (QAction* a : menu->actions())
+                if (a->objectName() == QStringLiteral("example:") + QLatin1String(file))
+                    return a->text();
+            return QString();
+        };
+        QVERIFY2(text("walk-rectangle.bnrec").contains(QStringLiteral("with true path")),
+                 qPrintable(text("walk-rectangle.bnrec")));
+        const QString real = text("real-walk-ha001-test5.bnrec");
+        QVERIFY2(!real.isEmpty() && !real.contains(QStringLiteral("true path")), qPrintable(real));
         QVERIFY(plan);
         ws.walkPage()->floorPlan()->clearPlan();  // a plan kept from an earlier start
         QVERIFY(!ws.walkPage()->floorPlan()->hasPlan());
