@@ -109,7 +109,11 @@ Workstation::Workstation(const Options& options, QObject* parent)
     connect(link_.get(), &device::DeviceLink::stateChanged, this,
             [this](device::Transport::State) { updateLinkStatus(); });
     connect(link_.get(), &device::DeviceLink::deviceInfoReceived, this,
-            [this](const device::DeviceInfo& info) { connection_panel_->setDeviceInfo(info); });
+            [this](const device::DeviceInfo& info) {
+                connection_panel_->setDeviceInfo(info);
+                updateCalibrationMatch(true);
+            });
+    updateCalibrationMatch(false);
 
     // BEGIN walk page
     {
@@ -197,6 +201,7 @@ void Workstation::setCalibrationFile(const device::CalibrationFile& file) {
     calibration_ = file.calibration;
     if (calibration_.validate().empty())
         QSettings().setValue(QLatin1String(kCalibrationKey), device::toJson(file, true));
+    updateCalibrationMatch(false);
     emit calibrationFileChanged(calibration_file_);
     emit calibrationChanged(calibration_);
 }
@@ -390,6 +395,45 @@ void Workstation::updateLinkStatus() {
     window_->setLinkStatus(text, open);
     connection_panel_->setConnection(description, h.state);
     connection_panel_->setHealth(h);
+}
+
+void Workstation::updateCalibrationMatch(bool announce) {
+    // Calibrations belong to one unit: another module's scale factors and biases would
+    // correct this one's samples wrongly, and nothing else would show it.
+    const auto serial = [](std::uint32_t s) {
+        return QStringLiteral("%1").arg(s, 8, 16, QLatin1Char('0')).toUpper();
+    };
+    const auto info = link_->deviceInfo();
+    const device::CalibrationFile& f = calibration_file_;
+    if (f.calibration == core::Calibration{}) {
+        connection_panel_->setCalibrationMatch(
+            tr("datasheet"),
+            tr("No calibration is in effect: the datasheet scales, no bias correction. "
+               "Calibrate this module on the Calibrate page or import its file."),
+            false);
+    } else if (f.device_serial == 0) {
+        connection_panel_->setCalibrationMatch(
+            tr("no serial"), tr("The calibration in effect does not say which module it is for."),
+            false);
+    } else if (!info) {
+        connection_panel_->setCalibrationMatch(
+            serial(f.device_serial), tr("Made for module %1.").arg(serial(f.device_serial)), false);
+    } else if (info->serial_number == f.device_serial) {
+        connection_panel_->setCalibrationMatch(
+            tr("this module"),
+            f.created_utc.isValid()
+                ? tr("Made for this module on %1.").arg(f.created_utc.toString(Qt::ISODate))
+                : tr("Made for this module."),
+            false);
+    } else {
+        const QString why = tr("The calibration in effect was made for module %1, not for the "
+                               "connected %2: calibrate this module or import its file.")
+                                .arg(serial(f.device_serial), serial(info->serial_number));
+        connection_panel_->setCalibrationMatch(tr("for %1").arg(serial(f.device_serial)), why,
+                                               true);
+        if (announce)
+            window_->setActivity(why);
+    }
 }
 
 bool Workstation::importCalibrationFrom(const QString& path, QString* error) {

@@ -93,6 +93,9 @@ class Workstation : public QObject {
 
   private:
     void updateLinkStatus();
+    /// Shows whether the calibration in effect was made for the connected module; with
+    /// `announce`, a mismatch is also said on the activity line (a module just connected).
+    void updateCalibrationMatch(bool announce);
     void refreshPorts();
     void importCalibration();
     void exportCalibration();

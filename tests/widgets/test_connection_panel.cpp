@@ -2,6 +2,7 @@
 // with their descriptions, a typed path honoured, a bad path shown as failed and remembered,
 // and the live link health following the virtual module (rate, frames, last frame age).
 #include <QComboBox>
+#include <QDateTime>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
@@ -9,7 +10,9 @@
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTest>
+#include <QTimeZone>
 
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/link_health_view.h"
@@ -31,6 +34,7 @@ class TestConnectionPanel : public QObject {
     void typedPathIsTaken();
     void healthFollowsTheLink();
     void badPathFailsAndIsRemembered();
+    void calibrationIsCheckedAgainstTheModule();
 };
 
 void TestConnectionPanel::listsVirtualFirstThenPorts() {
@@ -100,6 +104,55 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
     // The remembered port is not present at the next start: the virtual module is used.
     app::Workstation again(app::Workstation::Options{});
     QCOMPARE(again.transport()->kind(), QStringLiteral("virtual"));
+    QSettings().clear();
+}
+
+// Calibrations belong to one unit. The Device box says whom the calibration in use belongs
+// to: the datasheet at first; "this module" for one made with the connected module's serial
+// (the virtual module is 5EB17000); another module's serial in red, with the reason in the
+// tooltip, said again on the activity line when that module connects; "no serial" for a
+// calibration that names none.
+void TestConnectionPanel::calibrationIsCheckedAgainstTheModule() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    auto* health = ws.connectionPanel()->healthView();
+    QTRY_VERIFY_WITH_TIMEOUT(
+        health->fieldText(QStringLiteral("serial")) == QStringLiteral("5EB17000"), 5000);
+    QCOMPARE(health->fieldText(QStringLiteral("calibration")), QStringLiteral("datasheet"));
+    auto* field = health->findChild<QLabel*>(QStringLiteral("health_calibration"));
+    QVERIFY(field);
+
+    device::CalibrationFile file;
+    file.calibration.accel_bias_mps2 = core::Vec3(0.05, -0.02, 0.11);
+    file.created_utc = QDateTime(QDate(2026, 11, 2), QTime(10, 0), QTimeZone::utc());
+    file.device_serial = 0x5EB17000;
+    ws.setCalibrationFile(file);
+    QCOMPARE(health->fieldText(QStringLiteral("calibration")), QStringLiteral("this module"));
+    QVERIFY(field->toolTip().contains(QStringLiteral("2026-11-02")));
+    QVERIFY(field->styleSheet().isEmpty());
+
+    file.device_serial = 0x12AB34CD;
+    ws.setCalibrationFile(file);
+    QCOMPARE(health->fieldText(QStringLiteral("calibration")), QStringLiteral("for 12AB34CD"));
+    QVERIFY(field->styleSheet().contains(QStringLiteral("#b3261e")));
+    QVERIFY2(field->toolTip().contains(QStringLiteral("12AB34CD")) &&
+                 field->toolTip().contains(QStringLiteral("5EB17000")),
+             qPrintable(field->toolTip()));
+    auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+    QVERIFY(activity);
+    ws.disconnectLink();
+    ws.connectTo(ConnectionPanel::virtualPort());
+    QTRY_VERIFY_WITH_TIMEOUT(activity->text().contains(QStringLiteral("made for module 12AB34CD")),
+                             5000);
+    QTest::qWait(100);
+    QVERIFY(ws.connectionPanel()->grab().save(test::testOutputDir() +
+                                              QStringLiteral("/connection-panel-other-unit.png")));
+
+    file.device_serial = 0;
+    ws.setCalibrationFile(file);
+    QCOMPARE(health->fieldText(QStringLiteral("calibration")), QStringLiteral("no serial"));
+    QVERIFY(field->styleSheet().isEmpty());
     QSettings().clear();
 }
 

@@ -115,4 +115,8 @@ void ConnectionPanel::setDeviceInfo(const std::optional<device::DeviceInfo>& inf
     health_view_->setDeviceInfo(info);
 }
 
+void ConnectionPanel::setCalibrationMatch(const QString& text, const QString& tooltip, bool warn) {
+    health_view_->setCalibrationMatch(text, tooltip, warn);
+}
+
 }  // namespace beltnav::widgets

@@ -50,9 +50,19 @@ LinkHealthView::LinkHealthView(QWidget* parent) : QWidget(parent) {
     addField(info, QStringLiteral("firmware"), tr("Firmware"));
     addField(info, QStringLiteral("ranges"), tr("Ranges"));
     addField(info, QStringLiteral("stored"), tr("Stored calibration"));
+    addField(info, QStringLiteral("calibration"), tr("Calibration in use"));
     layout->addWidget(info_box);
     setHealth({});
     setDeviceInfo(std::nullopt);
+    setCalibrationMatch(QStringLiteral("—"), QString(), false);
+}
+
+void LinkHealthView::setCalibrationMatch(const QString& text, const QString& tooltip, bool warn) {
+    QLabel* field = fields_[QStringLiteral("calibration")];
+    field->setText(text);
+    field->setToolTip(tooltip);
+    field->setStyleSheet(warn ? QStringLiteral("QLabel { color: #b3261e; font-weight: bold; }")
+                              : QString());
 }
 
 QLabel* LinkHealthView::addField(QFormLayout* form, const QString& key, const QString& label) {

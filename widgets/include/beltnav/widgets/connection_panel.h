@@ -36,6 +36,8 @@ class ConnectionPanel : public QWidget {
     void setConnection(const QString& description, device::Transport::State state);
     void setHealth(const device::LinkHealth& health);
     void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
+    /// See LinkHealthView::setCalibrationMatch.
+    void setCalibrationMatch(const QString& text, const QString& tooltip, bool warn);
 
     QComboBox* portCombo() const { return port_combo_; }
     QPushButton* connectButton() const { return connect_button_; }

@@ -20,8 +20,11 @@ class LinkHealthView : public QWidget {
 
     void setHealth(const device::LinkHealth& health);
     void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
+    /// Whom the calibration in effect belongs to ("this module", "datasheet", another
+    /// module's serial), the full sentence as tooltip; `warn` shows it in red.
+    void setCalibrationMatch(const QString& text, const QString& tooltip, bool warn);
     /// The text shown for a field ("rate", "frames", "crc", "lost", "gaps", "reconnects",
-    /// "age", "state", "serial", "firmware"), for tests.
+    /// "age", "state", "serial", "firmware", "stored", "calibration"), for tests.
     QString fieldText(const QString& key) const;
 
   private:
