@@ -9,6 +9,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonDocument>
+#include <QLabel>
 #include <QJsonObject>
 #include <QLineEdit>
 #include <QProgressBar>
@@ -136,6 +137,7 @@ class TestCalibrationWizard : public QObject {
     void verifyStep();
     void saveStep();
     void badFilesAreRefusedOnImport();
+    void anotherModuleIsNotMixedIn();
 
   private:
     void shot(int step, const QString& name);
@@ -408,6 +410,80 @@ void TestCalibrationWizard::badFilesAreRefusedOnImport() {
     QVERIFY2(ws_->importCalibrationFrom(corpus + QStringLiteral("/good.json"), &error),
              qPrintable(error));
     BELTNAV_COMPARE_NEAR(ws_->calibration().gyro_inv_a(0, 0), 1.0183, 0.0);
+}
+
+// The session's captures came from the first module (5EB17000). Another module connected
+// in the middle of a capture (a second belt, a wrong Bluetooth address) cancels that
+// capture, shows the banner naming both serials and blocks every capture and Store; the
+// result file still names the first module. The first module back: the session goes on with
+// everything kept. The other again and Start over: every capture and the result are
+// discarded, the rate table is kept, and the next capture belongs to the module now connected.
+void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
+    QVERIFY(wiz_->unit());
+    const std::uint32_t first = fast_->module()->deviceInfo().serial_number;
+    QCOMPARE(wiz_->unit()->serial_number, first);
+    QVERIFY(wiz_->solution());
+    auto captured = [this] {
+        int n = 0;
+        for (const auto& p : wiz_->capture().poses())
+            n += p.valid ? 1 : 0;
+        return n;
+    };
+    QCOMPARE(captured(), 6);
+    const auto table = wiz_->capture().rateSteps();
+    auto* banner = wiz_->findChild<QWidget*>(QStringLiteral("unitMismatch"));
+    auto* store = wiz_->findChild<QPushButton*>(QStringLiteral("storeOnDevice"));
+    auto* all = wiz_->findChild<QPushButton*>(QStringLiteral("captureAllPoses"));
+    QVERIFY(banner && store && all);
+    QVERIFY(!banner->isVisible());
+    wiz_->showStep(CalibrationWizard::kPoses);
+
+    device::VirtualModuleSettings other_unit;
+    other_unit.serial_number = 0x0BE1'7001;
+    auto connect = [this](const device::VirtualModuleSettings& s) {
+        auto t = std::make_unique<test::FastVirtualTransport>(kSpeed, s);
+        fast_ = t.get();
+        ws_->useTransport(std::move(t));
+    };
+    {
+        SpeedFor slow(fast_, kActSpeed);
+        wiz_->verifyPose(0);
+        QVERIFY(wiz_->busy());
+    }
+    connect(other_unit);
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->unitMismatch(), 10000);
+    QVERIFY(!wiz_->busy());
+    QVERIFY(banner->isVisible());
+    const QString text = banner->findChild<QLabel*>()->text();
+    QVERIFY2(text.contains(QStringLiteral("5EB17000")) && text.contains(QStringLiteral("0BE17001")),
+             qPrintable(text));
+    QVERIFY(!store->isEnabled());
+    QVERIFY(!all->isEnabled());
+    QCOMPARE(wiz_->resultFile().device_serial, first);
+    QCOMPARE(captured(), 6);
+    shot(CalibrationWizard::kPoses, QStringLiteral("calibration-other-module"));
+
+    connect(device::VirtualModuleSettings{});  // the first module again
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->unitMismatch() && !banner->isVisible(), 10000);
+    QVERIFY(store->isEnabled() && all->isEnabled());
+    QCOMPARE(captured(), 6);
+    QVERIFY(wiz_->solution());
+
+    connect(other_unit);
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->unitMismatch(), 10000);
+    click(banner, "startOver");
+    QVERIFY(!wiz_->unitMismatch());
+    QVERIFY(!banner->isVisible());
+    QVERIFY(!wiz_->unit());
+    QVERIFY(!wiz_->solution());
+    QCOMPARE(captured(), 0);
+    QCOMPARE(wiz_->capture().rateSteps().size(), table.size());
+    QVERIFY(all->isEnabled());
+    wiz_->capturePose(0);
+    QVERIFY(wiz_->unit());
+    QCOMPARE(wiz_->unit()->serial_number, other_unit.serial_number);
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    QCOMPARE(captured(), 1);
 }
 
 QTEST_MAIN(TestCalibrationWizard)

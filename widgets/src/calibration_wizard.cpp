@@ -25,6 +25,7 @@
 #include <QTableWidget>
 #include <QTextBrowser>
 #include <QTextDocument>
+#include <QTextDocumentFragment>
 #include <QTimer>
 #include <QUrl>
 #include <QVBoxLayout>
@@ -85,6 +86,22 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, 
     outer->addWidget(steps_);
 
     auto* right = new QVBoxLayout;
+    // Shown while another module than the captures' is connected (checkUnit).
+    unit_banner_ = new QWidget(this);
+    unit_banner_->setObjectName(QStringLiteral("unitMismatch"));
+    unit_banner_->setStyleSheet(
+        QStringLiteral("#unitMismatch { background: #fbe9e7; border: 1px solid #b3261e; "
+                       "border-radius: 4px; }"));
+    auto* banner_row = new QHBoxLayout(unit_banner_);
+    unit_label_ = new QLabel(unit_banner_);
+    unit_label_->setWordWrap(true);
+    banner_row->addWidget(unit_label_, 1);
+    auto* start_over = new QPushButton(tr("Start over with this module"), unit_banner_);
+    start_over->setObjectName(QStringLiteral("startOver"));
+    connect(start_over, &QPushButton::clicked, this, &CalibrationWizard::startOver);
+    banner_row->addWidget(start_over);
+    unit_banner_->hide();
+    right->addWidget(unit_banner_);
     stack_ = new QStackedWidget(this);
     // Each page scrolls when the window is shorter than the page (a 768 px laptop screen, or
     // the welcome panel above the pages), instead of forcing the window taller than the screen.
@@ -133,8 +150,10 @@ void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
     link_ = link;
     virtual_ = is_virtual;
     next_sample_ = link_ ? link_->sampleCount() : 0;
+    checkUnit();
     if (!link_)
         return;
+    connect(link_, &device::DeviceLink::deviceInfoReceived, this, &CalibrationWizard::checkUnit);
     // Samples before a loss belong before the pause: drain them first.
     connect(link_, &device::DeviceLink::linkLost, this, [this](const QString& reason) {
         pump();
@@ -568,6 +587,8 @@ void CalibrationWizard::placeForJob(const Job& job) {
 
 void CalibrationWizard::startJob(const Job& job) {
     pump();
+    if (!unit_ && link_)
+        unit_ = link_->deviceInfo();  // the module this session calibrates
     running_ = job;
     placeForJob(job);
     // Samples already received were taken before the module moved: skip them.
@@ -632,8 +653,53 @@ QHBoxLayout* CalibrationWizard::progressRow(int step, QWidget* page) {
     return row;
 }
 
+bool CalibrationWizard::unitMismatch() const {
+    return unit_ && link_ && link_->deviceInfo() &&
+           link_->deviceInfo()->serial_number != unit_->serial_number;
+}
+
+void CalibrationWizard::checkUnit() {
+    // Poses of one unit and rates of another make a calibration of neither, and storing one
+    // unit's result in another would be worse.
+    if (!unit_ && link_ && link_->deviceInfo() && (busy() || capture_.finishedCount() > 0))
+        unit_ = link_->deviceInfo();  // captures began before the module said who it is
+    const bool mismatch = unitMismatch();
+    if (mismatch) {
+        cancelRun();
+        const auto hex = [](std::uint32_t s) {
+            return QStringLiteral("%1").arg(s, 8, 16, QLatin1Char('0')).toUpper();
+        };
+        const QString text =
+            tr("<b>Another module is connected.</b> The captures so far are from module %1; "
+               "this is %2. Reconnect %1 to go on, or start over to calibrate this one.")
+                .arg(hex(unit_->serial_number), hex(link_->deviceInfo()->serial_number));
+        if (!unit_banner_->isVisible() || unit_label_->text() != text)
+            emit activity(QTextDocumentFragment::fromHtml(text).toPlainText());
+        unit_label_->setText(text);
+    }
+    unit_banner_->setVisible(mismatch);
+    updateButtons();
+}
+
+void CalibrationWizard::startOver() {
+    cancelRun();
+    const std::vector<device::RatePlateau> table = capture_.rateSteps();  // the operator's
+    capture_ = device::CalibrationCapture(settings_.capture);
+    capture_.setRateSteps(table);
+    solution_.reset();
+    unit_.reset();
+    verdict_label_->clear();
+    results_view_->clear();
+    save_summary_->clear();
+    for (int i = 0; i < kStepCount; ++i)
+        setStatus(i, QString());
+    emit activity(tr("Calibration session started over: every capture discarded"));
+    checkUnit();
+    refresh();
+}
+
 void CalibrationWizard::updateButtons() {
-    const bool running = busy();
+    const bool running = busy() || unitMismatch();
     for (QPushButton* b : start_buttons_)
         b->setEnabled(!running);
     for (QPushButton* b : rate_edit_buttons_)
@@ -1129,8 +1195,9 @@ device::CalibrationFile CalibrationWizard::resultFile() const {
         return f;
     const device::CalibrationSolution& s = *solution_;
     f.calibration = s.calibration;
-    if (link_ && link_->deviceInfo()) {
-        const device::DeviceInfo info = *link_->deviceInfo();
+    // The module the captures came from, whatever is connected now.
+    if (const auto unit = unit_ ? unit_ : (link_ ? link_->deviceInfo() : std::nullopt)) {
+        const device::DeviceInfo info = *unit;
         f.device_serial = info.serial_number;
         f.firmware = QStringLiteral("%1.%2.%3")
                          .arg(info.firmware_major)

@@ -92,6 +92,15 @@ class CalibrationWizard : public QWidget {
     device::CalibrationFile resultFile() const;
     /// True while a capture or a queue of them runs.
     bool busy() const;
+    /// The module the captures so far came from (its DeviceInfo, kept when the first capture
+    /// starts); nullopt before any, and after startOver().
+    const std::optional<device::DeviceInfo>& unit() const { return unit_; }
+    /// True while the connected module is another than unit(): a running capture is
+    /// cancelled, nothing can be captured or stored, and a banner offers startOver().
+    bool unitMismatch() const;
+    /// Discards every capture and result of this session (to calibrate the module now
+    /// connected instead).
+    void startOver();
     /// The status line of a step's page ("refused: motion ..."), for tests.
     QString statusText(int step) const;
     QTableWidget* rateTable() const { return rate_table_; }
@@ -119,6 +128,7 @@ class CalibrationWizard : public QWidget {
     void refresh();
     /// Enables what applies now: starters while idle, Stop and Cancel while their capture runs.
     void updateButtons();
+    void checkUnit();
     static int stepOf(device::CaptureKind kind);
     /// The step's progress bar with its Cancel button beside it.
     QHBoxLayout* progressRow(int step, QWidget* page);
@@ -141,6 +151,9 @@ class CalibrationWizard : public QWidget {
     std::deque<Job> queue_;
     Job running_;
     std::optional<device::CalibrationSolution> solution_;
+    std::optional<device::DeviceInfo> unit_;
+    QWidget* unit_banner_ = nullptr;
+    QLabel* unit_label_ = nullptr;
     device::CalibrationFile previous_;
     QTimer* timer_ = nullptr;
 
