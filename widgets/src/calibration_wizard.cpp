@@ -1183,10 +1183,11 @@ void CalibrationWizard::updateResults() {
              .arg(s.gyro_bias_change_dps, 0, 'f', 3);
     results_view_->setHtml(h);
     const device::CalibrationFile f = resultFile();
-    save_summary_->setText(tr("Device %1 · firmware %2 · %3 · verdict %4")
-                               .arg(f.device_serial, 8, 16, QLatin1Char('0'))
-                               .arg(f.firmware.isEmpty() ? tr("unknown") : f.firmware)
-                               .arg(f.created_utc.toString(Qt::ISODate), verdict));
+    save_summary_->setText(
+        tr("Device %1 · firmware %2 · %3 · verdict %4")
+            .arg(QStringLiteral("%1").arg(f.device_serial, 8, 16, QLatin1Char('0')).toUpper())
+            .arg(f.firmware.isEmpty() ? tr("unknown") : f.firmware)
+            .arg(f.created_utc.toString(Qt::ISODate), verdict));
 }
 
 device::CalibrationFile CalibrationWizard::resultFile() const {
