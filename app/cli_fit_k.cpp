@@ -84,15 +84,8 @@ int runFitK(const QStringList& argv) {
         device::WalkerProfile check;
         check.step_length = fit.settings;
         check.speed_adaptive = fit.adaptive;
-        if (const QString why = device::validate(check); !why.isEmpty())
-            throw CliError(kExitInput,
-                           QStringLiteral("the fit gives K %1, k_per_hz %2 (%3): the distances "
-                                          "do not match the steps counted; check --distance and "
-                                          "that every step was detected")
-                               .arg(fit.settings.k, 0, 'g', 4)
-                               .arg(fit.settings.k_per_hz, 0, 'g', 4)
-                               .arg(why)
-                               .toStdString());
+        if (const QString problem = device::fitProblem(check); !problem.isEmpty())
+            throw CliError(kExitInput, (problem + QStringLiteral(" (--distance)")).toStdString());
     }
     // Per-walk predicted distance with the fitted model.
     const core::StepLengthModel model(fit.settings);

@@ -19,6 +19,7 @@
 #include "beltnav/device/example_files.h"
 #include "beltnav/device/json_file.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/serial_number.h"
 #include "beltnav/device/serial_ports.h"
 #include "beltnav/device/serial_transport.h"
 #include "beltnav/device/truth.h"
@@ -400,9 +401,7 @@ void Workstation::updateLinkStatus() {
 void Workstation::updateCalibrationMatch(bool announce) {
     // Calibrations belong to one unit: another module's scale factors and biases would
     // correct this one's samples wrongly, and nothing else would show it.
-    const auto serial = [](std::uint32_t s) {
-        return QStringLiteral("%1").arg(s, 8, 16, QLatin1Char('0')).toUpper();
-    };
+    const auto serial = device::serialNumberText;
     const auto info = link_->deviceInfo();
     const device::CalibrationFile& f = calibration_file_;
     if (f.calibration == core::Calibration{}) {

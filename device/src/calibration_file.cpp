@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "beltnav/device/save_file.h"
+#include "beltnav/device/serial_number.h"
 
 namespace beltnav::device {
 
@@ -159,10 +160,9 @@ QByteArray toJson(const CalibrationFile& file, bool compact) {
         file.created_utc.isValid() ? QJsonValue(file.created_utc.toUTC().toString(Qt::ISODate))
                                    : QJsonValue(QJsonValue::Null);
     root[QStringLiteral("operator")] = file.operator_name;
-    root[QStringLiteral("device")] = QJsonObject{
-        {QStringLiteral("serial"),
-         QStringLiteral("%1").arg(file.device_serial, 8, 16, QLatin1Char('0')).toUpper()},
-        {QStringLiteral("firmware"), file.firmware}};
+    root[QStringLiteral("device")] =
+        QJsonObject{{QStringLiteral("serial"), serialNumberText(file.device_serial)},
+                    {QStringLiteral("firmware"), file.firmware}};
     root[QStringLiteral("scales")] = QJsonObject{
         {QStringLiteral("accel_mps2_per_lsb"), number(c.scales.accel_mps2_per_lsb)},
         {QStringLiteral("gyro_lsb_per_dps"), number(c.scales.gyro_lsb_per_dps)},

@@ -2,6 +2,7 @@
 #include "beltnav/device/calibration_report.h"
 
 #include "beltnav/core/pose_classifier.h"
+#include "beltnav/device/serial_number.h"
 
 namespace beltnav::device {
 
@@ -38,8 +39,7 @@ QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolu
     auto row = [&h](const QString& k, const QString& v) {
         h += QStringLiteral("<tr><td><b>%1</b></td><td>%2</td></tr>").arg(k, v);
     };
-    row(QStringLiteral("Device serial"),
-        QStringLiteral("%1").arg(file.device_serial, 8, 16, QLatin1Char('0')).toUpper());
+    row(QStringLiteral("Device serial"), serialNumberText(file.device_serial));
     row(QStringLiteral("Firmware"), file.firmware);
     row(QStringLiteral("Created (UTC)"), file.created_utc.isValid()
                                              ? file.created_utc.toUTC().toString(Qt::ISODate)

@@ -53,6 +53,20 @@ QString validate(const WalkerProfile& p) {
     return {};
 }
 
+QString fitProblem(const WalkerProfile& fitted) {
+    // Steps missed (a loose belt, a dropped stream) or a distance mistyped.
+    const QString bad = validate(fitted);
+    if (bad.isEmpty())
+        return {};
+    return QStringLiteral(
+               "the fit gives K %1, k_per_hz %2 (%3): the distance walked does not "
+               "match the steps counted; check the distance and that every step was "
+               "detected")
+        .arg(fitted.step_length.k, 0, 'g', 4)
+        .arg(fitted.step_length.k_per_hz, 0, 'g', 4)
+        .arg(bad);
+}
+
 bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
     auto fail = [error](const QString& why) {
         if (error)
@@ -236,17 +250,10 @@ std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
             *why = QStringLiteral("no steps in the walks");
         return std::nullopt;
     }
-    // A K that a profile may not hold means the steps and the distance disagree: steps
-    // missed (a loose belt, a dropped stream) or a distance mistyped. Refused here, it is
-    // never saved where it would later be refused on reading.
-    if (const QString bad = validate(*fitted); !bad.isEmpty()) {
+    // Refused here, it is never saved where it would later be refused on reading.
+    if (const QString problem = fitProblem(*fitted); !problem.isEmpty()) {
         if (why)
-            *why = QStringLiteral(
-                       "the fit gives K %1, k_per_hz %2 (%3): the distance does not match the "
-                       "steps counted; check the distance and that every step was seen")
-                       .arg(fitted->step_length.k, 0, 'g', 4)
-                       .arg(fitted->step_length.k_per_hz, 0, 'g', 4)
-                       .arg(bad);
+            *why = problem;
         return std::nullopt;
     }
     return fitted;

@@ -32,6 +32,7 @@
 #include <algorithm>
 
 #include "beltnav/device/calibration_report.h"
+#include "beltnav/device/serial_number.h"
 #include "beltnav/device/sim_commands.h"
 #include "beltnav/widgets/pose_picture.h"
 #include "beltnav/widgets/stillness_meter.h"
@@ -666,9 +667,7 @@ void CalibrationWizard::checkUnit() {
     const bool mismatch = unitMismatch();
     if (mismatch) {
         cancelRun();
-        const auto hex = [](std::uint32_t s) {
-            return QStringLiteral("%1").arg(s, 8, 16, QLatin1Char('0')).toUpper();
-        };
+        const auto hex = device::serialNumberText;
         const QString text =
             tr("<b>Another module is connected.</b> The captures so far are from module %1; "
                "this is %2. Reconnect %1 to go on, or start over to calibrate this one.")
@@ -1183,11 +1182,10 @@ void CalibrationWizard::updateResults() {
              .arg(s.gyro_bias_change_dps, 0, 'f', 3);
     results_view_->setHtml(h);
     const device::CalibrationFile f = resultFile();
-    save_summary_->setText(
-        tr("Device %1 · firmware %2 · %3 · verdict %4")
-            .arg(QStringLiteral("%1").arg(f.device_serial, 8, 16, QLatin1Char('0')).toUpper())
-            .arg(f.firmware.isEmpty() ? tr("unknown") : f.firmware)
-            .arg(f.created_utc.toString(Qt::ISODate), verdict));
+    save_summary_->setText(tr("Device %1 · firmware %2 · %3 · verdict %4")
+                               .arg(device::serialNumberText(f.device_serial))
+                               .arg(f.firmware.isEmpty() ? tr("unknown") : f.firmware)
+                               .arg(f.created_utc.toString(Qt::ISODate), verdict));
 }
 
 device::CalibrationFile CalibrationWizard::resultFile() const {

@@ -6,6 +6,7 @@
 #include <QLabel>
 #include <QVBoxLayout>
 
+#include "beltnav/device/serial_number.h"
 #include "beltnav/widgets/figure_row.h"
 
 namespace beltnav::widgets {
@@ -90,8 +91,7 @@ void LinkHealthView::setDeviceInfo(const std::optional<device::DeviceInfo>& info
             fields_[QString::fromLatin1(k)]->setText(QStringLiteral("—"));
         return;
     }
-    fields_[QStringLiteral("serial")]->setText(
-        QStringLiteral("%1").arg(info->serial_number, 8, 16, QLatin1Char('0')).toUpper());
+    fields_[QStringLiteral("serial")]->setText(device::serialNumberText(info->serial_number));
     fields_[QStringLiteral("firmware")]->setText(QStringLiteral("%1.%2.%3 · protocol %4")
                                                      .arg(info->firmware_major)
                                                      .arg(info->firmware_minor)

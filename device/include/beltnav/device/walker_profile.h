@@ -33,6 +33,9 @@ QJsonObject toJson(const WalkerProfile& profile);
 /// kMaxStepLengthK, p outside [0.05, 2], a reference frequency, walk-end fraction or leg
 /// length out of range).
 QString validate(const WalkerProfile& profile);
+/// validate() for a profile just fitted from walks of known distance: empty when usable, else
+/// a sentence for the operator (a K out of bounds means the distance and the steps disagree).
+QString fitProblem(const WalkerProfile& fitted);
 /// Missing fields keep their defaults; false with a message for a wrong type or a value
 /// validate() refuses.
 bool fromJson(const QJsonObject& object, WalkerProfile& profile, QString* error = nullptr);
