@@ -155,10 +155,13 @@ QByteArray toJson(const CalibrationFile& file, bool compact) {
     QJsonObject root;
     root[QStringLiteral("format")] = QString::fromLatin1(CalibrationFile::kFormat);
     root[QStringLiteral("schema_version")] = CalibrationFile::kSchemaVersion;
-    // Not known for the datasheet calibration beltnav starts with (it was never computed).
+    // null: not known, for the datasheet calibration beltnav starts with (never computed).
     root[QStringLiteral("created_utc")] =
-        file.created_utc.isValid() ? QJsonValue(file.created_utc.toUTC().toString(Qt::ISODate))
-                                   : QJsonValue(QJsonValue::Null);
+        file.created_utc.isValid()
+            // To the second as beltnav makes them; a third party's milliseconds are kept.
+            ? QJsonValue(file.created_utc.toUTC().toString(
+                  file.created_utc.time().msec() != 0 ? Qt::ISODateWithMs : Qt::ISODate))
+            : QJsonValue(QJsonValue::Null);
     root[QStringLiteral("operator")] = file.operator_name;
     root[QStringLiteral("device")] =
         QJsonObject{{QStringLiteral("serial"), serialNumberText(file.device_serial)},

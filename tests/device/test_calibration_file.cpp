@@ -8,6 +8,7 @@
 #include <QSet>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimeZone>
 
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/protocol.h"
@@ -54,7 +55,7 @@ class TestCalibrationFile : public QObject {
   private slots:
     void roundTripKeepsEveryField();
     void writeRefusesUnusable();
-    void unknownCreationTimeIsNull();
+    void creationTimeRoundTrips();
     void deviceBlobFitsTheProtocol();
     void goodCorpusFileLoads();
     void badCorpus_data();
@@ -96,7 +97,7 @@ void TestCalibrationFile::writeRefusesUnusable() {
 // The datasheet calibration beltnav starts with was never computed: exported, it says
 // "created_utc": null, and reads back as not known (it was refused on import before). A date
 // that is there but no date is still refused (the corpus' bad_date.json), and so is none at all.
-void TestCalibrationFile::unknownCreationTimeIsNull() {
+void TestCalibrationFile::creationTimeRoundTrips() {
     device::CalibrationFile f = sample();
     f.created_utc = QDateTime();
     const QByteArray json = device::toJson(f, false);
@@ -106,6 +107,13 @@ void TestCalibrationFile::unknownCreationTimeIsNull() {
     QVERIFY2(back, qPrintable(error));
     QVERIFY(!back->created_utc.isValid());
     QVERIFY(back->calibration == f.calibration);
+    // A third party's time with milliseconds keeps them through a re-export; ours have none
+    // and are written without.
+    f.created_utc = QDateTime(QDate(2025, 3, 9), QTime(14, 2, 7, 250), QTimeZone::utc());
+    const auto with_ms = device::parseCalibrationFile(device::toJson(f, true), &error);
+    QVERIFY2(with_ms, qPrintable(error));
+    QCOMPARE(with_ms->created_utc, f.created_utc);
+    QVERIFY(device::toJson(sample(), true).contains("\"2024-05-14T09:30:00Z\""));
     QJsonObject without = QJsonDocument::fromJson(json).object();
     without.remove(QStringLiteral("created_utc"));
     QVERIFY(!device::parseCalibrationFile(QJsonDocument(without).toJson(), &error));
