@@ -37,6 +37,13 @@
 using namespace beltnav;
 
 namespace {
+// The simulated unit's true calibration, as the walk page takes it.
+device::CalibrationFile calibrationFile(const device::Truth& truth) {
+    device::CalibrationFile f;
+    f.calibration = device::toCoreCalibration(truth.calibration);
+    return f;
+}
+
 // Replaces a spin box's text as typed keys do.
 void typeInto(QWidget* field, const QString& text) {
     field->setFocus();
@@ -128,7 +135,7 @@ class TestWalkerProfile : public QObject {
         QString error;
         QVERIFY2(device::recordScenario(device::straightWalkScenario(10.0, 5), rec, &truth, &error),
                  qPrintable(error));
-        page->setCalibration(device::toCoreCalibration(truth.calibration));
+        page->setCalibrationFile(calibrationFile(truth));
         page->replayBar()->setSpeed(0.0);
         QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
         QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
@@ -164,7 +171,7 @@ class TestWalkerProfile : public QObject {
             device::Truth truth;
             QString error;
             QVERIFY2(device::recordScenario(sc, rec, &truth, &error), qPrintable(error));
-            page->setCalibration(device::toCoreCalibration(truth.calibration));
+            page->setCalibrationFile(calibrationFile(truth));
             QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
             QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
             QVERIFY(finished.wait(60000));

@@ -98,7 +98,7 @@ void KnownDistanceDialog::update() {
     // Nothing to use: OK stays disabled rather than keeping a model the profile cannot hold.
     ok_->setEnabled(p.has_value());
     if (!p) {
-        result_->setText(why.isEmpty() ? tr("No fit") : why.left(1).toUpper() + why.mid(1));
+        result_->setText(why.left(1).toUpper() + why.mid(1));  // fitted() always says why
         return;
     }
     result_->setText(tr("K %1 (was %2) · %3")

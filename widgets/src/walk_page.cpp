@@ -380,14 +380,6 @@ void WalkPage::setCalibrationFile(const device::CalibrationFile& file) {
     processor_->setCalibration(file.calibration);
 }
 
-void WalkPage::setCalibration(const core::Calibration& calibration) {
-    if (!(calibration == calibration_file_.calibration)) {
-        calibration_file_ = device::CalibrationFile{};
-        calibration_file_.calibration = calibration;
-    }
-    processor_->setCalibration(calibration);
-}
-
 void WalkPage::setTransport(device::Transport* transport) {
     virtual_ = qobject_cast<device::VirtualTransport*>(transport);
     demo_box_->setEnabled(virtual_ != nullptr);

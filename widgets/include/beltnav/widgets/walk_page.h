@@ -57,9 +57,6 @@ class WalkPage : public QWidget {
     /// The calibration in effect for the live link. A recording made on the page stores it
     /// in its header, so a replay or `beltnav-cli track` of the file uses what was in effect.
     void setCalibrationFile(const beltnav::device::CalibrationFile& file);
-    /// The same without provenance: the recording's copy then has no creation time, operator
-    /// or quality.
-    void setCalibration(const beltnav::core::Calibration& calibration);
     /// The link's transport changed: the demo needs a virtual module.
     void setTransport(beltnav::device::Transport* transport);
 
@@ -177,7 +174,7 @@ class MainWindow;
 }
 namespace beltnav::app {
 /// Creates the walk page, adds it to `window` and wires it to the workstation (its
-/// calibrationChanged and transportChanged signals) and the window's walk menu actions.
+/// calibrationFileChanged and transportChanged signals) and the window's walk menu actions.
 /// `replay`: a recording to replay at start. Called from Workstation's walk page block.
 QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
                          QObject* workstation, const device::CalibrationFile& calibration,
