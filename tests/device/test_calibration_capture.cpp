@@ -171,7 +171,31 @@ void TestCalibrationCapture::motionIsRefused() {
     QVERIFY(!b.runCapture(10.0));
     QVERIFY(b.capture.state() == CaptureState::Refused);
     QVERIFY2(b.capture.message().find("motion") == 0, b.capture.message().c_str());
-    QVERIFY(!b.capture.poses()[static_cast<int>(AxisPose::kPlusZ)].valid);
+    const int plus_z = static_cast<int>(AxisPose::kPlusZ);
+    QVERIFY(!b.capture.poses()[plus_z].valid);
+
+    // A good capture, then a redo that is refused and one that is cancelled: both leave the
+    // good one in place, sample for sample.
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kPlusZ);
+    QVERIFY(b.runCapture(20.0));
+    const device::WindowMean good = b.capture.poses()[plus_z];
+    QVERIFY(good.valid && good.accel_mps2.z() > 9.0);
+    b.capture.startPose(AxisPose::kPlusZ);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    b.module.setPose(device::CalibrationPose::XUp);
+    QVERIFY(!b.runCapture(10.0));
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kPlusZ);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    b.capture.cancel();
+    QVERIFY(b.capture.state() == CaptureState::Idle);
+    const device::WindowMean& after = b.capture.poses()[plus_z];
+    QVERIFY(after.valid);
+    QVERIFY(after.accel_mps2 == good.accel_mps2);
+    QCOMPARE(after.samples, good.samples);
 }
 
 void TestCalibrationCapture::sequenceGapIsRefused() {

@@ -227,16 +227,22 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
     QVERIFY2(
         wiz_->statusText(CalibrationWizard::kPoses).contains(QStringLiteral("refused: motion")),
         qPrintable(wiz_->statusText(CalibrationWizard::kPoses)));
-    QVERIFY(!wiz_->capture().poses()[4].valid);
+    QVERIFY2(wiz_->statusText(CalibrationWizard::kPoses)
+                 .endsWith(QStringLiteral("The earlier +Z up capture is kept.")),
+             qPrintable(wiz_->statusText(CalibrationWizard::kPoses)));
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses-refused"));
-    // The others are untouched; redo +Z alone.
-    for (int i = 0; i < 6; ++i)
-        if (i != 4)
-            QVERIFY(wiz_->capture().poses()[static_cast<std::size_t>(i)].accel_mps2 ==
-                    before[static_cast<std::size_t>(i)].accel_mps2);
+    // The refused redo replaced nothing: +Z is still the earlier capture, the others are
+    // untouched; redo +Z alone.
+    for (int i = 0; i < 6; ++i) {
+        const auto& p = wiz_->capture().poses()[static_cast<std::size_t>(i)];
+        QVERIFY(p.valid);
+        QVERIFY(p.accel_mps2 == before[static_cast<std::size_t>(i)].accel_mps2);
+        QCOMPARE(p.samples, before[static_cast<std::size_t>(i)].samples);
+    }
     click(wiz_, "capturePose4");
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
     QVERIFY(wiz_->capture().poses()[4].valid);
+    QVERIFY(wiz_->capture().poses()[4].accel_mps2 != before[4].accel_mps2);  // a new window
 
     // Disconnect mid-window (no link loss is reported for it) pauses the capture as a lost
     // link does, and Connect resumes it; it used to go on capturing across the gap.
@@ -264,9 +270,9 @@ void TestCalibrationWizard::motionIsRefusedAndOnePoseRedone() {
     QVERIFY(!wiz_->busy());
     QVERIFY(other->isEnabled());
     QVERIFY(!cancel->isEnabled());
-    QCOMPARE(wiz_->statusText(CalibrationWizard::kPoses), QStringLiteral("Cancelled."));
-    QVERIFY(!wiz_->capture().poses()[4].valid);  // the redo was cancelled
-    for (int i = 0; i < 4; ++i)
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kPoses),
+             QStringLiteral("Cancelled. The earlier +Z up capture is kept."));
+    for (int i = 0; i < 6; ++i)  // the cancelled redo replaced nothing
         QVERIFY(wiz_->capture().poses()[static_cast<std::size_t>(i)].accel_mps2 ==
                 kept[static_cast<std::size_t>(i)].accel_mps2);
     click(wiz_, "capturePose4");

@@ -620,6 +620,22 @@ void CalibrationWizard::startJob(const Job& job) {
     updateButtons();
 }
 
+QString CalibrationWizard::keptNote() const {
+    const bool earlier = running_.kind == CaptureKind::Pose && running_.target >= 0 &&
+                         capture_.poses()[static_cast<std::size_t>(running_.target)].valid;
+    const bool earlier_rate = running_.kind == CaptureKind::Rate && running_.target >= 0 &&
+                              running_.target < static_cast<int>(capture_.rates().size()) &&
+                              capture_.rates()[static_cast<std::size_t>(running_.target)].valid;
+    if (earlier)
+        return tr(" The earlier %1 capture is kept.")
+            .arg(QString::fromUtf8(kPoseNames[running_.target]));
+    if (earlier_rate)
+        return tr(" The earlier capture of step %1 is kept.").arg(running_.target + 1);
+    if (running_.kind == CaptureKind::Rest && capture_.rest().valid)
+        return tr(" The earlier rest capture is kept.");
+    return {};
+}
+
 bool CalibrationWizard::busy() const {
     const CaptureState s = capture_.state();
     return !queue_.empty() || s == CaptureState::Settling || s == CaptureState::Capturing ||
@@ -719,7 +735,7 @@ void CalibrationWizard::cancelRun() {
     if (running_.kind != CaptureKind::Temperature) {
         if (virtual_ && (running_.kind == CaptureKind::Rate || running_.kind == CaptureKind::Rest))
             sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // the table stops
-        setStatus(stepOf(running_.kind), tr("Cancelled."));
+        setStatus(stepOf(running_.kind), tr("Cancelled.") + keptNote());
         emit activity(statusText(stepOf(running_.kind)));
     }
     updateButtons();
@@ -752,8 +768,9 @@ void CalibrationWizard::skipTemperature() {
 }
 
 void CalibrationWizard::capturePose(int pose) {
+    // A redo replaces the pose only when it completes: a refused or cancelled one keeps the
+    // earlier capture, as the rate steps do.
     queue_.clear();
-    capture_.clearPose(static_cast<core::AxisPose>(pose));
     startJob({CaptureKind::Pose, pose});
 }
 
@@ -825,7 +842,9 @@ void CalibrationWizard::jobEnded() {
                              : QString::fromLatin1(device::toString(running_.kind));
     if (s == CaptureState::Refused) {
         queue_.clear();
-        setStatus(step, tr("%1 refused: %2").arg(what, QString::fromStdString(capture_.message())),
+        setStatus(step,
+                  tr("%1 refused: %2.").arg(what, QString::fromStdString(capture_.message())) +
+                      keptNote(),
                   true);
         if (running_.kind == CaptureKind::Pose)
             pictures_[running_.target]->setStatus(PosePicture::Status::Refused);

@@ -131,7 +131,6 @@ class CalibrationCapture {
     void setRateSteps(const std::vector<RatePlateau>& steps);
     const std::vector<RatePlateau>& rateSteps() const { return rate_steps_; }
     const std::array<WindowMean, core::kAxisPoseCount>& poses() const { return poses_; }
-    void clearPose(core::AxisPose pose) { poses_[static_cast<int>(pose)] = {}; }
     const WindowMean& rest() const { return rest_; }
     const std::vector<WindowMean>& rates() const { return rates_; }
     const std::array<VerifyReading, core::kAxisPoseCount>& verification() const { return verify_; }

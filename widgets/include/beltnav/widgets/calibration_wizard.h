@@ -134,6 +134,8 @@ class CalibrationWizard : public QWidget {
     QHBoxLayout* progressRow(int step, QWidget* page);
     void startJob(const Job& job);
     void jobEnded();
+    /// " The earlier … capture is kept." when the job that just ended replaced nothing.
+    QString keptNote() const;
     void readRateTable();
     void fillRateTable();
     void sendSim(const device::SimCommandMessage& command);
