@@ -40,7 +40,7 @@ QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolu
         h += QStringLiteral("<tr><td><b>%1</b></td><td>%2</td></tr>").arg(k, v);
     };
     row(QStringLiteral("Device serial"), serialNumberText(file.device_serial));
-    row(QStringLiteral("Firmware"), file.firmware);
+    row(QStringLiteral("Firmware"), file.firmware.toHtmlEscaped());
     row(QStringLiteral("Created (UTC)"), file.created_utc.isValid()
                                              ? file.created_utc.toUTC().toString(Qt::ISODate)
                                              : QStringLiteral("unknown"));
