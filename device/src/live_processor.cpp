@@ -197,6 +197,8 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
     replay_link_->setTransport(replay_.get());
     connect(replay_.get(), &ReplayTransport::progress, this, &LiveProcessor::replayProgress);
     connect(replay_.get(), &ReplayTransport::finished, this, [this] {
+        if (!replay_)
+            return;
         // The link decodes what the transport handed over synchronously; nothing is pending.
         emit replayProgress(replay_->duration_s(), replay_->duration_s());
         emit replayFinished();
@@ -222,6 +224,10 @@ void LiveProcessor::endReplay() {
     connectLink(back);
     if (replay_link_)
         replay_link_->setTransport(nullptr);
+    // Ended now, not at the deferred delete: a nested event loop (a message box about the
+    // next file) would otherwise let it play on, reporting progress and its end.
+    disconnect(replay_.get(), nullptr, this, nullptr);
+    replay_->close();
     // The transport may be inside its own signal (finished); delete it later.
     replay_.release()->deleteLater();
     replay_link_.release()->deleteLater();

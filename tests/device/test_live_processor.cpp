@@ -1,9 +1,12 @@
 // LiveProcessor against the simulator's truth: a 25.2 m × 7 m rectangle through the live chain
 // (with K fitted on a separate known-distance walk), bounded rings, the recording replayed
 // through the same chain giving the same steps, and the walk session's countdown.
+#include <QEventLoop>
+#include <QFile>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
 #include <cmath>
 
 #include "beltnav/core/metrics.h"
@@ -229,6 +232,55 @@ class TestLiveProcessor : public QObject {
         QVERIFY(applied(p.calibration()) == applied(newer));
         QCOMPARE(p.diagnostics().samples, std::uint64_t{0});
         QVERIFY(p.pipeline().steps().empty());
+    }
+
+    // Opening a bad file during a replay ends the running replay at once. The walk page then
+    // shows a message box, whose nested event loop holds back deferred deletes: the old
+    // transport used to play on there, reporting progress, and its end dereferenced the
+    // replay it no longer had (a crash).
+    void aFailedReplayEndsTheOneBefore() {
+        QTemporaryDir dir;
+        const QString csv = dir.filePath("walk.csv");
+        const QString good = dir.filePath("walk.bnrec");
+        const QString bad = dir.filePath("bad.bnrec");
+        QVERIFY(test::writeLongImuCsv(csv, 100));  // 1 s at 100 Hz
+        QString error;
+        QVERIFY2(importCsvAsRecording(csv, good, {}, nullptr, &error), qPrintable(error));
+        {
+            QFile f(bad);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("not a recording\n");
+        }
+        LiveProcessor p;
+        int progress_after = 0;
+        int finished_after = 0;
+        bool ended = false;
+        connect(&p, &LiveProcessor::replayProgress, this, [&] { progress_after += ended; });
+        connect(&p, &LiveProcessor::replayFinished, this, [&] { finished_after += ended; });
+        bool started = false;
+        bool refused = false;
+        std::uint64_t samples_then = 0;
+        QEventLoop outer;
+        QTimer::singleShot(0, this, [&] {
+            started = p.startReplay(good, 1.0, &error);  // real time: still playing below
+            QTimer::singleShot(200, this, [&] {
+                ended = true;
+                QString why;
+                refused = !p.startReplay(bad, 1.0, &why) && !why.isEmpty();
+                samples_then = p.diagnostics().samples;
+                QEventLoop box;  // what QMessageBox::warning runs
+                QTimer::singleShot(1500, &box, &QEventLoop::quit);
+                box.exec();
+                outer.quit();
+            });
+        });
+        outer.exec();
+        QVERIFY2(started, qPrintable(error));
+        QVERIFY(refused);
+        QVERIFY(!p.replaying());
+        QCOMPARE(progress_after, 0);
+        QCOMPARE(finished_after, 0);
+        QCOMPARE(p.diagnostics().samples, samples_then);  // nothing more arrived
     }
 
     void sessionCountsDownTheStand() {
