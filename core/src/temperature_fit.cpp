@@ -60,6 +60,10 @@ TemperatureFitResult TemperatureFit::fit(std::span<const TemperatureSample> samp
                 << " °C; heat or cool the module, or fit the bias only";
             return refuse(r, FitStatus::kTooNarrowSpan, why.str());
         }
+        if (!(hi > lo)) {  // whatever min_span_degc says: x below would be 0/0
+            return refuse(r, FitStatus::kDegenerate,
+                          "every sample is at the same temperature; fit the bias only");
+        }
         // Normal equations in x = (t − t_ref)/s with s the half span: powers of x stay O(1), so
         // forming HᵀH costs no precision even for long warm-up recordings.
         const double s = 0.5 * (hi - lo);
@@ -74,9 +78,10 @@ TemperatureFitResult TemperatureFit::fit(std::span<const TemperatureSample> samp
         const Eigen::JacobiSVD<Eigen::Matrix3d> svd(hth, Eigen::ComputeFullU | Eigen::ComputeFullV);
         const Vec3 sv = svd.singularValues();
         // The condition of HᵀH is the square of H's; 1e-10 still leaves ~5 good digits.
-        if (!(sv(2) > 1e-10 * sv(0))) {
+        if (svd.info() != Eigen::Success || !(sv(2) > 1e-10 * sv(0))) {
             return refuse(r, FitStatus::kDegenerate,
-                          "samples sit at fewer than three distinct temperatures");
+                          "samples sit at fewer than three distinct temperatures, or far from "
+                          "the reference temperature");
         }
         const Eigen::Matrix3d c = svd.solve(hty);  // rows: k0, k1·s, k2·s²
         r.bias.k0 = c.row(0).transpose();

@@ -193,6 +193,24 @@ class TestTemperatureFit : public QObject {
         QCOMPARE(TemperatureFit().fit(data).status, FitStatus::kDegenerate);
     }
 
+    // With the span check switched off (0 °C), one temperature for every sample is still
+    // refused, and not by way of 0/0 (x = (t − t_ref)/0 used to reach the SVD as NaN).
+    void oneTemperatureIsRefusedWithoutTheSpanCheck() {
+        std::vector<TemperatureSample> data;
+        for (int k = 0; k < 20; ++k) {
+            data.push_back({31.25, Vec3(0.01 * k, 2.0, 3.0)});
+        }
+        TemperatureFitSettings s;
+        s.min_span_degc = 0.0;
+        const TemperatureFitResult r = TemperatureFit(s).fit(data);
+        QCOMPARE(r.status, FitStatus::kDegenerate);
+        QVERIFY2(r.reason.find("same temperature") != std::string::npos, r.reason.c_str());
+        s.model = TemperatureModel::kBiasOnly;  // what the refusal suggests
+        const TemperatureFitResult b = TemperatureFit(s).fit(data);
+        QVERIFY(b.ok());
+        QVERIFY((b.bias.k0 - Vec3(0.095, 2.0, 3.0)).norm() < 1e-12);  // the mean reading
+    }
+
     void nonFiniteRefused() {
         auto data = samples(gyroTruth(), 10.0, 40.0, 50, 0.0, 7);
         data[10].reading.x() = kNaN;
