@@ -35,8 +35,14 @@ const Vec3& HeadingEstimator::updateRate(double t_s, const Vec3& gyro_radps) {
         diag_.aligning = settings_.alignment_s > 0.0;
     }
     dt_s_ = t_s - t_prev_s_;
-    if (!(dt_s_ >= 0.0 && dt_s_ <= settings_.max_dt_s))
+    if (!(dt_s_ >= 0.0 && dt_s_ <= settings_.max_dt_s)) {
         dt_s_ = 0.0;
+        // Nothing is known of the gap (a dropped link): a still run does not span it, or two
+        // quiet samples either side of it would set the bias.
+        in_run_ = false;
+        diag_.stationary = false;
+        diag_.stationary_for_s = 0.0;
+    }
     t_prev_s_ = t_s;
 
     // During the alignment the bias is unknown: measure rest against the stand's own mean.

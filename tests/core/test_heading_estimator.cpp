@@ -178,6 +178,31 @@ class TestHeadingEstimator : public QObject {
         QVERIFY((est.bias_radps() - bias).norm() < 0.1 * kDegToRad);
     }
 
+    // A dropped link: one quiet sample (a walker's sway can be under the threshold), 10 s
+    // without samples, then another. The gap is no evidence of rest, so neither a still run
+    // nor a bias comes of it; real rest after the gap still qualifies in Ω_ω.
+    void aGapIsNoStillRun() {
+        HeadingEstimatorSettings s;
+        s.alignment_s = 0.0;
+        HeadingEstimator est(s);
+        const Vec3 quiet(0.02, 0.02, 0.04);  // |ω| 0.049 rad/s, under 0.05
+        est.updateRate(0.0, quiet);
+        est.updateRate(10.0, quiet);
+        QVERIFY(!est.stationary());
+        QVERIFY(!est.diagnostics().bias_valid);
+        QCOMPARE(est.diagnostics().zaru_periods, 0);
+        const Vec3 bias(0.002, -0.001, 0.003);
+        for (int i = 1; i <= 150; ++i) {
+            est.updateRate(10.0 + i * kDt, bias);
+            QCOMPARE(est.stationary(), i * kDt >= s.stationary_time_s - 1e-9);
+        }
+        QVERIFY(est.diagnostics().bias_valid);
+        // The quiet sample before the gap is no part of it either: the mean holds only the
+        // samples after it (the one at 10.0 s opened the run).
+        const Vec3 expected = (quiet + 150.0 * bias) / 151.0;
+        QVERIFY((est.bias_radps() - expected).norm() < 1e-15);
+    }
+
     void shortStandGivesNoBias() {
         // Moving after 0.5 s: shorter than Ω_ω, so the stand's mean is not trusted.
         HeadingEstimator est;
