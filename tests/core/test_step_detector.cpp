@@ -125,6 +125,8 @@ class TestStepDetector : public QObject {
     void noiseWithoutWalkingGivesNoSteps();
     void standingPeriodGivesNoSteps();
     void zeroLevelTracksGravity();
+    void zeroLevelHoldsAcrossAGap_data();
+    void zeroLevelHoldsAcrossAGap();
     void peakMergeKeepsLargerMax();
     void deepDipSplitsCloseHumps();
     void dominantHumpTimesTheStep();
@@ -284,6 +286,47 @@ void TestStepDetector::zeroLevelTracksGravity() {
         QVERIFY(d.min_threshold_mps2 <= g - det.settings().min_threshold_offset_mps2 + 0.02);
         QCOMPARE(d.steps, static_cast<std::int64_t>(w.oscillations));
     }
+}
+
+void TestStepDetector::zeroLevelHoldsAcrossAGap_data() {
+    QTest::addColumn<double>("phase");  // of the step at which the link drops
+    QTest::newRow("crossing") << 0.0;
+    QTest::newRow("max") << 0.25;
+    QTest::newRow("min") << 0.75;
+}
+
+// A dropped link: 10 s without samples in the middle of a walk, the walker going on. The
+// level is gravity's before and after the gap (it used to jump to the first sample after
+// it, up to 2.5 m/s² off, and lose steps), and every step after the gap is counted.
+void TestStepDetector::zeroLevelHoldsAcrossAGap() {
+    QFETCH(double, phase);
+    Walker w;
+    w.oscillations = 40;
+    const double drop_s = w.stand_before_s + (15.0 + phase) / w.frequency_hz;
+    constexpr double kGap_s = 10.0;
+    core::StepDetector det;
+    std::vector<core::StepEvent> steps;
+    double worst_level_error = 0.0;
+    for (auto [t, a] : w.samples()) {
+        if (t >= drop_s)
+            t += kGap_s;
+        if (auto ev = det.updateMagnitude(t, a))
+            steps.push_back(*ev);
+        if (t > 1.0)
+            worst_level_error = std::max(
+                worst_level_error, std::abs(det.diagnostics().zero_level_mps2 - w.gravity_mps2));
+    }
+    BELTNAV_COMPARE_NEAR(worst_level_error, 0.0, 0.15);  // as without a gap
+    // The steps that begin a full step period after the link is back, each found once.
+    int expected = 0;
+    for (double t : w.stepTimes())
+        if (t >= drop_s + 1.0 / w.frequency_hz)
+            ++expected;
+    int found = 0;
+    for (const auto& e : steps)
+        if (e.t_s >= drop_s + kGap_s + 1.0 / w.frequency_hz)
+            ++found;
+    QCOMPARE(found, expected);
 }
 
 void TestStepDetector::peakMergeKeepsLargerMax() {
