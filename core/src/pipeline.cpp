@@ -35,6 +35,7 @@ void Pipeline::reset() {
     steps_.clear();
     new_steps_begin_ = 0;
     samples_ = 0;
+    non_finite_ = 0;
     body_accel_.setZero();
     body_rate_.setZero();
     psi_ring_.fill(0.0);
@@ -67,6 +68,12 @@ std::span<const PdrStep> Pipeline::newSteps() const {
 int Pipeline::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps) {
     new_steps_begin_ = steps_.size();
     ++samples_;
+    // One NaN in a filter's state stays there: the level, the attitude and the heading would
+    // be NaN for the rest of the walk. A sample that is not finite is counted and skipped.
+    if (!(std::isfinite(t_s) && accel_mps2.allFinite() && gyro_radps.allFinite())) {
+        ++non_finite_;
+        return 0;
+    }
     if (mounting_known_) {
         process(t_s, accel_mps2, gyro_radps);
     } else {
@@ -171,6 +178,7 @@ void Pipeline::process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_se
 PipelineDiagnostics Pipeline::diagnostics() const {
     PipelineDiagnostics d;
     d.samples = samples_;
+    d.non_finite_samples = non_finite_;
     d.mounting_known = mounting_known_;
     d.up_axis = up_axis_.result();
     d.attitude = attitude_.diagnostics();

@@ -31,6 +31,12 @@ Vec3 StillnessDetector::meanGyro_radps() const {
 }
 
 bool StillnessDetector::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps) {
+    if (!(std::isfinite(t_s) && accel_mps2.allFinite() && gyro_radps.allFinite())) {
+        const long long seen = diag_.non_finite_samples + 1;
+        reset();
+        diag_.non_finite_samples = seen;
+        return false;
+    }
     Channels x;
     x << accel_mps2, accel_mps2.norm(), gyro_radps, gyro_radps.norm();
 

@@ -356,6 +356,43 @@ class TestPipeline : public QObject {
         }
     }
 
+    // A non-finite sample (a NaN from a bad source, an Inf) would stay in the filters' state
+    // for the rest of the walk. Skipped, it is as if it had not come: the run equals, bit for
+    // bit, the run on the samples without it; one during the stand too.
+    void nonFiniteSamplesAreSkipped() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        std::vector<ImuSample> damaged = samples;
+        std::vector<ImuSample> without;
+        const std::size_t bad[] = {150, samples.size() / 2, samples.size() / 2 + 37};
+        damaged[bad[0]].gyro_radps.z() = kNaN;  // in the initial stand
+        damaged[bad[1]].accel_mps2.x() = kNaN;
+        damaged[bad[2]].accel_mps2.z() = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < samples.size(); ++i)
+            if (i != bad[0] && i != bad[1] && i != bad[2])
+                without.push_back(samples[i]);
+        Pipeline p(settingsFor(walk));
+        std::vector<PdrStep> steps;
+        for (const ImuSample& s : damaged) {
+            p.update(s);
+            for (const PdrStep& st : p.newSteps())
+                steps.push_back(st);
+        }
+        const RunResult clean = runPipeline(settingsFor(walk), without);
+        QVERIFY(!clean.steps.empty());
+        QCOMPARE(steps.size(), clean.steps.size());
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            const double xv[] = {steps[i].event.t_s, steps[i].length_m, steps[i].x_m, steps[i].y_m};
+            const double yv[] = {clean.steps[i].event.t_s, clean.steps[i].length_m,
+                                 clean.steps[i].x_m, clean.steps[i].y_m};
+            QVERIFY(std::memcmp(xv, yv, sizeof xv) == 0);
+        }
+        QVERIFY(std::memcmp(&p.pose(), &clean.pose, sizeof clean.pose) == 0);
+        QVERIFY(std::isfinite(p.pose().heading_rad));
+        QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{3});
+        QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
+    }
+
     void fixedMountingSkipsDetection() {
         SyntheticWalk walk;
         PipelineSettings s = settingsFor(walk);

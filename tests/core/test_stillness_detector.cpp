@@ -109,6 +109,39 @@ class TestStillnessDetector : public QObject {
         QCOMPARE(det.diagnostics().transitions, 2LL);
     }
 
+    // A NaN reading would stay in the window's sums: still for good, or moving for good. It
+    // restarts the window instead; motion after it is seen, and so is rest.
+    void nonFiniteSampleRestartsTheWindow() {
+        StillnessSettings s;
+        Noise noise(5);
+        for (const bool still_before : {true, false}) {
+            StillnessDetector det(s);
+            double t = 0.0;
+            for (; t < 3.0; t += 1.0 / kRate) {
+                const Vec3 shake = still_before ? Vec3::Zero() : Vec3(2.0 * std::sin(9 * t), 0, 0);
+                det.update(t, kGravity + shake + noise.vec(kAccelNoise), noise.vec(kGyroNoise));
+            }
+            QCOMPARE(det.diagnostics().still, still_before);
+            QVERIFY(!det.update(t, Vec3(kNaN, 0, 0), Vec3::Zero()));
+            QCOMPARE(det.diagnostics().non_finite_samples, 1LL);
+            bool seen_still = false;
+            bool seen_moving = false;
+            for (double end = t + 3.0; t < end; t += 1.0 / kRate) {
+                const Vec3 shake = still_before ? Vec3(2.0 * std::sin(9 * t), 0, 0) : Vec3::Zero();
+                const bool still =
+                    det.update(t, kGravity + shake + noise.vec(kAccelNoise), noise.vec(kGyroNoise));
+                seen_still |= still;
+                seen_moving |= !still;
+            }
+            QVERIFY(std::isfinite(det.diagnostics().accel_spread_mps2));
+            // After it the opposite of before: shaking is moving, rest is still again.
+            QCOMPARE(det.diagnostics().still, !still_before);
+            QVERIFY(seen_moving);
+            QCOMPARE(seen_still, !still_before);
+            QCOMPARE(det.diagnostics().non_finite_samples, 1LL);
+        }
+    }
+
     void hysteresisBand() {
         // Noise with a spread between threshold and threshold × leave_factor keeps a still
         // detector still but never lets a moving one in.

@@ -93,7 +93,8 @@ struct Pose {
 };
 
 struct PipelineDiagnostics {
-    std::int64_t samples = 0;  ///< samples passed to update()
+    std::int64_t samples = 0;             ///< samples passed to update()
+    std::int64_t non_finite_samples = 0;  ///< of those, skipped: a time or reading not finite
     bool mounting_known = false;
     UpAxisDetection up_axis;  ///< auto modes: the detection (valid once done)
     AttitudeDiagnostics attitude;
@@ -151,6 +152,7 @@ class Pipeline {
     std::size_t new_steps_begin_ = 0;
     Pose pose_;
     std::int64_t samples_ = 0;
+    std::int64_t non_finite_ = 0;
     Vec3 body_accel_ = Vec3::Zero();
     Vec3 body_rate_ = Vec3::Zero();
 

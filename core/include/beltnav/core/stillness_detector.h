@@ -44,6 +44,9 @@ struct StillnessDiagnostics {
     bool window_full = false;
     bool still = false;
     long long transitions = 0;  ///< still/moving changes since reset
+    /// Samples with a non-finite reading: each one restarts the window (moving until it
+    /// refills), since a NaN would stay in the window's sums for good.
+    long long non_finite_samples = 0;
 };
 
 /// O(1) per sample: a ring buffer sized at construction and sliding-window mean/variance
