@@ -111,7 +111,10 @@ void AttitudeFilter::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro
     if (!diag_.accel_gated) {
         // First-order complementary filter in its recursive form: the accelerometer enters
         // with weight dt/(tau + dt), which low-passes it and high-passes the gyro path.
-        const double k = gap ? 1.0 : dt / (settings_.tau_s + dt);
+        // tau ≤ 0 (or NaN) is the accelerometer alone; a repeated time stamp (dt = 0) then
+        // must not make 0/0.
+        const double tau = std::max(0.0, settings_.tau_s);
+        const double k = gap || !(tau + dt > 0.0) ? 1.0 : dt / (tau + dt);
         if (roll_defined)
             roll_ += k * wrapAngle_rad(diag_.accel_roll_rad - roll_);
         pitch_ += k * (diag_.accel_pitch_rad - pitch_);

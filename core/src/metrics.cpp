@@ -11,8 +11,10 @@ void finishScores(StepMatchResult& r) {
     r.false_negatives = r.reference - r.true_positives;
     r.precision = r.detected > 0 ? r.true_positives / static_cast<double>(r.detected) : kNaN;
     r.recall = r.reference > 0 ? r.true_positives / static_cast<double>(r.reference) : kNaN;
-    r.f1 = r.precision + r.recall > 0.0 ? 2.0 * r.precision * r.recall / (r.precision + r.recall)
-                                        : kNaN;
+    // 2TP / (2TP + FP + FN): the harmonic mean of precision and recall where both exist, and
+    // 0 (not NaN) when nothing matched, e.g. a recording in which no step was found.
+    const int denominator = 2 * r.true_positives + r.false_positives + r.false_negatives;
+    r.f1 = denominator > 0 ? 2.0 * r.true_positives / denominator : kNaN;
 }
 
 StepMatchResult matchSteps(std::span<const double> reference_s, std::span<const double> detected_s,

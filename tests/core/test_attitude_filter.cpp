@@ -188,6 +188,26 @@ class TestAttitudeFilter : public QObject {
         BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, expected, 0.05);
     }
 
+    // tau ≤ 0 is the accelerometer alone: the angles follow the pose's closed form at once,
+    // a repeated time stamp included (with tau 0 it used to make k = 0/0, NaN for good).
+    void zeroOrNegativeTauIsAccelerometerOnly() {
+        for (const double tau : {0.0, -0.01}) {
+            AttitudeFilterSettings s;
+            s.tau_s = tau;
+            s.alignment_s = 0.0;
+            AttitudeFilter filter(s);
+            filter.update(0.0, Vec3(0, 0, kG), Vec3::Zero());
+            const double roll = 20.0 * kDegToRad;
+            const double pitch = -15.0 * kDegToRad;
+            const Vec3 f = restForce(roll, pitch);
+            filter.update(0.01, f, Vec3(0.3, -0.2, 0.1));  // the gyro is overruled
+            filter.update(0.01, f, Vec3(0.3, -0.2, 0.1));  // the same time again
+            QVERIFY(std::isfinite(filter.roll_rad()) && std::isfinite(filter.pitch_rad()));
+            BELTNAV_COMPARE_NEAR(filter.roll_rad(), roll, 1e-9);
+            BELTNAV_COMPARE_NEAR(filter.pitch_rad(), pitch, 1e-9);
+        }
+    }
+
     void gatesLinearAcceleration() {
         AttitudeFilter filter;
         for (int i = 0; i < 200; ++i)

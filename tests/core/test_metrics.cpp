@@ -32,7 +32,14 @@ void TestMetrics::stepMatching() {
     BELTNAV_COMPARE_NEAR(r.mean_abs_offset_s, 0.15, 1e-12);
     QCOMPARE(r.match_of_detection, (std::vector<int>{0, 1, -1, -1, -1}));
     const auto none = core::matchSteps({}, {}, 0.3);
-    QVERIFY(std::isnan(none.precision) && std::isnan(none.recall));
+    QVERIFY(std::isnan(none.precision) && std::isnan(none.recall) && std::isnan(none.f1));
+    // Nothing found, or nothing right: F1 is 0, as precision·recall says, not NaN.
+    const auto missed = core::matchSteps(ref, std::vector<double>{}, 0.3);
+    QCOMPARE(missed.recall, 0.0);
+    QCOMPARE(missed.f1, 0.0);
+    const auto wrong = core::matchSteps(ref, std::vector<double>{1.5, 2.5, 3.5}, 0.3);
+    QCOMPARE(wrong.precision, 0.0);
+    QCOMPARE(wrong.f1, 0.0);
 }
 
 void TestMetrics::stepMatchingIsOneToOne() {

@@ -25,7 +25,8 @@ struct AttitudeFilterSettings {
     /// Complementary-filter time constant (s): the accelerometer angles are low-passed and the
     /// gyro angles high-passed with this corner (1/(2π·tau) Hz). Default 2 s: the waist's
     /// walking accelerations (1-3 m/s² at ~2 Hz) are attenuated about 25×, while a residual
-    /// gyro bias of 0.5 °/s costs at most 1° of roll/pitch.
+    /// gyro bias of 0.5 °/s costs at most 1° of roll/pitch. 0 (or less) is the accelerometer
+    /// angles alone.
     double tau_s = 2.0;
     /// Initial alignment: roll/pitch from the mean specific force over this long (s) from the
     /// first sample; the gyro is not used meanwhile. 0 aligns on the first sample.

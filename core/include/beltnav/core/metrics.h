@@ -22,7 +22,8 @@ struct StepMatchResult {
     int false_negatives = 0;
     double precision = kNaN;  ///< TP / detected (NaN when nothing was detected)
     double recall = kNaN;     ///< TP / reference (NaN when there is no reference)
-    double f1 = kNaN;         ///< harmonic mean of precision and recall
+    double f1 = kNaN;  ///< harmonic mean of precision and recall; 0 if nothing matched, NaN if no
+                       ///< steps at all
     double mean_offset_s = kNaN;
     double mean_abs_offset_s = kNaN;
     /// For each detection, the index of its reference step or -1 (false positive).
