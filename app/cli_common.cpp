@@ -6,6 +6,7 @@
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -251,10 +252,23 @@ core::StepLengthSettings loadProfile(const QString& path) {
                 fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         if (!err.isEmpty())
             std::fprintf(stderr, "beltnav-cli: %s: %s\n", qPrintable(path), qPrintable(err));
-        if (!p && !list->profiles.empty())
-            p = &list->profiles.front();
-        if (!p)
+        if (list->profiles.empty())
             fail(kExitInput, QStringLiteral("%1: the profile list is empty").arg(path));
+        // No current walker: only a list of one says whose it is.
+        if (!p && list->current.isEmpty() && list->profiles.size() == 1)
+            p = &list->profiles.front();
+        if (!p) {
+            QStringList names;
+            for (const device::WalkerProfile& q : list->profiles)
+                names.append(q.name);
+            fail(kExitInput,
+                 QStringLiteral("%1: %2; the list holds %3")
+                     .arg(path,
+                          list->current.isEmpty()
+                              ? QStringLiteral("no current walker is named")
+                              : QStringLiteral("no profile is named \"%1\"").arg(list->current),
+                          names.join(QStringLiteral(", "))));
+        }
         profile = *p;
     } else {
         if (!o.contains(QStringLiteral("k")))
@@ -294,7 +308,12 @@ void checkOutputs(const Args& args, const QStringList& outputs, const QStringLis
             seen.append({key(in), QStringLiteral("the input %1").arg(in)});
     for (const QString& option : outputs) {
         const auto path = args.value(option);
-        if (!path || special(*path))
+        if (!path)
+            continue;
+        // Refused here, not when it is written: by then other outputs would be replaced.
+        if (QFileInfo(*path).isDir())
+            fail(kExitInput, QStringLiteral("cannot write %1: it is a directory").arg(*path));
+        if (special(*path))
             continue;
         if (path->isEmpty())
             fail(kExitUsage, QStringLiteral("--%1 needs a file name").arg(option));
@@ -308,6 +327,29 @@ void checkOutputs(const Args& args, const QStringList& outputs, const QStringLis
             fail(kExitInput, QStringLiteral("cannot write %1: no directory %2")
                                  .arg(*path, QDir::toNativeSeparators(info.absolutePath())));
         seen.append({k, QStringLiteral("the file of --%1").arg(option)});
+    }
+}
+
+PartFile::PartFile(const QString& target) : target_(target) {
+    const QFileInfo info(target);
+    path_ = info.exists() && !info.isFile() ? target : target + QStringLiteral(".part");
+}
+
+PartFile::~PartFile() {
+    if (!committed_ && path_ != target_)
+        QFile::remove(path_);
+}
+
+void PartFile::commit() {
+    committed_ = true;
+    if (path_ == target_)
+        return;
+    // rename(2) replaces the target in one step; QFile::rename would refuse an existing one.
+    if (std::rename(QFile::encodeName(path_).constData(), QFile::encodeName(target_).constData()) !=
+        0) {
+        const QString why = QString::fromLocal8Bit(std::strerror(errno));
+        QFile::remove(path_);
+        fail(kExitInput, QStringLiteral("cannot write %1: %2").arg(target_, why));
     }
 }
 

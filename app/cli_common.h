@@ -88,6 +88,26 @@ core::StepLengthSettings loadProfile(const QString& path);
 /// written or replaced anything. "-" and special files such as /dev/null are not compared.
 void checkOutputs(const Args& args, const QStringList& outputs,
                   const QStringList& input_options = {});
+/// A file output too large for saveBytes() (a recording), written beside its target and
+/// renamed over it by commit(), so a command that fails or is interrupted before then leaves
+/// an existing file as it was. The part file is removed unless committed. A special file (a
+/// FIFO, /dev/null) is written in place.
+class PartFile {
+  public:
+    explicit PartFile(const QString& target);
+    ~PartFile();
+    PartFile(const PartFile&) = delete;
+    PartFile& operator=(const PartFile&) = delete;
+    /// Where to write: "TARGET.part", or the target itself when it is a special file.
+    const QString& path() const { return path_; }
+    /// Renames the part file over the target; throws CliError (kExitInput) when it cannot.
+    void commit();
+
+  private:
+    QString target_;
+    QString path_;
+    bool committed_ = false;
+};
 void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
 void saveBytes(const QByteArray& bytes, const QString& path);   ///< "-" is stdout
 QJsonObject loadJson(const QString& path);

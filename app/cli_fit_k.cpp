@@ -18,6 +18,8 @@ int runFitK(const QStringList& argv) {
     const QStringList inputs = args.positional();
     if (inputs.isEmpty())
         throw CliError(kExitUsage, "fit-k needs at least one INPUT walk");
+    if (args.flag(QStringLiteral("fit-exponent")) && args.flag(QStringLiteral("fixed")))
+        throw CliError(kExitUsage, "--fixed and --fit-exponent exclude each other");
     checkOutputs(args, {QStringLiteral("profile-out"), QStringLiteral("json")},
                  {QStringLiteral("calibration")});
     const QStringList d = args.values(QStringLiteral("distance"));

@@ -52,14 +52,17 @@ int runImport(const QStringList& argv) {
     g_stop_requested = 0;
     sigaction(SIGINT, &stop, &old_int);
     sigaction(SIGTERM, &stop, &old_term);
-    const bool ok = device::importCsvAsRecording(in, *out, settings, &rep, &error, &has_temperature,
-                                                 [](double) { return g_stop_requested == 0; });
+    PartFile recording(*out);  // an existing file stays until the new one is whole
+    const bool ok =
+        device::importCsvAsRecording(in, recording.path(), settings, &rep, &error, &has_temperature,
+                                     [](double) { return g_stop_requested == 0; });
     sigaction(SIGINT, &old_int, nullptr);
     sigaction(SIGTERM, &old_term, nullptr);
     if (!ok && g_stop_requested != 0)
         throw CliError(kExitInterrupted, "interrupted; " + out->toStdString() + " was not written");
     if (!ok)
         throw CliError(kExitInput, error.toStdString());
+    recording.commit();
 
     QJsonObject o{
         {QStringLiteral("input"), in},

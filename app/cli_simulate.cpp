@@ -107,7 +107,8 @@ int runSimulate(const QStringList& argv) {
                        .arg(QString::fromStdString(scenario.name))
                        .arg(scenario.seed);
     QString err;
-    if (!writer.open(*out, header, &err))
+    PartFile recording(*out);  // an existing file stays until the new one is whole
+    if (!writer.open(recording.path(), header, &err))
         fail(kExitInput, QStringLiteral("%1: %2").arg(*out, err));
     core::RawSample raw;
     device::SampleFrame frame;
@@ -130,6 +131,7 @@ int runSimulate(const QStringList& argv) {
     writer.close();
     if (writer.diagnostics().write_errors > 0)
         fail(kExitInput, QStringLiteral("%1: write errors").arg(*out));
+    recording.commit();
 
     if (samples_csv) {
         std::string e;

@@ -23,6 +23,8 @@ TrackRun trackInput(const QString& path, const std::optional<core::Calibration>&
     run.diagnostics = pipeline.diagnostics();
     run.heading_change_rad = run.diagnostics.heading.integrated_yaw_rad;
     run.settings = pipeline.settings();
+    if (pipeline.mountingKnown())
+        run.settings.mounting = pipeline.mounting();  // what auto found, not its start value
     return run;
 }
 
@@ -112,6 +114,11 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
         {QStringLiteral("settings"), settingsToJson(run.settings)},
         {QStringLiteral("diagnostics"), diagnosticsJson(run)},
     };
+    if (!run.diagnostics.mounting_known) {  // auto, and no stand to find it from
+        QJsonObject settings = out.value(QStringLiteral("settings")).toObject();
+        settings.insert(QStringLiteral("mounting"), QJsonValue::Null);
+        out.insert(QStringLiteral("settings"), settings);
+    }
     if (!with_steps)
         out.remove(QStringLiteral("steps"));
     return out;

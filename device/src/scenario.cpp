@@ -414,6 +414,18 @@ QJsonObject toJson(const Scenario& s) {
     return o;
 }
 
+namespace {
+// What a disk and a replay can take: a day at 10 kHz is 864 M samples (the module itself
+// streams at 50, 100 or 200 Hz).
+QString rateProblem(const Scenario& s) {
+    if (!(s.rate_hz >= 1.0 && s.rate_hz <= kMaxScenarioRateHz))
+        return QStringLiteral("rate_hz must be 1 to %1 Hz").arg(kMaxScenarioRateHz);
+    if (!(s.truth_rate_hz >= 0.01 && s.truth_rate_hz <= kMaxScenarioRateHz))
+        return QStringLiteral("truth_rate_hz must be 0.01 to %1 Hz").arg(kMaxScenarioRateHz);
+    return {};
+}
+}  // namespace
+
 bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
     Scenario s;
     s.name = o["name"].toString(QString::fromStdString(s.name)).toStdString();
@@ -430,8 +442,8 @@ bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
     }
     s.rate_hz = o["rate_hz"].toDouble(s.rate_hz);
     s.truth_rate_hz = o["truth_rate_hz"].toDouble(s.truth_rate_hz);
-    if (!(s.rate_hz > 0.0 && s.rate_hz <= 10000.0) || !(s.truth_rate_hz > 0.0)) {
-        setError(error, QStringLiteral("rate_hz and truth_rate_hz must be positive"));
+    if (const QString why = rateProblem(s); !why.isEmpty()) {
+        setError(error, why);
         return false;
     }
     if (o["seed"].isString()) {
@@ -541,6 +553,8 @@ bool fromJson(const QJsonObject& o, Scenario& scenario, QString* error) {
 
 QString validateScenario(const Scenario& s) {
     const auto bad = [](double v, double lo, double hi) { return !(v >= lo && v <= hi); };
+    if (const QString why = rateProblem(s); !why.isEmpty())
+        return why;
     if (bad(s.errors.sample_loss_probability, 0.0, 0.5))
         return QStringLiteral("errors.sample_loss_probability must be in [0, 0.5]");
     for (const auto& f : kErrorFields)

@@ -228,6 +228,39 @@ void TestCli::misleadingProfilesAreRefused() {
                          path("walkers.json")});
     QCOMPARE(bob.code, 1);
     QVERIFY2(bob.err.contains("Bob") && bob.err.contains("at most 10"), bob.err.constData());
+
+    // A current walker the list does not hold, or none named in a list of two: whose model
+    // to use is unknown, so none is. A list of one with no current is that walker's.
+    const auto trackWith = [this](const QByteArray& list_json) {
+        QFile list(path("walkers2.json"));
+        if (list.open(QIODevice::WriteOnly))
+            list.write(list_json);
+        list.close();
+        return cli({QStringLiteral("track"), path("line2.bnrec"), QStringLiteral("--profile"),
+                    path("walkers2.json")});
+    };
+    const Run nobody =
+        trackWith(R"({"current": "Nobody", "profiles": [{"name": "Anna", "k": 0.52},)"
+                  R"({"name": "Carl", "k": 0.44}]})");
+    QCOMPARE(nobody.code, 1);
+    QVERIFY2(
+        nobody.err.contains("no profile is named \"Nobody\"") && nobody.err.contains("Anna, Carl"),
+        nobody.err.constData());
+    QVERIFY(nobody.out.isEmpty());
+    const Run unnamed = trackWith(R"({"profiles": [{"name": "Anna", "k": 0.52},)"
+                                  R"({"name": "Carl", "k": 0.44}]})");
+    QCOMPARE(unnamed.code, 1);
+    QVERIFY2(unnamed.err.contains("no current walker"), unnamed.err.constData());
+    const Run one = trackWith(R"({"profiles": [{"name": "Carl", "k": 0.44}]})");
+    QVERIFY2(one.code == 0, one.err.constData());
+    QCOMPARE(json(one.out)
+                 .value(QStringLiteral("settings"))
+                 .toObject()
+                 .value(QStringLiteral("step_length"))
+                 .toObject()
+                 .value(QStringLiteral("k"))
+                 .toDouble(),
+             0.44);
 }
 
 // A real lower-back walk (CSV with units in the header): the sensor's x axis points up
@@ -247,6 +280,12 @@ void TestCli::realCsvWalk() {
                  .value(QStringLiteral("up"))
                  .toString(),
              QStringLiteral("+x"));
+    // The settings say the mounting found, not the one auto started from.
+    const QString mounting = res.value(QStringLiteral("settings"))
+                                 .toObject()
+                                 .value(QStringLiteral("mounting"))
+                                 .toString();
+    QVERIFY2(mounting.startsWith(QStringLiteral("+x-up")), qPrintable(mounting));
     const Run ev = cli({QStringLiteral("evaluate"), path("real.json"),
                         test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.truth.json")});
     QVERIFY2(ev.code == 0, ev.err.constData());
@@ -646,6 +685,16 @@ void TestCli::badInputsFailClearly_data() {
                        QStringLiteral("--out"),         QStringLiteral("@OUT@"),
                        QStringLiteral("--temperature"), QStringLiteral("200")}
         << 2 << "operating range";
+    QTest::newRow("rate beyond any")
+        << QStringList{QStringLiteral("simulate"), QStringLiteral("line"),
+                       QStringLiteral("--out"),    QStringLiteral("@OUT@"),
+                       QStringLiteral("--rate"),   QStringLiteral("1e308")}
+        << 2 << "rate_hz must be 1 to 10000 Hz";
+    QTest::newRow("fixed and fitted exponent")
+        << QStringList{QStringLiteral("fit-k"),      QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--distance"), QStringLiteral("10"),
+                       QStringLiteral("--fixed"),    QStringLiteral("--fit-exponent")}
+        << 2 << "exclude each other";
     QTest::newRow("calibrate a csv")
         << QStringList{QStringLiteral("calibrate"),
                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
@@ -710,6 +759,38 @@ void TestCli::outputsGoWhereTheyAreSent() {
     QVERIFY2(S_ISFIFO(st.st_mode), "the FIFO was replaced by a file");
     QCOMPARE(json(got).value(QStringLiteral("steps")).toArray().size(),
              jsonFile(path("outputs.truth.json")).value(QStringLiteral("steps")).toArray().size());
+
+    // A directory named as one output is refused before any output is written: the recording
+    // already there is not replaced by the new one.
+    const QByteArray before = [&] {
+        QFile f(walk);
+        return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+    }();
+    QVERIFY(!before.isEmpty());
+    const Run dir = cli({QStringLiteral("simulate"), QStringLiteral("rectangle"),
+                         QStringLiteral("--out"), walk, QStringLiteral("--truth"), dir_.path()});
+    QCOMPARE(dir.code, 1);
+    QVERIFY2(dir.err.contains("it is a directory"), dir.err.constData());
+    QFile after(walk);
+    QVERIFY(after.open(QIODevice::ReadOnly));
+    QVERIFY(after.readAll() == before);
+
+    // A recording that fails while it is written (here: a file size limit, as a full disk)
+    // leaves the one already there as it was, and no part file.
+    QProcess limited;
+    limited.setProgram(QStringLiteral("/bin/sh"));
+    limited.setArguments({QStringLiteral("-c"),
+                          QStringLiteral("ulimit -f 64; trap '' XFSZ; "
+                                         "exec \"$0\" \"$@\""),
+                          QStringLiteral(BELTNAV_CLI), QStringLiteral("simulate"),
+                          QStringLiteral("rectangle"), QStringLiteral("--out"), walk});
+    limited.start();
+    QVERIFY(limited.waitForFinished(60000));
+    QCOMPARE(limited.exitCode(), 1);
+    QFile kept(walk);
+    QVERIFY(kept.open(QIODevice::ReadOnly));
+    QVERIFY(kept.readAll() == before);
+    QVERIFY(!QFileInfo::exists(walk + QStringLiteral(".part")));
 }
 
 // A module that resets mid-walk restarts its clock. Copy a simulated walk and restamp the

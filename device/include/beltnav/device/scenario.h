@@ -78,6 +78,8 @@ QJsonObject toJson(const Scenario& scenario);
 /// any of its fields. Returns false with a message on malformed input.
 /// Longest scenario the simulator runs (s): a day, some 8.6 million samples at 100 Hz.
 inline constexpr double kMaxScenarioDurationS = 24.0 * 3600.0;
+/// Highest sample (and truth) rate a scenario may ask for, Hz.
+inline constexpr double kMaxScenarioRateHz = 10000.0;
 /// Empty when `scenario` can be simulated; otherwise why not (a non-finite or negative
 /// setting, a sample-loss probability beyond 0.5, a walk speed outside 0.05-5 m/s, or a run
 /// longer than kMaxScenarioDurationS). fromJson() refuses what this refuses.
