@@ -194,6 +194,10 @@ void DeviceLink::onLinkLost(const QString& reason) {
 }
 
 void DeviceLink::onState(Transport::State state) {
+    // Disconnect (or a port that failed) reports no link loss, but ends the connection too:
+    // what waits behind a false sync is delivered now, not mixed into the next connection.
+    if (state == Transport::State::Closed || state == Transport::State::Failed)
+        flushDecoderTail();
     if (state == Transport::State::Open && !queue_.empty()) {
         queue_.front().attempts = 0;
         sendHead();

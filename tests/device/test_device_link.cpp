@@ -241,7 +241,13 @@ class TestDeviceLink : public QObject {
 
     // The link drops while a false sync's 240-byte length is still unfinished: the samples
     // received behind it are kept, not thrown away with the partial frame.
+    void linkLossReleasesSamplesBehindAFalseSync_data() {
+        QTest::addColumn<bool>("disconnect");
+        QTest::newRow("link lost") << false;
+        QTest::newRow("disconnect") << true;  // Closed, and no linkLost
+    }
     void linkLossReleasesSamplesBehindAFalseSync() {
+        QFETCH(bool, disconnect);
         FeedTransport t;
         DeviceLink link;
         link.setTransport(&t);
@@ -256,7 +262,10 @@ class TestDeviceLink : public QObject {
         t.feed(bytes);
         QCOMPARE(link.samples().size(), std::size_t{5});  // the rest waits for the length
         QSignalSpy received(&link, &DeviceLink::samplesReceived);
-        t.lose();
+        if (disconnect)
+            t.close();
+        else
+            t.lose();
         QCOMPARE(received.count(), 1);
         QCOMPARE(link.samples().size(), std::size_t{10});
         for (std::uint32_t k = 0; k < 10; ++k)
