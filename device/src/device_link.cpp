@@ -127,6 +127,8 @@ void DeviceLink::onFrame(const Frame& frame) {
         case FrameType::DeviceInfo:
             if (auto m = parseMessage(frame)) {
                 device_info_ = std::get<DeviceInfo>(*m);
+                if (device_info_->sample_rate_hz > 0)  // a reset is spliced one period on
+                    session_clock_.setNominalPeriod(1.0 / device_info_->sample_rate_hz);
                 emit deviceInfoReceived(*device_info_);
                 answered(static_cast<std::uint8_t>(FrameType::GetInfo), true, {});
             }

@@ -191,7 +191,13 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
     }
 
     live_link_before_replay_ = link_;
-    replay_link_ = std::make_unique<DeviceLink>();
+    // A module reset in the recording is spliced one of its own sample periods on, as
+    // beltnav-cli does (a 200 Hz recording is not spliced at 100 Hz's step).
+    DeviceLinkSettings link_settings;
+    if (const double rate_hz = replay->header().sample_rate_hz;
+        std::isfinite(rate_hz) && rate_hz > 0.0)
+        link_settings.nominal_period_s = 1.0 / rate_hz;
+    replay_link_ = std::make_unique<DeviceLink>(link_settings);
     replay_ = std::move(replay);
     connectLink(replay_link_.get());
     replay_link_->setTransport(replay_.get());

@@ -8,6 +8,11 @@ SessionClock::SessionClock(double nominal_period_s)
     : period_s_(std::isfinite(nominal_period_s) && nominal_period_s > 0.0 ? nominal_period_s
                                                                           : 0.01) {}
 
+void SessionClock::setNominalPeriod(double period_s) {
+    if (std::isfinite(period_s) && period_s > 0.0)
+        period_s_ = period_s;
+}
+
 double SessionClock::map(std::uint64_t device_time_us) {
     if (!started_) {
         started_ = true;

@@ -239,6 +239,32 @@ class TestDeviceLink : public QObject {
         BELTNAV_COMPARE_NEAR(all[799].raw.t_s - all[790].raw.t_s, 0.09, 1e-9);
     }
 
+    // A module that says it streams at 200 Hz and then resets: the time line goes on 5 ms
+    // after the last sample, its own period, not the 10 ms assumed before it said.
+    void aResetIsSplicedAtTheModulesRate() {
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        DeviceInfo info;
+        info.sample_rate_hz = 200;
+        t.feed(encode(info));
+        QVERIFY(link.deviceInfo());
+        std::vector<std::uint8_t> bytes;
+        for (std::uint32_t i = 0; i < 20; ++i) {
+            SampleFrame s = sampleAt(i % 10);  // sequence 0-9, then 0-9 again
+            s.device_time_us = (i < 10 ? 9'000'000ull : 0ull) + 5'000ull * (i % 10);
+            const auto f = encode(s);
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+        QCOMPARE(link.health().clock_splices, 1u);
+        const auto& all = link.samples();
+        QCOMPARE(all.size(), std::size_t{20});
+        for (std::size_t i = 1; i < all.size(); ++i)
+            BELTNAV_COMPARE_NEAR(all[i].raw.t_s - all[i - 1].raw.t_s, 0.005, 1e-9);
+    }
+
     // The link drops while a false sync's 240-byte length is still unfinished: the samples
     // received behind it are kept, not thrown away with the partial frame.
     void linkLossReleasesSamplesBehindAFalseSync_data() {

@@ -12,6 +12,7 @@
 #include "beltnav/core/metrics.h"
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/recording.h"
 #include "beltnav/device/recording_import.h"
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
@@ -281,6 +282,40 @@ class TestLiveProcessor : public QObject {
         QCOMPARE(progress_after, 0);
         QCOMPARE(finished_after, 0);
         QCOMPARE(p.diagnostics().samples, samples_then);  // nothing more arrived
+    }
+
+    // A 200 Hz recording whose module reset halfway (clock and sequence back to 0): the
+    // replay splices it one 5 ms period on, so the time line runs on evenly, as beltnav-cli's
+    // does (it was spliced at 100 Hz's 10 ms).
+    void replaySplicesAtTheRecordingsRate() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("reset200.bnrec");
+        RecordingWriter writer({.sync_to_disk = false});
+        RecordingHeader header;
+        header.sample_rate_hz = 200.0;
+        QString error;
+        QVERIFY2(writer.open(path, header, &error), qPrintable(error));
+        constexpr std::uint32_t kHalf = 300;
+        for (std::uint32_t i = 0; i < 2 * kHalf; ++i) {
+            SampleFrame f;
+            const std::uint32_t k = i < kHalf ? i : i - kHalf;  // the reset
+            f.sequence = k;
+            f.device_time_us = (i < kHalf ? 4'000'000ull : 0ull) + 5'000ull * k;
+            f.accel_lsb[2] = 256;
+            QVERIFY(writer.appendMessage(f));
+        }
+        writer.close();
+
+        LiveProcessor p;
+        QSignalSpy finished(&p, &LiveProcessor::replayFinished);
+        QVERIFY2(p.startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(20000));
+        const auto& samples = p.samples();
+        QCOMPARE(samples.size(), std::size_t{2 * kHalf});
+        for (std::uint64_t i = samples.beginSeq() + 1; i < samples.endSeq(); ++i)
+            BELTNAV_COMPARE_NEAR(samples.at(i).t_s - samples.at(i - 1).t_s, 0.005, 1e-9);
+        QVERIFY(p.replayLink());
+        QCOMPARE(p.replayLink()->health().clock_splices, std::uint64_t{1});
     }
 
     void sessionCountsDownTheStand() {

@@ -16,6 +16,11 @@ class SessionClock {
     /// value that is not positive and finite keeps the default.
     explicit SessionClock(double nominal_period_s = 0.01);
 
+    /// The step assumed across a later splice (the module's rate became known or changed);
+    /// a value that is not positive and finite is ignored.
+    void setNominalPeriod(double period_s);
+    double nominalPeriod_s() const { return period_s_; }
+
     /// Session time of a sample stamped `device_time_us`, in seconds.
     double map(std::uint64_t device_time_us);
 
