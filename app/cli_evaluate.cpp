@@ -4,6 +4,7 @@
 #include <QJsonArray>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/truth.h"
@@ -161,11 +162,57 @@ std::vector<double> mergeDuplicates(const QJsonArray& a) {
     return out;
 }
 
+// Empty when `truth` is a usable mobgap reference; otherwise what is wrong, naming the bout.
+QString mobgapProblem(const QJsonObject& truth) {
+    const QJsonValue bouts = truth.value(QStringLiteral("walking_bouts"));
+    if (!bouts.isArray())
+        return QStringLiteral("walking_bouts is not an array");
+    const auto number = [](const QJsonObject& o, const char* key) {
+        const QJsonValue v = o.value(QLatin1String(key));
+        return v.isDouble() && std::isfinite(v.toDouble());
+    };
+    qsizetype i = 0;
+    for (const QJsonValue& bv : bouts.toArray()) {
+        const QString which = QStringLiteral("walking bout %1").arg(i++);
+        if (!bv.isObject())
+            return which + QStringLiteral(" is not an object");
+        const QJsonObject b = bv.toObject();
+        for (const char* key : {"start_s", "end_s", "length_m"})
+            if (!number(b, key))
+                return QStringLiteral("%1: %2 is missing or not a number")
+                    .arg(which, QLatin1String(key));
+        if (!(b.value(QStringLiteral("end_s")).toDouble() >=
+              b.value(QStringLiteral("start_s")).toDouble()))
+            return which + QStringLiteral(": end_s is before start_s");
+        if (!(b.value(QStringLiteral("length_m")).toDouble() >= 0.0))
+            return which + QStringLiteral(": length_m is negative");
+        const QJsonValue contacts = b.value(QStringLiteral("initial_contacts_s"));
+        if (!contacts.isArray())
+            return which + QStringLiteral(": initial_contacts_s is missing or not an array");
+        double previous = -std::numeric_limits<double>::infinity();
+        for (const QJsonValue& c : contacts.toArray()) {
+            if (!c.isDouble() || !std::isfinite(c.toDouble()) || c.toDouble() < previous)
+                return which + QStringLiteral(": initial_contacts_s must be numbers in order");
+            previous = c.toDouble();
+        }
+        if (b.contains(QStringLiteral("turn_angles_deg"))) {
+            const QJsonValue turns = b.value(QStringLiteral("turn_angles_deg"));
+            bool ok = turns.isArray();
+            for (const QJsonValue& a : turns.toArray())
+                ok = ok && a.isDouble() && std::isfinite(a.toDouble());
+            if (!ok)
+                return which + QStringLiteral(": turn_angles_deg must be an array of numbers");
+        }
+    }
+    return {};
+}
+
 QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject& truth,
                            double tolerance_s, MatchRule rule) {
     QJsonArray bouts;
     core::StepMatchResult total;
     double abs_dist_err = 0.0, ref_dist = 0.0;
+    double offset_sum_s = 0.0;  // of the matched pairs, over all bouts
     for (const QJsonValue& bv : truth.value(QStringLiteral("walking_bouts")).toArray()) {
         const QJsonObject b = bv.toObject();
         const double start = b[QStringLiteral("start_s")].toDouble();
@@ -188,6 +235,8 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
         total.reference += m.reference;
         total.detected += m.detected;
         total.true_positives += m.true_positives;
+        if (m.true_positives > 0)
+            offset_sum_s += m.mean_offset_s * m.true_positives;
         // The bout's length runs from its first contact to its last: the step that lands on
         // the first contact does not belong to it.
         double dist = 0.0;
@@ -222,6 +271,8 @@ QJsonObject evaluateMobgap(const std::vector<ResultStep>& est, const QJsonObject
                         {QStringLiteral("reference_net_turn_deg"), ref_turn}});
     }
     core::finishScores(total);
+    if (total.true_positives > 0)
+        total.mean_offset_s = offset_sum_s / total.true_positives;
     return QJsonObject{
         {QStringLiteral("reference"), QStringLiteral("mobgap")},
         {QStringLiteral("rule"), ruleName(rule)},
@@ -262,6 +313,9 @@ int runEvaluate(const QStringList& argv) {
     const QJsonObject t = loadJson(tpath);
     QJsonObject out;
     if (t.contains(QStringLiteral("walking_bouts"))) {
+        if (const QString why = mobgapProblem(t); !why.isEmpty())
+            fail(kExitInput,
+                 QStringLiteral("%1: not a usable mobgap reference: %2").arg(tpath, why));
         out = evaluateMobgap(est, t, tol, rule);
     } else {
         device::Truth truth;

@@ -472,6 +472,33 @@ void TestCli::evaluateRulesAndTurns() {
              QStringLiteral("--rule"), QStringLiteral("strict")});
     QCOMPARE(bad.code, 2);
     QVERIFY(bad.err.contains("--rule"));
+
+    // The totals' mean offset is that of every matched pair: greedy ±0.6 s pairs 1.0/1.2,
+    // 2.0/1.45 and 3.0/3.0, so (0.2 − 0.55 + 0) / 3.
+    BELTNAV_COMPARE_NEAR(greedy.value("steps").toObject().value("mean_offset_s").toDouble(),
+                         (0.2 - 0.55) / 3.0, 1e-12);
+
+    // A reference that is not one is refused, naming what is wrong, instead of scored as a
+    // bout of 0 s and 0 m.
+    const std::pair<QJsonObject, const char*> broken[] = {
+        {QJsonObject{{"walking_bouts", 5}}, "walking_bouts is not an array"},
+        {QJsonObject{{"walking_bouts", QJsonArray{QJsonObject{{"foo", 1}}}}},
+         "walking bout 0: start_s is missing"},
+        {QJsonObject{{"walking_bouts",
+                      QJsonArray{bout, QJsonObject{{"start_s", 1.0},
+                                                   {"end_s", 3.0},
+                                                   {"length_m", 1.0},
+                                                   {"initial_contacts_s", QJsonArray{2.0, 1.0}}}}}},
+         "walking bout 1: initial_contacts_s must be numbers in order"},
+    };
+    for (const auto& [truth, message] : broken) {
+        saveJsonForTest(truth, path("broken.truth.json"));
+        const Run r =
+            cli({QStringLiteral("evaluate"), path("rules.result.json"), path("broken.truth.json")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains(message), r.err.constData());
+        QVERIFY(r.out.isEmpty());
+    }
 }
 
 // fit-k --fit-exponent on the simulator's slow and brisk 14.7 m walks. Its walkers are
