@@ -120,10 +120,13 @@ Session readSession(const QString& path) {
         const auto f = device::parseSample(frame.frame());
         if (!f)
             continue;
+        const std::optional<double> t_s = clock.place(f->sequence, f->device_time_us);
+        if (!t_s)
+            continue;  // a time its sequence number rules out (warned below)
         device::LinkSample ls;
         ls.sequence = f->sequence;
         ls.device_time_us = f->device_time_us;
-        ls.raw.t_s = clock.map(f->device_time_us);
+        ls.raw.t_s = *t_s;
         for (int i = 0; i < 3; ++i) {
             ls.raw.accel_lsb[i] = f->accel_lsb[i];
             ls.raw.gyro_lsb[i] = f->gyro_lsb[i];
@@ -131,7 +134,7 @@ Session readSession(const QString& path) {
         ls.raw.temperature_lsb = f->temperature_lsb;
         s.samples.push_back(ls);
     }
-    warnClockSplices(path, clock.splices());
+    warnClockSplices(path, clock);
     if (s.samples.size() < 2)
         throw CliError(
             kExitInput,

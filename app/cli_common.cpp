@@ -95,12 +95,17 @@ double nominalPeriod_s(const device::RecordingHeader& header) {
     return std::isfinite(rate_hz) && rate_hz > 0.0 ? 1.0 / rate_hz : 0.01;
 }
 
-void warnClockSplices(const QString& path, std::size_t splices) {
-    if (splices > 0)
+void warnClockSplices(const QString& path, const device::SessionClock& clock) {
+    if (clock.splices() > 0)
         std::fprintf(stderr,
                      "beltnav-cli: %s: the module's clock went back %zu time(s) (a reset); the "
                      "time line goes on one sample period after the last sample there\n",
-                     qPrintable(QFileInfo(path).fileName()), splices);
+                     qPrintable(QFileInfo(path).fileName()), clock.splices());
+    if (clock.implausible() > 0)
+        std::fprintf(stderr,
+                     "beltnav-cli: %s: %zu sample(s) skipped whose time their sequence number "
+                     "rules out (damaged frames that passed their CRC)\n",
+                     qPrintable(QFileInfo(path).fileName()), clock.implausible());
 }
 
 bool isRecording(const QString& path) {
@@ -157,7 +162,10 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             const auto s = device::parseSample(frame.frame());
             if (!s)
                 continue;
-            raw.t_s = clock.map(s->device_time_us);
+            const std::optional<double> t_s = clock.place(s->sequence, s->device_time_us);
+            if (!t_s)
+                continue;  // a time its sequence number rules out (warned below)
+            raw.t_s = *t_s;
             for (int i = 0; i < 3; ++i) {
                 raw.accel_lsb[i] = s->accel_lsb[i];
                 raw.gyro_lsb[i] = s->gyro_lsb[i];
@@ -174,9 +182,10 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             {QStringLiteral("corrupt_bytes"), static_cast<double>(d.corrupt_bytes)},
             {QStringLiteral("truncated_tail_bytes"), static_cast<double>(d.truncated_tail_bytes)},
             {QStringLiteral("clock_splices"), static_cast<double>(clock.splices())},
+            {QStringLiteral("implausible_samples"), static_cast<double>(clock.implausible())},
             {QStringLiteral("summary"), reader.describe()},
         };
-        warnClockSplices(path, clock.splices());
+        warnClockSplices(path, clock);
     } else {
         info.format = QStringLiteral("csv");
         std::vector<core::ImuSample> samples;

@@ -15,6 +15,7 @@
 #include "beltnav/core/pipeline.h"
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/session_clock.h"
 
 namespace beltnav::cli {
 
@@ -63,9 +64,9 @@ bool isRecording(const QString& path);
 /// Sample period a recording's header implies (1 / sample_rate_hz), 0.01 s when it has none:
 /// the step a SessionClock assumes across a device clock that went back.
 double nominalPeriod_s(const device::RecordingHeader& header);
-/// On stderr, when a recording's device clock went back `splices` times (a module reset): says
-/// that the time line was spliced there, as the live link does.
-void warnClockSplices(const QString& path, std::size_t splices);
+/// On stderr, when a recording's device clock went back (a module reset): says that the time
+/// line was spliced there, as the live link does; and how many samples `clock` refused.
+void warnClockSplices(const QString& path, const device::SessionClock& clock);
 
 /// Calls `sink` with each calibrated sample of INPUT in time order, streaming (a recording is
 /// read frame by frame, so memory does not grow with its length). A recording's times start

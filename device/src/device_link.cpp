@@ -164,6 +164,13 @@ void DeviceLink::onFrame(const Frame& frame) {
 }
 
 void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
+    // StartStreaming restarts the sequence but not the device clock, so a pause in streaming
+    // stays on the time line as it happened; only a clock that went back is spliced. A sample
+    // whose time its sequence number rules out (a damaged frame that passed its CRC) is
+    // dropped before it moves the time line; the next one counts it as lost.
+    const std::optional<double> placed = session_clock_.place(s.sequence, s.device_time_us);
+    if (!placed)
+        return;
     if (has_sequence_) {
         const std::uint32_t step = s.sequence - last_sequence_;
         if (step >= 2 && step <= 0x80000000u) {
@@ -175,9 +182,7 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
     }
     has_sequence_ = true;
     last_sequence_ = s.sequence;
-    // StartStreaming restarts the sequence but not the device clock, so a pause in streaming
-    // stays on the time line as it happened; only a clock that went back is spliced.
-    const double t_s = session_clock_.map(s.device_time_us);
+    const double t_s = *placed;
     LinkSample out;
     out.sequence = s.sequence;
     out.device_time_us = s.device_time_us;
@@ -230,6 +235,7 @@ LinkHealth DeviceLink::health() const {
     h.sequence_gaps = sequence_gaps_;
     h.sequence_restarts = sequence_restarts_;
     h.clock_splices = session_clock_.splices();
+    h.implausible_samples = session_clock_.implausible();
     h.link_losses = link_losses_;
     h.reconnects = reconnects_base_ + (transport_ ? transport_->reconnects() : 0);
     h.commands_pending = static_cast<int>(queue_.size());

@@ -29,11 +29,51 @@ double SessionClock::map(std::uint64_t device_time_us) {
     return last_t_s_;
 }
 
+namespace {
+// Whether a sample `sequence`/`us` can follow one at `from_sequence`/`from_us`: the sequence
+// goes on, and the clock by more than nothing and at most what that many samples at 50 Hz,
+// the slowest rate, take twice over, plus a second.
+bool follows(std::uint32_t from_sequence, std::uint64_t from_us, std::uint32_t sequence,
+             std::uint64_t us) {
+    const std::uint32_t steps = sequence - from_sequence;
+    constexpr std::uint64_t kSlowestPeriodUs = 20'000;
+    return us > from_us && us - from_us <= 2 * kSlowestPeriodUs * steps + 1'000'000;
+}
+bool continues(std::uint32_t from_sequence, std::uint32_t sequence) {
+    const std::uint32_t steps = sequence - from_sequence;
+    return steps >= 1 && steps <= 0x80000000u;
+}
+}  // namespace
+
+std::optional<double> SessionClock::place(std::uint32_t sequence, std::uint64_t device_time_us) {
+    if (has_sequence_ && started_ && continues(last_sequence_, sequence) &&
+        !follows(last_sequence_, last_us_, sequence, device_time_us)) {
+        const bool agrees = candidates_ > 0 && continues(candidate_sequence_, sequence) &&
+                            follows(candidate_sequence_, candidate_us_, sequence, device_time_us);
+        candidates_ = agrees ? candidates_ + 1 : 1;
+        candidate_sequence_ = sequence;
+        candidate_us_ = device_time_us;
+        if (candidates_ < 3) {
+            ++implausible_;
+            return std::nullopt;
+        }
+    }
+    candidates_ = 0;
+    has_sequence_ = true;
+    last_sequence_ = sequence;
+    return map(device_time_us);
+}
+
 void SessionClock::reset() {
     started_ = false;
     base_us_ = last_us_ = 0;
     base_t_s_ = last_t_s_ = 0.0;
     splices_ = 0;
+    has_sequence_ = false;
+    last_sequence_ = candidate_sequence_ = 0;
+    candidate_us_ = 0;
+    candidates_ = 0;
+    implausible_ = 0;
 }
 
 }  // namespace beltnav::device

@@ -89,6 +89,7 @@ class TestCli : public QObject {
     void badInputsFailClearly();
     void outputsGoWhereTheyAreSent();
     void moduleResetIsSpliced();
+    void aDamagedTimeIsSkipped();
 
   private:
     QTemporaryDir dir_;
@@ -900,6 +901,48 @@ void TestCli::moduleResetIsSpliced() {
     }
     BELTNAV_COMPARE_NEAR(jb.value(QStringLiteral("distance_m")).toDouble(),
                          ja.value(QStringLiteral("distance_m")).toDouble(), 1e-6);
+}
+
+// One sample of a walk recorded with a time its sequence number rules out (a damaged frame
+// that passed its CRC, written to the recording as it came): track skips it, says so, and finds
+// the walk's steps at their times, the untouched recording being the oracle.
+void TestCli::aDamagedTimeIsSkipped() {
+    const QString original = path("reset-original.bnrec");  // from moduleResetIsSpliced
+    device::RecordingReader reader;
+    QString err;
+    QVERIFY2(reader.open(original, &err), qPrintable(err));
+    const std::vector<device::RecordedFrame> frames = reader.readAll();
+    const QString damaged = path("damaged-time.bnrec");
+    device::RecordingWriter writer({.sync_to_disk = false});
+    QVERIFY2(writer.open(damaged, reader.header(), &err), qPrintable(err));
+    std::size_t k = 0;
+    for (const auto& f : frames) {
+        auto s = f.type == static_cast<std::uint8_t>(device::FrameType::Sample)
+                     ? device::parseSample(f.frame())
+                     : std::nullopt;
+        if (s && k++ == 1000)
+            s->device_time_us = 430'000'000'000'000'000ull;
+        QVERIFY(s ? writer.appendMessage(*s) : writer.appendFrame(f.bytes));
+    }
+    writer.close();
+    const Run a =
+        cli({QStringLiteral("track"), original, QStringLiteral("--json"), QStringLiteral("-")});
+    const Run b =
+        cli({QStringLiteral("track"), damaged, QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
+    QVERIFY2(b.err.contains("1 sample(s) skipped"), b.err.constData());
+    const QJsonObject ja = json(a.out), jb = json(b.out);
+    const QJsonObject reader_b =
+        jb.value(QStringLiteral("input")).toObject().value(QStringLiteral("reader")).toObject();
+    QCOMPARE(reader_b.value(QStringLiteral("implausible_samples")).toInt(), 1);
+    QCOMPARE(reader_b.value(QStringLiteral("clock_splices")).toInt(), 0);
+    const QJsonArray sa = ja.value(QStringLiteral("steps")).toArray();
+    const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
+    QVERIFY(sa.size() > 10);
+    QCOMPARE(sb.size(), sa.size());
+    for (qsizetype i = 0; i < sa.size(); ++i)
+        BELTNAV_COMPARE_NEAR(sb[i].toObject().value(QStringLiteral("t_s")).toDouble(),
+                             sa[i].toObject().value(QStringLiteral("t_s")).toDouble(), 0.02);
 }
 
 QTEST_GUILESS_MAIN(TestCli)

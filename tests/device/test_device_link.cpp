@@ -239,6 +239,62 @@ class TestDeviceLink : public QObject {
         BELTNAV_COMPARE_NEAR(all[799].raw.t_s - all[790].raw.t_s, 0.09, 1e-9);
     }
 
+    // A damaged frame that passed its CRC: its sequence number is right, its time is not (one
+    // lost byte made it 4.3·10¹⁷ µs, or 0). It is dropped and counted as lost; the time line
+    // runs on as if it had not come, instead of jumping 13,700 years or splicing. A clock that
+    // really jumps with the sequence going on is followed from the third sample.
+    void aTimeTheSequenceRulesOutIsDropped_data() {
+        QTest::addColumn<quint64>("bad_us");
+        QTest::newRow("far ahead") << quint64{430'000'000'000'000'000ull};
+        QTest::newRow("back to 0") << quint64{0};
+        QTest::newRow("standing still") << quint64{7'000'000ull + 10'000ull * 99};
+    }
+    void aTimeTheSequenceRulesOutIsDropped() {
+        QFETCH(quint64, bad_us);
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        std::vector<std::uint8_t> bytes;
+        for (std::uint32_t k = 0; k < 200; ++k) {
+            SampleFrame s = sampleAt(k);
+            if (k == 100)
+                s.device_time_us = bad_us;
+            const auto f = encode(s);
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+        const auto& all = link.samples();
+        QCOMPARE(all.size(), std::size_t{199});
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            const std::uint32_t k =
+                i < 100 ? static_cast<std::uint32_t>(i) : static_cast<std::uint32_t>(i + 1);
+            QCOMPARE(all[i].sequence, k);
+            BELTNAV_COMPARE_NEAR(all[i].raw.t_s, 0.01 * k, 1e-9);  // its own time, untouched
+        }
+        const LinkHealth h = link.health();
+        QCOMPARE(h.implausible_samples, 1u);
+        QCOMPARE(h.samples_lost, 1u);
+        QCOMPARE(h.clock_splices, 0u);
+        QCOMPARE(h.sequence_restarts, 0u);
+
+        // The clock jumps 100 s ahead and stays there, the sequence going on: two samples are
+        // refused, the third starts the new run, and the time line keeps the jump.
+        bytes.clear();
+        for (std::uint32_t k = 200; k < 210; ++k) {
+            SampleFrame s = sampleAt(k);
+            s.device_time_us += 100'000'000ull;
+            const auto f = encode(s);
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+        QCOMPARE(link.health().implausible_samples, 3u);
+        QCOMPARE(all.size(), std::size_t{199 + 8});
+        QCOMPARE(all[199].sequence, 202u);
+        BELTNAV_COMPARE_NEAR(all[199].raw.t_s, 100.0 + 2.02, 1e-9);
+        BELTNAV_COMPARE_NEAR(all.back().raw.t_s - all[199].raw.t_s, 0.07, 1e-9);
+    }
+
     // A module that says it streams at 200 Hz and then resets: the time line goes on 5 ms
     // after the last sample, its own period, not the 10 ms assumed before it said.
     void aResetIsSplicedAtTheModulesRate() {

@@ -61,6 +61,9 @@ struct LinkHealth {
     std::uint64_t sequence_gaps = 0;
     std::uint64_t sequence_restarts = 0;  ///< device resets (sequence went back)
     std::uint64_t clock_splices = 0;      ///< device clock went back, time line spliced
+    /// Samples dropped because their time contradicts their sequence number (a damaged frame
+    /// that passed its CRC; SessionClock::place); each also shows in samples_lost.
+    std::uint64_t implausible_samples = 0;
     std::uint64_t link_losses = 0;
     int reconnects = 0;
     double last_frame_age_s = -1.0;  ///< -1 before the first frame

@@ -3,6 +3,7 @@
 // the command-line readers of recordings) goes through it, so they agree on time.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 
 namespace beltnav::device {
 
@@ -20,6 +21,19 @@ class SessionClock {
     /// a value that is not positive and finite is ignored.
     void setNominalPeriod(double period_s);
     double nominalPeriod_s() const { return period_s_; }
+
+    /// Session time of a sample with sequence number `sequence`, or nullopt for a sample
+    /// that cannot be where its sequence number puts it: it continues the sequence (1 to 2³¹
+    /// on from the last sample placed) yet its clock stood still, went back, or ran further
+    /// ahead than that many samples at the slowest rate allow (2 × steps × 20 ms + 1 s). Such
+    /// a frame passed its CRC by chance (one damaged frame in 65536 does), and one of them
+    /// would move the whole time line; it is counted in implausible() and leaves the time
+    /// line as it was. A restarted sequence (a reset, StartStreaming) is placed by map().
+    /// Should the clock really jump with the sequence going on, three samples in a row that
+    /// agree with each other are taken as the new run (two are lost).
+    std::optional<double> place(std::uint32_t sequence, std::uint64_t device_time_us);
+    /// Samples place() refused.
+    std::size_t implausible() const { return implausible_; }
 
     /// Session time of a sample stamped `device_time_us`, in seconds.
     double map(std::uint64_t device_time_us);
@@ -42,6 +56,13 @@ class SessionClock {
     double base_t_s_ = 0.0;      // session time at base_us_
     double last_t_s_ = 0.0;
     std::size_t splices_ = 0;
+    // place(): the last sample placed, and a run of refused ones that agree with each other.
+    bool has_sequence_ = false;
+    std::uint32_t last_sequence_ = 0;
+    std::uint32_t candidate_sequence_ = 0;
+    std::uint64_t candidate_us_ = 0;
+    int candidates_ = 0;
+    std::size_t implausible_ = 0;
 };
 
 }  // namespace beltnav::device
