@@ -591,8 +591,13 @@ QString validateScenario(const Scenario& s) {
             }
             break;
         case ScenarioKind::Walk: {
-            if (bad(s.walker.speed_mps, 0.05, 5.0))
-                return QStringLiteral("walker.speed_mps must be 0.05 to 5 m/s");
+            // The gait model's own bounds (device/src/gait_model.cpp), said here first.
+            if (!(s.walker.speed_mps > 0.05 && s.walker.speed_mps < 4.0))
+                return QStringLiteral("walker.speed_mps must be above 0.05 and below 4 m/s");
+            if (!(s.walker.leg_length_m > 0.3 && s.walker.leg_length_m < 2.0))
+                return QStringLiteral("walker.leg_length_m must be above 0.3 and below 2 m");
+            if (!(s.walker.transition_fraction > 0.0 && s.walker.transition_fraction <= 0.8))
+                return QStringLiteral("walker.transition_fraction must be in (0, 0.8]");
             double length_m = 0.0;
             for (std::size_t i = 1; i < s.path_m.size(); ++i)
                 length_m += (s.path_m[i] - s.path_m[i - 1]).norm();

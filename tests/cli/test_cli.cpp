@@ -718,6 +718,15 @@ void TestCli::badInputsFailClearly_data() {
                        QStringLiteral("--out"),    QStringLiteral("@OUT@"),
                        QStringLiteral("--rate"),   QStringLiteral("1e308")}
         << 2 << "rate_hz must be 1 to 10000 Hz";
+    QTest::newRow("leg beyond the gait model")
+        << QStringList{QStringLiteral("simulate"), QStringLiteral("line"),  QStringLiteral("--out"),
+                       QStringLiteral("@OUT@"),    QStringLiteral("--leg"), QStringLiteral("-1")}
+        << 2 << "walker.leg_length_m must be above 0.3";
+    QTest::newRow("speed beyond the gait model")
+        << QStringList{QStringLiteral("simulate"), QStringLiteral("line"),
+                       QStringLiteral("--out"),    QStringLiteral("@OUT@"),
+                       QStringLiteral("--speed"),  QStringLiteral("4.5")}
+        << 2 << "walker.speed_mps must be above 0.05 and below 4";
     QTest::newRow("fixed and fitted exponent")
         << QStringList{QStringLiteral("fit-k"),      QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--distance"), QStringLiteral("10"),
