@@ -35,6 +35,15 @@ DeviceLink::DeviceLink(const DeviceLinkSettings& settings, QObject* parent)
     health_timer_.setInterval(settings_.health_interval_ms);
     connect(&health_timer_, &QTimer::timeout, this, &DeviceLink::onHealthTimer);
     health_timer_.start();
+    restart_timer_.setSingleShot(true);
+    connect(&restart_timer_, &QTimer::timeout, this, [this] {
+        if (!streaming_wanted_ || !transport_ || transport_->state() != Transport::State::Open ||
+            sampleCount() != samples_at_reconnect_)
+            return;
+        ++stream_restarts_;
+        getInfo();
+        enqueue(StartStreaming{});
+    });
     batch_.reserve(256);
 }
 
@@ -77,6 +86,8 @@ void DeviceLink::resetSession() {
     link_losses_ = commands_failed_ = 0;
     reconnects_base_ = transport_ ? -transport_->reconnects() : 0;
     last_frame_ns_ = -1;
+    samples_at_reconnect_ = 0;
+    stream_restarts_ = 0;
 }
 
 void DeviceLink::flushDecoderTail() {
@@ -196,11 +207,21 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
 
 void DeviceLink::onLinkLost(const QString& reason) {
     ++link_losses_;
+    link_was_lost_ = true;
+    restart_timer_.stop();
     flushDecoderTail();
     emit linkLost(reason);
 }
 
 void DeviceLink::onState(Transport::State state) {
+    if (state == Transport::State::Open && link_was_lost_) {
+        link_was_lost_ = false;
+        samples_at_reconnect_ = sampleCount();
+        if (streaming_wanted_ && settings_.restart_stream_after_ms > 0)
+            restart_timer_.start(settings_.restart_stream_after_ms);
+    }
+    if (state != Transport::State::Open)
+        restart_timer_.stop();
     // Disconnect (or a port that failed) reports no link loss, but ends the connection too:
     // what waits behind a false sync is delivered now, not mixed into the next connection.
     if (state == Transport::State::Closed || state == Transport::State::Failed)
@@ -236,6 +257,7 @@ LinkHealth DeviceLink::health() const {
     h.sequence_restarts = sequence_restarts_;
     h.clock_splices = session_clock_.splices();
     h.implausible_samples = session_clock_.implausible();
+    h.stream_restarts = stream_restarts_;
     h.link_losses = link_losses_;
     h.reconnects = reconnects_base_ + (transport_ ? transport_->reconnects() : 0);
     h.commands_pending = static_cast<int>(queue_.size());
@@ -281,11 +303,14 @@ void DeviceLink::failRecording() {
 // ---------------------------------------------------------------------------------------------
 
 void DeviceLink::startStreaming() {
+    streaming_wanted_ = true;
     if (transport_)
         transport_->setStreamingExpected(true);
     enqueue(StartStreaming{});
 }
 void DeviceLink::stopStreaming() {
+    streaming_wanted_ = false;
+    restart_timer_.stop();
     // Silent by request from now on: a transport that watches for silence must not take it
     // for a lost link.
     if (transport_)

@@ -356,6 +356,76 @@ class TestDeviceLink : public QObject {
         QCOMPARE(link.health().samples_lost, 0u);
     }
 
+    // A module that reset while the Bluetooth link was down boots silent: after the
+    // reconnection the link waits restart_stream_after_ms for samples, then asks again
+    // (GetInfo, StartStreaming). A module that kept streaming is left alone: asking would
+    // restart its sequence and hide what was lost meanwhile.
+    void aSilentModuleIsAskedAgainAfterAReconnection() {
+        FeedTransport t;
+        DeviceLinkSettings settings;
+        settings.restart_stream_after_ms = 200;
+        DeviceLink link(settings);
+        link.setTransport(&t);
+        t.open();
+        link.startStreaming();
+        const auto sentTypes = [&t] {
+            std::vector<std::uint8_t> types;
+            hostFrames(t.written, &types);
+            return types;
+        };
+        const auto startCount = [&] {
+            const auto types = sentTypes();
+            return std::count(types.begin(), types.end(),
+                              static_cast<std::uint8_t>(FrameType::StartStreaming));
+        };
+        QCOMPARE(startCount(), 1);
+        t.feed(encode(Ack{static_cast<std::uint8_t>(FrameType::StartStreaming)}));
+        std::vector<std::uint8_t> bytes;
+        for (std::uint32_t k = 0; k < 10; ++k) {
+            const auto f = encode(sampleAt(k));
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+
+        // Dropped and back, and the module goes on streaming: nothing is sent.
+        t.lose();
+        t.reconnect();
+        bytes.clear();
+        for (std::uint32_t k = 30; k < 40; ++k) {
+            const auto f = encode(sampleAt(k));
+            bytes.insert(bytes.end(), f.begin(), f.end());
+        }
+        t.feed(bytes);
+        QTest::qWait(400);
+        QCOMPARE(startCount(), 1);
+        QCOMPARE(link.health().samples_lost, 20u);  // still counted: the sequence went on
+
+        // Dropped and back, and the module is silent (it reset): asked again, once.
+        t.lose();
+        t.reconnect();
+        QTest::qWait(100);
+        QCOMPARE(startCount(), 1);  // not before the wait
+        const auto infoCount = [&] {
+            const auto types = sentTypes();
+            return std::count(types.begin(), types.end(),
+                              static_cast<std::uint8_t>(FrameType::GetInfo));
+        };
+        QTRY_COMPARE_WITH_TIMEOUT(infoCount(), 1, 2000);
+        t.feed(encode(DeviceInfo{}));
+        QTRY_COMPARE_WITH_TIMEOUT(startCount(), 2, 2000);
+        t.feed(encode(Ack{static_cast<std::uint8_t>(FrameType::StartStreaming)}));
+        QCOMPARE(link.health().stream_restarts, 1u);
+        QTest::qWait(400);
+        QCOMPARE(startCount(), 2);
+
+        // Stopped on purpose: a reconnection asks for nothing.
+        link.stopStreaming();
+        t.lose();
+        t.reconnect();
+        QTest::qWait(400);
+        QCOMPARE(startCount(), 2);
+    }
+
     void ratesFromArrivalAndDeviceTime() {
         FeedTransport t;
         DeviceLink link;

@@ -37,6 +37,11 @@ struct DeviceLinkSettings {
     /// Samples kept in memory (the oldest are dropped beyond it); 30 min at 200 Hz, about
     /// 17 MB. A long session goes to disk through the recorder; views keep their own windows.
     std::size_t max_retained_samples = 360000;
+    /// After a reconnection, a link that was asked to stream and has had no sample for this
+    /// long asks the module again (GetInfo, StartStreaming): a module that reset while the
+    /// link was down boots silent. Not sooner, as a module that kept streaming would restart
+    /// its sequence and hide what was lost meanwhile. 0: never.
+    int restart_stream_after_ms = 1500;
 };
 
 /// One decoded sample with its provenance.
@@ -69,6 +74,8 @@ struct LinkHealth {
     double last_frame_age_s = -1.0;  ///< -1 before the first frame
     int commands_pending = 0;
     std::uint64_t commands_failed = 0;  ///< unanswered after the retries
+    /// Times StartStreaming was sent again because a reconnection brought no samples.
+    std::uint64_t stream_restarts = 0;
 };
 
 class DeviceLink : public QObject {
@@ -173,6 +180,11 @@ class DeviceLink : public QObject {
     QElapsedTimer elapsed_;
     QTimer command_timer_;
     QTimer health_timer_;
+    QTimer restart_timer_;           // restart_stream_after_ms after a reconnection
+    bool streaming_wanted_ = false;  // startStreaming() since the last stopStreaming()
+    bool link_was_lost_ = false;     // the next Open is a reconnection
+    std::size_t samples_at_reconnect_ = 0;
+    std::uint64_t stream_restarts_ = 0;
 
     // Counters from decoders retired at link losses (the decoder restarts per connection).
     FrameDecoderDiagnostics retired_;
