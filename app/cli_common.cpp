@@ -186,6 +186,9 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             {QStringLiteral("summary"), reader.describe()},
         };
         warnClockSplices(path, clock);
+        if (!d.clean())  // the samples read are used; what was not is said, not only in JSON
+            std::fprintf(stderr, "beltnav-cli: %s: damaged recording: %s\n",
+                         qPrintable(QFileInfo(path).fileName()), qPrintable(reader.describe()));
     } else {
         info.format = QStringLiteral("csv");
         std::vector<core::ImuSample> samples;

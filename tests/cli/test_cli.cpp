@@ -952,6 +952,26 @@ void TestCli::aDamagedTimeIsSkipped() {
     for (qsizetype i = 0; i < sa.size(); ++i)
         BELTNAV_COMPARE_NEAR(sb[i].toObject().value(QStringLiteral("t_s")).toDouble(),
                              sa[i].toObject().value(QStringLiteral("t_s")).toDouble(), 0.02);
+    QVERIFY2(!a.err.contains("damaged"), a.err.constData());
+
+    // The same walk cut mid-frame (a full disk, a pulled stick): tracked as far as it goes,
+    // and stderr says what was lost, not only the JSON.
+    QFile whole(original);
+    QVERIFY(whole.open(QIODevice::ReadOnly));
+    const QByteArray bytes = whole.readAll();
+    const QString cut = path("cut.bnrec");
+    {
+        QFile f(cut);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(bytes.left(bytes.size() * 2 / 3 + 7));
+    }
+    const Run c =
+        cli({QStringLiteral("track"), cut, QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(c.code == 0, c.err.constData());
+    QVERIFY2(c.err.contains("cut.bnrec: damaged recording:") && c.err.contains("truncated tail"),
+             c.err.constData());
+    const qsizetype found = json(c.out).value(QStringLiteral("steps")).toArray().size();
+    QVERIFY2(found > 0 && found < sa.size(), qPrintable(QString::number(found)));
 }
 
 QTEST_GUILESS_MAIN(TestCli)
