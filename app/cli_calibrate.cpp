@@ -134,7 +134,7 @@ Session readSession(const QString& path) {
         ls.raw.temperature_lsb = f->temperature_lsb;
         s.samples.push_back(ls);
     }
-    warnClockSplices(path, clock);
+    warnReading(path, clock, reader);
     if (s.samples.size() < 2)
         throw CliError(
             kExitInput,

@@ -95,7 +95,12 @@ double nominalPeriod_s(const device::RecordingHeader& header) {
     return std::isfinite(rate_hz) && rate_hz > 0.0 ? 1.0 / rate_hz : 0.01;
 }
 
-void warnClockSplices(const QString& path, const device::SessionClock& clock) {
+void warnReading(const QString& path, const device::SessionClock& clock,
+                 const device::RecordingReader& reader) {
+    // The samples read are used; what was not is said here, not only in a JSON field.
+    if (!reader.diagnostics().clean())
+        std::fprintf(stderr, "beltnav-cli: %s: damaged recording: %s\n",
+                     qPrintable(QFileInfo(path).fileName()), qPrintable(reader.describe()));
     if (clock.splices() > 0)
         std::fprintf(stderr,
                      "beltnav-cli: %s: the module's clock went back %zu time(s) (a reset); the "
@@ -185,10 +190,7 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             {QStringLiteral("implausible_samples"), static_cast<double>(clock.implausible())},
             {QStringLiteral("summary"), reader.describe()},
         };
-        warnClockSplices(path, clock);
-        if (!d.clean())  // the samples read are used; what was not is said, not only in JSON
-            std::fprintf(stderr, "beltnav-cli: %s: damaged recording: %s\n",
-                         qPrintable(QFileInfo(path).fileName()), qPrintable(reader.describe()));
+        warnReading(path, clock, reader);
     } else {
         info.format = QStringLiteral("csv");
         std::vector<core::ImuSample> samples;

@@ -64,9 +64,11 @@ bool isRecording(const QString& path);
 /// Sample period a recording's header implies (1 / sample_rate_hz), 0.01 s when it has none:
 /// the step a SessionClock assumes across a device clock that went back.
 double nominalPeriod_s(const device::RecordingHeader& header);
-/// On stderr, when a recording's device clock went back (a module reset): says that the time
-/// line was spliced there, as the live link does; and how many samples `clock` refused.
-void warnClockSplices(const QString& path, const device::SessionClock& clock);
+/// On stderr, after reading a recording: what `reader` skipped (a damaged recording), that
+/// the time line was spliced where the device clock went back (a module reset, as the live
+/// link does), and how many samples `clock` refused.
+void warnReading(const QString& path, const device::SessionClock& clock,
+                 const device::RecordingReader& reader);
 
 /// Calls `sink` with each calibrated sample of INPUT in time order, streaming (a recording is
 /// read frame by frame, so memory does not grow with its length). A recording's times start
