@@ -36,6 +36,8 @@ void Pipeline::reset() {
     new_steps_begin_ = 0;
     samples_ = 0;
     non_finite_ = 0;
+    out_of_order_ = 0;
+    last_t_s_ = -std::numeric_limits<double>::infinity();
     body_accel_.setZero();
     body_rate_.setZero();
     psi_ring_.fill(0.0);
@@ -74,6 +76,13 @@ int Pipeline::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps)
         ++non_finite_;
         return 0;
     }
+    // A repeated or backward time would give the filters a time step of zero or less (the step
+    // detector would refuse every step until time caught up). Skipped, as if it had not come.
+    if (!(t_s > last_t_s_)) {
+        ++out_of_order_;
+        return 0;
+    }
+    last_t_s_ = t_s;
     if (mounting_known_) {
         process(t_s, accel_mps2, gyro_radps);
     } else {
@@ -179,6 +188,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
     PipelineDiagnostics d;
     d.samples = samples_;
     d.non_finite_samples = non_finite_;
+    d.out_of_order_samples = out_of_order_;
     d.mounting_known = mounting_known_;
     d.up_axis = up_axis_.result();
     d.attitude = attitude_.diagnostics();

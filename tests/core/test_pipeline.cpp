@@ -393,6 +393,53 @@ class TestPipeline : public QObject {
         QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
     }
 
+    // A repeated time stamp (a logger writing one line twice) or one that goes back (a spliced
+    // file) would give the filters a time step of zero or less: the step detector refused
+    // every step until time caught up. Skipped, the run equals, bit for bit, the run on the
+    // samples without them; one during the stand too.
+    void outOfOrderSamplesAreSkipped() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        const std::size_t mid = samples.size() / 2;
+        std::vector<ImuSample> damaged;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            damaged.push_back(samples[i]);
+            if (i == 120 || i == mid)
+                damaged.push_back(samples[i]);  // the same time again, the same values
+            if (i == mid + 40) {
+                ImuSample back = samples[i - 30];  // 0.3 s back, with other values
+                back.accel_mps2 += Vec3(1.0, -2.0, 3.0);
+                damaged.push_back(back);
+            }
+        }
+        Pipeline p(settingsFor(walk));
+        std::vector<PdrStep> steps;
+        for (const ImuSample& s : damaged) {
+            p.update(s);
+            for (const PdrStep& st : p.newSteps())
+                steps.push_back(st);
+        }
+        const RunResult clean = runPipeline(settingsFor(walk), samples);
+        QVERIFY(!clean.steps.empty());
+        QCOMPARE(steps.size(), clean.steps.size());
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            const double xv[] = {steps[i].event.t_s, steps[i].length_m, steps[i].x_m, steps[i].y_m};
+            const double yv[] = {clean.steps[i].event.t_s, clean.steps[i].length_m,
+                                 clean.steps[i].x_m, clean.steps[i].y_m};
+            QVERIFY(std::memcmp(xv, yv, sizeof xv) == 0);
+        }
+        QVERIFY(std::memcmp(&p.pose(), &clean.pose, sizeof clean.pose) == 0);
+        QCOMPARE(p.diagnostics().out_of_order_samples, std::int64_t{3});
+        QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{0});
+        QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
+        // reset() forgets the last time: the same walk again is taken whole.
+        p.reset();
+        for (const ImuSample& s : samples)
+            p.update(s);
+        QCOMPARE(p.diagnostics().out_of_order_samples, std::int64_t{0});
+        QCOMPARE(p.steps().size(), clean.steps.size());
+    }
+
     void fixedMountingSkipsDetection() {
         SyntheticWalk walk;
         PipelineSettings s = settingsFor(walk);

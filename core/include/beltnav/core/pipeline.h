@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -95,6 +96,9 @@ struct Pose {
 struct PipelineDiagnostics {
     std::int64_t samples = 0;             ///< samples passed to update()
     std::int64_t non_finite_samples = 0;  ///< of those, skipped: a time or reading not finite
+    /// Of those, skipped: a time not after the previous sample's (a repeated or backward time
+    /// stamp). Every filter integrates over the time step; a step of zero or less has no meaning.
+    std::int64_t out_of_order_samples = 0;
     bool mounting_known = false;
     UpAxisDetection up_axis;  ///< auto modes: the detection (valid once done)
     AttitudeDiagnostics attitude;
@@ -153,6 +157,8 @@ class Pipeline {
     Pose pose_;
     std::int64_t samples_ = 0;
     std::int64_t non_finite_ = 0;
+    std::int64_t out_of_order_ = 0;
+    double last_t_s_ = -std::numeric_limits<double>::infinity();  // last sample processed
     Vec3 body_accel_ = Vec3::Zero();
     Vec3 body_rate_ = Vec3::Zero();
 
