@@ -209,6 +209,12 @@ ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks, const StepL
     ExponentFit fit;
     fit.settings = base;
     fit.settings.k_per_hz = 0.0;
+    // A grid that is empty or reaches p <= 0 (where (a_max − a_min)^p no longer grows with the
+    // amplitude) fits nothing, as no walks would.
+    if (!(std::isfinite(p_min) && std::isfinite(p_max) && p_min > 0.0 && p_max >= p_min)) {
+        fit.settings.k = kNaN;
+        return fit;
+    }
     double lo = std::numeric_limits<double>::infinity();
     double hi = 0.0;
     for (const auto& w : walks) {

@@ -202,6 +202,19 @@ void TestStepLength::exponentFitRecoversTrueExponent() {
     // Nothing to fit.
     const core::ExponentFit none = core::fitExponent({});
     QVERIFY(!none.fitted && std::isnan(none.settings.k) && none.walks_used == 0);
+    // A grid that is empty or reaches p <= 0 fits nothing either (an empty grid used to report
+    // "fitted" with K NaN and an infinite error). A one-point grid at p_true is the fit above.
+    const core::StepLengthSettings base;
+    for (const auto& [lo, hi] : {std::pair{0.8, 0.7}, std::pair{-0.5, 1.0}, std::pair{0.0, 1.0},
+                                 std::pair{core::kNaN, 1.0}, std::pair{0.1, core::kNaN}}) {
+        const core::ExponentFit bad = core::fitExponent(walks, base, 1.3, lo, hi);
+        QVERIFY2(!bad.fitted && std::isnan(bad.settings.k) && bad.walks_used == 0,
+                 qPrintable(QStringLiteral("[%1, %2]").arg(lo).arg(hi)));
+    }
+    const core::ExponentFit point = core::fitExponent(walks, base, 1.3, p_true, p_true);
+    QVERIFY(point.fitted);
+    BELTNAV_COMPARE_NEAR(point.settings.exponent, p_true, 1e-12);
+    BELTNAV_COMPARE_NEAR(point.settings.k, k_true, 1e-9);
 }
 
 void TestStepLength::oneSpeedFallsBackToFixedK() {

@@ -109,7 +109,8 @@ struct ExponentFit {
 /// short walk counts as much as a long one, K = Σ q_w / Σ q_w², q_w = S_w / D_w, with S_w the
 /// walk-end-weighted sum of (a_max − a_min)^p as in fitK); the p with the least error wins.
 /// When the walks' mean amplitudes span less than `min_amplitude_spread` (one gait) p is not
-/// identifiable and only K is fitted, at base's exponent.
+/// identifiable and only K is fitted, at base's exponent. A grid that is empty or not positive
+/// (p_min <= 0, p_max < p_min, either not finite) fits nothing: k NaN, walks_used 0.
 ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks,
                         const StepLengthSettings& base = {}, double min_amplitude_spread = 1.3,
                         double p_min = 0.05, double p_max = 2.0);
