@@ -1,5 +1,6 @@
 // beltnav-cli fit-k: K of the step-length model (and its step-frequency slope when the walks
 // differ in speed) from walks of known length; writes the walker profile track --profile reads.
+#include <QFileInfo>
 #include <QJsonArray>
 #include <cstdio>
 #include <optional>
@@ -88,6 +89,12 @@ int runFitK(const QStringList& argv) {
         check.speed_adaptive = fit.adaptive;
         if (const QString problem = device::fitProblem(check); !problem.isEmpty())
             throw CliError(kExitInput, (problem + QStringLiteral(" (--distance)")).toStdString());
+        for (qsizetype i = 0; i < inputs.size(); ++i)
+            if (const QString problem = device::distanceProblem(walks[static_cast<std::size_t>(i)]);
+                !problem.isEmpty())
+                throw CliError(kExitInput, QStringLiteral("%1: %2 (--distance)")
+                                               .arg(QFileInfo(inputs[i]).fileName(), problem)
+                                               .toStdString());
     }
     // Per-walk predicted distance with the fitted model.
     const core::StepLengthModel model(fit.settings);

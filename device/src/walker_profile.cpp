@@ -53,6 +53,25 @@ QString validate(const WalkerProfile& p) {
     return {};
 }
 
+QString distanceProblem(const core::KnownDistanceWalk& walk) {
+    // A K within bounds can still come from a distance no walk of those steps covers (a
+    // distance typed in km, a walk of 1 mm): the profile would be valid and every walk after
+    // it wrong. Whatever the model, the mean step is the distance over the steps.
+    if (walk.steps.empty())
+        return {};
+    const double mean_m = walk.distance_m / static_cast<double>(walk.steps.size());
+    if (mean_m >= kMinMeanStepLength_m && mean_m <= kMaxMeanStepLength_m)
+        return {};
+    return QStringLiteral(
+               "%1 m over %2 steps is %3 m a step, and a step is %4-%5 m: check the "
+               "distance and that every step was detected")
+        .arg(walk.distance_m, 0, 'g', 4)
+        .arg(walk.steps.size())
+        .arg(mean_m, 0, 'g', 3)
+        .arg(kMinMeanStepLength_m)
+        .arg(kMaxMeanStepLength_m);
+}
+
 QString fitProblem(const WalkerProfile& fitted) {
     // Steps missed (a loose belt, a dropped stream) or a distance mistyped.
     const QString bad = validate(fitted);
@@ -255,6 +274,13 @@ std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
         if (why)
             *why = problem;
         return std::nullopt;
+    }
+    for (std::size_t i = 0; i < walks.size(); ++i) {
+        if (const QString problem = distanceProblem(walks[i]); !problem.isEmpty()) {
+            if (why)
+                *why = QStringLiteral("walk %1: %2").arg(i + 1).arg(problem);
+            return std::nullopt;
+        }
     }
     return fitted;
 }

@@ -172,23 +172,43 @@ class TestWalkerProfile : public QObject {
         QVERIFY(!p->speed_adaptive);
         QVERIFY(p->fit_note.contains("0.00 m"));
         QVERIFY(!fitWalkerProfile(WalkerProfile{}, {core::KnownDistanceWalk{}}, false));
-        // Two steps seen of a walk 20 or 100 times as long: the K that fits, 20 · k_true
-        // (8.6), is still a profile's; 100 · k_true (43) is not, and the fit says so instead
-        // of handing out a profile that no reader would take back.
+        // Two steps seen of a walk 100 times as long: the K that fits, 100 · k_true (43), is
+        // not a profile's, and the fit says so instead of handing out a profile that no reader
+        // would take back.
         core::KnownDistanceWalk few = walks[0];
         few.steps.resize(2);  // the first has no length; the second k_true · 4^(1/4)
-        for (const double factor : {20.0, 100.0}) {
+        {
             core::KnownDistanceWalk w = few;
-            w.distance_m = factor * k_true * std::pow(4.0, 0.25);
+            w.distance_m = 100.0 * k_true * std::pow(4.0, 0.25);
             QString why;
-            const auto big = fitWalkerProfile(WalkerProfile{}, {w}, false, false, &why);
-            if (factor * k_true <= kMaxStepLengthK) {
-                QVERIFY2(big, qPrintable(why));
-                BELTNAV_COMPARE_NEAR(big->step_length.k, factor * k_true, 1e-9);
-            } else {
-                QVERIFY(!big);
-                QVERIFY2(why.contains("at most 10") && why.contains("distance"), qPrintable(why));
-            }
+            QVERIFY(!fitWalkerProfile(WalkerProfile{}, {w}, false, false, &why));
+            QVERIFY2(why.contains("at most 10") && why.contains("distance"), qPrintable(why));
+        }
+        // A K within its bounds from a distance the steps cannot have covered: 20 times the
+        // walk over two steps (6.1 m a step, K 8.6), or the 40-step walk said to be 1 mm or
+        // 150 m long. Refused with the mean step; the walk's own distance (0.6 m a step) and
+        // distances just inside a step's bounds are fitted.
+        const core::KnownDistanceWalk& w40 = walks[0];
+        const double n40 = static_cast<double>(w40.steps.size());
+        const std::pair<core::KnownDistanceWalk, double> cases[] = {
+            {few, 20.0 * k_true * std::pow(4.0, 0.25)},
+            {w40, 0.001},
+            {w40, 150.0},
+            {w40, w40.distance_m},
+            {w40, kMinMeanStepLength_m * n40 * 1.001},
+            {w40, kMaxMeanStepLength_m * n40 * 0.999}};
+        for (const auto& [walk, distance_m] : cases) {
+            core::KnownDistanceWalk w = walk;
+            w.distance_m = distance_m;
+            const double mean_m = distance_m / static_cast<double>(w.steps.size());
+            const bool plausible = mean_m >= kMinMeanStepLength_m && mean_m <= kMaxMeanStepLength_m;
+            QString why;
+            const auto fitted = fitWalkerProfile(WalkerProfile{}, {w}, false, false, &why);
+            QVERIFY2(static_cast<bool>(fitted) == plausible, qPrintable(why));
+            if (!plausible)
+                QVERIFY2(why.contains(QStringLiteral("%1 m a step").arg(mean_m, 0, 'g', 3)) &&
+                             why.contains("check the distance"),
+                         qPrintable(why));
         }
         // Asked for the exponent, the same two paces (ranges 4 and 2.5 m/s²) tell it: the
         // walks were made with p = 1/4, and K comes back too.

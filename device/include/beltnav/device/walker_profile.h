@@ -14,6 +14,10 @@ namespace beltnav::device {
 /// Largest K (and |k_per_hz|) a walker profile may hold: K·(a_max − a_min)^p stays a step
 /// length for any p in [0.05, 2] only well below it.
 inline constexpr double kMaxStepLengthK = 10.0;
+/// A walk of known distance whose mean step (distance / steps) is outside this range (m) is
+/// refused by fitWalkerProfile(): a shuffle's steps are 0.1-0.3 m, a sprinter's about 2.5 m.
+inline constexpr double kMinMeanStepLength_m = 0.05;
+inline constexpr double kMaxMeanStepLength_m = 3.0;
 
 struct WalkerProfile {
     QString name = QStringLiteral("Default walker");
@@ -36,6 +40,9 @@ QString validate(const WalkerProfile& profile);
 /// validate() for a profile just fitted from walks of known distance: empty when usable, else
 /// a sentence for the operator (a K out of bounds means the distance and the steps disagree).
 QString fitProblem(const WalkerProfile& fitted);
+/// Empty when `walk`'s distance can be walked in its steps, else a sentence for the operator
+/// (the mean step is outside [kMinMeanStepLength_m, kMaxMeanStepLength_m]).
+QString distanceProblem(const core::KnownDistanceWalk& walk);
 /// Missing fields keep their defaults; false with a message for a wrong type or a value
 /// validate() refuses.
 bool fromJson(const QJsonObject& object, WalkerProfile& profile, QString* error = nullptr);
@@ -62,8 +69,9 @@ std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString
 /// `speed_adaptive` and the walks span enough speeds (core::fitStepLength), or with
 /// `fit_exponent` a fixed K and the exponent when the walks differ enough in pace
 /// (core::fitExponent; else K alone at base's exponent, and the note says why). Returns
-/// nullopt, and `why`, when no walk has steps or the fitted model fails validate() (the
-/// distance does not match the steps).
+/// nullopt, and `why`, when no walk has steps, the fitted model fails validate() (the
+/// distance does not match the steps), or a walk's mean step is outside
+/// [kMinMeanStepLength_m, kMaxMeanStepLength_m].
 std::optional<WalkerProfile> fitWalkerProfile(const WalkerProfile& base,
                                               const std::vector<core::KnownDistanceWalk>& walks,
                                               bool speed_adaptive, bool fit_exponent = false,
