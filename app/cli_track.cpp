@@ -1,10 +1,12 @@
 // beltnav-cli track: the PDR pipeline over a recording or CSV, steps and totals as JSON/CSV.
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QTextStream>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "beltnav/core/mounting.h"
@@ -21,6 +23,16 @@ TrackRun trackInput(const QString& path, const std::optional<core::Calibration>&
         forEachSample(path, calibration, [&](const core::ImuSample& s) { pipeline.update(s); });
     run.steps = pipeline.steps();
     run.diagnostics = pipeline.diagnostics();
+    // The pipeline skips what it cannot use; say so, as warnReading() does for the file.
+    const auto& d = run.diagnostics;
+    if (d.non_finite_samples > 0 || d.out_of_order_samples > 0)
+        std::fprintf(stderr,
+                     "beltnav-cli: %s: %lld sample(s) skipped: %lld not finite, %lld with a time "
+                     "not after the one before\n",
+                     qPrintable(QFileInfo(path).fileName()),
+                     static_cast<long long>(d.non_finite_samples + d.out_of_order_samples),
+                     static_cast<long long>(d.non_finite_samples),
+                     static_cast<long long>(d.out_of_order_samples));
     run.heading_change_rad = run.diagnostics.heading.integrated_yaw_rad;
     run.settings = pipeline.settings();
     if (pipeline.mountingKnown())
@@ -46,6 +58,10 @@ QJsonObject diagnosticsJson(const TrackRun& run) {
                          {QStringLiteral("samples"), d.up_axis.samples}};
     return QJsonObject{
         {QStringLiteral("samples"), static_cast<double>(d.samples)},
+        {QStringLiteral("skipped_samples"),
+         QJsonObject{
+             {QStringLiteral("non_finite"), static_cast<double>(d.non_finite_samples)},
+             {QStringLiteral("out_of_order"), static_cast<double>(d.out_of_order_samples)}}},
         {QStringLiteral("mounting_known"), d.mounting_known},
         {QStringLiteral("up_axis"), up},
         {QStringLiteral("heading"),
@@ -69,10 +85,20 @@ void writeCsv(const TrackRun& run, const QString& path) {
     QTextStream out(&bytes);
     out << "index,t_s,period_s,length_m,heading_rad,x_m,y_m,a_max_mps2,a_min_mps2\n";
     out.setRealNumberPrecision(9);
-    for (const auto& s : run.steps)
-        out << s.event.index << ',' << s.event.t_s << ',' << s.period_s << ',' << s.length_m << ','
-            << s.heading_rad << ',' << s.x_m << ',' << s.y_m << ',' << s.event.a_max_mps2 << ','
-            << s.event.a_min_mps2 << '\n';
+    // A value that is not known (the first step's period) is an empty field, as the JSON's
+    // null: "nan" reads as text in a spreadsheet and as an error in most CSV readers.
+    const auto number = [&out](double v) -> QTextStream& {
+        if (std::isfinite(v))
+            out << v;
+        return out;
+    };
+    for (const auto& s : run.steps) {
+        out << s.event.index << ',';
+        for (double v :
+             {s.event.t_s, s.period_s, s.length_m, s.heading_rad, s.x_m, s.y_m, s.event.a_max_mps2})
+            number(v) << ',';
+        number(s.event.a_min_mps2) << '\n';
+    }
     out.flush();
     saveBytes(bytes, path);
 }

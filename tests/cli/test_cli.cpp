@@ -90,6 +90,7 @@ class TestCli : public QObject {
     void outputsGoWhereTheyAreSent();
     void moduleResetIsSpliced();
     void aDamagedTimeIsSkipped();
+    void repeatedCsvTimesAreSkipped();
 
   private:
     QTemporaryDir dir_;
@@ -171,10 +172,25 @@ void TestCli::lineWalkMatchesTruth() {
     BELTNAV_COMPARE_NEAR(fin[0].toDouble(), truth.distance_m, 0.03 * truth.distance_m);
     BELTNAV_COMPARE_NEAR(fin[1].toDouble(), 0.0, 0.5);
     BELTNAV_COMPARE_NEAR(res.value(QStringLiteral("heading_change_rad")).toDouble(), 0.0, 0.05);
-    // The CSV has a header and one row per step.
+    // The CSV has a header and one row per step, nine fields each, the JSON's values; the first
+    // step's period is not known: an empty field, as the JSON's null, never "nan".
     QFile csv(path("line2.steps.csv"));
     QVERIFY(csv.open(QIODevice::ReadOnly));
-    QCOMPARE(csv.readAll().count('\n'), steps.size() + 1);
+    const QList<QByteArray> rows = csv.readAll().trimmed().split('\n');
+    QCOMPARE(rows.size(), steps.size() + 1);
+    for (qsizetype i = 1; i < rows.size(); ++i) {
+        const QList<QByteArray> f = rows[i].split(',');
+        QCOMPARE(f.size(), 9);
+        const QJsonObject st = steps[i - 1].toObject();
+        BELTNAV_COMPARE_NEAR(f[1].toDouble(), st.value(QStringLiteral("t_s")).toDouble(), 1e-6);
+        BELTNAV_COMPARE_NEAR(f[3].toDouble(), st.value(QStringLiteral("length_m")).toDouble(),
+                             1e-6);
+        for (qsizetype j = 0; j < f.size(); ++j) {
+            bool ok = false;
+            f[j].toDouble(&ok);
+            QVERIFY2(ok == !(i == 1 && j == 2), rows[i].constData());
+        }
+    }
 
     const Run ev =
         cli({QStringLiteral("evaluate"), path("line2.result.json"), path("line2.truth.json")});
@@ -218,6 +234,15 @@ void TestCli::misleadingProfilesAreRefused() {
     QVERIFY2(far.err.contains("at most 10") && far.err.contains("--distance"), far.err.constData());
     QVERIFY(!QFileInfo::exists(path("far-walker.json")));
     QVERIFY(far.out.isEmpty());
+    // 1 mm over the walk's 21 steps: a K inside its bounds, and no walk. Refused with the mean
+    // step and the walk it is about.
+    const Run tiny =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("0.001"),
+             QStringLiteral("--profile-out"), path("tiny-walker.json"), path("line1.bnrec")});
+    QCOMPARE(tiny.code, 1);
+    QVERIFY2(tiny.err.contains("line1.bnrec: 0.001 m over") && tiny.err.contains("m a step"),
+             tiny.err.constData());
+    QVERIFY(!QFileInfo::exists(path("tiny-walker.json")));
 
     {
         QFile list(path("walkers.json"));
@@ -972,6 +997,42 @@ void TestCli::aDamagedTimeIsSkipped() {
              c.err.constData());
     const qsizetype found = json(c.out).value(QStringLiteral("steps")).toArray().size();
     QVERIFY2(found > 0 && found < sa.size(), qPrintable(QString::number(found)));
+}
+
+// A CSV whose logger wrote two lines twice (a time that goes back is refused by the CSV reader;
+// a repeated one is read): track skips the samples whose time is not after the one before, says
+// so on stderr and in the JSON, and finds the same steps as on the untouched file, the oracle.
+void TestCli::repeatedCsvTimesAreSkipped() {
+    QFile in(test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    QList<QByteArray> lines = in.readAll().split('\n');
+    QVERIFY(lines.size() > 1200);
+    lines.insert(801, lines[800]);    // a repeated line
+    lines.insert(1001, lines[1000]);  // and another, during the walk
+    const QString damaged = path("repeated-times.csv");
+    {
+        QFile f(damaged);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(lines.join('\n'));
+    }
+    const Run a = cli(
+        {QStringLiteral("track"), in.fileName(), QStringLiteral("--json"), QStringLiteral("-")});
+    const Run b =
+        cli({QStringLiteral("track"), damaged, QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
+    QVERIFY2(b.err.contains("repeated-times.csv: 2 sample(s) skipped"), b.err.constData());
+    QVERIFY2(!a.err.contains("skipped"), a.err.constData());
+    const QJsonObject ja = json(a.out), jb = json(b.out);
+    const QJsonObject skipped = jb.value(QStringLiteral("diagnostics"))
+                                    .toObject()
+                                    .value(QStringLiteral("skipped_samples"))
+                                    .toObject();
+    QCOMPARE(skipped.value(QStringLiteral("out_of_order")).toInt(), 2);
+    QCOMPARE(skipped.value(QStringLiteral("non_finite")).toInt(), 0);
+    const QJsonArray sa = ja.value(QStringLiteral("steps")).toArray();
+    const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
+    QVERIFY(sa.size() >= 8);
+    QCOMPARE(sb, sa);
 }
 
 QTEST_GUILESS_MAIN(TestCli)
