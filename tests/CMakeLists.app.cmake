@@ -1,0 +1,15 @@
+# The workstation's command line on a machine with no display (ssh into a field laptop, a
+# headless box): --help and --version answer, and starting the window says what is missing
+# instead of Qt aborting. Run with every display variable unset.
+if(TARGET beltnav)
+    function(beltnav_no_display_test name expect)
+        add_test(NAME app_no_display_${name}
+                 COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                         --unset=QT_QPA_PLATFORM $<TARGET_FILE:beltnav> ${ARGN})
+        set_tests_properties(app_no_display_${name} PROPERTIES
+            PASS_REGULAR_EXPRESSION "${expect}" LABELS app TIMEOUT 60)
+    endfunction()
+    beltnav_no_display_test(help "Usage: .*--port <PATH>" --help)
+    beltnav_no_display_test(version "beltnav ${PROJECT_VERSION}" --version)
+    beltnav_no_display_test(start "beltnav: no display to open the window on.*QT_QPA_PLATFORM=offscreen")
+endif()
