@@ -12,11 +12,14 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <cmath>
 #include <csignal>
+#include <map>
 #include <numbers>
+#include <set>
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/calibration_capture.h"
@@ -69,6 +72,77 @@ void saveJsonForTest(const QJsonObject& o, const QString& path) {
         f.write(QJsonDocument(o).toJson());
 }
 
+// Options (--name) per command in a synopsis: `entries` are (command, text) pairs, the text of
+// one command's synopsis lines.
+using OptionSets = std::map<QString, std::set<QString>>;
+
+void addOptions(OptionSets& sets, const QString& command, const QString& text) {
+    static const QRegularExpression option(QStringLiteral("--([a-z][a-z-]*)"));
+    std::set<QString>& set = sets[command];
+    for (auto it = option.globalMatch(text); it.hasNext();)
+        set.insert(it.next().captured(1));
+}
+
+// `beltnav-cli --help`: a command's entry is "  COMMAND ..." and its synopsis goes on over
+// lines indented by eight; the description (indented by six) is not synopsis.
+OptionSets helpSynopses(const QString& help) {
+    OptionSets sets;
+    static const QRegularExpression entry(QStringLiteral("^  ([a-z][a-z-]*) (.*)$"));
+    QString command;
+    for (const QString& line : help.split(QLatin1Char('\n'))) {
+        if (const auto m = entry.match(line); m.hasMatch()) {
+            command = m.captured(1);
+            addOptions(sets, command, m.captured(2));
+        } else if (!command.isEmpty() && line.startsWith(QStringLiteral("        ["))) {
+            addOptions(sets, command, line);
+        } else {
+            command.clear();
+        }
+    }
+    return sets;
+}
+
+// docs/cli.md: the first code block, "beltnav-cli COMMAND ..." and its indented lines.
+OptionSets docSynopses(const QString& markdown) {
+    OptionSets sets;
+    const qsizetype begin = markdown.indexOf(QStringLiteral("```\n"));
+    const qsizetype end = markdown.indexOf(QStringLiteral("```"), begin + 4);
+    static const QRegularExpression entry(QStringLiteral("^beltnav-cli ([a-z][a-z-]*) (.*)$"));
+    QString command;
+    for (const QString& line : markdown.mid(begin + 4, end - begin - 4).split(QLatin1Char('\n'))) {
+        if (const auto m = entry.match(line); m.hasMatch()) {
+            command = m.captured(1);
+            addOptions(sets, command, m.captured(2));
+        } else if (!command.isEmpty() && line.startsWith(QLatin1Char(' '))) {
+            addOptions(sets, command, line);
+        } else {
+            command.clear();
+        }
+    }
+    return sets;
+}
+
+// The man page's SYNOPSIS: one ".B beltnav-cli COMMAND" entry per .br, roff escapes removed.
+OptionSets manSynopses(const QString& roff) {
+    OptionSets sets;
+    const qsizetype begin = roff.indexOf(QStringLiteral(".SH SYNOPSIS"));
+    const qsizetype end = roff.indexOf(QStringLiteral("\n.SH "), begin + 1);
+    QString text = roff.mid(begin, end - begin);
+    text.replace(QStringLiteral("\\-"), QStringLiteral("-"));
+    text.remove(QRegularExpression(QStringLiteral("\\\\f[BIRP]")));
+    static const QRegularExpression entry(QStringLiteral("^\\.B beltnav-cli ([a-z][a-z-]*)"));
+    for (const QString& chunk : text.split(QStringLiteral("\n.br\n"))) {
+        if (const auto m = entry.match(chunk); m.hasMatch())
+            addOptions(sets, m.captured(1), chunk.mid(m.capturedEnd()));
+    }
+    return sets;
+}
+
+QString readText(const QString& path) {
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();
+}
+
 }  // namespace
 
 class TestCli : public QObject {
@@ -76,6 +150,7 @@ class TestCli : public QObject {
   private slots:
     void initTestCase();
     void helpAndVersion();
+    void synopsesAgree();
     void lineWalkMatchesTruth();
     void misleadingProfilesAreRefused();
     void realCsvWalk();
@@ -112,6 +187,47 @@ void TestCli::helpAndVersion() {
     const Run none = cli({});
     QCOMPARE(none.code, 2);
     QVERIFY(none.err.contains("Usage"));
+}
+
+// The three synopses (--help, docs/cli.md, the man page) name the same options for each
+// command, and the program accepts each of them (they had drifted apart once: options the code
+// took were missing from some). An option no synopsis names is refused, which shows the probe
+// can fail.
+void TestCli::synopsesAgree() {
+    const Run h = cli({QStringLiteral("--help")});
+    QCOMPARE(h.code, 0);
+    const QString root =
+        QFileInfo(test::testDataDir() + QStringLiteral("/../..")).canonicalFilePath();
+    const OptionSets help = helpSynopses(QString::fromUtf8(h.out));
+    const OptionSets docs = docSynopses(readText(root + QStringLiteral("/docs/cli.md")));
+    const OptionSets man = manSynopses(readText(root + QStringLiteral("/packaging/beltnav-cli.1")));
+    const std::set<QString> commands{QStringLiteral("track"),     QStringLiteral("fit-k"),
+                                     QStringLiteral("calibrate"), QStringLiteral("simulate"),
+                                     QStringLiteral("evaluate"),  QStringLiteral("import")};
+    for (const OptionSets* sets : {&help, &docs, &man}) {
+        std::set<QString> seen;
+        for (const auto& [command, options] : *sets)
+            seen.insert(command);
+        QCOMPARE(seen, commands);
+    }
+    for (const QString& command : commands) {
+        const auto names = [](const std::set<QString>& set) {
+            return QStringList(set.begin(), set.end()).join(QLatin1Char(' '));
+        };
+        const std::set<QString>& options = help.at(command);
+        QVERIFY2(options.size() >= 2, qPrintable(command));
+        QCOMPARE(names(docs.at(command)), names(options));
+        QCOMPARE(names(man.at(command)), names(options));
+        for (const QString& option : options) {
+            const Run r = cli({command, QStringLiteral("--") + option});
+            QVERIFY2(r.code != 0 && !r.err.contains("unknown option"),
+                     qPrintable(command + QStringLiteral(" --") + option + QStringLiteral(": ") +
+                                QString::fromUtf8(r.err)));
+        }
+        const Run bad = cli({command, QStringLiteral("--no-such-option")});
+        QVERIFY2(bad.code == 2 && bad.err.contains("unknown option --no-such-option"),
+                 bad.err.constData());
+    }
 }
 
 // K is fitted on one simulated walker's walk (seed 1) and used on another walk of the same
