@@ -124,8 +124,11 @@ Workstation::Workstation(const Options& options, QObject* parent)
         QWidget* walk =
             installWalkPage(window_.get(), link_.get(), this, calibration_file_, options_.replay);
         walk_page_ = qobject_cast<widgets::WalkPage*>(walk);
-        // After the window state is restored (it brings back the last page).
-        if (options_.page == QLatin1String("walk"))
+        // After the window state is restored (it brings back the last page). A replay asked
+        // for on the command line plays on the walk page, so that is where the window opens
+        // unless another page is asked for.
+        if (options_.page == QLatin1String("walk") ||
+            (options_.page.isEmpty() && !options_.replay.isEmpty()))
             QTimer::singleShot(
                 0, walk, [this, walk] { window_->showPage(window_->pages()->indexOf(walk)); });
     }

@@ -14,6 +14,7 @@
 #include <QJsonDocument>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -28,6 +29,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
@@ -35,6 +37,7 @@
 #include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/live_plots.h"
 #include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/replay_bar.h"
 #include "beltnav/widgets/walk_figures.h"
 #include "beltnav/widgets/walk_page.h"
 #include "test_support.h"
@@ -93,6 +96,45 @@ class TestWalkPage : public QObject {
     void initTestCase() {
         QStandardPaths::setTestModeEnabled(true);
         QVERIFY(dir_.isValid());
+    }
+
+    // beltnav --replay FILE: the window opens on the walk page, where the replay plays, at the
+    // operator's replay speed, kept between runs (it opened on the last page used, and always
+    // played at 1×, which it then kept as the operator's). A --page asked for still wins.
+    void replayFromTheCommandLine() {
+        const QString path = dir_.filePath("cli-replay.bnrec");
+        QString error;
+        QVERIFY2(
+            device::recordScenario(device::straightWalkScenario(20.0, 5), path, nullptr, &error),
+            qPrintable(error));
+        {
+            app::Workstation::Options options;
+            options.force_virtual = true;
+            options.page = QStringLiteral("calibrate");  // the last page used
+            app::Workstation ws(options);
+            ws.show();
+            QTRY_COMPARE(ws.window()->pages()->currentIndex(), ws.calibrationPageIndex());
+            ws.window()->close();  // which keeps the page for the next start
+        }
+        QSettings().setValue(QStringLiteral("walk/replaySpeed"), 4.0);
+        app::Workstation::Options options;
+        options.force_virtual = true;
+        options.replay = path;
+        app::Workstation ws(options);
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_COMPARE(ws.window()->pages()->currentWidget(), static_cast<QWidget*>(page));
+        QTRY_VERIFY(page->processor()->replaying());
+        QCOMPARE(page->processor()->replayTransport()->speed(), 4.0);
+        QCOMPARE(page->replayBar()->speed(), 4.0);
+
+        options.page = QStringLiteral("calibrate");
+        app::Workstation on_calibrate(options);
+        on_calibrate.show();
+        QTest::qWait(50);
+        QCOMPARE(on_calibrate.window()->pages()->currentIndex(),
+                 on_calibrate.calibrationPageIndex());
     }
 
     void rectangleReplayThroughTheGui() {

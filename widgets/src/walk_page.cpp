@@ -903,10 +903,16 @@ QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
             QMessageBox::warning(page, QObject::tr("Export path"), error);
     });
     if (!replay.isEmpty()) {
+        // At the operator's replay speed, kept between runs (always 1× before, which then
+        // became theirs). A file that cannot be replayed is said in the status bar and on
+        // stderr, for the shell that started it.
         QTimer::singleShot(0, page, [page, replay] {
             QString error;
-            if (!page->startReplay(replay, 1.0, &error))
+            if (!page->startReplay(replay, page->replayBar()->speed(), &error)) {
                 emit page->activity(error);
+                std::fprintf(stderr, "beltnav: --replay %s: %s\n", qPrintable(replay),
+                             qPrintable(error));
+            }
         });
     }
     return page;
