@@ -196,9 +196,14 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
         std::vector<core::ImuSample> samples;
         std::string err;
         device::CsvImportReport report;
-        if (!device::importImuCsv(path.toStdString(), samples, &err, &report))
-            fail(kExitInput, QStringLiteral("%1: not a beltnav recording, and as CSV: %2")
-                                 .arg(path, QString::fromStdString(err)));
+        if (!device::importImuCsv(path.toStdString(), samples, &err, &report)) {
+            // The reader's message starts with the path; it is said once.
+            QString why = QString::fromStdString(err);
+            if (why.startsWith(path + QStringLiteral(": ")))
+                why.remove(0, path.size() + 2);
+            fail(kExitInput,
+                 QStringLiteral("%1: not a beltnav recording, and as CSV: %2").arg(path, why));
+        }
         if (samples.empty())
             fail(kExitInput, QStringLiteral("%1: no samples").arg(path));
         info.calibration_source =
@@ -240,7 +245,7 @@ QJsonObject loadJson(const QString& path) {
     QJsonParseError pe;
     const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &pe);
     if (pe.error != QJsonParseError::NoError)
-        fail(kExitInput, QStringLiteral("%1: invalid JSON at offset %2: %3")
+        fail(kExitInput, QStringLiteral("%1: invalid JSON at byte %2: %3")
                              .arg(path)
                              .arg(pe.offset)
                              .arg(pe.errorString()));

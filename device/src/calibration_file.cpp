@@ -209,7 +209,7 @@ std::optional<CalibrationFile> parseCalibrationFile(const QByteArray& json, QStr
     QJsonParseError parse_error;
     const QJsonDocument doc = QJsonDocument::fromJson(json, &parse_error);
     if (parse_error.error != QJsonParseError::NoError)
-        return refuse(QStringLiteral("malformed JSON at byte %1: %2")
+        return refuse(QStringLiteral("invalid JSON at byte %1: %2")
                           .arg(parse_error.offset)
                           .arg(parse_error.errorString()));
     if (!doc.isObject())

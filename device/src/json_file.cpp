@@ -21,7 +21,9 @@ bool readJsonObjectFile(const QString& path, QJsonObject& object, QString* error
     if (!doc.isObject()) {
         if (error)
             *error = parse_error.error != QJsonParseError::NoError
-                         ? parse_error.errorString()
+                         ? QStringLiteral("invalid JSON at byte %1: %2")
+                               .arg(parse_error.offset)
+                               .arg(parse_error.errorString())
                          : QStringLiteral("not a JSON object");
         return false;
     }

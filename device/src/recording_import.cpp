@@ -191,7 +191,7 @@ bool importCsvAsRecording(const QString& csv_path, const QString& recording_path
     CsvImportReport csv;
     if (!importImuCsv(csv_path.toStdString(), samples, &err, &csv, reading)) {
         if (error)
-            *error = QStringLiteral("%1: %2").arg(csv_path, QString::fromStdString(err));
+            *error = QString::fromStdString(err);  // it names the file already
         return false;
     }
     if (csv_has_temperature)

@@ -7,6 +7,7 @@
 #include <QStringList>
 #include <cmath>
 
+#include "beltnav/device/json_file.h"
 #include "beltnav/device/save_file.h"
 
 namespace beltnav::device {
@@ -163,22 +164,12 @@ bool saveWalkerProfiles(const WalkerProfileList& list, const QString& path, QStr
 }
 
 std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString* error) {
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly)) {
-        if (error)
-            *error = f.errorString();
+    QJsonObject root;
+    if (!readJsonObjectFile(path, root, error))
         return std::nullopt;
-    }
-    QJsonParseError pe;
-    const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &pe);
-    if (!doc.isObject()) {
-        if (error)
-            *error = pe.errorString();
-        return std::nullopt;
-    }
     WalkerProfileList list;
     QStringList skipped;
-    for (const QJsonValue& v : doc.object().value("profiles").toArray()) {
+    for (const QJsonValue& v : root.value("profiles").toArray()) {
         WalkerProfile p;
         QString why;
         if (fromJson(v.toObject(), p, &why)) {
@@ -189,7 +180,7 @@ std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString
                            .arg(v.toObject().value("name").toString(), why);
         }
     }
-    list.current = doc.object().value("current").toString();
+    list.current = root.value("current").toString();
     if (error)
         *error = skipped.join(QStringLiteral("; "));
     return list;

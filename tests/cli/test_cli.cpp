@@ -873,6 +873,13 @@ void TestCli::badInputsFailClearly_data() {
                        QStringLiteral("--distance"), QStringLiteral("10"),
                        QStringLiteral("--fixed"),    QStringLiteral("--fit-exponent")}
         << 2 << "exclude each other";
+    QTest::newRow("track garbage")
+        << QStringList{QStringLiteral("track"), QStringLiteral("@GARBAGE@")} << 1
+        << "garbage.bin: not a beltnav recording, and as CSV: header: missing column(s)";
+    QTest::newRow("fit-k garbage")
+        << QStringList{QStringLiteral("fit-k"), QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--distance"), QStringLiteral("10")}
+        << 1 << "garbage.bin: not a beltnav recording, and as CSV: header: missing column(s)";
     QTest::newRow("calibrate a csv")
         << QStringList{QStringLiteral("calibrate"),
                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
@@ -900,6 +907,9 @@ void TestCli::badInputsFailClearly() {
     QVERIFY2(r.err.contains(message.toUtf8()), r.err.constData());
     QVERIFY2(r.err.startsWith("beltnav-cli"), r.err.constData());
     QVERIFY(r.out.isEmpty());
+    // An input that cannot be used is named once ("garbage.bin: garbage.bin: header" before).
+    if (code == 1)
+        QVERIFY2(r.err.count("garbage.bin") <= 1, r.err.constData());
 }
 
 // Results written to a full stdout fail the command, and a special file named as an output
