@@ -389,14 +389,10 @@ void Workstation::refreshPorts() {
 
 void Workstation::updateLinkStatus() {
     const device::LinkHealth h = link_->health();
-    const bool open = h.state == device::Transport::State::Open;
     const QString description = transport_ ? transport_->description() : tr("No link");
-    QString text = description;
-    if (open)
-        text += tr(" · %1 Hz · lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost);
-    else
-        text += tr(" · not connected");
-    window_->setLinkStatus(text, open);
+    device::LinkQuality quality = device::LinkQuality::kDown;
+    const QString summary = device::linkSummary(h, &quality);
+    window_->setLinkStatus(description + QStringLiteral(" · ") + summary, quality);
     connection_panel_->setConnection(description, h.state);
     connection_panel_->setHealth(h);
 }

@@ -83,6 +83,7 @@ void DeviceLink::resetSession() {
     has_sequence_ = false;
     session_clock_.reset();
     samples_lost_ = sequence_gaps_ = sequence_restarts_ = 0;
+    recent_losses_.clear();
     link_losses_ = commands_failed_ = 0;
     reconnects_base_ = transport_ ? -transport_->reconnects() : 0;
     last_frame_ns_ = -1;
@@ -187,6 +188,10 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
         if (step >= 2 && step <= 0x80000000u) {
             ++sequence_gaps_;
             samples_lost_ += step - 1;
+            recent_losses_.emplace_back(now_ns, step - 1);
+            const auto window_ns = static_cast<std::int64_t>(settings_.recent_loss_window_s * 1e9);
+            while (!recent_losses_.empty() && recent_losses_.front().first < now_ns - window_ns)
+                recent_losses_.pop_front();
         } else if (step != 1) {
             ++sequence_restarts_;
         }
@@ -270,7 +275,18 @@ LinkHealth DeviceLink::health() const {
     std::size_t arrived = 0;
     for (auto it = samples_.rbegin(); it != samples_.rend() && it->arrival_s > t_now - window; ++it)
         ++arrived;
-    h.rate_arrival_hz = static_cast<double>(arrived) / window;
+    // A link opened less than a window ago is measured over the time it has had: over the
+    // whole window it read 59 Hz for a 100 Hz module half a second after connecting.
+    double span = window;
+    if (arrived > 0 && arrived == samples_.size())
+        span = std::clamp(t_now - samples_.front().arrival_s, 0.2, window);
+    h.rate_arrival_hz = static_cast<double>(arrived) / span;
+    const auto loss_window_ns = static_cast<std::int64_t>(settings_.recent_loss_window_s * 1e9);
+    for (const auto& [at_ns, n] : recent_losses_)
+        if (at_ns >= t_ns - loss_window_ns)
+            h.samples_lost_recent += n;
+    if (device_info_)
+        h.nominal_rate_hz = device_info_->sample_rate_hz;
     if (samples_.size() >= 2) {
         const double t_last = samples_.back().raw.t_s;
         std::size_t n = 0;
@@ -451,6 +467,52 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
     // A slot may already have sent the new head (enqueue() sends into an empty queue).
     if (!queue_.empty() && queue_.front().attempts == 0)
         sendHead();
+}
+
+LinkQuality assessLink(const LinkHealth& h, QString* why, const LinkQualitySettings& settings) {
+    const auto say = [why](const QString& text) {
+        if (why)
+            *why = text;
+    };
+    say(QString());
+    if (h.state != Transport::State::Open) {
+        say(h.state == Transport::State::Reconnecting ? QObject::tr("reconnecting")
+                                                      : QObject::tr("not connected"));
+        return LinkQuality::kDown;
+    }
+    if (h.samples_lost_recent > 0) {
+        say(QObject::tr("%1 lost in the last 10 s").arg(h.samples_lost_recent));
+        return LinkQuality::kDegraded;
+    }
+    if (h.last_frame_age_s > settings.max_frame_age_s) {
+        say(QObject::tr("no frame for %1 s").arg(h.last_frame_age_s, 0, 'f', 1));
+        return LinkQuality::kDegraded;
+    }
+    if (h.nominal_rate_hz > 0.0 &&
+        h.rate_arrival_hz < settings.min_rate_fraction * h.nominal_rate_hz) {
+        say(QObject::tr("%1 of %2 Hz")
+                .arg(h.rate_arrival_hz, 0, 'f', 0)
+                .arg(h.nominal_rate_hz, 0, 'f', 0));
+        return LinkQuality::kDegraded;
+    }
+    return LinkQuality::kGood;
+}
+
+QString linkSummary(const LinkHealth& h, LinkQuality* quality,
+                    const LinkQualitySettings& settings) {
+    QString why;
+    const LinkQuality q = assessLink(h, &why, settings);
+    if (quality)
+        *quality = q;
+    if (q == LinkQuality::kDown)
+        return why;
+    QString text =
+        QObject::tr("%1 Hz · lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost);
+    if (h.samples_lost_recent > 0)
+        text += QObject::tr(" (%1 in the last 10 s)").arg(h.samples_lost_recent);
+    else if (q == LinkQuality::kDegraded)
+        text += QStringLiteral(" · ") + why;
+    return text;
 }
 
 }  // namespace beltnav::device

@@ -452,6 +452,72 @@ class TestDeviceLink : public QObject {
                              1e-9);  // 24 pairs in the last 0.6 s of the window
     }
 
+    // The link's quality for its status colour, from the health: a link half a second old
+    // measures its rate over that half second (it read half the rate), samples lost colour it
+    // amber for 10 s and stay counted after, a silent stream or one slower than the module's
+    // own rate is amber, and a link that is down is red.
+    void linkQualityFromHealth() {
+        FeedTransport t;
+        DeviceLink link;
+        std::int64_t now_ns = 0;
+        link.setClock([&] { return now_ns; });
+        link.setTransport(&t);
+        t.open();
+        DeviceInfo info;
+        info.sample_rate_hz = 100;
+        t.feed(encode(info));
+        std::uint32_t k = 0;
+        const auto feedFor = [&](double seconds, int period_ms) {
+            for (int i = 0; i < static_cast<int>(seconds * 1000.0) / period_ms; ++i) {
+                now_ns += period_ms * 1'000'000ll;
+                t.feed(encode(sampleAt(k++)));
+            }
+        };
+        feedFor(0.5, 10);  // 50 samples, the first 10 ms after the start
+        LinkHealth h = link.health();
+        BELTNAV_COMPARE_NEAR(h.rate_arrival_hz, 50.0 / 0.49, 1e-9);
+        QCOMPARE(h.nominal_rate_hz, 100.0);
+        QString why = QStringLiteral("stale");
+        QCOMPARE(assessLink(h, &why), LinkQuality::kGood);
+        QVERIFY(why.isEmpty());
+
+        k += 3;  // three samples never arrive
+        feedFor(2.0, 10);
+        h = link.health();
+        QCOMPARE(h.samples_lost, std::uint64_t{3});
+        QCOMPARE(h.samples_lost_recent, std::uint64_t{3});
+        QCOMPARE(assessLink(h, &why), LinkQuality::kDegraded);
+        QCOMPARE(why, QStringLiteral("3 lost in the last 10 s"));
+        QCOMPARE(linkSummary(h), QStringLiteral("100 Hz · lost 3 (3 in the last 10 s)"));
+        feedFor(8.5, 10);  // 10.5 s after the loss
+        h = link.health();
+        QCOMPARE(h.samples_lost, std::uint64_t{3});
+        QCOMPARE(h.samples_lost_recent, std::uint64_t{0});
+        QCOMPARE(assessLink(h, &why), LinkQuality::kGood);
+        QCOMPARE(linkSummary(h), QStringLiteral("100 Hz · lost 3"));
+
+        now_ns += 1'500'000'000;  // the stream stops
+        QCOMPARE(assessLink(link.health(), &why), LinkQuality::kDegraded);
+        QCOMPARE(why, QStringLiteral("no frame for 1.5 s"));
+        feedFor(2.0, 20);  // 50 Hz from a 100 Hz module
+        QCOMPARE(assessLink(link.health(), &why), LinkQuality::kDegraded);
+        QCOMPARE(why, QStringLiteral("50 of 100 Hz"));
+        LinkQuality q = LinkQuality::kGood;
+        QCOMPARE(linkSummary(link.health(), &q), QStringLiteral("50 Hz · lost 3 · 50 of 100 Hz"));
+        QCOMPARE(q, LinkQuality::kDegraded);
+        feedFor(1.0, 5);  // faster than the module (a replay, a fast virtual module): fine
+        QCOMPARE(assessLink(link.health(), &why), LinkQuality::kGood);
+
+        t.lose();
+        QCOMPARE(assessLink(link.health(), &why), LinkQuality::kDown);
+        QCOMPARE(why, QStringLiteral("reconnecting"));
+        QCOMPARE(linkSummary(link.health()), QStringLiteral("reconnecting"));
+        t.reconnect();
+        t.close();
+        QCOMPARE(assessLink(link.health(), &why), LinkQuality::kDown);
+        QCOMPARE(why, QStringLiteral("not connected"));
+    }
+
     void commandsOneAtATime() {
         FeedTransport t;
         DeviceLinkSettings settings;

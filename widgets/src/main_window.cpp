@@ -101,11 +101,23 @@ QDockWidget* MainWindow::addDock(QWidget* widget, const QString& title, const QS
     return dock;
 }
 
-void MainWindow::setLinkStatus(const QString& text, bool healthy) {
+QString linkQualityStyle(device::LinkQuality quality) {
+    // A plain colour cue beside the words, so the state reads at a glance on any theme: green
+    // streaming as it should, amber open but losing samples or slow, red down.
+    switch (quality) {
+        case device::LinkQuality::kGood:
+            return QStringLiteral("QLabel { color: #1b7a3a; }");
+        case device::LinkQuality::kDegraded:
+            return QStringLiteral("QLabel { color: #b26a00; font-weight: bold; }");
+        case device::LinkQuality::kDown:
+            break;
+    }
+    return QStringLiteral("QLabel { color: #b3261e; }");
+}
+
+void MainWindow::setLinkStatus(const QString& text, device::LinkQuality quality) {
     link_label_->setText(text);
-    // A plain colour cue beside the words, so the state reads at a glance on any theme.
-    link_label_->setStyleSheet(healthy ? QStringLiteral("QLabel { color: #1b7a3a; }")
-                                       : QStringLiteral("QLabel { color: #b3261e; }"));
+    link_label_->setStyleSheet(linkQualityStyle(quality));
 }
 
 void MainWindow::setActivity(const QString& text) {

@@ -9,6 +9,7 @@
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/widgets/figure_row.h"
+#include "beltnav/widgets/main_window.h"
 
 namespace beltnav::widgets {
 
@@ -90,11 +91,9 @@ void WalkFigures::setState(device::WalkState state, double countdown_s) {
 
 void WalkFigures::setLinkHealth(const device::LinkHealth& h) {
     if (auto* l = findChild<QLabel*>(QStringLiteral("figure_link"))) {
-        const bool open = h.state == device::Transport::State::Open;
-        l->setText(open ? tr("%1 Hz, lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost)
-                        : tr("not streaming"));
-        l->setStyleSheet(open ? QStringLiteral("QLabel { color: #1b7a3a; }")
-                              : QStringLiteral("QLabel { color: #b3261e; }"));
+        device::LinkQuality quality = device::LinkQuality::kDown;
+        l->setText(device::linkSummary(h, &quality));
+        l->setStyleSheet(linkQualityStyle(quality));
     }
 }
 

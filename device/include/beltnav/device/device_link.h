@@ -42,6 +42,8 @@ struct DeviceLinkSettings {
     /// link was down boots silent. Not sooner, as a module that kept streaming would restart
     /// its sequence and hide what was lost meanwhile. 0: never.
     int restart_stream_after_ms = 1500;
+    /// LinkHealth::samples_lost_recent counts the samples lost within this window (s).
+    double recent_loss_window_s = 10.0;
 };
 
 /// One decoded sample with its provenance.
@@ -76,7 +78,33 @@ struct LinkHealth {
     std::uint64_t commands_failed = 0;  ///< unanswered after the retries
     /// Times StartStreaming was sent again because a reconnection brought no samples.
     std::uint64_t stream_restarts = 0;
+    /// Of samples_lost, those lost within the last recent_loss_window_s (10 s).
+    std::uint64_t samples_lost_recent = 0;
+    /// The module's own rate (its DeviceInfo), 0 until it is known.
+    double nominal_rate_hz = 0.0;
 };
+
+/// How a link is doing, for the colour of its status: down (not open), degraded (open but
+/// losing samples, slower than the module's rate, or silent), good.
+enum class LinkQuality { kDown, kDegraded, kGood };
+
+/// Thresholds of assessLink(), with their defaults.
+struct LinkQualitySettings {
+    /// Slower than this fraction of nominal_rate_hz is degraded (a Bluetooth link that cannot
+    /// keep up); faster is not (a replay, a fast virtual module).
+    double min_rate_fraction = 0.9;
+    /// A frame older than this (s) is degraded: the stream has stopped.
+    double max_frame_age_s = 1.0;
+};
+
+/// The link's quality, and in `why` (when not good) a few words for the operator: "lost 12
+/// in the last 10 s", "59 of 100 Hz", "no frame for 2.5 s", "reconnecting".
+LinkQuality assessLink(const LinkHealth& health, QString* why = nullptr,
+                       const LinkQualitySettings& settings = {});
+/// The link in a few words for a status line: "100 Hz · lost 0", "98 Hz · lost 12 (12 in the
+/// last 10 s)", "48 Hz · lost 0 · 48 of 100 Hz", "reconnecting"; `quality` gets assessLink().
+QString linkSummary(const LinkHealth& health, LinkQuality* quality = nullptr,
+                    const LinkQualitySettings& settings = {});
 
 class DeviceLink : public QObject {
     Q_OBJECT
@@ -196,6 +224,7 @@ class DeviceLink : public QObject {
     std::uint32_t last_sequence_ = 0;
     SessionClock session_clock_;
     std::uint64_t samples_lost_ = 0, sequence_gaps_ = 0, sequence_restarts_ = 0;
+    std::deque<std::pair<std::int64_t, std::uint64_t>> recent_losses_;  // (host ns, samples)
     std::uint64_t link_losses_ = 0, commands_failed_ = 0;
     int reconnects_base_ = 0;
     std::int64_t last_frame_ns_ = -1;

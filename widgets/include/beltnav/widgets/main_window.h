@@ -7,11 +7,16 @@
 #include <QString>
 #include <functional>
 
+#include "beltnav/device/device_link.h"
+
 class QAction;
 class QLabel;
 class QTabWidget;
 
 namespace beltnav::widgets {
+
+/// The status colour of a link of that quality (a style sheet for a QLabel).
+QString linkQualityStyle(device::LinkQuality quality);
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -31,7 +36,7 @@ class MainWindow : public QMainWindow {
                          Qt::DockWidgetArea area);
 
     /// Permanent status-bar texts: the link state and the current activity.
-    void setLinkStatus(const QString& text, bool healthy);
+    void setLinkStatus(const QString& text, device::LinkQuality quality);
     void setActivity(const QString& text);
 
     /// Menu actions app/ connects to. Owned by the window.
