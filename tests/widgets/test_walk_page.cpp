@@ -287,9 +287,14 @@ class TestWalkPage : public QObject {
         QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
         QVERIFY(page->truth().has_value());
         QTRY_VERIFY_WITH_TIMEOUT(page->figures()->text("state").startsWith("stand still"), 3000);
+        // The status line says what to do now, and once walking, no longer "stand still".
+        auto* status = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+        QVERIFY(status);
+        QVERIFY2(status->text().contains("stand still"), qPrintable(status->text()));
         QTest::qWait(1500);
         QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_countdown.png"));
         QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 8000);
+        QVERIFY2(status->text().startsWith("Walking"), qPrintable(status->text()));
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 4, 8000);
         QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_demo.png"));
         page->stopWalk();

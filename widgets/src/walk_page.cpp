@@ -200,6 +200,9 @@ QGroupBox* WalkPage::buildSessionBox() {
         start_button_->setEnabled(!running);
         stop_button_->setEnabled(running);
         updateFigures();
+        // The countdown's "stand still" would otherwise stay on the status line all walk.
+        if (s == device::WalkState::kWalking && !processor_->replaying())
+            emit activity(tr("Walking: heading aligned; steps and the path follow as you walk"));
     });
     connect(session_, &device::WalkSession::recordingFailed, this,
             [this](const QString& path, const QString& why) {
