@@ -213,6 +213,9 @@ void TestCalibrationWizard::posesStep() {
     QVERIFY(bar);
     QTRY_COMPARE_WITH_TIMEOUT(bar->value(), 100, 2000);
     QVERIFY2(bar->text().startsWith(QStringLiteral("6 of 6")), qPrintable(bar->text()));
+    // Nothing remains for "Capture remaining poses"; each pose can still be redone.
+    QVERIFY(!wiz_->findChild<QPushButton*>(QStringLiteral("captureAllPoses"))->isEnabled());
+    QVERIFY(wiz_->findChild<QPushButton*>(QStringLiteral("capturePose1"))->isEnabled());
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses"));
 }
 
@@ -440,7 +443,8 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     auto* banner = wiz_->findChild<QWidget*>(QStringLiteral("unitMismatch"));
     auto* store = wiz_->findChild<QPushButton*>(QStringLiteral("storeOnDevice"));
     auto* all = wiz_->findChild<QPushButton*>(QStringLiteral("captureAllPoses"));
-    QVERIFY(banner && store && all);
+    auto* one = wiz_->findChild<QPushButton*>(QStringLiteral("capturePose1"));
+    QVERIFY(banner && store && all && one);
     QVERIFY(!banner->isVisible());
     wiz_->showStep(CalibrationWizard::kPoses);
 
@@ -464,14 +468,14 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     QVERIFY2(text.contains(QStringLiteral("5EB17000")) && text.contains(QStringLiteral("0BE17001")),
              qPrintable(text));
     QVERIFY(!store->isEnabled());
-    QVERIFY(!all->isEnabled());
+    QVERIFY(!one->isEnabled());
     QCOMPARE(wiz_->resultFile().device_serial, first);
     QCOMPARE(captured(), 6);
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-other-module"));
 
     connect(device::VirtualModuleSettings{});  // the first module again
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->unitMismatch() && !banner->isVisible(), 10000);
-    QVERIFY(store->isEnabled() && all->isEnabled());
+    QVERIFY(store->isEnabled() && one->isEnabled());
     QCOMPARE(captured(), 6);
     QVERIFY(wiz_->solution());
 

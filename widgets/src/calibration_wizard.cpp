@@ -346,6 +346,7 @@ QWidget* CalibrationWizard::buildPosesPage() {
     connect(all, &QPushButton::clicked, this, &CalibrationWizard::captureAllPoses);
     ll->addWidget(all);
     start_buttons_.push_back(all);
+    capture_all_ = all;
     l->addWidget(live);
     progress_[kPoses] = new QProgressBar(page);
     progress_[kPoses]->setObjectName(QStringLiteral("posesProgress"));
@@ -717,6 +718,15 @@ void CalibrationWizard::updateButtons() {
     const bool running = busy() || unitMismatch();
     for (QPushButton* b : start_buttons_)
         b->setEnabled(!running);
+    // On the virtual module it captures the poses not yet captured: with all six done it has
+    // nothing to do (a pose is redone with its own button). On a real module it captures the
+    // pose the module is in, which may be a redo.
+    if (capture_all_ && virtual_) {
+        bool missing = false;
+        for (const auto& p : capture_.poses())
+            missing = missing || !p.valid;
+        capture_all_->setEnabled(!running && missing);
+    }
     for (QPushButton* b : rate_edit_buttons_)
         b->setEnabled(!running);
     const int step = running ? stepOf(running_.kind) : -1;

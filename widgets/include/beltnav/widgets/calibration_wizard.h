@@ -180,6 +180,7 @@ class CalibrationWizard : public QWidget {
     // Rate table.
     QTableWidget* rate_table_ = nullptr;
     std::vector<QPushButton*> rate_edit_buttons_;  ///< add, remove, defaults
+    QPushButton* capture_all_ = nullptr;           ///< "Capture remaining poses"
     std::vector<QPushButton*> start_buttons_;      ///< start a capture, compute, store
     QPushButton* stop_temperature_ = nullptr;
     QPushButton* cancel_buttons_[kStepCount] = {};  ///< per step; null where there is none
