@@ -57,6 +57,20 @@ class TestLivePlots : public QObject {
             QVERIFY2(y.upper >= in_window,
                      qPrintable(QStringLiteral("axis %1 < ω3D %2").arg(y.upper).arg(in_window)));
             QVERIFY(y.upper >= 2.0);
+            // The short strips keep to a few labels as their ranges grow (a turn's ψ spans
+            // 100-400°): five had been drawn into 45 px, over the axis title.
+            plots.plot()->replot();
+            for (const QCPAxis* axis :
+                 {plots.rateGraph()->valueAxis(), plots.headingGraph()->valueAxis()}) {
+                int labels = 0;
+                for (double v : axis->tickVector())
+                    labels += axis->range().contains(v) ? 1 : 0;
+                QVERIFY2(labels >= 2 && labels <= 4,
+                         qPrintable(QStringLiteral("%1 ticks over %2 to %3")
+                                        .arg(labels)
+                                        .arg(axis->range().lower)
+                                        .arg(axis->range().upper)));
+            }
         }
         QVERIFY2(max_seen > 2.0, qPrintable(QString::number(max_seen)));  // the case is met
     }

@@ -141,7 +141,12 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
     plot_->plotLayout()->setRowSpacing(2);
     styleRect(accel_rect_, tr("a3D (m/s²)"));
     styleRect(rate_rect_, tr("ω3D (rad/s)"));
-    rate_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(3);
+    // The two short strips keep to two to four ticks whatever their range: QCustomPlot's
+    // default strategy favours round steps and drew five labels into 45 px, over the title.
+    rate_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(2);
+    rate_rect_->axis(QCPAxis::atLeft)
+        ->ticker()
+        ->setTickStepStrategy(QCPAxisTicker::tssMeetTickCount);
     styleRect(heading_rect_, tr("ψ (°)"));
     heading_rect_->axis(QCPAxis::atBottom)->setLabel(tr("time (s)"));
     // Shared time axis, the left axes lined up.
@@ -180,7 +185,10 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
 
     heading_ = line(heading_rect_, kHeading, 1.4, Qt::SolidLine, tr("heading"));
     heading_rect_->axis(QCPAxis::atLeft)->setRange(-180.0, 180.0);
-    heading_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(3);
+    heading_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(2);
+    heading_rect_->axis(QCPAxis::atLeft)
+        ->ticker()
+        ->setTickStepStrategy(QCPAxisTicker::tssMeetTickCount);
     layout->addWidget(plot_, 1);
 
     connect(window_spin_, qOverload<int>(&QSpinBox::valueChanged), this, [this](int) {
