@@ -128,6 +128,9 @@ class TestWalkPage : public QObject {
         QTRY_VERIFY(page->processor()->replaying());
         QCOMPARE(page->processor()->replayTransport()->speed(), 4.0);
         QCOMPARE(page->replayBar()->speed(), 4.0);
+        // It reads as a replay, stopped in its own bar: the session's Stop is the live walk's.
+        QTRY_COMPARE(page->figures()->text("state"), QStringLiteral("replaying"));
+        QVERIFY(!page->findChild<QPushButton*>(QStringLiteral("stopWalk"))->isEnabled());
 
         options.page = QStringLiteral("calibrate");
         app::Workstation on_calibrate(options);

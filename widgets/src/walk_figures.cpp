@@ -65,17 +65,18 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
                        .arg(int(std::floor((d.elapsed_s - total) * 10.0))));
 }
 
-void WalkFigures::setState(device::WalkState state, double countdown_s) {
+void WalkFigures::setState(device::WalkState state, double countdown_s, bool replaying) {
     QString t;
     switch (state) {
         case device::WalkState::kIdle:
             t = tr("ready");
             break;
         case device::WalkState::kCountdown:
-            t = tr("stand still %1 s").arg(std::ceil(countdown_s), 0, 'f', 0);
+            t = replaying ? tr("replaying")
+                          : tr("stand still %1 s").arg(std::ceil(countdown_s), 0, 'f', 0);
             break;
         case device::WalkState::kWalking:
-            t = tr("walking");
+            t = replaying ? tr("replaying") : tr("walking");
             break;
         case device::WalkState::kStopped:
             t = tr("stopped");
@@ -83,7 +84,7 @@ void WalkFigures::setState(device::WalkState state, double countdown_s) {
     }
     if (auto* l = findChild<QLabel*>(QStringLiteral("figure_state"))) {
         l->setText(t);
-        l->setStyleSheet(state == device::WalkState::kCountdown
+        l->setStyleSheet(state == device::WalkState::kCountdown && !replaying
                              ? QStringLiteral("QLabel { color: #b26a00; font-weight: bold; }")
                              : QString());
     }

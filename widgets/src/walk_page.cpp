@@ -198,7 +198,8 @@ QGroupBox* WalkPage::buildSessionBox() {
     connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
         const bool running = s == device::WalkState::kCountdown || s == device::WalkState::kWalking;
         start_button_->setEnabled(!running);
-        stop_button_->setEnabled(running);
+        // A replay is stopped in its own bar; this Stop is the live walk's.
+        stop_button_->setEnabled(running && !processor_->replaying());
         updateFigures();
         // The countdown's "stand still" would otherwise stay on the status line all walk.
         if (s == device::WalkState::kWalking && !processor_->replaying())
@@ -773,7 +774,7 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
 
 void WalkPage::updateFigures() {
     figures_->setFigures(processor_->diagnostics());
-    figures_->setState(session_->state(), session_->countdown_s());
+    figures_->setState(session_->state(), session_->countdown_s(), processor_->replaying());
 }
 
 void WalkPage::loadProfiles() {

@@ -22,7 +22,8 @@ class WalkFigures : public QGroupBox {
     explicit WalkFigures(QWidget* parent = nullptr);
 
     void setFigures(const device::LiveProcessorDiagnostics& d);
-    void setState(device::WalkState state, double countdown_s);
+    /// The session's state; a session that plays a replay reads "replaying", not "walking".
+    void setState(device::WalkState state, double countdown_s, bool replaying = false);
     void setLinkHealth(const device::LinkHealth& health);
     /// The text of one figure ("steps", "distance", "cadence", "step", "heading", "elapsed",
     /// "state", "link"), for tests.
