@@ -83,17 +83,17 @@ void addOptions(OptionSets& sets, const QString& command, const QString& text) {
         set.insert(it.next().captured(1));
 }
 
-// `beltnav-cli --help`: a command's entry is "  COMMAND ..." and its synopsis goes on over
-// lines indented by eight; the description (indented by six) is not synopsis.
-OptionSets helpSynopses(const QString& help) {
+// Synopsis lines: a command's entry matches `entry` (command, then the rest of the line) and
+// goes on over the lines that start with `continued`; any other line ends it.
+OptionSets synopses(const QStringList& lines, const QRegularExpression& entry,
+                    const QString& continued) {
     OptionSets sets;
-    static const QRegularExpression entry(QStringLiteral("^  ([a-z][a-z-]*) (.*)$"));
     QString command;
-    for (const QString& line : help.split(QLatin1Char('\n'))) {
+    for (const QString& line : lines) {
         if (const auto m = entry.match(line); m.hasMatch()) {
             command = m.captured(1);
             addOptions(sets, command, m.captured(2));
-        } else if (!command.isEmpty() && line.startsWith(QStringLiteral("        ["))) {
+        } else if (!command.isEmpty() && line.startsWith(continued)) {
             addOptions(sets, command, line);
         } else {
             command.clear();
@@ -102,24 +102,21 @@ OptionSets helpSynopses(const QString& help) {
     return sets;
 }
 
+// `beltnav-cli --help`: a command's entry is "  COMMAND ..." and its synopsis goes on over
+// lines indented by eight; the description (indented by six) is not synopsis.
+OptionSets helpSynopses(const QString& help) {
+    return synopses(help.split(QLatin1Char('\n')),
+                    QRegularExpression(QStringLiteral("^  ([a-z][a-z-]*) (.*)$")),
+                    QStringLiteral("        ["));
+}
+
 // docs/cli.md: the first code block, "beltnav-cli COMMAND ..." and its indented lines.
 OptionSets docSynopses(const QString& markdown) {
-    OptionSets sets;
     const qsizetype begin = markdown.indexOf(QStringLiteral("```\n"));
     const qsizetype end = markdown.indexOf(QStringLiteral("```"), begin + 4);
-    static const QRegularExpression entry(QStringLiteral("^beltnav-cli ([a-z][a-z-]*) (.*)$"));
-    QString command;
-    for (const QString& line : markdown.mid(begin + 4, end - begin - 4).split(QLatin1Char('\n'))) {
-        if (const auto m = entry.match(line); m.hasMatch()) {
-            command = m.captured(1);
-            addOptions(sets, command, m.captured(2));
-        } else if (!command.isEmpty() && line.startsWith(QLatin1Char(' '))) {
-            addOptions(sets, command, line);
-        } else {
-            command.clear();
-        }
-    }
-    return sets;
+    return synopses(markdown.mid(begin + 4, end - begin - 4).split(QLatin1Char('\n')),
+                    QRegularExpression(QStringLiteral("^beltnav-cli ([a-z][a-z-]*) (.*)$")),
+                    QStringLiteral(" "));
 }
 
 // The man page's SYNOPSIS: one ".B beltnav-cli COMMAND" entry per .br, roff escapes removed.

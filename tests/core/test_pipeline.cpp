@@ -180,6 +180,27 @@ RunResult runPipeline(const PipelineSettings& settings, const std::vector<ImuSam
     return r;
 }
 
+// Feeds `samples` to `p` and tells whether its steps (time, length, position) and final pose
+// are bit for bit those of `clean`, which has steps.
+bool sameRunAs(Pipeline& p, const std::vector<ImuSample>& samples, const RunResult& clean) {
+    std::vector<PdrStep> steps;
+    for (const ImuSample& s : samples) {
+        p.update(s);
+        for (const PdrStep& st : p.newSteps())
+            steps.push_back(st);
+    }
+    if (clean.steps.empty() || steps.size() != clean.steps.size())
+        return false;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const double xv[] = {steps[i].event.t_s, steps[i].length_m, steps[i].x_m, steps[i].y_m};
+        const double yv[] = {clean.steps[i].event.t_s, clean.steps[i].length_m, clean.steps[i].x_m,
+                             clean.steps[i].y_m};
+        if (std::memcmp(xv, yv, sizeof xv) != 0)
+            return false;
+    }
+    return std::memcmp(&p.pose(), &clean.pose, sizeof clean.pose) == 0;
+}
+
 }  // namespace
 
 class TestPipeline : public QObject {
@@ -372,22 +393,7 @@ class TestPipeline : public QObject {
             if (i != bad[0] && i != bad[1] && i != bad[2])
                 without.push_back(samples[i]);
         Pipeline p(settingsFor(walk));
-        std::vector<PdrStep> steps;
-        for (const ImuSample& s : damaged) {
-            p.update(s);
-            for (const PdrStep& st : p.newSteps())
-                steps.push_back(st);
-        }
-        const RunResult clean = runPipeline(settingsFor(walk), without);
-        QVERIFY(!clean.steps.empty());
-        QCOMPARE(steps.size(), clean.steps.size());
-        for (std::size_t i = 0; i < steps.size(); ++i) {
-            const double xv[] = {steps[i].event.t_s, steps[i].length_m, steps[i].x_m, steps[i].y_m};
-            const double yv[] = {clean.steps[i].event.t_s, clean.steps[i].length_m,
-                                 clean.steps[i].x_m, clean.steps[i].y_m};
-            QVERIFY(std::memcmp(xv, yv, sizeof xv) == 0);
-        }
-        QVERIFY(std::memcmp(&p.pose(), &clean.pose, sizeof clean.pose) == 0);
+        QVERIFY(sameRunAs(p, damaged, runPipeline(settingsFor(walk), without)));
         QVERIFY(std::isfinite(p.pose().heading_rad));
         QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{3});
         QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
@@ -412,32 +418,16 @@ class TestPipeline : public QObject {
                 damaged.push_back(back);
             }
         }
-        Pipeline p(settingsFor(walk));
-        std::vector<PdrStep> steps;
-        for (const ImuSample& s : damaged) {
-            p.update(s);
-            for (const PdrStep& st : p.newSteps())
-                steps.push_back(st);
-        }
         const RunResult clean = runPipeline(settingsFor(walk), samples);
-        QVERIFY(!clean.steps.empty());
-        QCOMPARE(steps.size(), clean.steps.size());
-        for (std::size_t i = 0; i < steps.size(); ++i) {
-            const double xv[] = {steps[i].event.t_s, steps[i].length_m, steps[i].x_m, steps[i].y_m};
-            const double yv[] = {clean.steps[i].event.t_s, clean.steps[i].length_m,
-                                 clean.steps[i].x_m, clean.steps[i].y_m};
-            QVERIFY(std::memcmp(xv, yv, sizeof xv) == 0);
-        }
-        QVERIFY(std::memcmp(&p.pose(), &clean.pose, sizeof clean.pose) == 0);
+        Pipeline p(settingsFor(walk));
+        QVERIFY(sameRunAs(p, damaged, clean));
         QCOMPARE(p.diagnostics().out_of_order_samples, std::int64_t{3});
         QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{0});
         QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
         // reset() forgets the last time: the same walk again is taken whole.
         p.reset();
-        for (const ImuSample& s : samples)
-            p.update(s);
+        QVERIFY(sameRunAs(p, samples, clean));
         QCOMPARE(p.diagnostics().out_of_order_samples, std::int64_t{0});
-        QCOMPARE(p.steps().size(), clean.steps.size());
     }
 
     void fixedMountingSkipsDetection() {
