@@ -30,6 +30,9 @@ class TestWalkFigures : public QObject {
         QTest::newRow("losing") << open << 99.0 << 7 << 4 << 0.01
                                 << "99 Hz · lost 7 (4 in the last 10 s)"
                                 << "#b26a00";
+        // A bursty link's 1 s rate jitters: 85 % of the module's rate is not a fault, 61 % is.
+        QTest::newRow("jitter") << open << 85.0 << 0 << 0 << 0.01 << "85 Hz · lost 0"
+                                << "#1b7a3a";
         QTest::newRow("slow") << open << 61.0 << 0 << 0 << 0.01 << "61 Hz · lost 0 · 61 of 100 Hz"
                               << "#b26a00";
         QTest::newRow("silent") << open << 0.0 << 0 << 0 << 2.5

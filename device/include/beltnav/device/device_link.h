@@ -91,8 +91,9 @@ enum class LinkQuality { kDown, kDegraded, kGood };
 /// Thresholds of assessLink(), with their defaults.
 struct LinkQualitySettings {
     /// Slower than this fraction of nominal_rate_hz is degraded (a Bluetooth link that cannot
-    /// keep up); faster is not (a replay, a fast virtual module).
-    double min_rate_fraction = 0.9;
+    /// keep up); faster is not (a replay, a fast virtual module). 0.8 leaves room for the
+    /// jitter of a 1 s window on a link that delivers in bursts, so the colour does not flicker.
+    double min_rate_fraction = 0.8;
     /// A frame older than this (s) is degraded: the stream has stopped.
     double max_frame_age_s = 1.0;
 };
