@@ -28,6 +28,7 @@
 #include "beltnav/device/virtual_module.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/stillness_meter.h"
 #include "test_support.h"
 #include "workstation.h"
 
@@ -216,6 +217,10 @@ void TestCalibrationWizard::posesStep() {
     // Nothing remains for "Capture remaining poses"; each pose can still be redone.
     QVERIFY(!wiz_->findChild<QPushButton*>(QStringLiteral("captureAllPoses"))->isEnabled());
     QVERIFY(wiz_->findChild<QPushButton*>(QStringLiteral("capturePose1"))->isEnabled());
+    // The module rests in its last pose: the meter says so in words.
+    auto* meter = wiz_->findChild<widgets::StillnessMeter*>(QStringLiteral("stillnessMeter"));
+    QVERIFY(meter);
+    QTRY_COMPARE_WITH_TIMEOUT(meter->stateText(), QStringLiteral("still"), 5000);
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-2-poses"));
 }
 
@@ -299,6 +304,14 @@ void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
     auto* remove = wiz_->findChild<QPushButton*>(QStringLiteral("removeRateStep"));
     QVERIFY(add && remove);
     QTRY_VERIFY_WITH_TIMEOUT(!add->isEnabled() && !remove->isEnabled(), 2000);
+    // The rest window says it waits, and how far it got; it used to read "not captured".
+    auto* rest = wiz_->findChild<QLabel*>(QStringLiteral("restStatus"));
+    QVERIFY(rest);
+    QTRY_VERIFY2_WITH_TIMEOUT(rest->text().startsWith(QStringLiteral("paused at ")),
+                              qPrintable(rest->text()), 2000);
+    const int shown = rest->text().section(QLatin1Char(' '), 2, 2).toInt();
+    const double got = 100.0 * kept / wiz_->capture().requiredSamples();
+    QVERIFY2(shown >= 1 && std::abs(shown - got) <= 1.0, qPrintable(rest->text()));
     shot(CalibrationWizard::kRateTable, QStringLiteral("calibration-3-rate-table-paused"));
     QTest::qWait(300);
     QCOMPARE(wiz_->capture().capturedSamples(), kept);  // nothing lost, nothing invented

@@ -316,6 +316,46 @@ class TestWalkerProfile : public QObject {
                  qPrintable(result->text()));
     }
 
+    // The result line says how far one miscounted step moves K: refit with one step fewer
+    // and one more, and the mean change matches what the dialog said.
+    void knownDistanceSaysWhatOneStepCosts() {
+        const auto walk = [](int n) {
+            std::vector<core::StepEvent> steps(static_cast<std::size_t>(n));
+            for (int i = 0; i < n; ++i) {
+                steps[i].index = i;
+                steps[i].t_s = 0.55 * (i + 1);
+                steps[i].a_max_mps2 = 12.0;
+                steps[i].a_min_mps2 = 8.0;
+            }
+            return steps;
+        };
+        const device::WalkerProfile walker;
+        const auto k_for = [&](int n) {
+            widgets::KnownDistanceDialog dialog(walker, walk(n), {});
+            dialog.setDistance_m(14.7);  // shorter than advised, accepted
+            const auto p = dialog.fitted();
+            return p ? p->step_length.k : core::kNaN;
+        };
+        const int n = 24;
+        widgets::KnownDistanceDialog dialog(walker, walk(n), {});
+        dialog.setDistance_m(14.7);
+        QVERIFY(dialog.findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->isEnabled());
+        const QString text =
+            dialog.findChild<QLabel*>(QStringLiteral("knownDistanceResult"))->text();
+        const QRegularExpression said(
+            QStringLiteral("(\\d+) steps: one more or less would move K by "
+                           "about (\\d+\\.\\d) %"));
+        const QRegularExpressionMatch m = said.match(text);
+        QVERIFY2(m.hasMatch(), qPrintable(text));
+        QCOMPARE(m.captured(1).toInt(), n);
+        const double k = k_for(n);
+        const double change_pct =
+            50.0 * (std::abs(k_for(n - 1) / k - 1.0) + std::abs(k_for(n + 1) / k - 1.0));
+        qInfo("one step: said %s %%, refit %.3f %%", qPrintable(m.captured(2)), change_pct);
+        QVERIFY2(std::abs(m.captured(2).toDouble() - change_pct) < 0.06,  // 0.05 of rounding
+                 qPrintable(QStringLiteral("%1 against %2").arg(text).arg(change_pct)));
+    }
+
   private:
     std::unique_ptr<app::Workstation> ws_;
 };

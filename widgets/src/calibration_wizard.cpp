@@ -339,6 +339,7 @@ QWidget* CalibrationWizard::buildPosesPage() {
     detected_label_->setMinimumWidth(260);
     ll->addWidget(detected_label_);
     meter_ = new StillnessMeter(live);
+    meter_->setObjectName(QStringLiteral("stillnessMeter"));
     ll->addWidget(meter_, 1);
     auto* all = new QPushButton(tr("Capture remaining poses"), live);
     all->setObjectName(QStringLiteral("captureAllPoses"));
@@ -374,6 +375,7 @@ QWidget* CalibrationWizard::buildRatePage() {
     rl->addWidget(rest);
     start_buttons_.push_back(rest);
     rest_label_ = new QLabel(tr("not captured"), rest_box);
+    rest_label_->setObjectName(QStringLiteral("restStatus"));
     rest_label_->setFont(monospace());
     rl->addWidget(rest_label_, 1);
     l->addWidget(rest_box);
@@ -985,14 +987,14 @@ void CalibrationWizard::refresh() {
             else if (pictures_[i]->status() != PosePicture::Status::Refused)
                 pictures_[i]->setStatus(PosePicture::Status::Empty);
             pose_labels_[i]->setText(
-                p.valid ? tr("|V| %1 g · %2 °C")
+                p.valid ? tr("raw |a| %1 g · %2 °C")
                               .arg(p.accel_mps2.norm() / core::kStandardGravity_mps2, 0, 'f', 4)
                               .arg(p.temperature_degc, 0, 'f', 1)
                         : tr("not captured"));
         }
         detected_label_->setText(
-            est.valid ? tr("Detected %1 · tilt %2° · |V| %3 g")
-                            .arg(QLatin1String(core::poseName(est.pose)))
+            est.valid ? tr("%1 · tilt %2° · raw |a| %3 g")
+                            .arg(QString::fromUtf8(kPoseNames[static_cast<int>(est.pose)]))
                             .arg(est.angle_deg, 4, 'f', 1)
                             .arg(est.magnitude_mps2 / core::kStandardGravity_mps2, 6, 'f', 4)
                       : tr("No reading"));
@@ -1001,8 +1003,17 @@ void CalibrationWizard::refresh() {
                               .arg(diag.accel_spread_mps2, 0, 'f', 3)
                               .arg(diag.gyro_level_radps * core::kRadToDeg, 0, 'f', 2));
     } else if (step == kRateTable) {
+        // A window under way says how far it is, and that it waits when the link is down.
+        const QString running_text =
+            st == CaptureState::Paused ? tr("paused at %1 %: the link is down")
+                                             .arg(static_cast<int>(capture_.progress() * 100))
+            : st == CaptureState::Settling
+                ? tr("waiting for the module to be still")
+                : tr("capturing %1 %").arg(static_cast<int>(capture_.progress() * 100));
         const auto& rest = capture_.rest();
-        rest_label_->setText(rest.valid
+        const bool rest_running = active && running_.kind == CaptureKind::Rest;
+        rest_label_->setText(rest_running ? running_text
+                             : rest.valid
                                  ? tr("bias %1 °/s at %2 °C")
                                        .arg(device::vectorText(rest.gyro_radps, core::kRadToDeg, 3))
                                        .arg(rest.temperature_degc, 0, 'f', 1)
@@ -1015,10 +1026,9 @@ void CalibrationWizard::refresh() {
             rate_table_->item(r, 3)->setText(
                 m.valid ? device::vectorText(m.gyro_radps, core::kRadToDeg, 2)
                         : QStringLiteral("—"));
-            rate_table_->item(r, 4)->setText(
-                running   ? tr("capturing %1 %").arg(static_cast<int>(capture_.progress() * 100))
-                : m.valid ? tr("captured")
-                          : tr("—"));
+            rate_table_->item(r, 4)->setText(running   ? running_text
+                                             : m.valid ? tr("captured")
+                                                       : tr("—"));
         }
     } else if (step == kVerify) {
         if (solution_) {

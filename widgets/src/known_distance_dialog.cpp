@@ -20,7 +20,8 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     setObjectName(QStringLiteral("knownDistanceDialog"));
     auto* layout = new QVBoxLayout(this);
     auto* intro = new QLabel(
-        tr("Walk a measured straight distance (20 m or more) with a 5 s stand at the start, "
+        tr("Walk a measured straight distance (20 m or more is best) with a 5 s stand at the "
+           "start, "
            "stop the walk, then type the distance. Walks at different speeds fit K(f), or K "
            "with the walker's own exponent p."),
         this);
@@ -101,10 +102,16 @@ void KnownDistanceDialog::update() {
         result_->setText(why.left(1).toUpper() + why.mid(1));  // fitted() always says why
         return;
     }
-    result_->setText(tr("K %1 (was %2) · %3")
+    // How much the walk's length protects K from a miscount: one step more or less changes
+    // the sum of step lengths, and so K, by about one part in the walk's steps.
+    const int n = static_cast<int>(steps_.size());
+    result_->setText(tr("K %1 (was %2) · %3\n%4 steps: one more or less would move K by about "
+                        "%5 %.")
                          .arg(p->step_length.k, 0, 'f', 4)
                          .arg(profile_.step_length.k, 0, 'f', 4)
-                         .arg(p->fit_note));
+                         .arg(p->fit_note)
+                         .arg(n)
+                         .arg(100.0 / n, 0, 'f', 1));
     // The walks so far, for the exponent's need of two paces.
     result_->setToolTip(tr("%n walk(s) of known distance in this fit", "", int(walks().size())));
 }

@@ -8,6 +8,13 @@ namespace beltnav::widgets {
 
 StillnessMeter::StillnessMeter(QWidget* parent) : QWidget(parent) {
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
+    setToolTip(
+        tr("Stillness: the bar fills as the module steadies and turns green when it is "
+           "still. The blue line under it is the hold time before a capture starts."));
+}
+
+QString StillnessMeter::stateText() const {
+    return still_ ? tr("still") : stillness_ > 0.0 ? tr("steadying") : tr("moving");
 }
 
 void StillnessMeter::setLevels(double stillness, double hold, bool still, const QString& detail) {
@@ -41,7 +48,8 @@ void StillnessMeter::paintEvent(QPaintEvent*) {
     f.setPointSizeF(f.pointSizeF() * 0.9);
     p.setFont(f);
     p.drawText(QRectF(0, bar.bottom() + 3, width(), height() - bar.bottom() - 3),
-               Qt::AlignLeft | Qt::AlignVCenter, detail_);
+               Qt::AlignLeft | Qt::AlignVCenter,
+               detail_.isEmpty() ? stateText() : stateText() + QStringLiteral(" · ") + detail_);
 }
 
 }  // namespace beltnav::widgets

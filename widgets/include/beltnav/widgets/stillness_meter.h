@@ -15,6 +15,9 @@ class StillnessMeter : public QWidget {
     void setLevels(double stillness, double hold, bool still, const QString& detail);
     double stillness() const { return stillness_; }
     bool still() const { return still_; }
+    /// The meter's state in a word, written before the detail: "still", "steadying" while
+    /// the module calms (the bar partly filled), "moving".
+    QString stateText() const;
     QSize sizeHint() const override { return {260, 34}; }
     QSize minimumSizeHint() const override { return {140, 34}; }
 
