@@ -99,6 +99,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
     calibrate_page_ = window_->addPage(wizard_, tr("Calibrate"));
     connect(wizard_, &widgets::CalibrationWizard::calibrationAccepted, this,
             &Workstation::setCalibrationFile);
+    connect(wizard_, &widgets::CalibrationWizard::exportRequested, this,
+            &Workstation::exportCalibration);
     connect(wizard_, &widgets::CalibrationWizard::activity, window_.get(),
             &widgets::MainWindow::setActivity);
     connect(this, &Workstation::transportChanged, this, [this](device::Transport* t) {

@@ -29,6 +29,7 @@
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/stillness_meter.h"
+#include "dialog_operator.h"
 #include "test_support.h"
 #include "workstation.h"
 
@@ -411,6 +412,30 @@ void TestCalibrationWizard::saveStep() {
     click(wiz_, "applyCalibration");
     QCOMPARE(changed.count(), 1);
     QVERIFY(ws_->calibration() == wiz_->solution()->calibration);
+    // Each thing done with this result stays listed: the status line shows only the last.
+    auto* record = wiz_->findChild<QLabel*>(QStringLiteral("saveRecord"));
+    QVERIFY(record);
+    const QStringList lines = record->text().split(QLatin1Char('\n'));
+    const QStringList expected{QStringLiteral("✓ In use in beltnav"),
+                               QStringLiteral("✓ Stored on the device (%1 bytes)").arg(blob.size()),
+                               QStringLiteral("✓ Exported to %1").arg(QFileInfo(path).fileName()),
+                               QStringLiteral("✓ Report saved to calibration-report.html")};
+    QCOMPARE(lines, expected);
+    // The page's own export button asks where, as File ▸ Export Calibration does, and writes
+    // the file with its report beside it.
+    const QString again = dir_.filePath(QStringLiteral("from-save-page.json"));
+    {
+        test::DialogOperator op(again, QMessageBox::No);
+        click(wiz_, "exportCalibration");
+        QCOMPARE(op.file_dialogs, 1);
+    }
+    const auto written = device::readCalibrationFile(again, &error);
+    QVERIFY2(written, qPrintable(error));
+    QVERIFY(written->calibration == wiz_->solution()->calibration);
+    QVERIFY(QFileInfo(dir_.filePath(QStringLiteral("from-save-page-report.pdf"))).size() > 10000);
+    QCOMPARE(record->text().split(QLatin1Char('\n')).mid(2),
+             QStringList({QStringLiteral("✓ Exported to from-save-page.json"),
+                          QStringLiteral("✓ Report saved to from-save-page-report.pdf")}));
     shot(CalibrationWizard::kSave, QStringLiteral("calibration-6-save"));
 }
 

@@ -26,6 +26,7 @@
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/main_window.h"
+#include "dialog_operator.h"
 #include "test_support.h"
 #include "workstation.h"
 
@@ -90,45 +91,6 @@ void TestMainWindow::keepsWindowState() {
     QSettings().clear();
 }
 
-namespace {
-// Answers the modal dialogs that Export Calibration opens, as an operator would: the file
-// dialog gets `path`, a question gets `answer` (its text is kept in `asked`).
-class ExportOperator : public QObject {
-  public:
-    ExportOperator(QString path, QMessageBox::StandardButton answer)
-        : path_(std::move(path)), answer_(answer) {
-        connect(&poll_, &QTimer::timeout, this, &ExportOperator::act);
-        poll_.start(20);
-    }
-    QStringList asked;
-    int file_dialogs = 0;
-
-  private:
-    void act() {
-        QWidget* modal = QApplication::activeModalWidget();
-        if (auto* files = qobject_cast<QFileDialog*>(modal)) {
-            ++file_dialogs;
-            // Typed into the name box as a person would (selectFile() races the dialog's
-            // own choice of name when the folder changes).
-            auto* name = files->findChild<QLineEdit*>(QStringLiteral("fileNameEdit"));
-            QVERIFY(name);
-            name->setText(path_);
-            auto* buttons = files->findChild<QDialogButtonBox*>();
-            QVERIFY(buttons);
-            for (QAbstractButton* b : buttons->buttons())
-                if (buttons->buttonRole(b) == QDialogButtonBox::AcceptRole)
-                    b->click();  // Save
-        } else if (auto* box = qobject_cast<QMessageBox*>(modal)) {
-            asked << box->text();
-            box->button(answer_)->click();
-        }
-    }
-    QString path_;
-    QMessageBox::StandardButton answer_;
-    QTimer poll_;
-};
-}  // namespace
-
 // With no wizard result the calibration in effect is exported, no question asked. A wizard
 // result that failed its checks (here: computed with nothing captured, so no six-pose fit)
 // is exported only after a question that names the failure: No writes nothing, Yes writes the
@@ -141,7 +103,7 @@ void TestMainWindow::exportingAFailedCalibrationAsks() {
     QString error;
     {
         const QString path = dir.filePath(QStringLiteral("in-effect.json"));
-        ExportOperator op(path, QMessageBox::No);
+        test::DialogOperator op(path, QMessageBox::No);
         export_action->trigger();
         QCOMPARE(op.file_dialogs, 1);
         QVERIFY2(op.asked.isEmpty(), qPrintable(op.asked.join(u'|')));
@@ -159,7 +121,7 @@ void TestMainWindow::exportingAFailedCalibrationAsks() {
     const QString path = dir.filePath(QStringLiteral("failed.json"));
     const QString report = dir.filePath(QStringLiteral("failed-report.pdf"));
     {
-        ExportOperator op(path, QMessageBox::No);
+        test::DialogOperator op(path, QMessageBox::No);
         export_action->trigger();
         QCOMPARE(op.file_dialogs, 1);
         QCOMPARE(op.asked.size(), 1);
@@ -170,7 +132,7 @@ void TestMainWindow::exportingAFailedCalibrationAsks() {
         QVERIFY(!QFileInfo::exists(report));
     }
     {
-        ExportOperator op(path, QMessageBox::Yes);
+        test::DialogOperator op(path, QMessageBox::Yes);
         export_action->trigger();
         QCOMPARE(op.asked.size(), 1);
         const auto back = device::readCalibrationFile(path, &error);

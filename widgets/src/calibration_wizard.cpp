@@ -534,14 +534,21 @@ QWidget* CalibrationWizard::buildSavePage() {
     apply->setObjectName(QStringLiteral("applyCalibration"));
     auto* store = new QPushButton(tr("Store on the device"), actions);
     store->setObjectName(QStringLiteral("storeOnDevice"));
+    auto* exp = new QPushButton(tr("Export file and report…"), actions);
+    exp->setObjectName(QStringLiteral("exportCalibration"));
+    exp->setToolTip(
+        tr("The calibration file and a printable report beside it (as File ▸ "
+           "Export Calibration)"));
     al->addWidget(apply);
     al->addWidget(store);
+    al->addWidget(exp);
     start_buttons_.push_back(store);  // it stops the stream a capture needs
+    connect(exp, &QPushButton::clicked, this, &CalibrationWizard::exportRequested);
     al->addStretch(1);
+    saved_label_ = new QLabel(actions);
+    saved_label_->setObjectName(QStringLiteral("saveRecord"));
+    al->addWidget(saved_label_);
     l->addWidget(actions);
-    l->addWidget(makeIntro(tr("Export the file and a printable report with File ▸ Export "
-                              "Calibration."),
-                           page));
     l->addStretch(1);
     connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyCalibration);
     connect(store, &QPushButton::clicked, this, &CalibrationWizard::storeOnDevice);
@@ -709,6 +716,8 @@ void CalibrationWizard::startOver() {
     verdict_label_->clear();
     results_view_->clear();
     save_summary_->clear();
+    saved_ = {};
+    showSaveRecord();
     for (int i = 0; i < kStepCount; ++i)
         setStatus(i, QString());
     emit activity(tr("Calibration session started over: every capture discarded"));
@@ -1144,7 +1153,24 @@ void CalibrationWizard::readRateTable() {
 
 void CalibrationWizard::computeResults() {
     solution_ = capture_.solve(previous_.calibration);
+    saved_ = {};  // a new result: nothing done with it yet
+    showSaveRecord();
     updateResults();
+}
+
+void CalibrationWizard::showSaveRecord() {
+    const auto line = [](bool done, const QString& text) {
+        return (done ? QStringLiteral("✓ ") : QStringLiteral("· ")) + text;
+    };
+    QStringList lines;
+    lines << line(saved_.applied, saved_.applied ? tr("In use in beltnav") : tr("Not in use yet"));
+    lines << line(!saved_.stored.isEmpty(),
+                  saved_.stored.isEmpty() ? tr("Not stored on the device") : saved_.stored);
+    if (!saved_.exported.isEmpty())
+        lines << line(true, tr("Exported to %1").arg(saved_.exported));
+    if (!saved_.report.isEmpty())
+        lines << line(true, tr("Report saved to %1").arg(saved_.report));
+    saved_label_->setText(lines.join(QLatin1Char('\n')));
 }
 
 void CalibrationWizard::updateResults() {
@@ -1257,6 +1283,10 @@ bool CalibrationWizard::exportTo(const QString& path, QString* error) {
         return false;
     }
     const bool ok = device::writeCalibrationFile(path, resultFile(), error);
+    if (ok) {
+        saved_.exported = QFileInfo(path).fileName();
+        showSaveRecord();
+    }
     setStatus(kSave,
               ok ? tr("Exported to %1.").arg(QFileInfo(path).fileName())
                  : tr("Export failed: %1").arg(error ? *error : QString()),
@@ -1300,6 +1330,10 @@ bool CalibrationWizard::saveReport(const QString& path, QString* error) {
     }
     if (!ok && error)
         *error = tr("cannot write %1").arg(path);
+    if (ok) {
+        saved_.report = QFileInfo(path).fileName();
+        showSaveRecord();
+    }
     setStatus(kSave,
               ok ? tr("Report saved to %1.").arg(QFileInfo(path).fileName()) : tr("Report failed."),
               !ok);
@@ -1311,13 +1345,18 @@ void CalibrationWizard::storeOnDevice() {
         setStatus(kSave, tr("Compute the results first."), true);
         return;
     }
+    const QByteArray blob = device::deviceBlob(resultFile());
     disconnect(link_, &device::DeviceLink::calibrationProgress, this, nullptr);
     disconnect(link_, &device::DeviceLink::calibrationStored, this, nullptr);
     connect(link_, &device::DeviceLink::calibrationProgress, this, [this](int sent, int total) {
         progress_[kSave]->setValue(total > 0 ? sent * 100 / total : 0);
     });
     connect(link_, &device::DeviceLink::calibrationStored, this,
-            [this](bool ok, const QString& message) {
+            [this, bytes = blob.size()](bool ok, const QString& message) {
+                if (ok) {
+                    saved_.stored = tr("Stored on the device (%1 bytes)").arg(bytes);
+                    showSaveRecord();
+                }
                 setStatus(kSave,
                           ok ? tr("Stored on the device.")
                              : tr("Storing on the device failed: %1").arg(message),
@@ -1326,7 +1365,6 @@ void CalibrationWizard::storeOnDevice() {
                     link_->getInfo();  // the device panel then shows what the module holds
                 link_->startStreaming();
             });
-    const QByteArray blob = device::deviceBlob(resultFile());
     // The firmware writes its flash only while it is not streaming (it nacks Busy otherwise):
     // stop, store, and stream again once the last chunk is acknowledged. The link queues the
     // commands, so they reach the module in this order.
@@ -1352,6 +1390,8 @@ void CalibrationWizard::applyCalibration() {
     const device::CalibrationFile f = resultFile();
     previous_ = f;
     emit calibrationAccepted(f);
+    saved_.applied = true;
+    showSaveRecord();
     setStatus(kSave, tr("This calibration is now in effect."));
 }
 

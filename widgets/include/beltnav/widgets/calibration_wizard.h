@@ -110,6 +110,9 @@ class CalibrationWizard : public QWidget {
   signals:
     void calibrationAccepted(const beltnav::device::CalibrationFile& file);
     void activity(const QString& text);
+    /// The Save page's "Export file and report…": the owner asks where (File ▸ Export
+    /// Calibration does the same) and calls exportTo() and saveReport().
+    void exportRequested();
 
   private:
     struct Job {
@@ -195,6 +198,17 @@ class CalibrationWizard : public QWidget {
     // Save.
     QLineEdit* operator_edit_ = nullptr;
     QLabel* save_summary_ = nullptr;
+    /// What has been done with this result, one line each, so a later action does not hide
+    /// an earlier one (the status line shows only the last).
+    struct SaveRecord {
+        bool applied = false;
+        QString stored;    ///< what the module confirmed, empty until it did
+        QString exported;  ///< file names, in order
+        QString report;
+    };
+    SaveRecord saved_;
+    QLabel* saved_label_ = nullptr;
+    void showSaveRecord();
 };
 
 }  // namespace beltnav::widgets
