@@ -14,6 +14,8 @@
 #include <QLineEdit>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTabWidget>
@@ -509,6 +511,13 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     QVERIFY(!one->isEnabled());
     QCOMPARE(wiz_->resultFile().device_serial, first);
     QCOMPARE(captured(), 6);
+    // The banner fits above the page in the default 1280×800 window: the poses page does not
+    // scroll, so its status line stays in view.
+    auto* scroll = qobject_cast<QScrollArea*>(
+        wiz_->page(CalibrationWizard::kPoses)->parentWidget()->parentWidget());
+    QVERIFY(scroll);
+    QCOMPARE(wiz_->window()->size(), QSize(1280, 800));
+    QTRY_COMPARE_WITH_TIMEOUT(scroll->verticalScrollBar()->maximum(), 0, 2000);
     shot(CalibrationWizard::kPoses, QStringLiteral("calibration-other-module"));
 
     connect(device::VirtualModuleSettings{});  // the first module again

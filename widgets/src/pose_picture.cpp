@@ -15,7 +15,7 @@ QString posePictureResource(int index) {
 
 PosePicture::PosePicture(int index, QWidget* parent)
     : QWidget(parent), renderer_(new QSvgRenderer(posePictureResource(index), this)) {
-    setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
 }
 
 void PosePicture::setDetected(bool detected) {

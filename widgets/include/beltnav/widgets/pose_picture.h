@@ -20,7 +20,7 @@ class PosePicture : public QWidget {
     void setStatus(Status status);
     bool detected() const { return detected_; }
     Status status() const { return status_; }
-    QSize sizeHint() const override { return {150, 150}; }
+    QSize sizeHint() const override { return {150, 120}; }  // grows with the page
     QSize minimumSizeHint() const override { return {104, 104}; }
 
   protected:
