@@ -352,6 +352,10 @@ void Workstation::openUserGuide() {
 void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
     link_->setTransport(nullptr);
     transport_ = std::move(transport);
+    // The port it is on: connectTo() names a serial path after this.
+    linked_port_ = transport_->kind() == QLatin1String("virtual")
+                       ? widgets::ConnectionPanel::virtualPort()
+                       : QString();
     link_->setTransport(transport_.get());
     emit transportChanged(transport_.get());
     if (welcome_)
@@ -375,7 +379,9 @@ void Workstation::connectTo(const QString& port) {
     device::SerialTransportSettings serial;
     serial.path = chosen;
     useTransport(std::make_unique<device::SerialTransport>(serial));
+    linked_port_ = chosen;
     connection_panel_->setSelectedPort(chosen);
+    updateLinkStatus();
     QSettings().setValue(QLatin1String(kLastPortKey), chosen);
 }
 
@@ -395,7 +401,7 @@ void Workstation::updateLinkStatus() {
     device::LinkQuality quality = device::LinkQuality::kDown;
     const QString summary = device::linkSummary(h, &quality);
     window_->setLinkStatus(description + QStringLiteral(" · ") + summary, quality);
-    connection_panel_->setConnection(description, h.state);
+    connection_panel_->setConnection(description, h.state, linked_port_);
     connection_panel_->setHealth(h);
 }
 

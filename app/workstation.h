@@ -107,6 +107,7 @@ class Workstation : public QObject {
     std::unique_ptr<widgets::MainWindow> window_;
     std::unique_ptr<device::DeviceLink> link_;
     std::unique_ptr<device::Transport> transport_;
+    QString linked_port_;  ///< the port of transport_ (ConnectionPanel::virtualPort() or a path)
     core::Calibration calibration_;
     device::CalibrationFile calibration_file_;
     widgets::ConnectionPanel* connection_panel_ = nullptr;

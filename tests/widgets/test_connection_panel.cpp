@@ -35,7 +35,35 @@ class TestConnectionPanel : public QObject {
     void healthFollowsTheLink();
     void badPathFailsAndIsRemembered();
     void calibrationIsCheckedAgainstTheModule();
+    void connectButtonSaysWhatItWillDo();
 };
+
+// Connect stays useful while a link is open, and says what it does then: "Reconnect" on the
+// open port, "Switch" when another port is selected, "Connect" once no link is open.
+void TestConnectionPanel::connectButtonSaysWhatItWillDo() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    ConnectionPanel* panel = ws.connectionPanel();
+    QPushButton* button = panel->connectButton();
+    QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Open, 5000);
+    QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Reconnect"), 2000);
+    panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
+    QCOMPARE(button->text(), QStringLiteral("Switch"));
+    panel->setSelectedPort(ConnectionPanel::virtualPort());
+    QCOMPARE(button->text(), QStringLiteral("Reconnect"));
+    panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
+    QTest::mouseClick(button, Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Failed, 3000);
+    QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Connect"), 2000);
+    panel->setSelectedPort(ConnectionPanel::virtualPort());
+    QCOMPARE(button->text(), QStringLiteral("Connect"));
+    QTest::mouseClick(button, Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Reconnect"), 5000);
+    QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Connect"), 2000);
+    QSettings().clear();
+}
 
 void TestConnectionPanel::listsVirtualFirstThenPorts() {
     ConnectionPanel panel;

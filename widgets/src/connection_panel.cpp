@@ -62,7 +62,22 @@ ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
             [this] { emit connectRequested(selectedPort()); });
     connect(disconnect_button_, &QPushButton::clicked, this, &ConnectionPanel::disconnectRequested);
     connect(refresh_button_, &QPushButton::clicked, this, &ConnectionPanel::refreshRequested);
+    connect(port_combo_, &QComboBox::currentTextChanged, this, [this] { updateConnectButton(); });
     setPorts({});
+    updateConnectButton();
+}
+
+void ConnectionPanel::updateConnectButton() {
+    if (!active_) {
+        connect_button_->setText(tr("Connect"));
+        connect_button_->setToolTip(tr("Open the selected port"));
+    } else if (active_port_.isEmpty() || selectedPort() == active_port_) {
+        connect_button_->setText(tr("Reconnect"));
+        connect_button_->setToolTip(tr("Close this link and open it again"));
+    } else {
+        connect_button_->setText(tr("Switch"));
+        connect_button_->setToolTip(tr("Close this link and connect to the selected port"));
+    }
 }
 
 void ConnectionPanel::setPorts(const std::vector<device::SerialPortEntry>& ports) {
@@ -99,9 +114,13 @@ QString ConnectionPanel::selectedPort() const {
     return text;
 }
 
-void ConnectionPanel::setConnection(const QString& description, device::Transport::State state) {
+void ConnectionPanel::setConnection(const QString& description, device::Transport::State state,
+                                    const QString& port) {
     using S = device::Transport::State;
     const bool active = state == S::Open || state == S::Opening || state == S::Reconnecting;
+    active_ = active;
+    active_port_ = port;
+    updateConnectButton();
     connection_label_->setText(active ? tr("%1 — %2").arg(description, transportStateName(state))
                                       : tr("Not connected (%1)").arg(transportStateName(state)));
     disconnect_button_->setEnabled(active);

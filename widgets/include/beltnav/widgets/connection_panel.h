@@ -32,8 +32,12 @@ class ConnectionPanel : public QWidget {
     /// The chosen port: virtualPort() or the path shown or typed.
     QString selectedPort() const;
 
-    /// What the link is connected to now ("Virtual belt module", a path) and whether open.
-    void setConnection(const QString& description, device::Transport::State state);
+    /// What the link is connected to now ("Virtual belt module", a path), whether open, and
+    /// its port (virtualPort() or a path; empty when not known). The Connect button follows:
+    /// "Connect" with no link, "Reconnect" when the selected port is the open one (it closes
+    /// and opens it again), "Switch" when another port is selected.
+    void setConnection(const QString& description, device::Transport::State state,
+                       const QString& port = {});
     void setHealth(const device::LinkHealth& health);
     void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
     /// See LinkHealthView::setCalibrationMatch.
@@ -51,6 +55,9 @@ class ConnectionPanel : public QWidget {
     void refreshRequested();
 
   private:
+    void updateConnectButton();
+    bool active_ = false;
+    QString active_port_;
     QComboBox* port_combo_ = nullptr;
     QPushButton* refresh_button_ = nullptr;
     QPushButton* connect_button_ = nullptr;
