@@ -42,7 +42,8 @@ QString sessionReportHtml(const SessionReport& r) {
              "<style>body{font-family:sans-serif;margin:2em;color:#222}"
              "table{border-collapse:collapse}th{text-align:left;padding:3px 12px 3px 0;"
              "font-weight:normal;color:#555}td{font-variant-numeric:tabular-nums;padding:3px 0}"
-             "img{max-width:100%;border:1px solid #ccc;margin:8px 0}</style></head><body>\n"
+             "img{max-width:100%;border:1px solid #ccc}figure{margin:16px 0}"
+             "figcaption{color:#555;font-size:90%}</style></head><body>\n"
              "<h1>%1</h1>\n<table>\n")
              .arg(r.title.toHtmlEscaped());
     h += row(QStringLiteral("Walker"), r.walker.toHtmlEscaped());
@@ -74,8 +75,11 @@ QString sessionReportHtml(const SessionReport& r) {
     h += QStringLiteral("</table>\n");
     if (!r.notes.isEmpty())
         h += QStringLiteral("<p>%1</p>\n").arg(r.notes.toHtmlEscaped());
-    for (const QString& img : r.images)
-        h += QStringLiteral("<p><img src=\"%1\" alt=\"%1\"></p>\n").arg(img.toHtmlEscaped());
+    for (const SessionReport::Figure& f : r.figures)
+        h += QStringLiteral(
+                 "<figure><img src=\"%1\" alt=\"%2\"><figcaption>%2</figcaption>"
+                 "</figure>\n")
+                 .arg(f.file.toHtmlEscaped(), f.caption.toHtmlEscaped());
     h += QStringLiteral("</body></html>\n");
     return h;
 }

@@ -39,6 +39,7 @@
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/replay_bar.h"
 #include "beltnav/widgets/walk_figures.h"
+#include "beltnav/widgets/walk_overview.h"
 #include "beltnav/widgets/walk_page.h"
 #include "test_support.h"
 #include "workstation.h"
@@ -255,6 +256,30 @@ class TestWalkPage : public QObject {
         QVERIFY2(QString::fromUtf8(report.readAll())
                      .contains(QStringLiteral("<tr><th>Started</th><td>%1</td></tr>").arg(started)),
                  qPrintable(started));
+        // Three figures, each with its caption: the path, every step of the walk, and the
+        // signals of the plots' window (which the caption says is not the whole walk).
+        report.seek(0);
+        const QString html = QString::fromUtf8(report.readAll());
+        QCOMPARE(html.count(QStringLiteral("<figure>")), 3);
+        QVERIFY(html.contains(QStringLiteral("<img src=\"walk_report-steps.png\"")));
+        const double shown_s =
+            std::min(page->plots()->window_s(), page->processor()->diagnostics().elapsed_s);
+        QVERIFY2(html.contains(QStringLiteral("The signals of the last %1 s")
+                                   .arg(QString::number(shown_s, 'f', 0))),
+                 qPrintable(html));
+        const QImage overview(out + "/walk_report-steps.png");
+        QCOMPARE(overview.size(), QSize(2000, 960));  // 1000 × 480 at twice the pixels
+        // Its data: one point per step of the pipeline, the cadence from the step times.
+        const double t0 = page->processor()->diagnostics().first_t_s;
+        const widgets::WalkOverviewSeries series = widgets::walkOverviewSeries(steps, t0);
+        QCOMPARE(series.t_s.size(), steps.size());
+        QVERIFY(std::isnan(series.cadence_spm.front()));
+        for (std::size_t i = 1; i < steps.size(); ++i) {
+            BELTNAV_COMPARE_NEAR(series.t_s[i], steps[i].event.t_s - t0, 1e-12);
+            BELTNAV_COMPARE_NEAR(series.cadence_spm[i],
+                                 60.0 / (steps[i].event.t_s - steps[i - 1].event.t_s), 1e-9);
+            BELTNAV_COMPARE_NEAR(series.length_m[i], steps[i].length_m, 0.0);
+        }
         // The report's signal figure is the legend and the plots, without the controls above
         // them: as wide as the plot, shorter than the whole widget by the control bar.
         const QImage figure(out + "/walk_report-signals.png");

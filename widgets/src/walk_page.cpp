@@ -25,6 +25,7 @@
 #include <QStandardPaths>
 #include <QToolButton>
 #include <QVBoxLayout>
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -47,6 +48,7 @@
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/replay_bar.h"
 #include "beltnav/widgets/walk_figures.h"
+#include "beltnav/widgets/walk_overview.h"
 #include "beltnav/widgets/walker_profile_dialog.h"
 
 namespace beltnav::widgets {
@@ -765,10 +767,22 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     const QFileInfo info(path);
     const QString plan_png = info.completeBaseName() + QStringLiteral("-plan.png");
     const QString plots_png = info.completeBaseName() + QStringLiteral("-signals.png");
-    if (floor_plan_->exportPng(info.path() + QLatin1Char('/') + plan_png))
-        r.images << plan_png;
-    if (plots_->figure().save(info.path() + QLatin1Char('/') + plots_png))
-        r.images << plots_png;
+    const QString steps_png = info.completeBaseName() + QStringLiteral("-steps.png");
+    const QString dir = info.path() + QLatin1Char('/');
+    if (floor_plan_->exportPng(dir + plan_png))
+        r.figures.push_back({plan_png, tr("The dead-reckoned path")});
+    // The whole walk step by step; the signals only as the plot's window shows them.
+    const auto& steps = processor_->pipeline().steps();
+    if (walkOverviewFigure(steps, std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
+            .save(dir + steps_png))
+        r.figures.push_back(
+            {steps_png, tr("Every step of the walk: its length, the cadence and the heading")});
+    if (plots_->figure().save(dir + plots_png))
+        r.figures.push_back(
+            {plots_png,
+             tr("The signals of the last %1 s (the live plots' window): filtered a3D with the "
+                "thresholds, peaks and steps; ω3D; heading")
+                 .arg(std::min(plots_->window_s(), d.elapsed_s), 0, 'f', 0)});
     return device::exportSessionReport(path, r, error);
 }
 

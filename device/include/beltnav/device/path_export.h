@@ -34,8 +34,13 @@ struct SessionReport {
     /// Against a known truth (NaN when there is none).
     double rms_error_m = core::kNaN;
     double true_distance_m = core::kNaN;
-    /// PNG files written beside the report, shown inline (file names relative to it).
-    QStringList images;
+    /// A PNG written beside the report, shown inline (file name relative to it) with its
+    /// caption below.
+    struct Figure {
+        QString file;
+        QString caption;
+    };
+    std::vector<Figure> figures;
     QString notes;
 };
 

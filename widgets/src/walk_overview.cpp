@@ -1,0 +1,96 @@
+// The walk report's whole-walk figure.
+#include "beltnav/widgets/walk_overview.h"
+
+#include <qcustomplot.h>
+
+#include <QPainter>
+#include <algorithm>
+#include <cmath>
+
+namespace beltnav::widgets {
+
+WalkOverviewSeries walkOverviewSeries(const std::vector<core::PdrStep>& steps, double t0_s) {
+    WalkOverviewSeries s;
+    s.t_s.reserve(steps.size());
+    s.length_m.reserve(steps.size());
+    s.cadence_spm.reserve(steps.size());
+    s.heading_deg.reserve(steps.size());
+    for (const core::PdrStep& step : steps) {
+        s.t_s.push_back(step.event.t_s - t0_s);
+        s.length_m.push_back(step.length_m);
+        s.cadence_spm.push_back(std::isfinite(step.period_s) && step.period_s > 0.0
+                                    ? 60.0 / step.period_s
+                                    : core::kNaN);
+        s.heading_deg.push_back(step.heading_unwrapped_rad * core::kRadToDeg);
+    }
+    return s;
+}
+
+namespace {
+
+QCPAxisRect* panel(QCustomPlot& plot, int row, const QString& label) {
+    auto* rect = new QCPAxisRect(&plot);
+    plot.plotLayout()->addElement(row, 0, rect);
+    for (QCPAxis* a : {rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft)}) {
+        a->setBasePen(QPen(QColor(0x88, 0x88, 0x88)));
+        a->setTickPen(QPen(QColor(0x88, 0x88, 0x88)));
+        a->setSubTickPen(QPen(QColor(0xaa, 0xaa, 0xaa)));
+        a->grid()->setPen(QPen(QColor(0xe3, 0xe3, 0xe3)));
+        a->setTickLabelColor(QColor(0x44, 0x44, 0x44));
+        a->setLabelColor(QColor(0x33, 0x33, 0x33));
+    }
+    rect->axis(QCPAxis::atLeft)->setLabel(label);
+    rect->axis(QCPAxis::atLeft)->ticker()->setTickCount(3);
+    return rect;
+}
+
+void series(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<double>& t,
+            const std::vector<double>& v, const QColor& colour) {
+    auto* g = plot.addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+    g->setPen(QPen(colour, 1.2));
+    g->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDisc, colour, colour, 3));
+    g->setData(QVector<double>(t.begin(), t.end()), QVector<double>(v.begin(), v.end()), true);
+    bool found = false;
+    const QCPRange r = g->getValueRange(found);
+    if (!found) {
+        rect->axis(QCPAxis::atLeft)->setRange(0.0, 1.0);
+        return;
+    }
+    const double pad = std::max(0.1 * r.size(), 0.05 * std::max(1.0, std::abs(r.center())));
+    rect->axis(QCPAxis::atLeft)->setRange(r.lower - pad, r.upper + pad);
+}
+
+}  // namespace
+
+QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps, double t0_s, QSize size,
+                           double device_pixel_ratio) {
+    const WalkOverviewSeries s = walkOverviewSeries(steps, t0_s);
+    QCustomPlot plot;
+    plot.resize(size);
+    plot.setBackground(Qt::white);
+    plot.plotLayout()->clear();
+    const QString count =
+        steps.size() == 1 ? QObject::tr("1 step") : QObject::tr("%1 steps").arg(steps.size());
+    auto* title = new QCPTextElement(&plot, QObject::tr("Every step of the walk (%1)").arg(count),
+                                     QFont(plot.font().family(), 10, QFont::Bold));
+    plot.plotLayout()->addElement(0, 0, title);
+    QCPAxisRect* length = panel(plot, 1, QObject::tr("step (m)"));
+    QCPAxisRect* cadence = panel(plot, 2, QObject::tr("steps/min"));
+    QCPAxisRect* heading = panel(plot, 3, QObject::tr("ψ (°)"));
+    series(plot, length, s.t_s, s.length_m, QColor(0x6a, 0x1b, 0x9a));
+    series(plot, cadence, s.t_s, s.cadence_spm, QColor(0x1f, 0x5f, 0xa8));
+    series(plot, heading, s.t_s, s.heading_deg, QColor(0x37, 0x47, 0x4f));
+    // One time axis: the same range and left margin in every panel, labelled once.
+    const double end = s.t_s.empty() ? 1.0 : std::max(1.0, s.t_s.back());
+    auto* group = new QCPMarginGroup(&plot);
+    for (QCPAxisRect* rect : {length, cadence, heading}) {
+        rect->axis(QCPAxis::atBottom)->setRange(0.0, end * 1.02);
+        rect->setMarginGroup(QCP::msLeft | QCP::msRight, group);
+        if (rect != heading)
+            rect->axis(QCPAxis::atBottom)->setTickLabels(false);
+    }
+    heading->axis(QCPAxis::atBottom)->setLabel(QObject::tr("time since the walk began (s)"));
+    return plot.toPixmap(size.width(), size.height(), device_pixel_ratio);
+}
+
+}  // namespace beltnav::widgets
