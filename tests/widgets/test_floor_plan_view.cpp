@@ -149,7 +149,11 @@ class TestFloorPlanView : public QObject {
         std::vector<QPointF> truth;
         for (const auto& pose : sim.truth().trajectory)
             truth.emplace_back(pose.position_m.x(), pose.position_m.y());
+        // The key names what is drawn: the reference only once there is one.
+        QCOMPARE(view.keyEntries(), QStringList({"path, a dot per step", "start", "now"}));
         view.setTruthPath(truth);
+        QCOMPARE(view.keyEntries(),
+                 QStringList({"path, a dot per step", "reference", "start", "now"}));
         view.refresh();
         const auto& steps = p.pipeline().steps();
         QCOMPARE(view.drawnSteps().size(), steps.size());
@@ -160,6 +164,23 @@ class TestFloorPlanView : public QObject {
         const QString out = beltnav::test::testOutputDir();
         QString error;
         QVERIFY(view.exportPng(out + "/floor_plan_path.png", &error));
+        // The export has twice the view's pixels, and the key in a strip below the plan: the
+        // path's blue is there (the key's line) and nowhere in the plan's last rows.
+        const QImage png(out + "/floor_plan_path.png");
+        auto* key = view.findChild<QWidget*>(QStringLiteral("floorPlanKey"));
+        QVERIFY(key && key->isVisible());
+        QCOMPARE(png.size(),
+                 2 * QSize(view.viewport()->width(), view.viewport()->height() + key->height()));
+        const auto blue_in_rows = [&png](int from, int to) {
+            int n = 0;
+            for (int y = from; y < to; ++y)
+                for (int x = 0; x < png.width(); ++x)
+                    n += png.pixelColor(x, y) == QColor(0x1f, 0x5f, 0xa8) ? 1 : 0;
+            return n;
+        };
+        const int plan_rows = 2 * view.viewport()->height();
+        QVERIFY(blue_in_rows(plan_rows, png.height()) > 20);
+        QCOMPARE(blue_in_rows(plan_rows - 20, plan_rows), 0);
         QVERIFY(view.exportSvg(dir_.filePath("plan.svg"), &error));
         QFile svg(dir_.filePath("plan.svg"));
         QVERIFY(svg.open(QIODevice::ReadOnly));

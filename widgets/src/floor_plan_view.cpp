@@ -4,6 +4,7 @@
 
 #include <QDir>
 #include <QFileInfo>
+#include <QFontMetrics>
 #include <QGraphicsEllipseItem>
 #include <QGraphicsLineItem>
 #include <QGraphicsPathItem>
@@ -17,6 +18,7 @@
 #include <QSvgGenerator>
 #include <QSvgRenderer>
 #include <QWheelEvent>
+#include <algorithm>
 #include <cmath>
 
 #include "beltnav/device/live_processor.h"
@@ -37,6 +39,74 @@ QPolygonF arrow(double length_px) {
                       QPointF(-0.45 * length_px, -0.55 * length_px)});
 }
 }  // namespace
+
+/// The key in a strip under the plan, one row, drawn as the items are: the path, the reference
+/// when there is one, the start and the walker now. It sits in the view's bottom margin, so it
+/// never covers the plan and the scene's scrolling never smears it; exports add it below.
+class PlanKey : public QWidget {
+  public:
+    explicit PlanKey(QWidget* parent) : QWidget(parent) {
+        setAttribute(Qt::WA_TransparentForMouseEvents);
+        setObjectName(QStringLiteral("floorPlanKey"));
+        QFont f = font();
+        f.setPointSizeF(f.pointSizeF() * 0.85);
+        setFont(f);
+    }
+    void setShowTruth(bool show) {
+        truth_ = show;
+        update();
+    }
+    QStringList entries() const {
+        QStringList e{tr("path, a dot per step")};
+        if (truth_)
+            e << tr("reference");
+        e << tr("start") << tr("now");
+        return e;
+    }
+    int preferredHeight() const { return QFontMetrics(font()).height() + 8; }
+
+  protected:
+    void paintEvent(QPaintEvent*) override {
+        QPainter p(this);
+        p.setRenderHint(QPainter::Antialiasing);
+        p.fillRect(rect(), QColor(0xfb, 0xfb, 0xfa));
+        p.setPen(QColor(0xd6, 0xd6, 0xd2));
+        p.drawLine(QPointF(0, 0.5), QPointF(width(), 0.5));
+        const QFontMetrics m(font());
+        const double y = height() / 2.0;
+        double x = 8.0;
+        const QStringList text = entries();
+        for (int i = 0; i < text.size(); ++i) {
+            const int kind = i == 0 ? 0 : (truth_ ? i : i + 1);  // 0 path, 1 truth, 2 start, 3 now
+            const QPointF a(x, y), b(x + kSymbol, y);
+            if (kind <= 1) {
+                p.setPen(QPen(kind == 0 ? kPath : kTruth, 2.0,
+                              kind == 0 ? Qt::SolidLine : Qt::DashLine));
+                p.drawLine(a, b);
+                if (kind == 0) {
+                    p.setPen(Qt::NoPen);
+                    p.setBrush(kPath);
+                    p.drawEllipse((a + b) / 2.0, 2.5, 2.5);
+                }
+            } else {
+                p.save();
+                p.translate((a + b) / 2.0);
+                p.setPen(kind == 2 ? QPen(kStart, 1.5) : QPen(Qt::white, 1.0));
+                p.setBrush(kind == 2 ? QBrush(Qt::white) : QBrush(kPose));
+                p.drawPolygon(arrow(11.0));
+                p.restore();
+            }
+            x += kSymbol + 5;
+            p.setPen(QColor(0x44, 0x44, 0x44));
+            p.drawText(QPointF(x, y + (m.ascent() - m.descent()) / 2.0), text[i]);
+            x += m.horizontalAdvance(text[i]) + 16;
+        }
+    }
+
+  private:
+    static constexpr int kSymbol = 22;
+    bool truth_ = false;
+};
 
 QJsonObject toJson(const PlanAlignment& a, const QString& sidecar_dir) {
     QJsonObject o{{"image", a.image_path},
@@ -111,6 +181,10 @@ FloorPlanView::FloorPlanView(QWidget* parent) : QGraphicsView(parent) {
     scale_item_ = scene->addLine(QLineF(), scale_pen);
     scale_item_->setZValue(6);
     scale_item_->setVisible(false);
+
+    key_ = new PlanKey(this);
+    setViewportMargins(0, 0, 0, key_->preferredHeight());
+    placeKey();
 
     updateStartMarker();
     timer_.setInterval(33);
@@ -256,8 +330,26 @@ void FloorPlanView::setTruthPath(const std::vector<QPointF>& path_m) {
             p.lineTo(toScene(path_m[i]));
     }
     truth_item_->setPath(p);
+    key_->setShowTruth(!path_m.empty());
+    placeKey();
     if (!user_zoomed_)
         fitAll();
+}
+
+void FloorPlanView::placeKey() {
+    // In the bottom margin, under the viewport (inside the frame).
+    const QRect v = viewport()->geometry();
+    key_->setGeometry(v.left(), v.bottom() + 1, v.width(), key_->preferredHeight());
+}
+
+QStringList FloorPlanView::keyEntries() const {
+    return key_->entries();
+}
+
+void FloorPlanView::setKeyVisible(bool visible) {
+    key_->setVisible(visible);
+    setViewportMargins(0, 0, 0, visible ? key_->preferredHeight() : 0);
+    placeKey();
 }
 
 void FloorPlanView::clearPath() {
@@ -361,6 +453,7 @@ void FloorPlanView::fitAll() {
 
 void FloorPlanView::resizeEvent(QResizeEvent* event) {
     QGraphicsView::resizeEvent(event);
+    placeKey();
     if (!user_zoomed_)
         fitAll();
 }
@@ -472,9 +565,27 @@ void FloorPlanView::mouseReleaseEvent(QMouseEvent* event) {
     QGraphicsView::mouseReleaseEvent(event);
 }
 
-bool FloorPlanView::exportPng(const QString& path, QString* error) {
-    const QPixmap pixmap = viewport()->grab();
-    if (!pixmap.save(path, "PNG")) {
+QImage FloorPlanView::renderImage(double scale) const {
+    // The view as shown, at `scale` times its pixels: the plan's own pixels and the text come
+    // out sharp (a screen grab blurred the room names), lines and markers keep their look.
+    const QSize logical = viewport()->size();
+    const int key_h = key_->isVisible() ? key_->height() : 0;
+    QImage image(QSize(logical.width(), logical.height() + key_h) * scale,
+                 QImage::Format_ARGB32_Premultiplied);
+    image.setDevicePixelRatio(scale);
+    image.fill(backgroundBrush().color());
+    QPainter painter(&image);
+    painter.setRenderHints(renderHints());
+    const_cast<FloorPlanView*>(this)->render(&painter, QRectF(QPointF(0, 0), QSizeF(logical)),
+                                             viewport()->rect());
+    if (key_h > 0)
+        key_->render(&painter, QPoint(0, logical.height()), QRegion(), QWidget::DrawChildren);
+    painter.end();
+    return image;
+}
+
+bool FloorPlanView::exportPng(const QString& path, QString* error, double scale) {
+    if (!renderImage(scale).save(path, "PNG")) {
         if (error)
             *error = tr("cannot write %1").arg(path);
         return false;
@@ -486,8 +597,10 @@ bool FloorPlanView::exportSvg(const QString& path, QString* error) {
     QSvgGenerator svg;
     svg.setFileName(path);
     const QSize size = viewport()->size();
-    svg.setSize(size);
-    svg.setViewBox(QRect(QPoint(0, 0), size));
+    const int key_h = key_->isVisible() ? key_->height() : 0;
+    const QSize whole(size.width(), size.height() + key_h);
+    svg.setSize(whole);
+    svg.setViewBox(QRect(QPoint(0, 0), whole));
     svg.setTitle(tr("beltnav floor plan"));
     QPainter painter;
     if (!painter.begin(&svg)) {
@@ -497,6 +610,8 @@ bool FloorPlanView::exportSvg(const QString& path, QString* error) {
     }
     painter.setRenderHint(QPainter::Antialiasing);
     render(&painter, QRectF(QPointF(0, 0), QSizeF(size)), viewport()->rect());
+    if (key_h > 0)
+        key_->render(&painter, QPoint(0, size.height()), QRegion(), QWidget::DrawChildren);
     painter.end();
     return QFileInfo(path).size() > 0;
 }

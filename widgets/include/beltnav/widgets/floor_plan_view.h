@@ -5,10 +5,12 @@
 #pragma once
 
 #include <QGraphicsView>
+#include <QImage>
 #include <QJsonObject>
 #include <QPen>
 #include <QPointF>
 #include <QRectF>
+#include <QStringList>
 #include <QTimer>
 #include <cstdint>
 #include <map>
@@ -26,6 +28,8 @@ class LiveProcessor;
 }
 
 namespace beltnav::widgets {
+
+class PlanKey;
 
 /// How the plan sits in the nav frame; saved with the session.
 struct PlanAlignment {
@@ -78,7 +82,13 @@ class FloorPlanView : public QGraphicsView {
     void refresh();
     void clearPath();
 
-    bool exportPng(const QString& path, QString* error = nullptr);
+    /// The view as shown, with its key, at `scale` times the on-screen pixels (2 by default:
+    /// a print of the plan keeps its room names legible).
+    bool exportPng(const QString& path, QString* error = nullptr, double scale = 2.0);
+    QImage renderImage(double scale) const;
+    /// The key's lines as drawn (the reference only when there is one), for tests.
+    QStringList keyEntries() const;
+    void setKeyVisible(bool visible);
     bool exportSvg(const QString& path, QString* error = nullptr);
 
     /// Drawn step positions (nav frame), for tests.
@@ -104,6 +114,8 @@ class FloorPlanView : public QGraphicsView {
 
   private:
     void placePlan();
+    void placeKey();
+    PlanKey* key_ = nullptr;
     void updateStartMarker();
     QRectF contentRect() const;
 
