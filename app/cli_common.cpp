@@ -186,6 +186,8 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             {QStringLiteral("crc_errors"), static_cast<double>(d.crc_errors)},
             {QStringLiteral("corrupt_bytes"), static_cast<double>(d.corrupt_bytes)},
             {QStringLiteral("truncated_tail_bytes"), static_cast<double>(d.truncated_tail_bytes)},
+            {QStringLiteral("read_error"),
+             d.read_error.isEmpty() ? QJsonValue() : QJsonValue(d.read_error)},
             {QStringLiteral("clock_splices"), static_cast<double>(clock.splices())},
             {QStringLiteral("implausible_samples"), static_cast<double>(clock.implausible())},
             {QStringLiteral("summary"), reader.describe()},

@@ -280,23 +280,33 @@ RecordingReader::RecordingReader()
       }) {}
 
 bool RecordingReader::open(const QString& path, QString* error) {
+    return open(std::make_unique<QFile>(path), path, error);
+}
+
+void RecordingReader::closeDevice() {
+    if (device_)
+        device_->close();
+    device_.reset();
+}
+
+bool RecordingReader::open(std::unique_ptr<QIODevice> device, const QString& path, QString* error) {
     auto fail = [&](const QString& why) {
         last_error_ = path + QStringLiteral(": ") + why;
         if (error)
             *error = last_error_;
-        file_.close();
+        closeDevice();
         return false;
     };
-    file_.close();
+    closeDevice();
     decoder_.reset();
     pending_.clear();
     diag_ = {};
     at_end_ = false;
     header_ = {};
-    file_.setFileName(path);
-    if (!file_.open(QIODevice::ReadOnly))
-        return fail(file_.errorString());
-    const QByteArray prelude = file_.read(static_cast<qint64>(kRecordingPreludeBytes));
+    device_ = std::move(device);
+    if (!device_ || (!device_->isOpen() && !device_->open(QIODevice::ReadOnly)))
+        return fail(device_ ? device_->errorString() : QStringLiteral("no device"));
+    const QByteArray prelude = device_->read(static_cast<qint64>(kRecordingPreludeBytes));
     if (prelude.size() < 8 || std::memcmp(prelude.constData(), kRecordingMagic, 8) != 0) {
         if (prelude.size() < 8 && std::memcmp(prelude.constData(), kRecordingMagic,
                                               static_cast<size_t>(prelude.size())) == 0)
@@ -317,7 +327,7 @@ bool RecordingReader::open(const QString& path, QString* error) {
         return fail(QStringLiteral("unsupported header flags 0x%1").arg(flags, 4, 16, QChar(u'0')));
     if (json_length < 2 || json_length > kRecordingMaxHeaderJsonBytes)
         return fail(QStringLiteral("corrupt header (JSON length %1)").arg(json_length));
-    const QByteArray rest = file_.read(static_cast<qint64>(json_length) + 2);
+    const QByteArray rest = device_->read(static_cast<qint64>(json_length) + 2);
     if (rest.size() < static_cast<qsizetype>(json_length) + 2)
         return fail(QStringLiteral("truncated header (%1 of %2 bytes)")
                         .arg(prelude.size() + rest.size())
@@ -342,18 +352,25 @@ bool RecordingReader::open(const QString& path, QString* error) {
 
 bool RecordingReader::fill() {
     while (pending_.empty() && !at_end_) {
-        if (!file_.isOpen()) {
+        if (!device_ || !device_->isOpen()) {
             at_end_ = true;
             break;
         }
-        const QByteArray chunk = file_.read(kReadChunkBytes);
-        if (chunk.isEmpty()) {
+        chunk_.resize(kReadChunkBytes);
+        const qint64 n = device_->read(chunk_.data(), chunk_.size());
+        if (n < 0) {
+            // Not the end: the system refused the rest. What was read stands, and says so.
+            diag_.read_error = device_->errorString();
             finish();
             break;
         }
-        diag_.body_bytes += static_cast<std::uint64_t>(chunk.size());
-        decoder_.feed(reinterpret_cast<const std::uint8_t*>(chunk.constData()),
-                      static_cast<std::size_t>(chunk.size()));
+        if (n == 0) {
+            finish();
+            break;
+        }
+        diag_.body_bytes += static_cast<std::uint64_t>(n);
+        decoder_.feed(reinterpret_cast<const std::uint8_t*>(chunk_.constData()),
+                      static_cast<std::size_t>(n));
     }
     return !pending_.empty();
 }
@@ -366,7 +383,7 @@ void RecordingReader::finish() {
     diag_.corrupt_bytes = d.bytes_skipped;
     diag_.dropped_frames = d.unknown_types + d.version_mismatches + d.malformed_payloads;
     diag_.truncated_tail_bytes = decoder_.bufferedBytes();
-    file_.close();
+    closeDevice();
 }
 
 bool RecordingReader::next(RecordedFrame& frame) {
@@ -397,6 +414,10 @@ QString RecordingReader::describe() const {
     if (diag_.truncated())
         s += QStringLiteral(", truncated tail of %1 bytes (file cut mid-frame)")
                  .arg(diag_.truncated_tail_bytes);
+    if (!diag_.read_error.isEmpty())
+        s += QStringLiteral(", read error after %1 bytes of frames (%2): the rest was not read")
+                 .arg(diag_.body_bytes)
+                 .arg(diag_.read_error);
     return s;
 }
 

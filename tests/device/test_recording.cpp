@@ -9,6 +9,10 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimeZone>
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <utility>
 
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/recording.h"
@@ -72,6 +76,31 @@ void writeBytes(const QString& path, const QByteArray& bytes) {
     QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Truncate));
     f.write(bytes);
 }
+
+/// A recording's bytes that read as a failing disk does: fine up to `fail_at`, then every read
+/// fails with EIO's message.
+class FailingDevice : public QIODevice {
+  public:
+    FailingDevice(QByteArray bytes, qint64 fail_at) : bytes_(std::move(bytes)), fail_at_(fail_at) {}
+
+  protected:
+    qint64 readData(char* data, qint64 max) override {
+        if (at_ >= fail_at_) {
+            setErrorString(QStringLiteral("Input/output error"));
+            return -1;
+        }
+        const qint64 n = std::min({max, fail_at_ - at_, bytes_.size() - at_});  // 0: the end
+        std::memcpy(data, bytes_.constData() + at_, static_cast<std::size_t>(n));
+        at_ += n;
+        return n;
+    }
+    qint64 writeData(const char*, qint64) override { return -1; }
+
+  private:
+    QByteArray bytes_;
+    qint64 fail_at_ = 0;
+    qint64 at_ = 0;
+};
 
 }  // namespace
 
@@ -196,6 +225,39 @@ class TestRecording : public QObject {
         QCOMPARE(r.diagnostics().corrupt_bytes, 2 * kSampleFrameBytes);
         QCOMPARE(r.diagnostics().truncated_tail_bytes, kSampleFrameBytes - kSampleFrameBytes / 2);
         QVERIFY(r.describe().contains(QStringLiteral("truncated tail")));
+    }
+
+    // A read error part way (EIO) is not the end of the recording: the frames before it are
+    // read, and the diagnostics and the summary say that the rest was not. It used to read
+    // as a clean, shorter file.
+    void readErrorIsNotTheEnd() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("e.bnrec"));
+        QVERIFY(writeSamples(path, 200));
+        const QByteArray bytes = fileBytes(path);
+        const qint64 body = encodeRecordingHeader(exampleHeader()).size();
+        const auto frame = static_cast<qint64>(kSampleFrameBytes);
+        const qint64 fail_at = body + 120 * frame + frame / 2;  // mid-frame 120
+        RecordingReader r;
+        QString error;
+        QVERIFY2(r.open(std::make_unique<FailingDevice>(bytes, fail_at), path, &error),
+                 qPrintable(error));
+        const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
+        QCOMPARE(samples.size(), std::size_t{120});
+        for (std::uint32_t k = 0; k < 120; ++k)
+            QVERIFY(samples[k] == sampleAt(k));
+        QCOMPARE(r.diagnostics().read_error, QStringLiteral("Input/output error"));
+        QCOMPARE(r.diagnostics().body_bytes, static_cast<std::uint64_t>(fail_at - body));
+        QVERIFY(!r.diagnostics().clean());
+        QVERIFY2(r.describe().contains(QStringLiteral("read error after %1 bytes of frames "
+                                                      "(Input/output error): the rest was not read")
+                                           .arg(fail_at - body)),
+                 qPrintable(r.describe()));
+        // The whole file through the same path reads clean.
+        QVERIFY(r.open(std::make_unique<FailingDevice>(bytes, bytes.size() + 1), path, &error));
+        QCOMPARE(sampleFrames(r.readAll()).size(), std::size_t{200});
+        QVERIFY(r.diagnostics().clean());
+        QVERIFY(r.diagnostics().read_error.isEmpty());
     }
 
     // A damaged length near the end claims more bytes than the file has left: the frames

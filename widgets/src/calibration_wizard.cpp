@@ -554,6 +554,7 @@ QWidget* CalibrationWizard::buildSavePage() {
     connect(store, &QPushButton::clicked, this, &CalibrationWizard::storeOnDevice);
     progress_[kSave] = new QProgressBar(page);
     progress_[kSave]->setObjectName(QStringLiteral("saveProgress"));
+    progress_[kSave]->setFormat(QStringLiteral("%p %"));  // as the other pages write it
     l->addWidget(progress_[kSave]);
     status_[kSave] = makeStatus(page);
     l->addWidget(status_[kSave]);

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -120,8 +121,14 @@ struct RecordingReadDiagnostics {
     std::uint64_t corrupt_bytes = 0;         ///< bytes in no valid frame, before the tail
     std::uint64_t dropped_frames = 0;        ///< CRC valid but unknown type / version / length
     std::uint64_t truncated_tail_bytes = 0;  ///< an incomplete frame at the end of the file
+    /// The system's reason when reading stopped on an error (EIO from a failing card or a
+    /// dropped network share) rather than at the end: the frames before it were read, the
+    /// rest of the file was not. Empty when the whole file was read.
+    QString read_error;
     bool truncated() const { return truncated_tail_bytes > 0; }
-    bool clean() const { return crc_errors == 0 && corrupt_bytes == 0 && !truncated(); }
+    bool clean() const {
+        return crc_errors == 0 && corrupt_bytes == 0 && !truncated() && read_error.isEmpty();
+    }
 };
 
 /// Reads a recording, whole or frame by frame.
@@ -132,6 +139,9 @@ class RecordingReader {
     /// Opens `path` and reads its header. False with a clear message for a file that is
     /// not a recording, has a partial or corrupt header, or an unsupported version.
     bool open(const QString& path, QString* error = nullptr);
+    /// The same from any device (opened for reading here if it is not); `name` stands for it
+    /// in messages. Tests give it devices that fail part way.
+    bool open(std::unique_ptr<QIODevice> device, const QString& name, QString* error = nullptr);
     const RecordingHeader& header() const { return header_; }
     /// The next good frame; false at the end of the file (diagnostics() then final).
     bool next(RecordedFrame& frame);
@@ -146,14 +156,16 @@ class RecordingReader {
   private:
     bool fill();
     void finish();
+    void closeDevice();
 
-    QFile file_;
+    std::unique_ptr<QIODevice> device_;
     RecordingHeader header_;
     FrameDecoder decoder_;
     std::deque<RecordedFrame> pending_;
     RecordingReadDiagnostics diag_;
     bool at_end_ = false;
     QString last_error_;
+    QByteArray chunk_;  ///< read buffer, kept between reads
 };
 
 /// The Sample frames of a list of recorded frames, decoded.
