@@ -66,7 +66,7 @@ int runImport(const QStringList& argv) {
 
     QJsonObject o{
         {QStringLiteral("input"), in},
-        {QStringLiteral("output"), *out},
+        {QStringLiteral("out"), *out},  // named as its option, as calibrate does
         {QStringLiteral("samples"), static_cast<qint64>(rep.samples)},
         {QStringLiteral("duration_s"), rep.duration_s},
         {QStringLiteral("sample_rate_hz"), rep.sample_rate_hz},

@@ -499,6 +499,8 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
                          path("imported.bnrec"), QStringLiteral("--json"), path("import.json")});
     QVERIFY2(imp.code == 0, imp.err.constData());
     const QJsonObject rep = jsonFile(path("import.json"));
+    QCOMPARE(rep.value(QStringLiteral("out")).toString(), path("imported.bnrec"));
+    QCOMPARE(rep.value(QStringLiteral("input")).toString(), csv);
     QCOMPARE(rep.value(QStringLiteral("samples")).toInt(), 13759);  // the truth file's count
     QCOMPARE(rep.value(QStringLiteral("clipped_accel_readings")).toInt(), 0);
     QCOMPARE(rep.value(QStringLiteral("clipped_gyro_readings")).toInt(), 0);
