@@ -422,7 +422,7 @@ int runCalibrate(const QStringList& argv) {
     if (!device::writeCalibrationFile(*out, file, &err))
         throw CliError(kExitInput, QStringLiteral("%1: %2").arg(*out, err).toStdString());
     for (const QString& l : log)
-        std::fprintf(stderr, "calibrate: %s\n", qPrintable(l));
+        warn(l);
     const core::Calibration& c = file.calibration;
     const double t_rest = st.all_still.meanTemp();
     const core::Vec3 gb = c.gyro_temperature.at(c.tauDegc(t_rest)) * core::kRadToDeg;

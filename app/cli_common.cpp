@@ -95,22 +95,36 @@ double nominalPeriod_s(const device::RecordingHeader& header) {
     return std::isfinite(rate_hz) && rate_hz > 0.0 ? 1.0 / rate_hz : 0.01;
 }
 
+namespace {
+QString g_command;
+}  // namespace
+
+void setCommandName(const QString& command) {
+    g_command = command;
+}
+
+void warn(const QString& message) {
+    const QString who = g_command.isEmpty() ? QStringLiteral("beltnav-cli")
+                                            : QStringLiteral("beltnav-cli ") + g_command;
+    std::fprintf(stderr, "%s: %s\n", qPrintable(who), qPrintable(message));
+}
+
 void warnReading(const QString& path, const device::SessionClock& clock,
                  const device::RecordingReader& reader) {
     // The samples read are used; what was not is said here, not only in a JSON field.
+    const QString name = QFileInfo(path).fileName();
     if (!reader.diagnostics().clean())
-        std::fprintf(stderr, "beltnav-cli: %s: damaged recording: %s\n",
-                     qPrintable(QFileInfo(path).fileName()), qPrintable(reader.describe()));
+        warn(QStringLiteral("%1: damaged recording: %2").arg(name, reader.describe()));
     if (clock.splices() > 0)
-        std::fprintf(stderr,
-                     "beltnav-cli: %s: the module's clock went back %zu time(s) (a reset); the "
-                     "time line goes on one sample period after the last sample there\n",
-                     qPrintable(QFileInfo(path).fileName()), clock.splices());
+        warn(QStringLiteral("%1: the module's clock went back %2 time(s) (a reset); the time "
+                            "line goes on one sample period after the last sample there")
+                 .arg(name)
+                 .arg(clock.splices()));
     if (clock.implausible() > 0)
-        std::fprintf(stderr,
-                     "beltnav-cli: %s: %zu sample(s) skipped whose time their sequence number "
-                     "rules out (damaged frames that passed their CRC)\n",
-                     qPrintable(QFileInfo(path).fileName()), clock.implausible());
+        warn(QStringLiteral("%1: %2 sample(s) skipped whose time their sequence number rules "
+                            "out (damaged frames that passed their CRC)")
+                 .arg(name)
+                 .arg(clock.implausible()));
 }
 
 bool isRecording(const QString& path) {
@@ -272,7 +286,7 @@ core::StepLengthSettings loadProfile(const QString& path) {
             if (!p && bad.value(QStringLiteral("name")).toString() == list->current)
                 fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         if (!err.isEmpty())
-            std::fprintf(stderr, "beltnav-cli: %s: %s\n", qPrintable(path), qPrintable(err));
+            warn(QStringLiteral("%1: %2").arg(path, err));
         if (list->profiles.empty())
             fail(kExitInput, QStringLiteral("%1: the profile list is empty").arg(path));
         // No current walker: only a list of one says whose it is.

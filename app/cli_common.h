@@ -64,6 +64,12 @@ bool isRecording(const QString& path);
 /// Sample period a recording's header implies (1 / sample_rate_hz), 0.01 s when it has none:
 /// the step a SessionClock assumes across a device clock that went back.
 double nominalPeriod_s(const device::RecordingHeader& header);
+/// The command being run ("track", ...), named by every warning as errors are.
+void setCommandName(const QString& command);
+/// One line on stderr, "beltnav-cli <command>: <message>", the form of the error lines: what
+/// was used anyway, skipped or changed.
+void warn(const QString& message);
+
 /// On stderr, after reading a recording: what `reader` skipped (a damaged recording), that
 /// the time line was spliced where the device clock went back (a module reset, as the live
 /// link does), and how many samples `clock` refused.

@@ -67,11 +67,11 @@ int runFitK(const QStringList& argv) {
         fit.settings = exponent_fit->settings;
         fit.walks_used = exponent_fit->walks_used;
         if (!exponent_fit->fitted)
-            std::fprintf(stderr,
-                         "beltnav-cli fit-k: the walks' step amplitudes span only %.2fx (less than "
-                         "1.3x): too alike to tell the exponent, so only K was fitted, at p = %g. "
-                         "Add a walk of another pace (slow or brisk).\n",
-                         exponent_fit->amplitude_spread, base.exponent);
+            warn(QStringLiteral("the walks' step amplitudes span only %1x (less than 1.3x): too "
+                                "alike to tell the exponent, so only K was fitted, at p = %2. "
+                                "Add a walk of another pace (slow or brisk).")
+                     .arg(exponent_fit->amplitude_spread, 0, 'f', 2)
+                     .arg(base.exponent));
     } else if (args.flag(QStringLiteral("fixed"))) {
         fit.settings = base;
         fit.settings.k = core::fitK(walks, base);

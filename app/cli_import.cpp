@@ -79,10 +79,10 @@ int runImport(const QStringList& argv) {
     if (json)
         saveJson(o, *json);
     if (rep.clipped_accel + rep.clipped_gyro > 0)
-        std::fprintf(stderr,
-                     "beltnav-cli import: %zu accelerometer and %zu gyro readings were beyond the "
-                     "belt module's range (±16 g, ±2000 °/s) and were clipped\n",
-                     rep.clipped_accel, rep.clipped_gyro);
+        warn(QStringLiteral("%1 accelerometer and %2 gyro readings were beyond the belt "
+                            "module's range (±16 g, ±2000 °/s) and were clipped")
+                 .arg(rep.clipped_accel)
+                 .arg(rep.clipped_gyro));
     if (json != QLatin1String("-"))  // the report alone on stdout when it goes there
         std::printf("%s: %zu samples, %.1f s at %.1f Hz -> %s\n", qPrintable(in), rep.samples,
                     rep.duration_s, rep.sample_rate_hz, qPrintable(*out));

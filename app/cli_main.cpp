@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
         std::printf("beltnav-cli %s\n", BELTNAV_VERSION);
         return 0;
     }
+    beltnav::cli::setCommandName(command);
     try {
         const int rc = run(command, args);
         // What went to stdout is the result: a full disk or a closed pipe is a failure too.

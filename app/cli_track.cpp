@@ -26,13 +26,12 @@ TrackRun trackInput(const QString& path, const std::optional<core::Calibration>&
     // The pipeline skips what it cannot use; say so, as warnReading() does for the file.
     const auto& d = run.diagnostics;
     if (d.non_finite_samples > 0 || d.out_of_order_samples > 0)
-        std::fprintf(stderr,
-                     "beltnav-cli: %s: %lld sample(s) skipped: %lld not finite, %lld with a time "
-                     "not after the one before\n",
-                     qPrintable(QFileInfo(path).fileName()),
-                     static_cast<long long>(d.non_finite_samples + d.out_of_order_samples),
-                     static_cast<long long>(d.non_finite_samples),
-                     static_cast<long long>(d.out_of_order_samples));
+        warn(QStringLiteral("%1: %2 sample(s) skipped: %3 not finite, %4 with a time not after "
+                            "the one before")
+                 .arg(QFileInfo(path).fileName())
+                 .arg(d.non_finite_samples + d.out_of_order_samples)
+                 .arg(d.non_finite_samples)
+                 .arg(d.out_of_order_samples));
     run.heading_change_rad = run.diagnostics.heading.integrated_yaw_rad;
     run.settings = pipeline.settings();
     if (pipeline.mountingKnown())

@@ -673,7 +673,9 @@ void TestCli::fitExponentFromTwoPaces() {
     QVERIFY2(one.code == 0, one.err.constData());
     QVERIFY(!json(one.out).value("exponent_fitted").toBool());
     BELTNAV_COMPARE_NEAR(json(one.out).value("exponent").toDouble(), 0.25, 0.0);
-    QVERIFY2(one.err.contains("too alike to tell the exponent"), one.err.constData());
+    QVERIFY2(one.err.startsWith("beltnav-cli fit-k: the walks' step amplitudes") &&
+                 one.err.contains("too alike to tell the exponent"),
+             one.err.constData());
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold
@@ -1118,7 +1120,9 @@ void TestCli::aDamagedTimeIsSkipped() {
     const Run c =
         cli({QStringLiteral("track"), cut, QStringLiteral("--json"), QStringLiteral("-")});
     QVERIFY2(c.code == 0, c.err.constData());
-    QVERIFY2(c.err.contains("cut.bnrec: damaged recording:") && c.err.contains("truncated tail"),
+    // A warning names its command, as an error line does.
+    QVERIFY2(c.err.startsWith("beltnav-cli track: cut.bnrec: damaged recording:") &&
+                 c.err.contains("truncated tail"),
              c.err.constData());
     const qsizetype found = json(c.out).value(QStringLiteral("steps")).toArray().size();
     QVERIFY2(found > 0 && found < sa.size(), qPrintable(QString::number(found)));
@@ -1145,7 +1149,8 @@ void TestCli::repeatedCsvTimesAreSkipped() {
     const Run b =
         cli({QStringLiteral("track"), damaged, QStringLiteral("--json"), QStringLiteral("-")});
     QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
-    QVERIFY2(b.err.contains("repeated-times.csv: 2 sample(s) skipped"), b.err.constData());
+    QVERIFY2(b.err.startsWith("beltnav-cli track: repeated-times.csv: 2 sample(s) skipped"),
+             b.err.constData());
     QVERIFY2(!a.err.contains("skipped"), a.err.constData());
     const QJsonObject ja = json(a.out), jb = json(b.out);
     const QJsonObject skipped = jb.value(QStringLiteral("diagnostics"))
