@@ -80,7 +80,6 @@ void DeviceLink::resetSession() {
     retired_ = {};
     samples_.clear();
     first_index_ = 0;
-    has_sequence_ = false;
     session_clock_.reset();
     samples_lost_ = sequence_gaps_ = sequence_restarts_ = 0;
     recent_losses_.clear();
@@ -180,11 +179,12 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
     // stays on the time line as it happened; only a clock that went back is spliced. A sample
     // whose time its sequence number rules out (a damaged frame that passed its CRC) is
     // dropped before it moves the time line; the next one counts it as lost.
+    const std::optional<std::uint32_t> before = session_clock_.lastSequence();
     const std::optional<double> placed = session_clock_.place(s.sequence, s.device_time_us);
     if (!placed)
         return;
-    if (has_sequence_) {
-        const std::uint32_t step = s.sequence - last_sequence_;
+    if (before) {
+        const std::uint32_t step = s.sequence - *before;
         if (step >= 2 && step <= 0x80000000u) {
             ++sequence_gaps_;
             samples_lost_ += step - 1;
@@ -196,8 +196,6 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
             ++sequence_restarts_;
         }
     }
-    has_sequence_ = true;
-    last_sequence_ = s.sequence;
     const double t_s = *placed;
     LinkSample out;
     out.sequence = s.sequence;

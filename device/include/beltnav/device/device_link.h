@@ -221,8 +221,6 @@ class DeviceLink : public QObject {
     std::size_t first_index_ = 0;
     std::vector<LinkSample> batch_;
     // Sequence and device time tracking over the whole session.
-    bool has_sequence_ = false;
-    std::uint32_t last_sequence_ = 0;
     SessionClock session_clock_;
     std::uint64_t samples_lost_ = 0, sequence_gaps_ = 0, sequence_restarts_ = 0;
     std::deque<std::pair<std::int64_t, std::uint64_t>> recent_losses_;  // (host ns, samples)

@@ -34,6 +34,11 @@ class SessionClock {
     std::optional<double> place(std::uint32_t sequence, std::uint64_t device_time_us);
     /// Samples place() refused.
     std::size_t implausible() const { return implausible_; }
+    /// Sequence number of the last sample place() placed; none before the first (or after
+    /// reset()). The live link counts lost samples from it.
+    std::optional<std::uint32_t> lastSequence() const {
+        return has_sequence_ ? std::optional<std::uint32_t>(last_sequence_) : std::nullopt;
+    }
 
     /// Session time of a sample stamped `device_time_us`, in seconds.
     double map(std::uint64_t device_time_us);
