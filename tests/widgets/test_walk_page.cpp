@@ -311,6 +311,17 @@ class TestWalkPage : public QObject {
         QVERIFY(page);
         auto* run = page->findChild<QPushButton*>("runDemo");
         QTRY_VERIFY_WITH_TIMEOUT(run->isEnabled(), 3000);
+        // Each time the plot draws new steps, the counter beside it already shows them (it
+        // lagged by up to its 100 ms tick).
+        int draws = 0;
+        QStringList mismatches;
+        const auto watch = connect(page->plots(), &widgets::LivePlots::stepsDrawn, this, [&] {
+            ++draws;
+            const QString shown = page->figures()->text("steps");
+            const int drawn = page->plots()->stepGraph()->dataCount();
+            if (shown != QString::number(drawn))
+                mismatches << QStringLiteral("%1 shown, %2 drawn").arg(shown).arg(drawn);
+        });
         QTest::mouseClick(run, Qt::LeftButton);
         QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
         QVERIFY(page->truth().has_value());
@@ -324,6 +335,9 @@ class TestWalkPage : public QObject {
         QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 8000);
         QVERIFY2(status->text().startsWith("Walking"), qPrintable(status->text()));
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 4, 8000);
+        QTRY_VERIFY_WITH_TIMEOUT(draws >= 3, 3000);
+        disconnect(watch);
+        QVERIFY2(mismatches.isEmpty(), qPrintable(mismatches.join(QStringLiteral("; "))));
         QVERIFY(ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_demo.png"));
         page->stopWalk();
         QCOMPARE(page->session()->state(), device::WalkState::kStopped);

@@ -411,6 +411,8 @@ void LivePlots::refresh() {
         drawing_since_ms_ = pending_since_ms_;
     pending_since_ms_ = -1.0;
     plot_->replot(QCustomPlot::rpQueuedReplot);
+    if (new_steps)
+        emit stepsDrawn();
 }
 
 }  // namespace beltnav::widgets

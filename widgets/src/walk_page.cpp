@@ -173,6 +173,8 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
     loadProfiles();
     figures_timer_.setInterval(100);
     connect(&figures_timer_, &QTimer::timeout, this, &WalkPage::updateFigures);
+    // New steps on the plot reach the counter at once, not at the next figure tick.
+    connect(plots_, &LivePlots::stepsDrawn, this, &WalkPage::updateFigures);
     figures_timer_.start();
 }
 

@@ -74,6 +74,11 @@ class LivePlots : public QWidget {
     QCPGraph* stationaryGraph() const { return stationary_; }
     QCPGraph* headingGraph() const { return heading_; }
 
+  signals:
+    /// refresh() put new step markers on the plot (the step counter beside it follows at
+    /// once, so it never shows fewer steps than the plot).
+    void stepsDrawn();
+
   private:
     void onBatch();
     void applyWindow(double latest_s);
