@@ -21,7 +21,8 @@ LiveProcessor::LiveProcessor(const LiveProcessorSettings& settings, QObject* par
       settings_(settings),
       pipeline_(std::make_unique<core::Pipeline>(settings.pipeline)),
       samples_(sampleCapacity(settings)),
-      steps_(std::max<std::size_t>(1, settings.max_steps)) {}
+      steps_(std::max<std::size_t>(1, settings.max_steps)),
+      envelope_(std::max<std::size_t>(1, settings.max_envelope_bins)) {}
 
 LiveProcessor::~LiveProcessor() {
     if (replay_link_)
@@ -32,6 +33,7 @@ void LiveProcessor::setSettings(const LiveProcessorSettings& settings) {
     settings_ = settings;
     samples_ = RingBuffer<LiveSample>(sampleCapacity(settings_));
     steps_ = RingBuffer<LiveStep>(std::max<std::size_t>(1, settings_.max_steps));
+    envelope_ = RingBuffer<A3dEnvelopeBin>(std::max<std::size_t>(1, settings_.max_envelope_bins));
     reset();
 }
 
@@ -56,6 +58,9 @@ void LiveProcessor::reset() {
     pipeline_ = std::make_unique<core::Pipeline>(settings_.pipeline);
     samples_.clear();
     steps_.clear();
+    envelope_.clear();
+    open_bin_ = {};
+    open_index_ = -1;
     processed_ = 0;
     first_t_s_ = core::kNaN;
     last_t_s_ = core::kNaN;
@@ -117,8 +122,34 @@ void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
 
     if (processed_ == 0)
         first_t_s_ = sample.t_s;
+    const double a = out.filtered_a3d_mps2;
+    if (std::isfinite(a) && settings_.envelope_bin_s > 0.0) {
+        // A sample out of time order (the pipeline skips it) joins the stretch being filled.
+        const auto index = std::max<std::int64_t>(
+            0, static_cast<std::int64_t>(
+                   std::floor((sample.t_s - first_t_s_) / settings_.envelope_bin_s)));
+        if (index > open_index_) {
+            if (open_index_ >= 0)
+                envelope_.push(open_bin_);
+            open_index_ = index;
+            open_bin_ = {first_t_s_ + static_cast<double>(index) * settings_.envelope_bin_s, a, a};
+        } else {
+            open_bin_.min_mps2 = std::min(open_bin_.min_mps2, a);
+            open_bin_.max_mps2 = std::max(open_bin_.max_mps2, a);
+        }
+    }
     last_t_s_ = sample.t_s;
     ++processed_;
+}
+
+std::vector<A3dEnvelopeBin> LiveProcessor::envelope() const {
+    std::vector<A3dEnvelopeBin> bins;
+    bins.reserve(envelope_.size() + 1);
+    for (auto s = envelope_.beginSeq(); s < envelope_.endSeq(); ++s)
+        bins.push_back(envelope_.at(s));
+    if (open_index_ >= 0)
+        bins.push_back(open_bin_);
+    return bins;
 }
 
 LiveProcessorDiagnostics LiveProcessor::diagnostics() const {

@@ -143,6 +143,54 @@ class TestLiveProcessor : public QObject {
         QVERIFY(last.stationary);  // the closing stand
     }
 
+    // The a3D envelope covers the whole walk, where the sample ring keeps only its end: each
+    // bin is the lowest and highest filtered a3D of the samples in its 0.5 s, from the first
+    // filtered sample on. Checked against a second processor with a ring long enough to keep
+    // every sample, then against the short-ring run (the same bins).
+    void envelopeCoversTheWholeWalk() {
+        const Scenario scenario = straightWalkScenario(30.0, 5);
+        LiveProcessorSettings whole;
+        whole.history_s = 600.0;
+        LiveProcessor all(whole);
+        runDirect(all, scenario);
+        const auto& ring = all.samples();
+        QCOMPARE(ring.size(), static_cast<std::size_t>(all.diagnostics().samples));
+        const std::vector<A3dEnvelopeBin> bins = all.envelope();
+        std::vector<A3dEnvelopeBin> expected;
+        const double t0 = all.diagnostics().first_t_s;
+        std::int64_t open = -1;
+        for (auto q = ring.beginSeq(); q < ring.endSeq(); ++q) {
+            const LiveSample& x = ring.at(q);
+            if (!std::isfinite(x.filtered_a3d_mps2))
+                continue;
+            const auto index = static_cast<std::int64_t>(std::floor((x.t_s - t0) / 0.5));
+            if (index != open) {
+                expected.push_back({t0 + 0.5 * static_cast<double>(index), x.filtered_a3d_mps2,
+                                    x.filtered_a3d_mps2});
+                open = index;
+            }
+            expected.back().min_mps2 = std::min(expected.back().min_mps2, x.filtered_a3d_mps2);
+            expected.back().max_mps2 = std::max(expected.back().max_mps2, x.filtered_a3d_mps2);
+        }
+        QVERIFY(expected.size() > 40);  // the walk, not only the last stretch
+        QCOMPARE(bins.size(), expected.size());
+        for (std::size_t i = 0; i < bins.size(); ++i) {
+            QCOMPARE(bins[i].t_s, expected[i].t_s);
+            QCOMPARE(bins[i].min_mps2, expected[i].min_mps2);
+            QCOMPARE(bins[i].max_mps2, expected[i].max_mps2);
+        }
+        LiveProcessorSettings short_ring;
+        short_ring.history_s = 2.0;
+        LiveProcessor last(short_ring);
+        runDirect(last, scenario);
+        const std::vector<A3dEnvelopeBin> same = last.envelope();
+        QCOMPARE(same.size(), bins.size());
+        for (std::size_t i = 0; i < same.size(); ++i)
+            QCOMPARE(same[i].max_mps2, bins[i].max_mps2);
+        last.reset();
+        QVERIFY(last.envelope().empty());
+    }
+
     void ringsStayBounded() {
         LiveProcessorSettings s;
         s.history_s = 2.0;

@@ -268,7 +268,7 @@ class TestWalkPage : public QObject {
                                    .arg(QString::number(shown_s, 'f', 0))),
                  qPrintable(html));
         const QImage overview(out + "/walk_report-steps.png");
-        QCOMPARE(overview.size(), QSize(2000, 960));  // 1000 × 480 at twice the pixels
+        QCOMPARE(overview.size(), QSize(2000, 1200));  // 1000 × 600 at twice the pixels
         // Its data: one point per step of the pipeline, the cadence from the step times.
         const double t0 = page->processor()->diagnostics().first_t_s;
         const widgets::WalkOverviewSeries series = widgets::walkOverviewSeries(steps, t0);

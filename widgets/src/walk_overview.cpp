@@ -62,8 +62,9 @@ void series(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<double>& t,
 
 }  // namespace
 
-QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps, double t0_s, QSize size,
-                           double device_pixel_ratio) {
+QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps,
+                           const std::vector<device::A3dEnvelopeBin>& envelope, double t0_s,
+                           QSize size, double device_pixel_ratio) {
     const WalkOverviewSeries s = walkOverviewSeries(steps, t0_s);
     QCustomPlot plot;
     plot.resize(size);
@@ -71,19 +72,55 @@ QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps, double t0_s,
     plot.plotLayout()->clear();
     const QString count =
         steps.size() == 1 ? QObject::tr("1 step") : QObject::tr("%1 steps").arg(steps.size());
-    auto* title = new QCPTextElement(&plot, QObject::tr("Every step of the walk (%1)").arg(count),
+    auto* title = new QCPTextElement(&plot, QObject::tr("The whole walk (%1)").arg(count),
                                      QFont(plot.font().family(), 10, QFont::Bold));
     plot.plotLayout()->addElement(0, 0, title);
-    QCPAxisRect* length = panel(plot, 1, QObject::tr("step (m)"));
-    QCPAxisRect* cadence = panel(plot, 2, QObject::tr("steps/min"));
-    QCPAxisRect* heading = panel(plot, 3, QObject::tr("ψ (°)"));
+    QCPAxisRect* a3d = panel(plot, 1, QObject::tr("a3D (m/s²)"));
+    QCPAxisRect* length = panel(plot, 2, QObject::tr("step (m)"));
+    QCPAxisRect* cadence = panel(plot, 3, QObject::tr("steps/min"));
+    QCPAxisRect* heading = panel(plot, 4, QObject::tr("ψ (°)"));
+    {
+        // The band between each stretch's lowest and highest filtered a3D; a gap where a
+        // stretch has no bin (the stand before the mounting was known).
+        QVector<double> t, lo, hi;
+        const double bin_s = envelope.size() > 1 ? envelope[1].t_s - envelope[0].t_s : 0.5;
+        for (std::size_t i = 0; i < envelope.size(); ++i) {
+            if (i > 0 && envelope[i].t_s - envelope[i - 1].t_s > 1.5 * bin_s) {
+                t << envelope[i - 1].t_s - t0_s + bin_s;  // NaN: QCustomPlot breaks the line
+                lo << core::kNaN;
+                hi << core::kNaN;
+            }
+            t << envelope[i].t_s - t0_s;
+            lo << envelope[i].min_mps2;
+            hi << envelope[i].max_mps2;
+        }
+        const QColor blue(0x1f, 0x5f, 0xa8);
+        auto* low = plot.addGraph(a3d->axis(QCPAxis::atBottom), a3d->axis(QCPAxis::atLeft));
+        auto* high = plot.addGraph(a3d->axis(QCPAxis::atBottom), a3d->axis(QCPAxis::atLeft));
+        low->setPen(QPen(blue, 0.8));
+        high->setPen(QPen(blue, 0.8));
+        high->setBrush(QColor(0x1f, 0x5f, 0xa8, 0x50));
+        high->setChannelFillGraph(low);
+        low->setData(t, lo, true);
+        high->setData(t, hi, true);
+        bool found_lo = false, found_hi = false;
+        const QCPRange rl = low->getValueRange(found_lo);
+        const QCPRange rh = high->getValueRange(found_hi);
+        if (found_lo && found_hi)
+            a3d->axis(QCPAxis::atLeft)
+                ->setRange(std::floor(rl.lower) - 0.5, std::ceil(rh.upper) + 0.5);
+        else
+            a3d->axis(QCPAxis::atLeft)->setRange(6.0, 14.0);
+    }
     series(plot, length, s.t_s, s.length_m, QColor(0x6a, 0x1b, 0x9a));
     series(plot, cadence, s.t_s, s.cadence_spm, QColor(0x1f, 0x5f, 0xa8));
     series(plot, heading, s.t_s, s.heading_deg, QColor(0x37, 0x47, 0x4f));
     // One time axis: the same range and left margin in every panel, labelled once.
-    const double end = s.t_s.empty() ? 1.0 : std::max(1.0, s.t_s.back());
+    double end = s.t_s.empty() ? 1.0 : std::max(1.0, s.t_s.back());
+    if (!envelope.empty())
+        end = std::max(end, envelope.back().t_s - t0_s + 0.5);
     auto* group = new QCPMarginGroup(&plot);
-    for (QCPAxisRect* rect : {length, cadence, heading}) {
+    for (QCPAxisRect* rect : {a3d, length, cadence, heading}) {
         rect->axis(QCPAxis::atBottom)->setRange(0.0, end * 1.02);
         rect->setMarginGroup(QCP::msLeft | QCP::msRight, group);
         if (rect != heading)

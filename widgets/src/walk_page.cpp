@@ -775,10 +775,12 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
         r.figures.push_back({plan_png, tr("The dead-reckoned path")});
     // The whole walk step by step; the signals only as the plot's window shows them.
     const auto& steps = processor_->pipeline().steps();
-    if (walkOverviewFigure(steps, std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
+    if (walkOverviewFigure(steps, processor_->envelope(),
+                           std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
             .save(dir + steps_png))
-        r.figures.push_back(
-            {steps_png, tr("Every step of the walk: its length, the cadence and the heading")});
+        r.figures.push_back({steps_png, tr("The whole walk: the filtered a3D's range every "
+                                           "%1 s, and each step's length, cadence and heading")
+                                            .arg(processor_->settings().envelope_bin_s)});
     if (plots_->figure().save(dir + plots_png))
         r.figures.push_back(
             {plots_png,

@@ -69,6 +69,14 @@ struct LiveSample {
     double heading_unwrapped_rad = 0.0;  ///< ψ continuous through full turns (for plots)
 };
 
+/// The filtered a3D over one stretch of the walk, its lowest and highest value: the whole
+/// walk at a glance, where the sample ring holds only the last minutes.
+struct A3dEnvelopeBin {
+    double t_s = 0.0;  ///< start of the stretch (session time, s)
+    double min_mps2 = core::kNaN;
+    double max_mps2 = core::kNaN;
+};
+
 /// One step as the views show it: the pipeline's step and the zero level it crossed.
 struct LiveStep {
     core::PdrStep step;
@@ -85,6 +93,10 @@ struct LiveProcessorSettings {
     std::size_t max_steps = 10000;
     /// Steps the cadence is averaged over.
     int cadence_steps = 6;
+    /// The a3D envelope's stretch (s) and how many are kept (0.5 s × 10800: 90 min, as the
+    /// steps).
+    double envelope_bin_s = 0.5;
+    std::size_t max_envelope_bins = 10800;
 };
 
 struct LiveProcessorDiagnostics {
@@ -155,6 +167,10 @@ class LiveProcessor : public QObject {
 
     const RingBuffer<LiveSample>& samples() const { return samples_; }
     const RingBuffer<LiveStep>& steps() const { return steps_; }
+    /// The filtered a3D since reset(), one bin per envelope_bin_s (the last one still
+    /// filling); stretches with no filtered value (the stand before the mounting is known)
+    /// have no bin.
+    std::vector<A3dEnvelopeBin> envelope() const;
     const core::Pipeline& pipeline() const { return *pipeline_; }
     LiveProcessorDiagnostics diagnostics() const;
 
@@ -177,6 +193,9 @@ class LiveProcessor : public QObject {
     std::unique_ptr<core::Pipeline> pipeline_;
     RingBuffer<LiveSample> samples_;
     RingBuffer<LiveStep> steps_;
+    RingBuffer<A3dEnvelopeBin> envelope_;
+    A3dEnvelopeBin open_bin_;  ///< the stretch being filled (NaN min: nothing in it yet)
+    std::int64_t open_index_ = -1;
     DeviceLink* link_ = nullptr;
     QMetaObject::Connection link_connection_;
     std::unique_ptr<DeviceLink> replay_link_;
