@@ -1,5 +1,5 @@
-// The whole walk at a glance, one point per step, for the walk report: the live plots show
-// only their window (at most 60 s), so a long walk's report needs its own figure.
+// The whole walk at a glance, for the walk report: the filtered a3D's envelope and one point per
+// step. The live plots show only their window (at most 60 s), so a report needs its own figure.
 #pragma once
 
 #include <QPixmap>
