@@ -177,6 +177,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
             d.cadence_spm = 60.0 * periods / span_s;
     }
     d.heading_rad = p.pose().heading_rad;
+    d.turned_rad =
+        p.heading().unwrappedHeading_rad() - settings_.pipeline.heading.initial_heading_rad;
     d.x_m = p.pose().x_m;
     d.y_m = p.pose().y_m;
     d.mounting_known = p.mountingKnown();

@@ -191,6 +191,19 @@ class TestLiveProcessor : public QObject {
         QVERIFY(last.envelope().empty());
     }
 
+    // "Turned" counts from the walk's own start heading: a straight walk started at 57°
+    // (the floor plan's start arrow) has turned about 0°, its heading staying near 57°.
+    void turnedCountsFromTheStartHeading() {
+        LiveProcessor p;
+        p.setStart(0.0, 0.0, 1.0);
+        p.reset();
+        runDirect(p, straightWalkScenario(30.0, 5));
+        const LiveProcessorDiagnostics d = p.diagnostics();
+        QVERIFY(d.steps > 20);
+        BELTNAV_COMPARE_NEAR(d.turned_rad * core::kRadToDeg, 0.0, 3.0);
+        BELTNAV_COMPARE_NEAR(d.heading_rad, 1.0, 3.0 / core::kRadToDeg);
+    }
+
     void ringsStayBounded() {
         LiveProcessorSettings s;
         s.history_s = 2.0;

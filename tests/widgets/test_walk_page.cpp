@@ -238,6 +238,21 @@ class TestWalkPage : public QObject {
         // Figures show the pipeline's numbers.
         QTRY_COMPARE_WITH_TIMEOUT(page->figures()->text("steps"), QString::number(steps.size()),
                                   2000);
+        // "Turned" is the turn since the start, continuous: the truth's own direction of
+        // travel summed along its path (three corners of the rectangle: about +270°), where
+        // "Heading" is within ±180°.
+        double truth_turn_deg = 0.0;
+        for (std::size_t i = 1; i < truth.trajectory.size(); ++i)
+            truth_turn_deg += core::wrapAngle_rad(truth.trajectory[i].heading_rad -
+                                                  truth.trajectory[i - 1].heading_rad) *
+                              core::kRadToDeg;
+        const QString turned = page->figures()->text("turned");
+        QVERIFY2(turned.startsWith(QLatin1Char('+')) && turned.endsWith(QStringLiteral(" °")),
+                 qPrintable(turned));
+        const double shown_turn = turned.mid(1, turned.size() - 3).toDouble();
+        qInfo("turned: shown %s, truth %.1f°", qPrintable(turned), truth_turn_deg);
+        BELTNAV_COMPARE_NEAR(shown_turn, truth_turn_deg, 5.0);
+        QVERIFY(std::abs(page->figures()->text("heading").chopped(2).toDouble()) <= 180.0);
 
         // Exports.
         QString e;

@@ -31,6 +31,7 @@ WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
     add(form, QStringLiteral("cadence"), tr("Cadence"));
     add(form, QStringLiteral("step"), tr("Last step"));
     add(form, QStringLiteral("heading"), tr("Heading"));
+    add(form, QStringLiteral("turned"), tr("Turned"));
     add(form, QStringLiteral("elapsed"), tr("Elapsed"));
     add(form, QStringLiteral("link"), tr("Link"));
     setFigures({});
@@ -58,6 +59,12 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
     set("cadence", fixedOrDash(d.cadence_spm, 1, QStringLiteral("/min")));
     set("step", fixedOrDash(d.last_step_length_m, 2, QStringLiteral("m")));
     set("heading", fixedOrDash(d.heading_rad * core::kRadToDeg, 1, QStringLiteral("°")));
+    // The heading within ±180° above; the turn since the start continuous, as the ψ plot.
+    double turned_deg = d.turned_rad * core::kRadToDeg;
+    if (std::abs(turned_deg) < 0.05)
+        turned_deg = 0.0;  // no "-0.0"
+    set("turned", (turned_deg > 0.0 ? QStringLiteral("+") : QString()) +
+                      fixedOrDash(turned_deg, 1, QStringLiteral("°")));
     const int total = int(std::floor(d.elapsed_s));
     set("elapsed", QStringLiteral("%1:%2.%3")
                        .arg(total / 60, 2, 10, QLatin1Char('0'))

@@ -109,6 +109,10 @@ struct LiveProcessorDiagnostics {
     double cadence_spm = 0.0;  ///< steps per minute over the last cadence_steps periods
     double last_step_length_m = core::kNaN;
     double heading_rad = 0.0;
+    /// How far the walker has turned since the walk began, continuous (counter-clockwise
+    /// positive): a rectangle walked round once is +360°, where heading_rad is back near its
+    /// start.
+    double turned_rad = 0.0;
     double x_m = 0.0;
     double y_m = 0.0;
     bool mounting_known = false;
