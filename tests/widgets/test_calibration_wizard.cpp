@@ -326,6 +326,9 @@ void TestCalibrationWizard::rateTableResumesAfterLinkDrop() {
     QCOMPARE(wiz_->capture().rest().samples, 500);
     for (const auto& r : wiz_->capture().rates())
         QVERIFY2(r.valid, qPrintable(wiz_->statusText(CalibrationWizard::kRateTable)));
+    // The last capture of the run, named as the table names it.
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kRateTable),
+             QStringLiteral("Rate step %1 captured.").arg(wiz_->capture().rates().size()));
     shot(CalibrationWizard::kRateTable, QStringLiteral("calibration-3-rate-table"));
 }
 

@@ -860,7 +860,10 @@ void CalibrationWizard::jobEnded() {
     const QString what = running_.kind == CaptureKind::Pose || running_.kind == CaptureKind::Verify
                              ? QString::fromUtf8(kPoseNames[running_.target])
                          : running_.kind == CaptureKind::Rate
-                             ? tr("step %1").arg(running_.target + 1)
+                             ? tr("Rate step %1").arg(running_.target + 1)
+                         : running_.kind == CaptureKind::Rest ? tr("Bias at rest")
+                         : running_.kind == CaptureKind::Temperature
+                             ? tr("Warm-up")
                              : QString::fromLatin1(device::toString(running_.kind));
     if (s == CaptureState::Refused) {
         queue_.clear();
@@ -871,8 +874,10 @@ void CalibrationWizard::jobEnded() {
         if (running_.kind == CaptureKind::Pose)
             pictures_[running_.target]->setStatus(PosePicture::Status::Refused);
     } else {
-        setStatus(step,
-                  tr("%1 captured (%2).").arg(what, QString::fromStdString(capture_.message())));
+        // "done" says nothing the word "captured" does not; anything more is kept.
+        const QString note = QString::fromStdString(capture_.message());
+        setStatus(step, note == QLatin1String("done") ? tr("%1 captured.").arg(what)
+                                                      : tr("%1 captured (%2).").arg(what, note));
         if (running_.kind == CaptureKind::Temperature && !capture_.temperatureSpanEnough()) {
             temperature_warning_->setText(
                 tr("⚠ The temperature spanned only %1 °C (needs %2 °C): only a constant bias "
