@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "beltnav/device/live_processor.h"
+#include "plot_style.h"
 
 namespace beltnav::widgets {
 
@@ -58,14 +59,7 @@ QCPGraph* markers(QCPAxisRect* rect, const QColor& c, QCPScatterStyle::ScatterSh
 }
 
 void styleRect(QCPAxisRect* rect, const QString& label) {
-    for (QCPAxis* a : {rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft)}) {
-        a->setBasePen(QPen(QColor(0x88, 0x88, 0x88)));
-        a->setTickPen(QPen(QColor(0x88, 0x88, 0x88)));
-        a->setSubTickPen(QPen(QColor(0xaa, 0xaa, 0xaa)));
-        a->grid()->setPen(QPen(QColor(0xe3, 0xe3, 0xe3)));
-        a->setTickLabelColor(QColor(0x44, 0x44, 0x44));
-        a->setLabelColor(QColor(0x33, 0x33, 0x33));
-    }
+    styleAxes(rect);
     rect->axis(QCPAxis::atLeft)->setLabel(label);
     QFont small = rect->axis(QCPAxis::atLeft)->labelFont();
     small.setPointSizeF(small.pointSizeF() * 0.85);

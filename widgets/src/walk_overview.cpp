@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plot_style.h"
+
 namespace beltnav::widgets {
 
 WalkOverviewSeries walkOverviewSeries(const std::vector<core::PdrStep>& steps, double t0_s) {
@@ -31,14 +33,7 @@ namespace {
 QCPAxisRect* panel(QCustomPlot& plot, int row, const QString& label) {
     auto* rect = new QCPAxisRect(&plot);
     plot.plotLayout()->addElement(row, 0, rect);
-    for (QCPAxis* a : {rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft)}) {
-        a->setBasePen(QPen(QColor(0x88, 0x88, 0x88)));
-        a->setTickPen(QPen(QColor(0x88, 0x88, 0x88)));
-        a->setSubTickPen(QPen(QColor(0xaa, 0xaa, 0xaa)));
-        a->grid()->setPen(QPen(QColor(0xe3, 0xe3, 0xe3)));
-        a->setTickLabelColor(QColor(0x44, 0x44, 0x44));
-        a->setLabelColor(QColor(0x33, 0x33, 0x33));
-    }
+    styleAxes(rect);
     rect->axis(QCPAxis::atLeft)->setLabel(label);
     rect->axis(QCPAxis::atLeft)->ticker()->setTickCount(3);
     return rect;
