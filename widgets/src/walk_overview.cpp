@@ -58,8 +58,9 @@ void series(QCustomPlot& plot, QCPAxisRect* rect, const std::vector<double>& t,
 }  // namespace
 
 QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps,
-                           const std::vector<device::A3dEnvelopeBin>& envelope, double t0_s,
-                           QSize size, double device_pixel_ratio) {
+                           const std::vector<device::A3dEnvelopeBin>& envelope,
+                           double envelope_bin_s, double t0_s, QSize size,
+                           double device_pixel_ratio) {
     const WalkOverviewSeries s = walkOverviewSeries(steps, t0_s);
     QCustomPlot plot;
     plot.resize(size);
@@ -78,10 +79,10 @@ QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps,
         // The band between each stretch's lowest and highest filtered a3D; a gap where a
         // stretch has no bin (the stand before the mounting was known).
         QVector<double> t, lo, hi;
-        const double bin_s = envelope.size() > 1 ? envelope[1].t_s - envelope[0].t_s : 0.5;
         for (std::size_t i = 0; i < envelope.size(); ++i) {
-            if (i > 0 && envelope[i].t_s - envelope[i - 1].t_s > 1.5 * bin_s) {
-                t << envelope[i - 1].t_s - t0_s + bin_s;  // NaN: QCustomPlot breaks the line
+            if (i > 0 && envelope[i].t_s - envelope[i - 1].t_s > 1.5 * envelope_bin_s) {
+                // A NaN point after the last stretch: QCustomPlot breaks the band there.
+                t << envelope[i - 1].t_s - t0_s + envelope_bin_s;
                 lo << core::kNaN;
                 hi << core::kNaN;
             }
@@ -113,7 +114,7 @@ QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps,
     // One time axis: the same range and left margin in every panel, labelled once.
     double end = s.t_s.empty() ? 1.0 : std::max(1.0, s.t_s.back());
     if (!envelope.empty())
-        end = std::max(end, envelope.back().t_s - t0_s + 0.5);
+        end = std::max(end, envelope.back().t_s - t0_s + envelope_bin_s);
     auto* group = new QCPMarginGroup(&plot);
     for (QCPAxisRect* rect : {a3d, length, cadence, heading}) {
         rect->axis(QCPAxis::atBottom)->setRange(0.0, end * 1.02);

@@ -775,7 +775,7 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
         r.figures.push_back({plan_png, tr("The dead-reckoned path")});
     // The whole walk step by step; the signals only as the plot's window shows them.
     const auto& steps = processor_->pipeline().steps();
-    if (walkOverviewFigure(steps, processor_->envelope(),
+    if (walkOverviewFigure(steps, processor_->envelope(), processor_->settings().envelope_bin_s,
                            std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
             .save(dir + steps_png))
         r.figures.push_back({steps_png, tr("The whole walk: the filtered a3D's range every "

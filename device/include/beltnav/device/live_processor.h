@@ -198,8 +198,8 @@ class LiveProcessor : public QObject {
     RingBuffer<LiveSample> samples_;
     RingBuffer<LiveStep> steps_;
     RingBuffer<A3dEnvelopeBin> envelope_;
-    A3dEnvelopeBin open_bin_;  ///< the stretch being filled (NaN min: nothing in it yet)
-    std::int64_t open_index_ = -1;
+    A3dEnvelopeBin open_bin_;       ///< the stretch being filled
+    std::int64_t open_index_ = -1;  ///< its index from the first sample; -1: none yet
     DeviceLink* link_ = nullptr;
     QMetaObject::Connection link_connection_;
     std::unique_ptr<DeviceLink> replay_link_;

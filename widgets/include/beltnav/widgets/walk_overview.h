@@ -22,11 +22,13 @@ struct WalkOverviewSeries {
 WalkOverviewSeries walkOverviewSeries(const std::vector<core::PdrStep>& steps, double t0_s);
 
 /// Four stacked panels against time: the filtered a3D's envelope (the band between its lowest
-/// and highest value per stretch, m/s²), step length (m), cadence (steps/min) and heading (°),
+/// and highest value per stretch of `envelope_bin_s`, m/s²), step length (m), cadence
+/// (steps/min) and heading (°),
 /// `size` logical pixels at `device_pixel_ratio` (2 gives a sharp print). A walk with no
 /// steps gives an empty frame with its axes.
 QPixmap walkOverviewFigure(const std::vector<core::PdrStep>& steps,
-                           const std::vector<device::A3dEnvelopeBin>& envelope, double t0_s,
-                           QSize size = QSize(1000, 600), double device_pixel_ratio = 2.0);
+                           const std::vector<device::A3dEnvelopeBin>& envelope,
+                           double envelope_bin_s, double t0_s, QSize size = QSize(1000, 600),
+                           double device_pixel_ratio = 2.0);
 
 }  // namespace beltnav::widgets
