@@ -9,6 +9,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <cmath>
+#include <random>
 
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/scenario.h"
@@ -99,6 +100,59 @@ class TestFloorPlanView : public QObject {
         QTemporaryDir elsewhere;
         QCOMPARE(widgets::planAlignmentFromJson(o, elsewhere.path()).image_path, image_path);
         QCOMPARE(widgets::planAlignmentFromJson(o).image_path, image_path);
+    }
+
+    // A plan shown at about an eighth of its pixels. Its pixels are black or white at random,
+    // so a screen pixel showing the average of the 8 × 8 plan pixels under it has a spread of
+    // 127.5 / 8 ≈ 16 grey levels about mid-grey (the mean of n fair coins scaled to 255 has a
+    // standard deviation of 127.5 / √n). A painter that samples the 2 × 2 plan pixels nearest
+    // each screen pixel, as the plain smooth transform does, leaves at least 127.5 / 2 ≈ 64:
+    // that is the shimmer that broke up thin walls and room names.
+    void smallPlanShowsAveragedPixels() {
+        QImage noise(3200, 1600, QImage::Format_Grayscale8);
+        std::mt19937 rng(20261213);
+        for (int y = 0; y < noise.height(); ++y) {
+            uchar* row = noise.scanLine(y);
+            for (int x = 0; x < noise.width(); ++x)
+                row[x] = (rng() & 1U) != 0 ? 255 : 0;
+        }
+        const QString path = dir_.filePath("noise.png");
+        QVERIFY(noise.save(path));
+        FloorPlanView view;
+        view.resize(420, 300);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        QString error;
+        QVERIFY2(view.loadPlan(path, &error), qPrintable(error));
+        view.fitAll();
+        const double px_per_plan_px = view.transform().m11() * view.alignment().metres_per_pixel;
+        QVERIFY2(px_per_plan_px > 0.08 && px_per_plan_px < 0.16,
+                 qPrintable(QString::number(px_per_plan_px)));
+        const QImage shown =
+            view.viewport()->grab().toImage().convertToFormat(QImage::Format_RGB32);
+        // The middle half of the plan on screen, away from the start marker at its corner.
+        const QPointF c = view.mapFromScene(
+            QPointF(view.alignment().origin_m.x() + 1600 * view.alignment().metres_per_pixel,
+                    -view.alignment().origin_m.y() + 800 * view.alignment().metres_per_pixel));
+        const int half_w = int(800 * px_per_plan_px), half_h = int(400 * px_per_plan_px);
+        double sum = 0.0, sum2 = 0.0;
+        int n = 0;
+        for (int y = int(c.y()) - half_h; y < int(c.y()) + half_h; ++y)
+            for (int x = int(c.x()) - half_w; x < int(c.x()) + half_w; ++x) {
+                const double g = qGray(shown.pixel(x, y));
+                sum += g;
+                sum2 += g * g;
+                ++n;
+            }
+        QVERIFY(n > 5000);
+        const double mean = sum / n;
+        const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+        const double averaged_sd = 127.5 * px_per_plan_px;  // 127.5 / √(1 / s²)
+        qInfo("plan at %.3f px per plan px: mean %.1f, spread %.1f grey levels (averaged %.1f)",
+              px_per_plan_px, mean, sd, averaged_sd);
+        BELTNAV_COMPARE_NEAR(mean, 127.5, 12.0);  // the plan is drawn, not the background
+        QVERIFY2(sd < 2.0 * averaged_sd, qPrintable(QString::number(sd)));
+        QVERIFY(view.grab().save(beltnav::test::testOutputDir() + "/floor_plan_noise.png"));
     }
 
     void startByDragging() {

@@ -13,6 +13,7 @@
 #include <QGraphicsScene>
 #include <QImageReader>
 #include <QMouseEvent>
+#include <QPaintEngine>
 #include <QPainter>
 #include <QScrollBar>
 #include <QSvgGenerator>
@@ -39,6 +40,52 @@ QPolygonF arrow(double length_px) {
                       QPointF(-0.45 * length_px, -0.55 * length_px)});
 }
 }  // namespace
+
+/// The plan image. Shown smaller than its own pixels (a 2400 px plan in a 600 px view), it is
+/// drawn from a copy scaled to the screen pixels it covers, each the average of the plan pixels
+/// under it: the painter's smooth transform reads only the 2 × 2 pixels nearest each screen
+/// pixel, so thin walls and room names broke up and shimmered as the view zoomed. The copy is
+/// made again only when the zoom changes. Shown at full size or larger, in a vector export, or
+/// rotated, the item draws as a plain pixmap item.
+class PlanImageItem : public QGraphicsPixmapItem {
+  public:
+    void paint(QPainter* painter, const QStyleOptionGraphicsItem* option,
+               QWidget* widget) override {
+        const QPixmap& source = pixmap();
+        const QTransform t = painter->worldTransform();
+        const double ratio = painter->device()->devicePixelRatioF();
+        const double sx = t.m11() * ratio, sy = t.m22() * ratio;  // device px per plan px
+        const bool raster = painter->paintEngine() != nullptr &&
+                            painter->paintEngine()->type() == QPaintEngine::Raster;
+        if (source.isNull() || !raster || t.type() > QTransform::TxScale || sx <= 0.0 ||
+            sy <= 0.0 || sx > kLargest || sy > kLargest) {
+            QGraphicsPixmapItem::paint(painter, option, widget);
+            return;
+        }
+        const QSize target(std::max(1, int(std::lround(source.width() * sx))),
+                           std::max(1, int(std::lround(source.height() * sy))));
+        if (shown_.size() != target || shown_key_ != source.cacheKey()) {
+            shown_ = source.scaled(target, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+            shown_key_ = source.cacheKey();
+        }
+        // One device pixel of the copy on one device pixel of the screen: the corner snapped.
+        const QPointF corner = t.map(offset()) * ratio;
+        const QPointF snapped(std::round(corner.x()) / ratio, std::round(corner.y()) / ratio);
+        painter->save();
+        painter->setWorldTransform(QTransform());
+        painter->drawPixmap(QRectF(snapped, QSizeF(target) / ratio), shown_, QRectF(shown_.rect()));
+        painter->restore();
+    }
+
+    /// The size the plan was last drawn at from its scaled copy, in device pixels (empty if
+    /// it never was); for tests.
+    QSize shownSize() const { return shown_.size(); }
+
+  private:
+    static constexpr double kLargest = 0.95;  // above this, the painter's own filter is sharp
+    QPixmap shown_;
+    qint64 shown_key_ = 0;
+};
 
 /// The key in a strip under the plan, one row, drawn as the items are: the path, the reference
 /// when there is one, the start and the walker now. It sits in the view's bottom margin, so it
@@ -154,7 +201,8 @@ FloorPlanView::FloorPlanView(QWidget* parent) : QGraphicsView(parent) {
     setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     setMinimumSize(240, 120);
 
-    plan_item_ = scene->addPixmap(QPixmap());
+    plan_item_ = new PlanImageItem;
+    scene->addItem(plan_item_);
     plan_item_->setZValue(0);
     plan_item_->setTransformationMode(Qt::SmoothTransformation);
 
