@@ -92,6 +92,31 @@ CalibrationQuality qualityOf(const CalibrationSolution& s) {
     return q;
 }
 
+Verdict judgeVerification(double accel_error_mg, double gyro_norm_dps,
+                          const CalibrationCaptureSettings& settings) {
+    const double a = std::abs(accel_error_mg);
+    // NaN (nothing measured) fails: !(x <= limit) is true for NaN.
+    if (!(a <= settings.fail_verify_accel_mg) || !(gyro_norm_dps <= settings.fail_verify_gyro_dps))
+        return Verdict::Fail;
+    if (a > settings.warn_verify_accel_mg || gyro_norm_dps > settings.warn_verify_gyro_dps)
+        return Verdict::Warn;
+    return Verdict::Pass;
+}
+
+VerificationSummary summarizeVerification(
+    const std::array<VerifyReading, core::kAxisPoseCount>& readings) {
+    VerificationSummary s;
+    for (const auto& r : readings) {
+        if (!r.valid)
+            continue;
+        ++s.verified;
+        s.warned += r.verdict == Verdict::Warn ? 1 : 0;
+        s.failed += r.verdict == Verdict::Fail ? 1 : 0;
+    }
+    s.verdict = s.failed > 0 ? Verdict::Fail : s.warned > 0 ? Verdict::Warn : Verdict::Pass;
+    return s;
+}
+
 const char* toString(Verdict verdict) {
     switch (verdict) {
         case Verdict::Pass:
@@ -253,6 +278,10 @@ void CalibrationCapture::finish() {
                 verify_calibration_.applyAccel(m.accel_mps2, m.temperature_degc).norm();
             v.gyro_norm_radps =
                 verify_calibration_.applyGyro(m.gyro_radps, m.temperature_degc).norm();
+            v.accel_error_mg = (v.accel_norm_mps2 - core::kStandardGravity_mps2) /
+                               core::kStandardGravity_mps2 * 1000.0;
+            v.verdict =
+                judgeVerification(v.accel_error_mg, v.gyro_norm_radps * core::kRadToDeg, settings_);
             verify_[static_cast<std::size_t>(target_)] = v;
             break;
         }

@@ -25,7 +25,8 @@ QString vectorText(const core::Vec3& v, double scale, int decimals) {
 }
 
 QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolution& sol,
-                              const std::vector<ReportFigure>& figures, bool embed_images) {
+                              const std::vector<ReportFigure>& figures, bool embed_images,
+                              const std::array<VerifyReading, core::kAxisPoseCount>* verification) {
     const core::Calibration& c = file.calibration;
     constexpr double kMg = 1000.0 / core::kStandardGravity_mps2;
     QString h;
@@ -94,6 +95,48 @@ QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolu
              .arg(sol.accel_bias_change_mg, 0, 'f', 2)
              .arg(sol.gyro_inv_a_change_rel * 100.0, 0, 'f', 3)
              .arg(sol.gyro_bias_change_dps, 0, 'f', 3);
+
+    h += QStringLiteral("<h2>Verification</h2>");
+    const VerificationSummary checked =
+        verification ? summarizeVerification(*verification) : VerificationSummary{};
+    if (checked.verified == 0) {
+        h += QStringLiteral("<p>Not verified: no pose was read back with this calibration.</p>");
+    } else {
+        const QString worst = QString::fromLatin1(toString(checked.verdict));
+        h += QStringLiteral(
+                 "<p><span class='%1'><b>%2</b></span> — %3 of %4 poses verified, "
+                 "%5 over a warn limit, %6 over a fail limit.</p>")
+                 .arg(worst, worst.toUpper())
+                 .arg(checked.verified)
+                 .arg(core::kAxisPoseCount)
+                 .arg(checked.warned)
+                 .arg(checked.failed);
+        h += QStringLiteral(
+            "<table><tr><td><b>Pose</b></td><td><b>|a| − 1 g (mg)</b></td>"
+            "<td><b>|ω| at rest (°/s)</b></td><td><b>Check</b></td></tr>");
+        for (int i = 0; i < core::kAxisPoseCount; ++i) {
+            const VerifyReading& v = (*verification)[static_cast<std::size_t>(i)];
+            const QString pose = QString::fromLatin1(core::poseName(static_cast<core::AxisPose>(i)))
+                                     .replace(QLatin1Char('-'), QChar(0x2212)) +
+                                 QStringLiteral(" up");
+            if (!v.valid) {
+                h += QStringLiteral(
+                         "<tr><td>%1</td><td align='right'>—</td>"
+                         "<td align='right'>—</td><td>not verified</td></tr>")
+                         .arg(pose);
+                continue;
+            }
+            const QString result = QString::fromLatin1(toString(v.verdict));
+            h += QStringLiteral(
+                     "<tr><td>%1</td><td align='right'>%2</td><td align='right'>%3</td>"
+                     "<td class='%4'>%4</td></tr>")
+                     .arg(pose)
+                     .arg(v.accel_error_mg, 0, 'f', 2)
+                     .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 3)
+                     .arg(result);
+        }
+        h += QStringLiteral("</table>");
+    }
     for (std::size_t i = 0; i < figures.size(); ++i) {
         const QString src = embed_images ? QStringLiteral("data:image/png;base64,") +
                                                QString::fromLatin1(figures[i].png.toBase64())

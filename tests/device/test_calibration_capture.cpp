@@ -96,6 +96,7 @@ class TestCalibrationCapture : public QObject {
     void wrongPoseWaitsAndNamesIt();
     void lostLinkPausesAndResumes();
     void tooNarrowWarmupIsBiasOnly();
+    void verifyJudgesEachPose();
 };
 
 void TestCalibrationCapture::fullCaptureRecoversTruth() {
@@ -259,6 +260,61 @@ void TestCalibrationCapture::tooNarrowWarmupIsBiasOnly() {
     QVERIFY(!sol.temperature_calibrated);
     QVERIFY(sol.verdict == device::Verdict::Fail);  // no poses, no rate table
     QVERIFY(sol.verdict_reason.find("six-pose") != std::string::npos);
+}
+
+// The Verify verdict against calibrations whose error is known by construction. The unit's
+// true calibration reads 1 g and 0 °/s within noise. A bias wrong by δ along z, in the +Z up
+// pose, shortens |a| by (A⁻¹ δ)_z: 10 mg is over the 5 mg warn limit, 30 mg over the 20 mg fail
+// limit. A gyro bias wrong by 1 °/s reads 1 °/s at rest: over 0.5, within 2.
+void TestCalibrationCapture::verifyJudgesEachPose() {
+    device::CalibrationCaptureSettings settings = Bench::fastSettings();
+    settings.verify_duration_s = 4.0;  // two readings' noise differs by ~0.3 mg, not ~0.6
+    Bench b(settings);
+    const core::Calibration truth = b.module.trueCalibration();
+    const double g = core::kStandardGravity_mps2;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    const auto verify = [&b](const core::Calibration& c) {
+        b.capture.startVerify(AxisPose::kPlusZ, c);
+        if (!b.runCapture(20.0))
+            return device::VerifyReading{};
+        return b.capture.verification()[static_cast<std::size_t>(AxisPose::kPlusZ)];
+    };
+    QCOMPARE(device::summarizeVerification(b.capture.verification()).verified, 0);
+
+    const device::VerifyReading right = verify(truth);
+    QVERIFY(right.valid);
+    qInfo("true calibration: %.2f mg, %.3f deg/s", right.accel_error_mg,
+          right.gyro_norm_radps * core::kRadToDeg);
+    QVERIFY(std::abs(right.accel_error_mg) < 2.0);
+    QVERIFY(right.verdict == device::Verdict::Pass);
+    device::VerificationSummary sum = device::summarizeVerification(b.capture.verification());
+    QCOMPARE(sum.verified, 1);
+    QVERIFY(sum.verdict == device::Verdict::Pass);
+
+    for (const double delta_mg : {10.0, 30.0}) {
+        core::Calibration wrong = truth;
+        wrong.accel_bias_mps2.z() += delta_mg / 1000.0 * g;
+        const device::VerifyReading r = verify(wrong);
+        QVERIFY(r.valid);
+        const double expected_mg = right.accel_error_mg - delta_mg * truth.accel_inv_a(2, 2);
+        qInfo("bias %.0f mg off: %.2f mg (expected %.2f)", delta_mg, r.accel_error_mg, expected_mg);
+        BELTNAV_COMPARE_NEAR(r.accel_error_mg, expected_mg, 1.0);
+        QVERIFY(r.verdict == (delta_mg < 20.0 ? device::Verdict::Warn : device::Verdict::Fail));
+    }
+    sum = device::summarizeVerification(b.capture.verification());
+    QCOMPARE(sum.verified, 1);  // the same pose, verified again: the last reading counts
+    QCOMPARE(sum.failed, 1);
+    QVERIFY(sum.verdict == device::Verdict::Fail);
+
+    core::Calibration drifting = truth;
+    drifting.gyro_temperature.k0.x() += 1.0 * core::kDegToRad;
+    const device::VerifyReading r = verify(drifting);
+    BELTNAV_COMPARE_NEAR(r.gyro_norm_radps * core::kRadToDeg, 1.0, 0.15);
+    QVERIFY(r.verdict == device::Verdict::Warn);
+    sum = device::summarizeVerification(b.capture.verification());
+    QCOMPARE(sum.warned, 1);
+    QCOMPARE(sum.failed, 0);
+    QVERIFY(sum.verdict == device::Verdict::Warn);
 }
 
 QTEST_GUILESS_MAIN(TestCalibrationCapture)

@@ -58,6 +58,7 @@ class TestCalibrationReport : public QObject {
     void unknownCreationTime();
     void numbersInTheReportsUnits();
     void figuresEmbeddedOrReferenced();
+    void verificationSection();
 };
 
 void TestCalibrationReport::rowsHoldTheFile() {
@@ -126,6 +127,46 @@ void TestCalibrationReport::figuresEmbeddedOrReferenced() {
     QVERIFY(referenced.contains(QStringLiteral("src='figure0'")));
     QVERIFY(referenced.contains(QStringLiteral("src='figure1'")));
     QVERIFY(!referenced.contains(QStringLiteral("base64")));
+}
+
+// The Verify page's readings in the report: one row per pose in the wizard's order, the verdict
+// of each against the capture's limits, and the count; a pose never read back says so.
+void TestCalibrationReport::verificationSection() {
+    const QString none = device::calibrationReportHtml(file(), solution(device::Verdict::Pass), {});
+    QVERIFY(none.contains(
+        QStringLiteral("Not verified: no pose was read back with this calibration.")));
+
+    std::array<device::VerifyReading, core::kAxisPoseCount> readings{};
+    const device::CalibrationCaptureSettings limits;
+    const auto set = [&](core::AxisPose pose, double mg, double dps) {
+        auto& v = readings[static_cast<std::size_t>(pose)];
+        v.valid = true;
+        v.accel_error_mg = mg;
+        v.accel_norm_mps2 = core::kStandardGravity_mps2 * (1.0 + mg / 1000.0);
+        v.gyro_norm_radps = dps * core::kDegToRad;
+        v.verdict = device::judgeVerification(mg, dps, limits);
+    };
+    set(core::AxisPose::kPlusX, 0.42, 0.05);   // within 5 mg and 0.5 °/s
+    set(core::AxisPose::kPlusZ, -7.5, 0.10);   // over 5 mg
+    set(core::AxisPose::kMinusZ, 1.00, 2.50);  // over 2 °/s
+    const QString h =
+        device::calibrationReportHtml(file(), solution(device::Verdict::Pass), {}, true, &readings);
+    QVERIFY2(h.contains(QStringLiteral("<span class='fail'><b>FAIL</b></span> — 3 of 6 poses "
+                                       "verified, 1 over a warn limit, 1 over a fail limit.")),
+             qPrintable(h));
+    const QRegularExpression re(QStringLiteral(
+        "<tr><td>([^<]+) up</td><td align='right'>([^<]+)</td><td align='right'>([^<]+)</td>"
+        "<td[^>]*>([^<]+)</td></tr>"));
+    QStringList rows;
+    for (auto it = re.globalMatch(h); it.hasNext();) {
+        const QRegularExpressionMatch m = it.next();
+        rows << QStringList{m.captured(1), m.captured(2), m.captured(3), m.captured(4)}.join('|');
+    }
+    QCOMPARE(
+        rows,
+        QStringList({QStringLiteral("+X|0.42|0.050|pass"), QStringLiteral("−X|—|—|not verified"),
+                     QStringLiteral("+Y|—|—|not verified"), QStringLiteral("−Y|—|—|not verified"),
+                     QStringLiteral("+Z|-7.50|0.100|warn"), QStringLiteral("−Z|1.00|2.500|fail")}));
 }
 
 QTEST_GUILESS_MAIN(TestCalibrationReport)

@@ -19,6 +19,7 @@
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTabWidget>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -371,7 +372,15 @@ void TestCalibrationWizard::verifyStep() {
                                  core::kStandardGravity_mps2 * 1000.0,
                              0.0, 3.0);                                       // mg
         BELTNAV_COMPARE_NEAR(v.gyro_norm_radps * core::kRadToDeg, 0.0, 0.2);  // °/s
+        // Within 3 mg and 0.2 °/s is within the 5 mg and 0.5 °/s limits: each row says so.
+        QVERIFY(v.verdict == device::Verdict::Pass);
+        QCOMPARE(wiz_->findChild<QTableWidget*>(QStringLiteral("verifyTable"))->item(i, 4)->text(),
+                 QStringLiteral("✓ within limits"));
     }
+    QVERIFY2(wiz_->statusText(CalibrationWizard::kVerify)
+                 .endsWith(QStringLiteral("All 6 poses within 5 mg and 0.5 °/s: the calibration "
+                                          "holds.")),
+             qPrintable(wiz_->statusText(CalibrationWizard::kVerify)));
     shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify"));
 }
 
@@ -393,6 +402,12 @@ void TestCalibrationWizard::saveStep() {
     QVERIFY2(wiz_->saveReport(html, &error), qPrintable(error));
     QVERIFY(QFileInfo(pdf).size() > 10000);  // holds the plot
     QVERIFY(QFileInfo(html).size() > 10000);
+    const auto read_html = [](const QString& file) {
+        QFile f(file);
+        return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();
+    };
+    // The report carries the Verify page's readings.
+    QVERIFY(read_html(html).contains(QStringLiteral("6 of 6 poses verified, 0 over a warn limit")));
 
     click(wiz_, "storeOnDevice");
     const QByteArray blob = device::deviceBlob(wiz_->resultFile());
@@ -442,6 +457,20 @@ void TestCalibrationWizard::saveStep() {
              QStringList({QStringLiteral("✓ Exported to from-save-page.json"),
                           QStringLiteral("✓ Report saved to from-save-page-report.pdf")}));
     shot(CalibrationWizard::kSave, QStringLiteral("calibration-6-save"));
+
+    // Computed again, the result is a new calibration: the readings of the one before are
+    // dropped from the Verify table and from the report, not shown as this one's.
+    click(wiz_, "computeResults");
+    QCOMPARE(device::summarizeVerification(wiz_->capture().verification()).verified, 0);
+    wiz_->showStep(CalibrationWizard::kVerify);
+    QTest::qWait(150);  // a refresh tick
+    auto* table = wiz_->findChild<QTableWidget*>(QStringLiteral("verifyTable"));
+    for (int i = 0; i < 6; ++i)
+        for (int c = 1; c < 5; ++c)
+            QCOMPARE(table->item(i, c)->text(), QStringLiteral("—"));
+    const QString fresh = dir_.filePath(QStringLiteral("unverified-report.html"));
+    QVERIFY2(wiz_->saveReport(fresh, &error), qPrintable(error));
+    QVERIFY(read_html(fresh).contains(QStringLiteral("Not verified")));
 }
 
 void TestCalibrationWizard::badFilesAreRefusedOnImport() {

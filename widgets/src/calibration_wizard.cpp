@@ -67,6 +67,31 @@ QFont monospace() {
     return QFontDatabase::systemFont(QFontDatabase::FixedFont);
 }
 
+/// The Verify table's check column for one reading: which limit it is over, if any.
+QString verifyCheckText(const device::VerifyReading& v,
+                        const device::CalibrationCaptureSettings& s) {
+    if (v.verdict == device::Verdict::Pass)
+        return QCoreApplication::translate("CalibrationWizard", "✓ within limits");
+    const double a = std::abs(v.accel_error_mg), w = v.gyro_norm_radps * core::kRadToDeg;
+    QStringList over;
+    if (a > s.warn_verify_accel_mg)
+        over << QCoreApplication::translate("CalibrationWizard", "over %1 mg")
+                    .arg(a > s.fail_verify_accel_mg ? s.fail_verify_accel_mg
+                                                    : s.warn_verify_accel_mg);
+    if (w > s.warn_verify_gyro_dps)
+        over << QCoreApplication::translate("CalibrationWizard", "over %1 °/s")
+                    .arg(w > s.fail_verify_gyro_dps ? s.fail_verify_gyro_dps
+                                                    : s.warn_verify_gyro_dps);
+    return (v.verdict == device::Verdict::Fail ? QStringLiteral("✗ ") : QStringLiteral("⚠ ")) +
+           over.join(QStringLiteral(", "));
+}
+
+QColor verdictColour(device::Verdict v) {
+    return v == device::Verdict::Pass   ? QColor(0x1b, 0x7a, 0x3a)
+           : v == device::Verdict::Warn ? QColor(0xa0, 0x62, 0x00)
+                                        : QColor(0xb3, 0x26, 0x1e);
+}
+
 }  // namespace
 
 CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, QWidget* parent)
@@ -473,8 +498,14 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     auto* page = new QWidget;
     page->setObjectName(QStringLiteral("verifyPage"));
     auto* l = new QVBoxLayout(page);
-    l->addWidget(makeIntro(tr("With the new calibration applied, |a| should read 1 g within a "
-                              "few mg in every pose and the gyro about 0 °/s at rest."),
+    const auto& limits = settings_.capture;
+    l->addWidget(makeIntro(tr("With the new calibration applied, |a| should read 1 g within %1 mg "
+                              "in every pose and the gyro under %2 °/s at rest. Over %3 mg or "
+                              "%4 °/s, the calibration or the pose is wrong.")
+                               .arg(limits.warn_verify_accel_mg)
+                               .arg(limits.warn_verify_gyro_dps)
+                               .arg(limits.fail_verify_accel_mg)
+                               .arg(limits.fail_verify_gyro_dps),
                            page));
     auto* live_box = new QGroupBox(tr("Live, calibrated"), page);
     auto* ll = new QHBoxLayout(live_box);
@@ -487,10 +518,11 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     ll->addWidget(all);
     start_buttons_.push_back(all);
     l->addWidget(live_box);
-    verify_table_ = new QTableWidget(6, 4, page);
+    verify_table_ = new QTableWidget(6, 5, page);
     verify_table_->setObjectName(QStringLiteral("verifyTable"));
     verify_table_->setHorizontalHeaderLabels(
-        {tr("Pose"), tr("|a| (g)"), tr("|a| − 1 g (mg)"), tr("|ω| at rest (°/s)")});
+        {tr("Pose"), tr("|a| (g)"), tr("|a| − 1 g (mg)"), tr("|ω| at rest (°/s)"), tr("Check")});
+
     verify_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
     verify_table_->verticalHeader()->hide();
     for (int i = 0; i < 6; ++i) {
@@ -501,6 +533,7 @@ QWidget* CalibrationWizard::buildVerifyPage() {
             item->setFont(monospace());
             verify_table_->setItem(i, c, item);
         }
+        verify_table_->setItem(i, 4, new QTableWidgetItem(QStringLiteral("—")));
     }
     verify_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     l->addWidget(verify_table_, 1);
@@ -878,6 +911,8 @@ void CalibrationWizard::jobEnded() {
         const QString note = QString::fromStdString(capture_.message());
         setStatus(step, note == QLatin1String("done") ? tr("%1 captured.").arg(what)
                                                       : tr("%1 captured (%2).").arg(what, note));
+        if (running_.kind == CaptureKind::Verify)
+            showVerifyStatus(what);
         if (running_.kind == CaptureKind::Temperature && !capture_.temperatureSpanEnough()) {
             temperature_warning_->setText(
                 tr("⚠ The temperature spanned only %1 °C (needs %2 °C): only a constant bias "
@@ -897,6 +932,35 @@ void CalibrationWizard::jobEnded() {
             sendSim(device::SimSetPose{device::CalibrationPose::ZUp});  // table stops
     }
     updateButtons();
+}
+
+void CalibrationWizard::showVerifyStatus(const QString& pose) {
+    const auto& readings = capture_.verification();
+    const auto& v = readings[static_cast<std::size_t>(running_.target)];
+    const auto& s = settings_.capture;
+    const device::VerificationSummary sum = device::summarizeVerification(readings);
+    const QString limits =
+        tr("within %1 mg and %2 °/s").arg(s.warn_verify_accel_mg).arg(s.warn_verify_gyro_dps);
+    QString text;
+    if (v.verdict == device::Verdict::Pass)
+        text = tr("%1 verified: %2 mg, %3 °/s.")
+                   .arg(pose)
+                   .arg(v.accel_error_mg, 0, 'f', 2)
+                   .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 3);
+    else
+        text = tr("%1: %2 mg off 1 g, %3 °/s at rest (%4). Hold the module still in the pose "
+                  "and verify it again; if it stays over, repeat the calibration.")
+                   .arg(pose)
+                   .arg(v.accel_error_mg, 0, 'f', 1)
+                   .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 2)
+                   .arg(verifyCheckText(v, s).mid(2));
+    if (sum.verified == core::kAxisPoseCount && queue_.empty())
+        text += QLatin1Char(' ') + (sum.verdict == device::Verdict::Pass
+                                        ? tr("All 6 poses %1: the calibration holds.").arg(limits)
+                                        : tr("%1 of 6 poses %2.")
+                                              .arg(core::kAxisPoseCount - sum.warned - sum.failed)
+                                              .arg(limits));
+    setStatus(kVerify, text, v.verdict == device::Verdict::Fail);
 }
 
 void CalibrationWizard::pump() {
@@ -1058,14 +1122,20 @@ void CalibrationWizard::refresh() {
         }
         for (int i = 0; i < 6; ++i) {
             const auto& v = capture_.verification()[static_cast<std::size_t>(i)];
-            if (!v.valid)
+            if (!v.valid) {
+                for (int c = 1; c < 5; ++c)
+                    verify_table_->item(i, c)->setText(QStringLiteral("—"));
+                verify_table_->item(i, 4)->setForeground(palette().text());
                 continue;
+            }
             verify_table_->item(i, 1)->setText(
                 QString::number(v.accel_norm_mps2 / core::kStandardGravity_mps2, 'f', 5));
             verify_table_->item(i, 2)->setText(
                 QString::number((v.accel_norm_mps2 - core::kStandardGravity_mps2) * kMg, 'f', 2));
             verify_table_->item(i, 3)->setText(
                 QString::number(v.gyro_norm_radps * core::kRadToDeg, 'f', 3));
+            verify_table_->item(i, 4)->setText(verifyCheckText(v, settings_.capture));
+            verify_table_->item(i, 4)->setForeground(verdictColour(v.verdict));
         }
     }
 }
@@ -1160,6 +1230,9 @@ void CalibrationWizard::readRateTable() {
 void CalibrationWizard::computeResults() {
     solution_ = capture_.solve(previous_.calibration);
     saved_ = {};  // a new result: nothing done with it yet
+    // Readings of the calibration before say nothing of this one, nor may its report. (Compute
+    // is disabled while a capture runs, so no verification is under way.)
+    capture_.clearVerification();
     showSaveRecord();
     updateResults();
 }
@@ -1314,7 +1387,8 @@ bool CalibrationWizard::saveReport(const QString& path, QString* error) {
         figures.push_back({tr("Gyro bias against die temperature"), buffer.data()});
     }
     const bool pdf = path.endsWith(QLatin1String(".pdf"), Qt::CaseInsensitive);
-    const QString html = device::calibrationReportHtml(resultFile(), *solution_, figures, !pdf);
+    const QString html = device::calibrationReportHtml(resultFile(), *solution_, figures, !pdf,
+                                                       &capture_.verification());
     bool ok = true;
     if (pdf) {
         QTextDocument doc;

@@ -42,6 +42,14 @@ struct CalibrationCaptureSettings {
     double fail_pose_residual_mg = 20.0;
     double warn_rate_residual_dps = 0.5;
     double fail_rate_residual_dps = 2.0;
+    /// Verify-page limits: the calibrated |a| off 1 g (mg) and |ω| at rest (°/s) of a pose.
+    /// A good calibration reads under 1 mg and 0.1 °/s on the datasheet noise averaged over
+    /// verify_duration_s; a pose over the warn limit is worth repeating, one over the fail
+    /// limit means the calibration (or the pose) is wrong.
+    double warn_verify_accel_mg = 5.0;
+    double fail_verify_accel_mg = 20.0;
+    double warn_verify_gyro_dps = 0.5;
+    double fail_verify_gyro_dps = 2.0;
 };
 
 /// One rate-table plateau the operator runs: axis pointing up, table rate, duration.
@@ -74,16 +82,33 @@ struct WindowMean {
     int samples = 0;
 };
 
+enum class Verdict { Pass, Warn, Fail };
+const char* toString(Verdict verdict);
+
 /// A verification reading in one pose, with the calibration under test applied.
 struct VerifyReading {
     bool valid = false;
     double accel_norm_mps2 = core::kNaN;
     double gyro_norm_radps = core::kNaN;
     double temperature_degc = core::kNaN;
+    double accel_error_mg = core::kNaN;  ///< |a| − 1 g
+    Verdict verdict = Verdict::Fail;     ///< against the settings' verify limits
 };
 
-enum class Verdict { Pass, Warn, Fail };
-const char* toString(Verdict verdict);
+/// The verdict of one reading: the worse of its |a| and |ω| against the verify limits.
+Verdict judgeVerification(double accel_error_mg, double gyro_norm_dps,
+                          const CalibrationCaptureSettings& settings);
+
+/// The Verify page's count: poses verified, how many of them over each limit, and the worst
+/// verdict among them (Pass when none is verified yet).
+struct VerificationSummary {
+    int verified = 0;
+    int warned = 0;  ///< over a warn limit, within the fail limits
+    int failed = 0;
+    Verdict verdict = Verdict::Pass;
+};
+VerificationSummary summarizeVerification(
+    const std::array<VerifyReading, core::kAxisPoseCount>& readings);
 
 /// Everything the results page shows.
 struct CalibrationSolution {
@@ -134,6 +159,8 @@ class CalibrationCapture {
     const WindowMean& rest() const { return rest_; }
     const std::vector<WindowMean>& rates() const { return rates_; }
     const std::array<VerifyReading, core::kAxisPoseCount>& verification() const { return verify_; }
+    /// Forgets the verification readings: they were of a calibration now replaced.
+    void clearVerification() { verify_ = {}; }
     /// Warm-up blocks: one mean per temperature_block_s of still samples.
     const std::vector<WindowMean>& temperatureBlocks() const { return blocks_; }
     /// Adds blocks of an earlier warm-up capture (merge).

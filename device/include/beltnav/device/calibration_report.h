@@ -5,6 +5,7 @@
 
 #include <QByteArray>
 #include <QString>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -20,9 +21,13 @@ struct ReportFigure {
 };
 
 /// With `embed_images`, figures are data URIs (a standalone HTML file); otherwise they refer
-/// to "figure0", "figure1"... for a QTextDocument to resolve as added resources.
-QString calibrationReportHtml(const CalibrationFile& file, const CalibrationSolution& solution,
-                              const std::vector<ReportFigure>& figures, bool embed_images = true);
+/// to "figure0", "figure1"... for a QTextDocument to resolve as added resources. With
+/// `verification`, the Verify page's readings get a section of their own (poses not verified
+/// are listed as such); without, the report says the calibration was not verified.
+QString calibrationReportHtml(
+    const CalibrationFile& file, const CalibrationSolution& solution,
+    const std::vector<ReportFigure>& figures, bool embed_images = true,
+    const std::array<VerifyReading, core::kAxisPoseCount>* verification = nullptr);
 /// A 3×3 matrix as an HTML table with `decimals` digits.
 QString matrixHtml(const core::Mat3& m, int decimals = 6);
 /// A vector as "[a, b, c]" scaled by `scale`.

@@ -137,6 +137,9 @@ class CalibrationWizard : public QWidget {
     QHBoxLayout* progressRow(int step, QWidget* page);
     void startJob(const Job& job);
     void jobEnded();
+    /// The Verify page's status after a pose: its figures, or which limit it is over and what
+    /// to do; once all six are in, how many hold.
+    void showVerifyStatus(const QString& pose);
     /// " The earlier … capture is kept." when the job that just ended replaced nothing.
     QString keptNote() const;
     void readRateTable();
