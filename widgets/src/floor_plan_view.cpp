@@ -45,8 +45,9 @@ QPolygonF arrow(double length_px) {
 /// drawn from a copy scaled to the screen pixels it covers, each the average of the plan pixels
 /// under it: the painter's smooth transform reads only the 2 × 2 pixels nearest each screen
 /// pixel, so thin walls and room names broke up and shimmered as the view zoomed. The copy is
-/// made again only when the zoom changes. Shown at full size or larger, in a vector export, or
-/// rotated, the item draws as a plain pixmap item.
+/// made again only when the zoom changes (4 ms at a quarter size, 20 ms at 0.8 for a
+/// 2400 × 1500 plan). Shown at 0.8 of its size or larger, where the painter's filter is sharp
+/// enough, in a vector export, or rotated, the item draws as a plain pixmap item.
 class PlanImageItem : public QGraphicsPixmapItem {
   public:
     void paint(QPainter* painter, const QStyleOptionGraphicsItem* option,
@@ -82,7 +83,7 @@ class PlanImageItem : public QGraphicsPixmapItem {
     QSize shownSize() const { return shown_.size(); }
 
   private:
-    static constexpr double kLargest = 0.95;  // above this, the painter's own filter is sharp
+    static constexpr double kLargest = 0.8;  // above this, the painter's own filter is sharp
     QPixmap shown_;
     qint64 shown_key_ = 0;
 };
