@@ -125,15 +125,19 @@ class TestFloorPlanView : public QObject {
         QString error;
         QVERIFY2(view.loadPlan(path, &error), qPrintable(error));
         view.fitAll();
-        const double px_per_plan_px = view.transform().m11() * view.alignment().metres_per_pixel;
-        QVERIFY2(px_per_plan_px > 0.08 && px_per_plan_px < 0.16,
-                 qPrintable(QString::number(px_per_plan_px)));
         const QImage shown =
             view.viewport()->grab().toImage().convertToFormat(QImage::Format_RGB32);
+        // Screen pixels, not widget units: on a 2× screen each unit is 2 × 2 pixels.
+        const double dpr = shown.devicePixelRatio();
+        const double px_per_plan_px =
+            view.transform().m11() * view.alignment().metres_per_pixel * dpr;
+        QVERIFY2(px_per_plan_px > 0.08 && px_per_plan_px < 0.32,
+                 qPrintable(QString::number(px_per_plan_px)));
         // The middle half of the plan on screen, away from the start marker at its corner.
-        const QPointF c = view.mapFromScene(
-            QPointF(view.alignment().origin_m.x() + 1600 * view.alignment().metres_per_pixel,
-                    -view.alignment().origin_m.y() + 800 * view.alignment().metres_per_pixel));
+        const QPointF c =
+            dpr * view.mapFromScene(QPointF(
+                      view.alignment().origin_m.x() + 1600 * view.alignment().metres_per_pixel,
+                      -view.alignment().origin_m.y() + 800 * view.alignment().metres_per_pixel));
         const int half_w = int(800 * px_per_plan_px), half_h = int(400 * px_per_plan_px);
         double sum = 0.0, sum2 = 0.0;
         int n = 0;
@@ -151,7 +155,7 @@ class TestFloorPlanView : public QObject {
         qInfo("plan at %.3f px per plan px: mean %.1f, spread %.1f grey levels (averaged %.1f)",
               px_per_plan_px, mean, sd, averaged_sd);
         BELTNAV_COMPARE_NEAR(mean, 127.5, 12.0);  // the plan is drawn, not the background
-        QVERIFY2(sd < 2.0 * averaged_sd, qPrintable(QString::number(sd)));
+        QVERIFY2(sd < 1.5 * averaged_sd, qPrintable(QString::number(sd)));
         QVERIFY(view.grab().save(beltnav::test::testOutputDir() + "/floor_plan_noise.png"));
     }
 

@@ -302,9 +302,11 @@ class TestWalkPage : public QObject {
         const auto* plot = page->plots()->plot();
         const auto* pause = page->plots()->findChild<QToolButton*>("plotPause");
         QVERIFY(pause);
-        QCOMPARE(figure.width(), plot->width());
-        QVERIFY(figure.height() > plot->height());
-        QVERIFY2(figure.height() <= page->plots()->height() - pause->height(),
+        // In device pixels: on a 2× screen the figure has twice the widget's pixels.
+        const double dpr = plot->devicePixelRatioF();
+        QCOMPARE(figure.width(), qRound(plot->width() * dpr));
+        QVERIFY(figure.height() > qRound(plot->height() * dpr));
+        QVERIFY2(figure.height() <= qRound((page->plots()->height() - pause->height()) * dpr),
                  qPrintable(QString("figure %1 px, widget %2 px, control bar %3 px")
                                 .arg(figure.height())
                                 .arg(page->plots()->height())
