@@ -401,7 +401,11 @@ void Workstation::updateLinkStatus() {
     device::LinkQuality quality = device::LinkQuality::kDown;
     const QString summary = device::linkSummary(h, &quality);
     window_->setLinkStatus(description + QStringLiteral(" · ") + summary, quality);
-    connection_panel_->setConnection(description, h.state, linked_port_);
+    // Why it is down, while it is: a failed open or the loss a reconnect is retrying.
+    using S = device::Transport::State;
+    const bool down = h.state == S::Failed || h.state == S::Reconnecting;
+    connection_panel_->setConnection(description, h.state, linked_port_,
+                                     down && transport_ ? transport_->lastError() : QString());
     connection_panel_->setHealth(h);
 }
 

@@ -7,6 +7,22 @@
 
 namespace beltnav::device {
 
+QString openFailureHint(QSerialPort::SerialPortError error) {
+    switch (error) {
+        case QSerialPort::DeviceNotFoundError:
+            return QStringLiteral(
+                "is the module plugged in? A Bluetooth module is bound "
+                "first: rfcomm bind /dev/rfcomm0 ADDRESS");
+        case QSerialPort::PermissionError:
+            return QStringLiteral(
+                "serial ports belong to the dialout group: sudo adduser "
+                "$USER dialout, then log in again; or another program has "
+                "the port open");
+        default:
+            return {};
+    }
+}
+
 SerialTransport::SerialTransport(const SerialTransportSettings& settings, QObject* parent)
     : Transport(parent), settings_(settings) {
     retry_timer_.setSingleShot(true);
@@ -35,8 +51,11 @@ bool SerialTransport::tryOpen(QString* error) {
     port_.setStopBits(QSerialPort::OneStop);
     port_.setFlowControl(QSerialPort::NoFlowControl);
     if (!port_.open(QIODevice::ReadWrite)) {
-        if (error)
+        if (error) {
             *error = QStringLiteral("%1: %2").arg(settings_.path, port_.errorString());
+            if (const QString hint = openFailureHint(port_.error()); !hint.isEmpty())
+                *error += QStringLiteral(" (") + hint + QLatin1Char(')');
+        }
         return false;
     }
     port_.clearError();

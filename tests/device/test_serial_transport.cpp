@@ -112,9 +112,10 @@ class TestSerialTransport : public QObject {
         // (The link is pointed away from the old pty: its number is free once the transport
         // closes it, and a pty opened meanwhile by another test may get it.)
         QVERIFY(pointLink(link_path, dir.filePath(QStringLiteral("no-module"))));
-        QTest::qWait(500);
+        // Two failed retries (the first open is one attempt), however busy the machine is:
+        // 100 + 200 ms of backoff, waited for rather than slept through.
+        QTRY_VERIFY_WITH_TIMEOUT(serial.diagnostics().open_attempts >= 3, 3000);
         QCOMPARE(serial.state(), Transport::State::Reconnecting);
-        QVERIFY(serial.diagnostics().open_attempts >= 3);
         master = openMaster(slave);
         QVERIFY(master >= 0);
         QVERIFY(pointLink(link_path, slave));
@@ -209,6 +210,13 @@ class TestSerialTransport : public QObject {
         QCOMPARE(serial.state(), Transport::State::Failed);
         QCOMPARE(errors.count(), 1);
         QVERIFY(serial.lastError().contains(settings.path));
+        // The line says what to do about it, not only what the system said.
+        QVERIFY2(serial.lastError().contains(QStringLiteral("rfcomm bind /dev/rfcomm0 ADDRESS")),
+                 qPrintable(serial.lastError()));
+        // A refused port (root is never refused, so not opened here): the dialout group.
+        QVERIFY(openFailureHint(QSerialPort::PermissionError)
+                    .contains(QStringLiteral("sudo adduser $USER dialout")));
+        QVERIFY(openFailureHint(QSerialPort::NoError).isEmpty());
     }
 
     void portListIncludesRfcomm() {

@@ -56,10 +56,14 @@ void TestConnectionPanel::connectButtonSaysWhatItWillDo() {
     QTest::mouseClick(button, Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Failed, 3000);
     QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Connect"), 2000);
+    auto* problem = panel->findChild<QLabel*>(QStringLiteral("connectionProblem"));
+    QVERIFY(problem);
+    QTRY_VERIFY_WITH_TIMEOUT(problem->isVisible(), 2000);  // why it failed (badPath… checks what)
     panel->setSelectedPort(ConnectionPanel::virtualPort());
     QCOMPARE(button->text(), QStringLiteral("Connect"));
     QTest::mouseClick(button, Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Reconnect"), 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(!problem->isVisible(), 2000);  // open again: the line goes
     QTest::mouseClick(panel->disconnectButton(), Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(button->text(), QStringLiteral("Connect"), 2000);
     QSettings().clear();
@@ -128,6 +132,18 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
             3000);
         QCOMPARE(QSettings().value(QStringLiteral("connection/lastPort")).toString(),
                  QStringLiteral("/nonexistent/ttyBELT"));
+        // The dock says why, and what to do: the transport's own error, hint included.
+        auto* problem = panel->findChild<QLabel*>(QStringLiteral("connectionProblem"));
+        QVERIFY(problem);
+        QTRY_VERIFY_WITH_TIMEOUT(!problem->isHidden(), 2000);
+        QCOMPARE(problem->text(), ws.transport()->lastError());
+        QVERIFY2(problem->text().startsWith(QStringLiteral("/nonexistent/ttyBELT: ")) &&
+                     problem->text().contains(QStringLiteral("rfcomm bind")),
+                 qPrintable(problem->text()));
+        ws.show();
+        QVERIFY(QTest::qWaitForWindowExposed(ws.window()));
+        QVERIFY(panel->grab().save(test::testOutputDir() +
+                                   QStringLiteral("/connection-panel-failed.png")));
     }
     // The remembered port is not present at the next start: the virtual module is used.
     app::Workstation again(app::Workstation::Options{});

@@ -52,6 +52,13 @@ ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
     connection_label_->setObjectName(QStringLiteral("connectionLabel"));
     connection_label_->setWordWrap(true);
     box_layout->addWidget(connection_label_);
+    problem_label_ = new QLabel(box);
+    problem_label_->setObjectName(QStringLiteral("connectionProblem"));
+    problem_label_->setWordWrap(true);
+    problem_label_->setTextInteractionFlags(Qt::TextSelectableByMouse);  // to paste in a report
+    problem_label_->setStyleSheet(QStringLiteral("QLabel { color: #b3261e; }"));
+    problem_label_->hide();
+    box_layout->addWidget(problem_label_);
     layout->addWidget(box);
 
     health_view_ = new LinkHealthView(this);
@@ -115,7 +122,7 @@ QString ConnectionPanel::selectedPort() const {
 }
 
 void ConnectionPanel::setConnection(const QString& description, device::Transport::State state,
-                                    const QString& port) {
+                                    const QString& port, const QString& problem) {
     using S = device::Transport::State;
     const bool active = state == S::Open || state == S::Opening || state == S::Reconnecting;
     active_ = active;
@@ -124,6 +131,9 @@ void ConnectionPanel::setConnection(const QString& description, device::Transpor
     connection_label_->setText(active ? tr("%1 — %2").arg(description, transportStateName(state))
                                       : tr("Not connected (%1)").arg(transportStateName(state)));
     disconnect_button_->setEnabled(active);
+    if (problem_label_->text() != problem)
+        problem_label_->setText(problem);
+    problem_label_->setVisible(!problem.isEmpty());
 }
 
 void ConnectionPanel::setHealth(const device::LinkHealth& health) {

@@ -33,6 +33,11 @@ struct SerialTransportDiagnostics {
     qint64 bytes_written = 0;
 };
 
+/// What the operator can do about a port that would not open, for the error line: a missing
+/// port may be an unbound rfcomm device, a refused one a user outside the dialout group or a
+/// port another program holds. Empty for the errors with nothing to add.
+QString openFailureHint(QSerialPort::SerialPortError error);
+
 class SerialTransport : public Transport {
     Q_OBJECT
   public:

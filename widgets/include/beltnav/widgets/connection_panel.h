@@ -35,9 +35,11 @@ class ConnectionPanel : public QWidget {
     /// What the link is connected to now ("Virtual belt module", a path), whether open, and
     /// its port (virtualPort() or a path; empty when not known). The Connect button follows:
     /// "Connect" with no link, "Reconnect" when the selected port is the open one (it closes
-    /// and opens it again), "Switch" when another port is selected.
+    /// and opens it again), "Switch" when another port is selected. `problem` is why the link
+    /// failed or is reconnecting (the transport's last error, with what to do about it),
+    /// shown in red under the state until it is empty again.
     void setConnection(const QString& description, device::Transport::State state,
-                       const QString& port = {});
+                       const QString& port = {}, const QString& problem = {});
     void setHealth(const device::LinkHealth& health);
     void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
     /// See LinkHealthView::setCalibrationMatch.
@@ -63,6 +65,7 @@ class ConnectionPanel : public QWidget {
     QPushButton* connect_button_ = nullptr;
     QPushButton* disconnect_button_ = nullptr;
     QLabel* connection_label_ = nullptr;
+    QLabel* problem_label_ = nullptr;
     LinkHealthView* health_view_ = nullptr;
 };
 
