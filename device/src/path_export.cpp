@@ -17,6 +17,13 @@ QString num(double v, int precision = 9) {
 QString fixed(double v, int decimals) {
     return std::isfinite(v) ? QString::number(v, 'f', decimals) : QStringLiteral("–");
 }
+/// "+1.5", "-1.5", and "0.0" for what rounds to zero (never "+0.0" or "-0.0").
+QString signedFixed(double v, int decimals) {
+    const QString text = fixed(v, decimals);
+    if (text == fixed(0.0, decimals) || text == QStringLiteral("-") + fixed(0.0, decimals))
+        return fixed(0.0, decimals);
+    return (v > 0.0 ? QStringLiteral("+") : QString()) + text;
+}
 }  // namespace
 
 QString pathCsv(std::span<const core::PdrStep> steps) {
@@ -57,14 +64,24 @@ QString sessionReportHtml(const SessionReport& r) {
              fixed(r.mean_step_length_m, 3) + QStringLiteral(" m"));
     h += row(QStringLiteral("Final heading"),
              fixed(r.final_heading_rad * core::kRadToDeg, 1) + QStringLiteral(" °"));
+    if (std::isfinite(r.turned_rad))
+        h += row(QStringLiteral("Turned"),
+                 signedFixed(r.turned_rad * core::kRadToDeg, 1) + QStringLiteral(" °"));
     h += row(QStringLiteral("End position"),
              QStringLiteral("x %1 m, y %2 m").arg(fixed(r.end_x_m, 2), fixed(r.end_y_m, 2)));
     h += row(QStringLiteral("Step-length model"),
              QStringLiteral("K %1, p %2, dK/df %3 per Hz")
                  .arg(fixed(r.step_length.k, 4), fixed(r.step_length.exponent, 3),
                       fixed(r.step_length.k_per_hz, 4)));
-    if (std::isfinite(r.true_distance_m))
+    if (std::isfinite(r.true_distance_m)) {
         h += row(QStringLiteral("True distance"), fixed(r.true_distance_m, 2) + " m");
+        if (r.true_distance_m > 0.0) {
+            const double e = r.distance_m - r.true_distance_m;
+            h += row(QStringLiteral("Distance error"),
+                     QStringLiteral("%1 m (%2 %)")
+                         .arg(signedFixed(e, 2), signedFixed(100.0 * e / r.true_distance_m, 2)));
+        }
+    }
     if (std::isfinite(r.rms_error_m)) {
         QString v = fixed(r.rms_error_m, 3) + QStringLiteral(" m");
         if (std::isfinite(r.true_distance_m) && r.true_distance_m > 0.0)

@@ -276,6 +276,21 @@ class TestWalkPage : public QObject {
         report.seek(0);
         const QString html = QString::fromUtf8(report.readAll());
         QCOMPARE(html.count(QStringLiteral("<figure>")), 3);
+        // The turn as the Walk box shows it, and the distance error against the truth's own
+        // length: the pipeline's distance less the truth's, in metres and per cent.
+        QVERIFY2(html.contains(QStringLiteral("<tr><th>Turned</th><td>%1</td></tr>").arg(turned)),
+                 qPrintable(turned));
+        const double err_m = page->processor()->diagnostics().distance_m - truth.distance_m;
+        QVERIFY(std::abs(err_m) > 0.01);  // a sign to show, in both figures
+        const QString sign = err_m > 0.0 ? QStringLiteral("+") : QString();
+        const QString err = QStringLiteral("%1%2 m (%1%3 %)")
+                                .arg(sign)
+                                .arg(err_m, 0, 'f', 2)
+                                .arg(100.0 * err_m / truth.distance_m, 0, 'f', 2);
+        qInfo("report distance error: %s", qPrintable(err));
+        QVERIFY2(
+            html.contains(QStringLiteral("<tr><th>Distance error</th><td>%1</td></tr>").arg(err)),
+            qPrintable(err));
         QVERIFY(html.contains(QStringLiteral("<img src=\"walk_report-steps.png\"")));
         const double shown_s =
             std::min(page->plots()->window_s(), page->processor()->diagnostics().elapsed_s);

@@ -758,6 +758,7 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     r.cadence_spm = d.cadence_spm;
     r.mean_step_length_m = d.steps > 0 ? d.distance_m / double(d.steps) : core::kNaN;
     r.final_heading_rad = d.heading_rad;
+    r.turned_rad = d.turned_rad;
     r.end_x_m = d.x_m;
     r.end_y_m = d.y_m;
     r.step_length = processor_->settings().pipeline.step_length;

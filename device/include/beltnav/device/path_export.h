@@ -28,6 +28,8 @@ struct SessionReport {
     double cadence_spm = 0.0;
     double mean_step_length_m = 0.0;
     double final_heading_rad = 0.0;
+    /// Continuous heading change since the start (not wrapped: three corners are +270°).
+    double turned_rad = core::kNaN;
     double end_x_m = 0.0;
     double end_y_m = 0.0;
     core::StepLengthSettings step_length;

@@ -1,0 +1,77 @@
+// The walk report's rows: each figure in its unit, signed where a sign means something (the
+// turn, the distance error), rows without a value left out rather than printed as nonsense,
+// and text from the operator escaped.
+#include <QRegularExpression>
+#include <QTest>
+#include <cmath>
+
+#include "beltnav/device/path_export.h"
+
+using namespace beltnav;
+
+namespace {
+
+// The text of row `key`, or a marker when the report has no such row.
+QString row(const QString& html, const QString& key) {
+    const QRegularExpression re(
+        QStringLiteral("<tr><th>%1</th><td>(.*?)</td></tr>").arg(QRegularExpression::escape(key)));
+    const QRegularExpressionMatch m = re.match(html);
+    return m.hasMatch() ? m.captured(1) : QStringLiteral("(no row)");
+}
+
+device::SessionReport walk() {
+    device::SessionReport r;
+    r.walker = QStringLiteral("Ann <QA> & Bo");
+    r.steps = 90;
+    r.distance_m = 62.34;
+    r.turned_rad = 1.5 * core::kPi;
+    return r;
+}
+
+}  // namespace
+
+class TestPathExport : public QObject {
+    Q_OBJECT
+  private slots:
+    void turnedIsSignedAndContinuous() {
+        device::SessionReport r = walk();
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Turned")),
+                 QStringLiteral("+270.0 °"));
+        r.turned_rad = -2.5 * core::kPi;  // one and a quarter turns clockwise: not wrapped
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Turned")),
+                 QStringLiteral("-450.0 °"));
+        r.turned_rad = -1e-4;  // rounds to zero: neither "+0.0" nor "-0.0"
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Turned")),
+                 QStringLiteral("0.0 °"));
+        r.turned_rad = core::kNaN;  // unknown: no row
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Turned")),
+                 QStringLiteral("(no row)"));
+    }
+
+    void distanceErrorOnlyAgainstATruth() {
+        device::SessionReport r = walk();
+        const QString none = device::sessionReportHtml(r);
+        QCOMPARE(row(none, QStringLiteral("True distance")), QStringLiteral("(no row)"));
+        QCOMPARE(row(none, QStringLiteral("Distance error")), QStringLiteral("(no row)"));
+        r.true_distance_m = 63.62;  // 62.34 - 63.62 = -1.28 m, -2.012 %
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Distance error")),
+                 QStringLiteral("-1.28 m (-2.01 %)"));
+        r.distance_m = 64.00;  // +0.38 m, +0.597 %
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Distance error")),
+                 QStringLiteral("+0.38 m (+0.60 %)"));
+        r.distance_m = r.true_distance_m;
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Distance error")),
+                 QStringLiteral("0.00 m (0.00 %)"));
+        r.true_distance_m = 0.0;  // no per cent of nothing
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Distance error")),
+                 QStringLiteral("(no row)"));
+    }
+
+    void operatorTextIsEscaped() {
+        QCOMPARE(row(device::sessionReportHtml(walk()), QStringLiteral("Walker")),
+                 QStringLiteral("Ann &lt;QA&gt; &amp; Bo"));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestPathExport)
+#include "test_path_export.moc"
