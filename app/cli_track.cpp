@@ -32,6 +32,14 @@ TrackRun trackInput(const QString& path, const std::optional<core::Calibration>&
                  .arg(d.non_finite_samples + d.out_of_order_samples)
                  .arg(d.non_finite_samples)
                  .arg(d.out_of_order_samples));
+    if (d.time_gaps > 0)
+        warn(QStringLiteral("%1: %2 gap(s) in the samples longer than %3 s (%4 s in all, the "
+                            "longest %5 s): steps and turns in them are missing")
+                 .arg(QFileInfo(path).fileName())
+                 .arg(d.time_gaps)
+                 .arg(settings.attitude.max_dt_s)
+                 .arg(d.time_gap_s, 0, 'f', 2)
+                 .arg(d.longest_gap_s, 0, 'f', 2));
     run.heading_change_rad = run.diagnostics.heading.integrated_yaw_rad;
     run.settings = pipeline.settings();
     if (pipeline.mountingKnown())
@@ -61,6 +69,10 @@ QJsonObject diagnosticsJson(const TrackRun& run) {
          QJsonObject{
              {QStringLiteral("non_finite"), static_cast<double>(d.non_finite_samples)},
              {QStringLiteral("out_of_order"), static_cast<double>(d.out_of_order_samples)}}},
+        {QStringLiteral("time_gaps"),
+         QJsonObject{{QStringLiteral("count"), static_cast<double>(d.time_gaps)},
+                     {QStringLiteral("total_s"), d.time_gap_s},
+                     {QStringLiteral("longest_s"), d.longest_gap_s}}},
         {QStringLiteral("mounting_known"), d.mounting_known},
         {QStringLiteral("up_axis"), up},
         {QStringLiteral("heading"),

@@ -37,6 +37,9 @@ void Pipeline::reset() {
     samples_ = 0;
     non_finite_ = 0;
     out_of_order_ = 0;
+    time_gaps_ = 0;
+    time_gap_s_ = 0.0;
+    longest_gap_s_ = 0.0;
     last_t_s_ = -std::numeric_limits<double>::infinity();
     body_accel_.setZero();
     body_rate_.setZero();
@@ -81,6 +84,12 @@ int Pipeline::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps)
     if (!(t_s > last_t_s_)) {
         ++out_of_order_;
         return 0;
+    }
+    // -inf before the first sample: no interval, no gap.
+    if (const double dt = t_s - last_t_s_; std::isfinite(dt) && dt > settings_.attitude.max_dt_s) {
+        ++time_gaps_;
+        time_gap_s_ += dt;
+        longest_gap_s_ = std::max(longest_gap_s_, dt);
     }
     last_t_s_ = t_s;
     if (mounting_known_) {
@@ -189,6 +198,9 @@ PipelineDiagnostics Pipeline::diagnostics() const {
     d.samples = samples_;
     d.non_finite_samples = non_finite_;
     d.out_of_order_samples = out_of_order_;
+    d.time_gaps = time_gaps_;
+    d.time_gap_s = time_gap_s_;
+    d.longest_gap_s = longest_gap_s_;
     d.mounting_known = mounting_known_;
     d.up_axis = up_axis_.result();
     d.attitude = attitude_.diagnostics();

@@ -73,6 +73,14 @@ QString sessionReportHtml(const SessionReport& r) {
              QStringLiteral("K %1, p %2, dK/df %3 per Hz")
                  .arg(fixed(r.step_length.k, 4), fixed(r.step_length.exponent, 3),
                       fixed(r.step_length.k_per_hz, 4)));
+    h += row(QStringLiteral("Gaps in the samples"),
+             r.time_gaps == 0
+                 ? QStringLiteral("none longer than %1 s").arg(r.gap_threshold_s)
+                 : QStringLiteral("%1 longer than %2 s, %3 s in all (the longest %4 s): steps "
+                                  "and turns in them are missing")
+                       .arg(r.time_gaps)
+                       .arg(r.gap_threshold_s)
+                       .arg(fixed(r.time_gap_s, 2), fixed(r.longest_gap_s, 2)));
     if (std::isfinite(r.true_distance_m)) {
         h += row(QStringLiteral("True distance"), fixed(r.true_distance_m, 2) + " m");
         if (r.true_distance_m > 0.0) {

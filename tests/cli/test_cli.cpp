@@ -163,6 +163,7 @@ class TestCli : public QObject {
     void moduleResetIsSpliced();
     void aDamagedTimeIsSkipped();
     void repeatedCsvTimesAreSkipped();
+    void timeGapsAreReported();
 
   private:
     QTemporaryDir dir_;
@@ -1163,6 +1164,43 @@ void TestCli::repeatedCsvTimesAreSkipped() {
     const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
     QVERIFY(sa.size() >= 8);
     QCOMPARE(sb, sa);
+}
+
+// A CSV with 1.2 s of the walk missing (lines 700-819: 6.99-8.18 s), as a dropped link leaves
+// it: track says so on stderr and in the JSON, with the hole's length from the times on either
+// side (6.98 s and 8.19 s); the untouched file has none.
+void TestCli::timeGapsAreReported() {
+    QFile in(test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    QList<QByteArray> lines = in.readAll().split('\n');
+    QVERIFY(lines[699].startsWith("6.98,") && lines[820].startsWith("8.19,"));
+    lines.erase(lines.begin() + 700, lines.begin() + 820);
+    const QString holed = path("holed.csv");
+    {
+        QFile f(holed);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(lines.join('\n'));
+    }
+    const Run a = cli(
+        {QStringLiteral("track"), in.fileName(), QStringLiteral("--json"), QStringLiteral("-")});
+    const Run b =
+        cli({QStringLiteral("track"), holed, QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
+    QVERIFY2(b.err.startsWith("beltnav-cli track: holed.csv: 1 gap(s) in the samples longer than "
+                              "0.5 s (1.21 s in all, the longest 1.21 s)"),
+             b.err.constData());
+    QVERIFY2(!a.err.contains("gap"), a.err.constData());
+    const auto gaps = [](const Run& r) {
+        return json(r.out)
+            .value(QStringLiteral("diagnostics"))
+            .toObject()
+            .value(QStringLiteral("time_gaps"))
+            .toObject();
+    };
+    QCOMPARE(gaps(a).value(QStringLiteral("count")).toInt(), 0);
+    QCOMPARE(gaps(b).value(QStringLiteral("count")).toInt(), 1);
+    QCOMPARE(gaps(b).value(QStringLiteral("total_s")).toDouble(), 8.19 - 6.98);
+    QCOMPARE(gaps(b).value(QStringLiteral("longest_s")).toDouble(), 8.19 - 6.98);
 }
 
 QTEST_GUILESS_MAIN(TestCli)

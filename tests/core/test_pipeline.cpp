@@ -430,6 +430,45 @@ class TestPipeline : public QObject {
         QCOMPARE(p.diagnostics().out_of_order_samples, std::int64_t{0});
     }
 
+    // A dropped link leaves a hole in the samples. One longer than the attitude filter's
+    // max_dt_s (0.5 s) restarts the filters, so it is counted, with its length taken from the
+    // samples on either side; a shorter one is integrated across and is not a gap.
+    void gapsAreCounted() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        const std::size_t mid = samples.size() / 2;
+        const auto cut = [&](std::size_t i) {
+            return (i >= mid && i < mid + 150) ||        // 1.5 s gone: a gap
+                   (i >= mid + 400 && i < mid + 440) ||  // 0.4 s: integrated across
+                   (i >= mid + 600 && i < mid + 660);    // 0.6 s: a gap
+        };
+        std::vector<ImuSample> holed;
+        for (std::size_t i = 0; i < samples.size(); ++i)
+            if (!cut(i))
+                holed.push_back(samples[i]);
+        const double first = samples[mid + 150].t_s - samples[mid - 1].t_s;
+        const double second = samples[mid + 660].t_s - samples[mid + 599].t_s;
+        const double short_one = samples[mid + 440].t_s - samples[mid + 399].t_s;
+        const PipelineSettings settings = settingsFor(walk);
+        QVERIFY(short_one < settings.attitude.max_dt_s && second > settings.attitude.max_dt_s);
+
+        Pipeline p(settings);
+        for (const ImuSample& sample : holed)
+            p.update(sample);
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{2});
+        QCOMPARE(p.diagnostics().time_gap_s, first + second);
+        QCOMPARE(p.diagnostics().longest_gap_s, first);
+
+        Pipeline whole(settings);
+        for (const ImuSample& sample : samples)
+            whole.update(sample);
+        QCOMPARE(whole.diagnostics().time_gaps, std::int64_t{0});
+        QCOMPARE(whole.diagnostics().time_gap_s, 0.0);
+        p.reset();
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{0});
+        QCOMPARE(p.diagnostics().longest_gap_s, 0.0);
+    }
+
     void fixedMountingSkipsDetection() {
         SyntheticWalk walk;
         PipelineSettings s = settingsFor(walk);

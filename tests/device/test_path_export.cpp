@@ -67,6 +67,18 @@ class TestPathExport : public QObject {
                  QStringLiteral("(no row)"));
     }
 
+    void gapsAreNamed() {
+        device::SessionReport r = walk();
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Gaps in the samples")),
+                 QStringLiteral("none longer than 0.5 s"));
+        r.time_gaps = 2;
+        r.time_gap_s = 2.114;
+        r.longest_gap_s = 1.5;
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Gaps in the samples")),
+                 QStringLiteral("2 longer than 0.5 s, 2.11 s in all (the longest 1.50 s): steps "
+                                "and turns in them are missing"));
+    }
+
     void operatorTextIsEscaped() {
         QCOMPARE(row(device::sessionReportHtml(walk()), QStringLiteral("Walker")),
                  QStringLiteral("Ann &lt;QA&gt; &amp; Bo"));

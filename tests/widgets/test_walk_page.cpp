@@ -288,6 +288,9 @@ class TestWalkPage : public QObject {
                                 .arg(err_m, 0, 'f', 2)
                                 .arg(100.0 * err_m / truth.distance_m, 0, 'f', 2);
         qInfo("report distance error: %s", qPrintable(err));
+        // The simulator's recording has every sample: no hole in it to warn of.
+        QVERIFY(html.contains(QStringLiteral(
+            "<tr><th>Gaps in the samples</th><td>none longer than 0.5 s</td></tr>")));
         QVERIFY2(
             html.contains(QStringLiteral("<tr><th>Distance error</th><td>%1</td></tr>").arg(err)),
             qPrintable(err));

@@ -99,6 +99,12 @@ struct PipelineDiagnostics {
     /// Of those, skipped: a time not after the previous sample's (a repeated or backward time
     /// stamp). Every filter integrates over the time step; a step of zero or less has no meaning.
     std::int64_t out_of_order_samples = 0;
+    /// Intervals between consecutive samples longer than the attitude filter's max_dt_s (a
+    /// dropped link, a logger that paused): the filters restart across them, so the turns and
+    /// steps made in them are missing. Their count, summed length and the longest (s).
+    std::int64_t time_gaps = 0;
+    double time_gap_s = 0.0;
+    double longest_gap_s = 0.0;
     bool mounting_known = false;
     UpAxisDetection up_axis;  ///< auto modes: the detection (valid once done)
     AttitudeDiagnostics attitude;
@@ -158,6 +164,9 @@ class Pipeline {
     std::int64_t samples_ = 0;
     std::int64_t non_finite_ = 0;
     std::int64_t out_of_order_ = 0;
+    std::int64_t time_gaps_ = 0;
+    double time_gap_s_ = 0.0;
+    double longest_gap_s_ = 0.0;
     double last_t_s_ = -std::numeric_limits<double>::infinity();  // last sample processed
     Vec3 body_accel_ = Vec3::Zero();
     Vec3 body_rate_ = Vec3::Zero();

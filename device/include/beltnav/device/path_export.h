@@ -33,6 +33,11 @@ struct SessionReport {
     double end_x_m = 0.0;
     double end_y_m = 0.0;
     core::StepLengthSettings step_length;
+    /// Holes in the samples longer than gap_threshold_s (see core::PipelineDiagnostics).
+    std::int64_t time_gaps = 0;
+    double time_gap_s = 0.0;
+    double longest_gap_s = 0.0;
+    double gap_threshold_s = 0.5;
     /// Against a known truth (NaN when there is none).
     double rms_error_m = core::kNaN;
     double true_distance_m = core::kNaN;
