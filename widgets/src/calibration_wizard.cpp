@@ -88,7 +88,7 @@ QString verifyCheckText(const device::VerifyReading& v,
 
 QColor verdictColour(device::Verdict v) {
     return v == device::Verdict::Pass   ? QColor(0x1b, 0x7a, 0x3a)
-           : v == device::Verdict::Warn ? QColor(0xa0, 0x62, 0x00)
+           : v == device::Verdict::Warn ? QColor(0x9a, 0x67, 0x00)
                                         : QColor(0xb3, 0x26, 0x1e);
 }
 
@@ -522,7 +522,6 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     verify_table_->setObjectName(QStringLiteral("verifyTable"));
     verify_table_->setHorizontalHeaderLabels(
         {tr("Pose"), tr("|a| (g)"), tr("|a| − 1 g (mg)"), tr("|ω| at rest (°/s)"), tr("Check")});
-
     verify_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
     verify_table_->verticalHeader()->hide();
     for (int i = 0; i < 6; ++i) {
@@ -1130,8 +1129,7 @@ void CalibrationWizard::refresh() {
             }
             verify_table_->item(i, 1)->setText(
                 QString::number(v.accel_norm_mps2 / core::kStandardGravity_mps2, 'f', 5));
-            verify_table_->item(i, 2)->setText(
-                QString::number((v.accel_norm_mps2 - core::kStandardGravity_mps2) * kMg, 'f', 2));
+            verify_table_->item(i, 2)->setText(QString::number(v.accel_error_mg, 'f', 2));
             verify_table_->item(i, 3)->setText(
                 QString::number(v.gyro_norm_radps * core::kRadToDeg, 'f', 3));
             verify_table_->item(i, 4)->setText(verifyCheckText(v, settings_.capture));
@@ -1258,9 +1256,7 @@ void CalibrationWizard::updateResults() {
     const device::CalibrationSolution& s = *solution_;
     const core::Calibration& c = s.calibration;
     const QString verdict = QString::fromLatin1(device::toString(s.verdict)).toUpper();
-    const QString colour = s.verdict == device::Verdict::Pass   ? QStringLiteral("#1b7a3a")
-                           : s.verdict == device::Verdict::Warn ? QStringLiteral("#9a6700")
-                                                                : QStringLiteral("#b3261e");
+    const QString colour = verdictColour(s.verdict).name();
     verdict_label_->setText(
         QStringLiteral("<b style='color:%1; font-size:13pt'>%2</b> — %3")
             .arg(colour, verdict, QString::fromStdString(s.verdict_reason).toHtmlEscaped()));

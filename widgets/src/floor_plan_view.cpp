@@ -78,10 +78,6 @@ class PlanImageItem : public QGraphicsPixmapItem {
         painter->restore();
     }
 
-    /// The size the plan was last drawn at from its scaled copy, in device pixels (empty if
-    /// it never was); for tests.
-    QSize shownSize() const { return shown_.size(); }
-
   private:
     static constexpr double kLargest = 0.8;  // above this, the painter's own filter is sharp
     QPixmap shown_;
