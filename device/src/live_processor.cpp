@@ -181,6 +181,9 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
         p.heading().unwrappedHeading_rad() - settings_.pipeline.heading.initial_heading_rad;
     d.x_m = p.pose().x_m;
     d.y_m = p.pose().y_m;
+    const core::PipelineDiagnostics pd = p.diagnostics();
+    d.time_gaps = pd.time_gaps;
+    d.time_gap_s = pd.time_gap_s;
     d.mounting_known = p.mountingKnown();
     d.stationary = p.heading().stationary();
     d.buffered_samples = samples_.size();

@@ -204,6 +204,27 @@ class TestLiveProcessor : public QObject {
         BELTNAV_COMPARE_NEAR(d.heading_rad, 1.0, 3.0 / core::kRadToDeg);
     }
 
+    // A dropped link leaves a hole in the times the processor is fed: the pipeline's count of
+    // it reaches the diagnostics the Walk box shows, with its length from the times.
+    void gapsReachTheDiagnostics() {
+        LiveProcessor p;
+        core::RawSample raw;
+        raw.accel_lsb[2] = 256;  // 1 g on z at 4 mg/LSB, the module at rest
+        const auto feed = [&](double t_s) {
+            raw.t_s = t_s;
+            p.processRaw(raw, t_s);
+        };
+        for (int i = 0; i < 300; ++i)
+            feed(0.01 * i);
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{0});
+        for (int i = 0; i < 100; ++i)
+            feed(5.0 + 0.01 * i);  // 2.99 → 5.00 s: 2.01 s missing
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{1});
+        BELTNAV_COMPARE_NEAR(p.diagnostics().time_gap_s, 5.0 - 2.99, 1e-12);
+        p.reset();
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{0});
+    }
+
     void ringsStayBounded() {
         LiveProcessorSettings s;
         s.history_s = 2.0;

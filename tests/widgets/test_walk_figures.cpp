@@ -5,6 +5,7 @@
 #include <QtTest>
 
 #include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/walk_figures.h"
 
@@ -69,6 +70,22 @@ class TestWalkFigures : public QObject {
         QVERIFY(status);
         QCOMPARE(status->text(), QStringLiteral("module · ") + text);
         QVERIFY2(status->styleSheet().contains(colour), qPrintable(status->styleSheet()));
+    }
+
+    // The walk's holes in the samples: "none", or how many and how long in amber, since the
+    // path is missing what was walked in them.
+    void gapsFigureSaysWhatIsMissing() {
+        widgets::WalkFigures figures;
+        device::LiveProcessorDiagnostics d;
+        figures.setFigures(d);
+        QCOMPARE(figures.text(QStringLiteral("gaps")), QStringLiteral("none"));
+        const auto* label = figures.findChild<QLabel*>(QStringLiteral("figure_gaps"));
+        QVERIFY(label && label->styleSheet().isEmpty());
+        d.time_gaps = 2;
+        d.time_gap_s = 3.24;
+        figures.setFigures(d);
+        QCOMPARE(figures.text(QStringLiteral("gaps")), QStringLiteral("2 · 3.2 s missing"));
+        QVERIFY(label->styleSheet().contains(QStringLiteral("#b26a00")));
     }
 };
 

@@ -33,6 +33,9 @@ WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
     add(form, QStringLiteral("heading"), tr("Heading"));
     add(form, QStringLiteral("turned"), tr("Turned"));
     add(form, QStringLiteral("elapsed"), tr("Elapsed"));
+    add(form, QStringLiteral("gaps"), tr("Gaps"))
+        ->setToolTip(tr("Holes in the samples longer than 0.5 s (a dropped link): the steps "
+                        "and turns made in them are missing from the path"));
     add(form, QStringLiteral("link"), tr("Link"));
     setFigures({});
     setState(device::WalkState::kIdle, 0.0);
@@ -65,6 +68,12 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
         turned_deg = 0.0;  // no "-0.0"
     set("turned", (turned_deg > 0.0 ? QStringLiteral("+") : QString()) +
                       fixedOrDash(turned_deg, 1, QStringLiteral("°")));
+    set("gaps", d.time_gaps == 0
+                    ? tr("none")
+                    : tr("%1 · %2 s missing").arg(d.time_gaps).arg(d.time_gap_s, 0, 'f', 1));
+    if (auto* gaps = findChild<QLabel*>(QStringLiteral("figure_gaps")))
+        gaps->setStyleSheet(d.time_gaps == 0 ? QString()
+                                             : QStringLiteral("QLabel { color: #b26a00; }"));
     const int total = int(std::floor(d.elapsed_s));
     set("elapsed", QStringLiteral("%1:%2.%3")
                        .arg(total / 60, 2, 10, QLatin1Char('0'))

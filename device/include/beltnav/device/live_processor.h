@@ -115,6 +115,10 @@ struct LiveProcessorDiagnostics {
     double turned_rad = 0.0;
     double x_m = 0.0;
     double y_m = 0.0;
+    /// Holes in the samples where the filters restarted (core::PipelineDiagnostics): the
+    /// steps and turns in them are missing from the path.
+    std::int64_t time_gaps = 0;
+    double time_gap_s = 0.0;
     bool mounting_known = false;
     bool stationary = false;
     std::size_t buffered_samples = 0;
