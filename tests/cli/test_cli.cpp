@@ -55,6 +55,11 @@ Run cli(const QStringList& args) {
     return r;
 }
 
+/// `beltnav-cli track INPUT --json -`: the result on stdout.
+Run trackJson(const QString& input) {
+    return cli({QStringLiteral("track"), input, QStringLiteral("--json"), QStringLiteral("-")});
+}
+
 QJsonObject json(const QByteArray& bytes) {
     return QJsonDocument::fromJson(bytes).object();
 }
@@ -168,6 +173,13 @@ class TestCli : public QObject {
   private:
     QTemporaryDir dir_;
     QString path(const char* name) const { return dir_.filePath(QLatin1String(name)); }
+    /// `lines` joined into the file `name` of the test's folder; its path, empty if unwritable.
+    QString writeLines(const char* name, const QList<QByteArray>& lines) const {
+        QFile f(path(name));
+        if (!f.open(QIODevice::WriteOnly) || f.write(lines.join('\n')) < 0)
+            return {};
+        return f.fileName();
+    }
 };
 
 void TestCli::initTestCase() {
@@ -1036,10 +1048,8 @@ void TestCli::moduleResetIsSpliced() {
         1.0 / reader.header().sample_rate_hz - static_cast<double>(restart_us - before_us) * 1e-6;
     QVERIFY(std::abs(shift_s) < 1e-4);
 
-    const Run a =
-        cli({QStringLiteral("track"), original, QStringLiteral("--json"), QStringLiteral("-")});
-    const Run b =
-        cli({QStringLiteral("track"), reset, QStringLiteral("--json"), QStringLiteral("-")});
+    const Run a = trackJson(original);
+    const Run b = trackJson(reset);
     QVERIFY2(a.code == 0, a.err.constData());
     QVERIFY2(b.code == 0, b.err.constData());
     QVERIFY2(!a.err.contains("clock went back"), a.err.constData());
@@ -1087,10 +1097,8 @@ void TestCli::aDamagedTimeIsSkipped() {
         QVERIFY(s ? writer.appendMessage(*s) : writer.appendFrame(f.bytes));
     }
     writer.close();
-    const Run a =
-        cli({QStringLiteral("track"), original, QStringLiteral("--json"), QStringLiteral("-")});
-    const Run b =
-        cli({QStringLiteral("track"), damaged, QStringLiteral("--json"), QStringLiteral("-")});
+    const Run a = trackJson(original);
+    const Run b = trackJson(damaged);
     QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
     QVERIFY2(b.err.contains("1 sample(s) skipped"), b.err.constData());
     const QJsonObject ja = json(a.out), jb = json(b.out);
@@ -1118,8 +1126,7 @@ void TestCli::aDamagedTimeIsSkipped() {
         QVERIFY(f.open(QIODevice::WriteOnly));
         f.write(bytes.left(bytes.size() * 2 / 3 + 7));
     }
-    const Run c =
-        cli({QStringLiteral("track"), cut, QStringLiteral("--json"), QStringLiteral("-")});
+    const Run c = trackJson(cut);
     QVERIFY2(c.code == 0, c.err.constData());
     // A warning names its command, as an error line does.
     QVERIFY2(c.err.startsWith("beltnav-cli track: cut.bnrec: damaged recording:") &&
@@ -1139,16 +1146,10 @@ void TestCli::repeatedCsvTimesAreSkipped() {
     QVERIFY(lines.size() > 1200);
     lines.insert(801, lines[800]);    // a repeated line
     lines.insert(1001, lines[1000]);  // and another, during the walk
-    const QString damaged = path("repeated-times.csv");
-    {
-        QFile f(damaged);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write(lines.join('\n'));
-    }
-    const Run a = cli(
-        {QStringLiteral("track"), in.fileName(), QStringLiteral("--json"), QStringLiteral("-")});
-    const Run b =
-        cli({QStringLiteral("track"), damaged, QStringLiteral("--json"), QStringLiteral("-")});
+    const QString damaged = writeLines("repeated-times.csv", lines);
+    QVERIFY(!damaged.isEmpty());
+    const Run a = trackJson(in.fileName());
+    const Run b = trackJson(damaged);
     QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
     QVERIFY2(b.err.startsWith("beltnav-cli track: repeated-times.csv: 2 sample(s) skipped"),
              b.err.constData());
@@ -1175,16 +1176,10 @@ void TestCli::timeGapsAreReported() {
     QList<QByteArray> lines = in.readAll().split('\n');
     QVERIFY(lines[699].startsWith("6.98,") && lines[820].startsWith("8.19,"));
     lines.erase(lines.begin() + 700, lines.begin() + 820);
-    const QString holed = path("holed.csv");
-    {
-        QFile f(holed);
-        QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write(lines.join('\n'));
-    }
-    const Run a = cli(
-        {QStringLiteral("track"), in.fileName(), QStringLiteral("--json"), QStringLiteral("-")});
-    const Run b =
-        cli({QStringLiteral("track"), holed, QStringLiteral("--json"), QStringLiteral("-")});
+    const QString holed = writeLines("holed.csv", lines);
+    QVERIFY(!holed.isEmpty());
+    const Run a = trackJson(in.fileName());
+    const Run b = trackJson(holed);
     QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
     QVERIFY2(b.err.startsWith("beltnav-cli track: holed.csv: 1 gap(s) in the samples longer than "
                               "0.5 s (1.21 s in all, the longest 1.21 s)"),
