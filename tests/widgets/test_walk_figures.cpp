@@ -86,6 +86,14 @@ class TestWalkFigures : public QObject {
         figures.setFigures(d);
         QCOMPARE(figures.text(QStringLiteral("gaps")), QStringLiteral("2 · 3.2 s missing"));
         QVERIFY(label->styleSheet().contains(QStringLiteral("#b26a00")));
+        // The tooltip names the threshold the processor counts with, not a fixed 0.5 s.
+        QVERIFY2(label->toolTip().startsWith(QStringLiteral("Holes in the samples longer than "
+                                                            "0.5 s")),
+                 qPrintable(label->toolTip()));
+        d.gap_threshold_s = 1.25;
+        figures.setFigures(d);
+        QVERIFY(
+            label->toolTip().startsWith(QStringLiteral("Holes in the samples longer than 1.25 s")));
     }
 };
 

@@ -33,9 +33,7 @@ WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
     add(form, QStringLiteral("heading"), tr("Heading"));
     add(form, QStringLiteral("turned"), tr("Turned"));
     add(form, QStringLiteral("elapsed"), tr("Elapsed"));
-    add(form, QStringLiteral("gaps"), tr("Gaps"))
-        ->setToolTip(tr("Holes in the samples longer than 0.5 s (a dropped link): the steps "
-                        "and turns made in them are missing from the path"));
+    add(form, QStringLiteral("gaps"), tr("Gaps"));
     add(form, QStringLiteral("link"), tr("Link"));
     setFigures({});
     setState(device::WalkState::kIdle, 0.0);
@@ -71,9 +69,13 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
     set("gaps", d.time_gaps == 0
                     ? tr("none")
                     : tr("%1 · %2 s missing").arg(d.time_gaps).arg(d.time_gap_s, 0, 'f', 1));
-    if (auto* gaps = findChild<QLabel*>(QStringLiteral("figure_gaps")))
+    if (auto* gaps = findChild<QLabel*>(QStringLiteral("figure_gaps"))) {
         gaps->setStyleSheet(d.time_gaps == 0 ? QString()
                                              : QStringLiteral("QLabel { color: #b26a00; }"));
+        gaps->setToolTip(tr("Holes in the samples longer than %1 s (a dropped link): the steps "
+                            "and turns made in them are missing from the path")
+                             .arg(d.gap_threshold_s));
+    }
     const int total = int(std::floor(d.elapsed_s));
     set("elapsed", QStringLiteral("%1:%2.%3")
                        .arg(total / 60, 2, 10, QLatin1Char('0'))
