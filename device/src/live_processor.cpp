@@ -184,6 +184,7 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
     const core::PipelineDiagnostics pd = p.diagnostics();
     d.time_gaps = pd.time_gaps;
     d.time_gap_s = pd.time_gap_s;
+    d.longest_gap_s = pd.longest_gap_s;
     d.gap_threshold_s = settings_.pipeline.attitude.max_dt_s;
     d.mounting_known = p.mountingKnown();
     d.stationary = p.heading().stationary();

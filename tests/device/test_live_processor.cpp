@@ -221,6 +221,7 @@ class TestLiveProcessor : public QObject {
             feed(5.0 + 0.01 * i);  // 2.99 → 5.00 s: 2.01 s missing
         QCOMPARE(p.diagnostics().time_gaps, std::int64_t{1});
         BELTNAV_COMPARE_NEAR(p.diagnostics().time_gap_s, 5.0 - 2.99, 1e-12);
+        QCOMPARE(p.diagnostics().longest_gap_s, p.diagnostics().time_gap_s);  // the only one
         QCOMPARE(p.diagnostics().gap_threshold_s, p.settings().pipeline.attitude.max_dt_s);
         p.reset();
         QCOMPARE(p.diagnostics().time_gaps, std::int64_t{0});

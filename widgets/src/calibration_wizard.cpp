@@ -67,11 +67,9 @@ QFont monospace() {
     return QFontDatabase::systemFont(QFontDatabase::FixedFont);
 }
 
-/// The Verify table's check column for one reading: which limit it is over, if any.
-QString verifyCheckText(const device::VerifyReading& v,
-                        const device::CalibrationCaptureSettings& s) {
-    if (v.verdict == device::Verdict::Pass)
-        return QCoreApplication::translate("CalibrationWizard", "✓ within limits");
+/// Which verify limits a reading is over ("over 5 mg, over 0.5 °/s"); empty within them.
+QString verifyOverText(const device::VerifyReading& v,
+                       const device::CalibrationCaptureSettings& s) {
     const double a = std::abs(v.accel_error_mg), w = v.gyro_norm_radps * core::kRadToDeg;
     QStringList over;
     if (a > s.warn_verify_accel_mg)
@@ -82,8 +80,16 @@ QString verifyCheckText(const device::VerifyReading& v,
         over << QCoreApplication::translate("CalibrationWizard", "over %1 °/s")
                     .arg(w > s.fail_verify_gyro_dps ? s.fail_verify_gyro_dps
                                                     : s.warn_verify_gyro_dps);
+    return over.join(QStringLiteral(", "));
+}
+
+/// The Verify table's check column for one reading: which limit it is over, if any.
+QString verifyCheckText(const device::VerifyReading& v,
+                        const device::CalibrationCaptureSettings& s) {
+    if (v.verdict == device::Verdict::Pass)
+        return QCoreApplication::translate("CalibrationWizard", "✓ within limits");
     return (v.verdict == device::Verdict::Fail ? QStringLiteral("✗ ") : QStringLiteral("⚠ ")) +
-           over.join(QStringLiteral(", "));
+           verifyOverText(v, s);
 }
 
 QColor verdictColour(device::Verdict v) {
@@ -952,7 +958,7 @@ void CalibrationWizard::showVerifyStatus(const QString& pose) {
                    .arg(pose)
                    .arg(v.accel_error_mg, 0, 'f', 1)
                    .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 2)
-                   .arg(verifyCheckText(v, s).mid(2));
+                   .arg(verifyOverText(v, s));
     if (sum.verified == core::kAxisPoseCount && queue_.empty())
         text += QLatin1Char(' ') + (sum.verdict == device::Verdict::Pass
                                         ? tr("All 6 poses %1: the calibration holds.").arg(limits)

@@ -70,8 +70,11 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
                     ? tr("none")
                     : tr("%1 · %2 s missing").arg(d.time_gaps).arg(d.time_gap_s, 0, 'f', 1));
     if (auto* gaps = findChild<QLabel*>(QStringLiteral("figure_gaps"))) {
-        gaps->setStyleSheet(d.time_gaps == 0 ? QString()
-                                             : QStringLiteral("QLabel { color: #b26a00; }"));
+        // Set only on a change: this runs ten times a second, and a style sheet re-polishes.
+        const QString style =
+            d.time_gaps == 0 ? QString() : QStringLiteral("QLabel { color: #b26a00; }");
+        if (gaps->styleSheet() != style)
+            gaps->setStyleSheet(style);
         gaps->setToolTip(tr("Holes in the samples longer than %1 s (a dropped link): the steps "
                             "and turns made in them are missing from the path")
                              .arg(d.gap_threshold_s));

@@ -762,11 +762,10 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     r.end_x_m = d.x_m;
     r.end_y_m = d.y_m;
     r.step_length = processor_->settings().pipeline.step_length;
-    const core::PipelineDiagnostics pd = processor_->pipeline().diagnostics();
-    r.time_gaps = pd.time_gaps;
-    r.time_gap_s = pd.time_gap_s;
-    r.longest_gap_s = pd.longest_gap_s;
-    r.gap_threshold_s = processor_->settings().pipeline.attitude.max_dt_s;
+    r.time_gaps = d.time_gaps;
+    r.time_gap_s = d.time_gap_s;
+    r.longest_gap_s = d.longest_gap_s;
+    r.gap_threshold_s = d.gap_threshold_s;
     if (truth_) {
         r.rms_error_m = rmsErrorAgainstTruth();
         r.true_distance_m = truth_->distance_m;

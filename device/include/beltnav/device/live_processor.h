@@ -119,6 +119,7 @@ struct LiveProcessorDiagnostics {
     /// steps and turns in them are missing from the path.
     std::int64_t time_gaps = 0;
     double time_gap_s = 0.0;
+    double longest_gap_s = 0.0;
     double gap_threshold_s = 0.5;  ///< what counts as a gap: the attitude filter's max_dt_s
     bool mounting_known = false;
     bool stationary = false;
