@@ -5,6 +5,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QStringList>
 #include <cmath>
 
 #include "beltnav/device/save_file.h"
@@ -354,6 +355,40 @@ QByteArray deviceBlob(const CalibrationFile& file) {
     bare.quality = CalibrationQuality{};
     bare.quality.temperature_calibrated = file.quality.temperature_calibrated;
     return toJson(bare, true);
+}
+
+QString describeCalibration(const CalibrationFile& file, const QString& note) {
+    QStringList parts;
+    if (!note.isEmpty())
+        parts << note;
+    if (file.calibration == core::Calibration{}) {
+        parts << QStringLiteral("none: datasheet scales, no bias correction");
+        return parts.join(QStringLiteral(", "));
+    }
+    if (file.device_serial != 0)
+        parts << QStringLiteral("module %1").arg(serialNumberText(file.device_serial));
+    QString made;
+    if (file.created_utc.isValid())
+        made = QStringLiteral("made %1").arg(
+            file.created_utc.toUTC().toString(QStringLiteral("yyyy-MM-dd HH:mm 'UTC'")));
+    if (!file.operator_name.isEmpty())
+        made += (made.isEmpty() ? QStringLiteral("made by %1") : QStringLiteral(" by %1"))
+                    .arg(file.operator_name);
+    if (!made.isEmpty())
+        parts << made;
+    // From the polynomials themselves: a file made by hand may carry them without the flag.
+    const core::Calibration& c = file.calibration;
+    const auto shaped_bias = [](const core::TemperatureBias& b) {
+        return b.k1 != core::Vec3::Zero() || b.k2 != core::Vec3::Zero();
+    };
+    const bool shaped = shaped_bias(c.accel_temperature) || shaped_bias(c.gyro_temperature);
+    parts << (shaped ? QStringLiteral("temperature-compensated %1 to %2 °C")
+                           .arg(c.temperature_min_degc, 0, 'f', 0)
+                           .arg(c.temperature_max_degc, 0, 'f', 0)
+                     : QStringLiteral("no temperature compensation"));
+    if (!file.quality.verdict.isEmpty())
+        parts << QStringLiteral("verdict %1").arg(file.quality.verdict);
+    return parts.join(QStringLiteral(", "));
 }
 
 }  // namespace beltnav::device

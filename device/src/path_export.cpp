@@ -55,6 +55,8 @@ QString sessionReportHtml(const SessionReport& r) {
              .arg(r.title.toHtmlEscaped());
     h += row(QStringLiteral("Walker"), r.walker.toHtmlEscaped());
     h += row(QStringLiteral("Source"), r.source.toHtmlEscaped());
+    if (!r.calibration.isEmpty())
+        h += row(QStringLiteral("Calibration"), r.calibration.toHtmlEscaped());
     h += row(QStringLiteral("Started"), r.started.toHtmlEscaped());
     h += row(QStringLiteral("Duration"), fixed(r.duration_s, 1) + QStringLiteral(" s"));
     h += row(QStringLiteral("Steps"), QString::number(r.steps));

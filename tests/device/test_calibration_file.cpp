@@ -61,6 +61,7 @@ class TestCalibrationFile : public QObject {
     void badCorpus_data();
     void badCorpus();
     void badCorpusMessagesAreDistinct();
+    void descriptionNamesWhatTheFileKnows();
 };
 
 void TestCalibrationFile::roundTripKeepsEveryField() {
@@ -183,6 +184,38 @@ void TestCalibrationFile::badCorpusMessagesAreDistinct() {
         seen.insert(error);
     }
     QCOMPARE(seen.size(), expected.size());
+}
+
+// The line a walk report names its calibration with: each part from its own field, parts
+// the file does not know left out, and the identity called what it is.
+void TestCalibrationFile::descriptionNamesWhatTheFileKnows() {
+    QCOMPARE(device::describeCalibration(sample()),
+             QStringLiteral("module 5EB17000, made 2024-05-14 09:30 UTC by A. Field Engineer, "
+                            "temperature-compensated 22 to 35 °C, verdict pass"));
+    // A local creation time is shown in UTC.
+    device::CalibrationFile local = sample();
+    local.created_utc = QDateTime(QDate(2024, 5, 14), QTime(11, 30, 0), QTimeZone(7200));
+    QVERIFY(
+        device::describeCalibration(local).contains(QStringLiteral("made 2024-05-14 09:30 UTC")));
+
+    // Bias and scale only: no serial, no date, no verdict; the note goes first.
+    device::CalibrationFile bare;
+    bare.calibration.accel_bias_mps2 = core::Vec3(0.1, 0.0, 0.0);
+    bare.operator_name = QStringLiteral("B");
+    QCOMPARE(device::describeCalibration(bare, QStringLiteral("the recording's own")),
+             QStringLiteral("the recording's own, made by B, no temperature compensation"));
+    // The flag alone does not make a calibration temperature-compensated; one k2 does.
+    bare.quality.temperature_calibrated = true;
+    QVERIFY(device::describeCalibration(bare).contains(QStringLiteral("no temperature")));
+    bare.calibration.gyro_temperature.k2 = core::Vec3(0.0, 0.0, 1e-6);
+    QVERIFY(device::describeCalibration(bare).contains(
+        QStringLiteral("temperature-compensated -40 to 85 °C")));
+
+    // The identity is no calibration, whatever the file says about itself.
+    device::CalibrationFile none = sample();
+    none.calibration = core::Calibration{};
+    QCOMPARE(device::describeCalibration(none, QStringLiteral("live")),
+             QStringLiteral("live, none: datasheet scales, no bias correction"));
 }
 
 QTEST_GUILESS_MAIN(TestCalibrationFile)

@@ -83,6 +83,17 @@ class TestPathExport : public QObject {
         QCOMPARE(row(device::sessionReportHtml(walk()), QStringLiteral("Walker")),
                  QStringLiteral("Ann &lt;QA&gt; &amp; Bo"));
     }
+
+    // The calibration row says what it is told, escaped (an operator's name is in it), and
+    // is left out when nothing is known rather than printed empty.
+    void calibrationIsNamed() {
+        device::SessionReport r = walk();
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Calibration")),
+                 QStringLiteral("(no row)"));
+        r.calibration = QStringLiteral("module 5EB17000, made by O'Neil & <Co>");
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Calibration")),
+                 QStringLiteral("module 5EB17000, made by O'Neil &amp; &lt;Co&gt;"));
+    }
 };
 
 QTEST_GUILESS_MAIN(TestPathExport)

@@ -54,5 +54,10 @@ bool writeCalibrationFile(const QString& path, const CalibrationFile& file, QStr
 /// The blob stored on the module: compact JSON without the quality figures (fits
 /// kMaxCalibrationBytes).
 QByteArray deviceBlob(const CalibrationFile& file);
+/// One line naming a calibration for a report: "none: datasheet scales, no bias correction"
+/// for the identity, else what the file knows of itself, each part only when known, e.g.
+/// "module 5EB17000, made 2026-05-01 08:15 UTC by R. Tester, temperature-compensated 10 to 45 °C,
+/// verdict pass". `note` (e.g. where it came from) goes first when given.
+QString describeCalibration(const CalibrationFile& file, const QString& note = {});
 
 }  // namespace beltnav::device

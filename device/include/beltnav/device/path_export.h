@@ -21,6 +21,9 @@ struct SessionReport {
     QString title = QStringLiteral("beltnav walk");
     QString walker;
     QString source;  ///< "virtual module", a serial port or a recording's name
+    /// The calibration the samples were corrected with (describeCalibration()); no row when
+    /// empty.
+    QString calibration;
     QString started;
     double duration_s = 0.0;
     int steps = 0;
