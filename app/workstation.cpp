@@ -320,7 +320,7 @@ bool Workstation::openExample(const QString& path, QString* error) {
         const QString cal = device::findExample(example_dirs_, QLatin1String(kExampleCalibration));
         QString ignored;
         if (auto file = cal.isEmpty() ? std::nullopt : device::readCalibrationFile(cal, &ignored))
-            borrowed.calibration = file->calibration;
+            borrowed.calibration = *file;
     }
     // Likewise the step length: with the population default K the simulated walker's path is
     // some 8 % long. A walker of one's own (fitted or edited) is kept.

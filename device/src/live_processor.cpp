@@ -37,11 +37,17 @@ void LiveProcessor::setSettings(const LiveProcessorSettings& settings) {
     reset();
 }
 
-void LiveProcessor::setCalibration(const core::Calibration& calibration) {
+void LiveProcessor::setCalibrationFile(const CalibrationFile& file) {
     if (live_calibration_)
-        live_calibration_ = calibration;  // the replay keeps its own until it ends
+        live_calibration_ = file;  // the replay keeps its own until it ends
     else
-        calibration_ = calibration;
+        calibration_ = file;
+}
+
+void LiveProcessor::setCalibration(const core::Calibration& calibration) {
+    CalibrationFile file;
+    file.calibration = calibration;
+    setCalibrationFile(file);
 }
 
 void LiveProcessor::setStart(double x0_m, double y0_m, double heading_rad) {
@@ -94,7 +100,7 @@ void LiveProcessor::processBatch(const std::vector<LinkSample>& batch) {
 }
 
 void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
-    const core::ImuSample sample = calibration_.apply(raw);
+    const core::ImuSample sample = calibration_.calibration.apply(raw);
     const int completed = pipeline_->update(sample);
 
     const core::Pipeline& p = *pipeline_;
@@ -199,7 +205,7 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
 }
 
 bool LiveProcessor::startReplay(const QString& path, double speed, QString* error,
-                                const std::optional<core::Calibration>& fallback) {
+                                const std::optional<CalibrationFile>& fallback) {
     if (replay_)
         endReplay();
     ReplaySettings rs;
@@ -215,17 +221,21 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
                                                    : replay->lastError();
         return false;
     }
-    std::optional<core::Calibration> own = fallback;
+    std::optional<CalibrationFile> own = fallback;
+    CalibrationSource source = CalibrationSource::kFallback;
     const QJsonObject stored = replay->header().calibration;
     if (!stored.isEmpty()) {
         QString ignored;
         if (auto file = parseCalibrationFile(QJsonDocument(stored).toJson(), &ignored);
-            file && file->calibration.validate().empty())
-            own = file->calibration;
+            file && file->calibration.validate().empty()) {
+            own = *file;
+            source = CalibrationSource::kRecording;
+        }
     }
     if (own) {
         live_calibration_ = calibration_;
         calibration_ = *own;
+        calibration_source_ = source;
     }
 
     live_link_before_replay_ = link_;
@@ -278,6 +288,7 @@ void LiveProcessor::endReplay() {
     if (live_calibration_) {
         calibration_ = *live_calibration_;
         live_calibration_.reset();
+        calibration_source_ = CalibrationSource::kLive;
     }
     reset();
 }

@@ -319,6 +319,65 @@ class TestLiveProcessor : public QObject {
         QVERIFY(p.pipeline().steps().empty());
     }
 
+    // Which calibration is in effect, and where it came from, is what reports and recordings
+    // name: the live one (with its provenance) when a recording stores none, the fallback
+    // when one is given, the header's over both; a file set during a replay waits as the
+    // live one, and the end of the replay brings it in.
+    void calibrationSourceFollowsTheReplay() {
+        QTemporaryDir dir;
+        const QString bare = dir.filePath("bare.bnrec");
+        const Scenario scenario = rectangleWalkScenario(10.0, 4.0, 1);
+        Truth truth;
+        QString error;
+        QVERIFY2(recordScenario(scenario, bare, &truth, &error), qPrintable(error));
+        const QString csv = dir.filePath("walk.csv");
+        const QString imported = dir.filePath("walk.bnrec");
+        QVERIFY(test::writeLongImuCsv(csv, 500));
+        QVERIFY2(importCsvAsRecording(csv, imported, {}, nullptr, &error), qPrintable(error));
+
+        using Source = LiveProcessor::CalibrationSource;
+        CalibrationFile live;
+        live.calibration = toCoreCalibration(truth.calibration);
+        live.device_serial = 0x5EB17001;
+        live.operator_name = QStringLiteral("live operator");
+        CalibrationFile fallback = live;
+        fallback.calibration.accel_bias_mps2 += core::Vec3(0.05, 0.0, 0.0);
+        fallback.operator_name = QStringLiteral("example unit");
+
+        LiveProcessor p;
+        p.setCalibrationFile(live);
+        QCOMPARE(p.calibrationSource(), Source::kLive);
+        QVERIFY2(p.startReplay(bare, 0.0, &error), qPrintable(error));
+        QCOMPARE(p.calibrationSource(), Source::kLive);  // the recording stores none
+        QCOMPARE(p.calibrationFile().operator_name, live.operator_name);
+        QVERIFY(p.calibration() == live.calibration);
+        p.stopReplay();
+
+        QVERIFY2(p.startReplay(bare, 0.0, &error, fallback), qPrintable(error));
+        QCOMPARE(p.calibrationSource(), Source::kFallback);
+        QCOMPARE(p.calibrationFile().operator_name, fallback.operator_name);
+        QVERIFY(p.calibration() == fallback.calibration);
+        QCOMPARE(p.liveCalibrationFile().operator_name, live.operator_name);
+        p.stopReplay();
+        QCOMPARE(p.calibrationSource(), Source::kLive);
+        QVERIFY(p.calibration() == live.calibration);
+
+        // The header's wins over a fallback; its provenance is the import's, not ours.
+        QVERIFY2(p.startReplay(imported, 0.0, &error, fallback), qPrintable(error));
+        QCOMPARE(p.calibrationSource(), Source::kRecording);
+        QVERIFY(p.calibration() == core::Calibration{});
+        QVERIFY(p.calibrationFile().operator_name != fallback.operator_name);
+        CalibrationFile newer = live;
+        newer.operator_name = QStringLiteral("recalibrated");
+        p.setCalibrationFile(newer);
+        QCOMPARE(p.calibrationSource(), Source::kRecording);
+        QCOMPARE(p.liveCalibrationFile().operator_name, newer.operator_name);
+        p.stopReplay();
+        QCOMPARE(p.calibrationSource(), Source::kLive);
+        QCOMPARE(p.calibrationFile().operator_name, newer.operator_name);
+        QCOMPARE(p.liveCalibrationFile().operator_name, newer.operator_name);
+    }
+
     // Opening a bad file during a replay ends the running replay at once. The walk page then
     // shows a message box, whose nested event loop holds back deferred deletes: the old
     // transport used to play on there, reporting progress, and its end dereferenced the

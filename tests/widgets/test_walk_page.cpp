@@ -14,6 +14,7 @@
 #include <QJsonDocument>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
@@ -31,6 +32,9 @@
 #include "beltnav/device/recording.h"
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
+#include "beltnav/device/serial_number.h"
+#include "beltnav/device/virtual_module.h"
+#include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -69,6 +73,16 @@ bool replay(WalkPage* page, const QString& path) {
         return false;
     }
     return finished.wait(60000);
+}
+// The text of row `key` of the HTML walk report at `path`, or a marker when it has none.
+QString reportRow(const QString& path, const QString& key) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return QStringLiteral("(no file)");
+    const QRegularExpression re(
+        QStringLiteral("<tr><th>%1</th><td>(.*?)</td></tr>").arg(QRegularExpression::escape(key)));
+    const QRegularExpressionMatch m = re.match(QString::fromUtf8(f.readAll()));
+    return m.hasMatch() ? m.captured(1) : QStringLiteral("(no row)");
 }
 /// The workstation on the virtual module, opened on the walk page.
 app::Workstation::Options onTheWalkPage() {
@@ -556,6 +570,89 @@ class TestWalkPage : public QObject {
         QVERIFY(page->processor()->calibration() == c);
         page->stopReplay();
         QVERIFY(page->processor()->calibration() == core::Calibration{});
+    }
+
+    // With no calibration set, the demo borrows the virtual unit's true calibration. A
+    // recording of the demo used to store the operator's empty one, so its replay ran on
+    // datasheet scales and drew another walk than the one seen live. Now the header holds the
+    // unit's own (the module's truth is the oracle), the replay draws the live walk's steps
+    // exactly, and the walk report names the calibration each time.
+    void theDemoRecordsTheCalibrationItUses() {
+        app::Workstation ws(onTheWalkPage());
+        ws.setCalibrationFile(device::CalibrationFile{});  // none (an earlier test saved one)
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
+        QVERIFY(virtual_transport);
+        QTRY_VERIFY_WITH_TIMEOUT(virtual_transport->module() && ws.link()->sampleCount() > 0, 5000);
+        const device::VirtualModule* module = virtual_transport->module();
+        const core::Calibration unit = module->trueCalibration();
+        QVERIFY(!(unit == core::Calibration{}));
+        const QString serial = device::serialNumberText(module->deviceInfo().serial_number);
+
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        QString error;
+        QVERIFY2(page->runDemo(&error), qPrintable(error));
+        QVERIFY(page->session()->recording());
+        const QString path = page->session()->recordingPath();
+        QVERIFY(page->processor()->calibration() == unit);
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 6, 20000);
+        page->stopWalk();
+        QVERIFY(!page->session()->recording());
+        // The steps seen live up to the recording's end (the link goes on after the stop).
+        device::RecordingReader reader;
+        QVERIFY2(reader.open(path, &error), qPrintable(error));
+        const auto recorded = device::sampleFrames(reader.readAll());
+        QVERIFY(!recorded.empty());
+        const auto stored = device::parseCalibrationFile(
+            QJsonDocument(reader.header().calibration).toJson(), &error);
+        QVERIFY2(stored, qPrintable(error));
+        QVERIFY(stored->calibration == unit);
+        const std::vector<core::PdrStep> live = page->processor()->pipeline().steps();
+        QVERIFY(live.size() >= 6);
+        // A walk's times start at its first sample: live, the link's clock; replayed, 0.
+        const auto& kept = page->processor()->samples();
+        QCOMPARE(std::uint64_t(kept.size()), page->processor()->diagnostics().samples);
+        const double live_t0_s = kept.at(kept.beginSeq()).t_s;
+
+        const QString live_report = dir_.filePath(QStringLiteral("demo.html"));
+        QVERIFY2(page->exportReport(live_report, &error), qPrintable(error));
+        const QString live_row = reportRow(live_report, QStringLiteral("Calibration"));
+        QVERIFY2(live_row.startsWith(QStringLiteral("module %1, made ").arg(serial)) &&
+                     live_row.contains(QStringLiteral("true calibration")),
+                 qPrintable(live_row));
+
+        QVERIFY(replay(page, path));
+        QCOMPARE(page->processor()->calibrationSource(),
+                 device::LiveProcessor::CalibrationSource::kRecording);
+        QVERIFY(page->processor()->calibration() == unit);
+        // Every live step but the last (the replay ends earlier and flushes it at its end).
+        const auto& again = page->processor()->pipeline().steps();
+        QVERIFY2(
+            again.size() + 1 >= live.size(),
+            qPrintable(QStringLiteral("%1 replayed, %2 live").arg(again.size()).arg(live.size())));
+        const double replay_t0_s =
+            page->processor()->samples().at(page->processor()->samples().beginSeq()).t_s;
+        // Not bit for bit: the time origins differ, so each dt rounds in its last digit.
+        double worst_t_s = 0.0;
+        double worst_m = 0.0;
+        for (std::size_t i = 0; i + 1 < live.size(); ++i) {
+            worst_t_s = std::max(worst_t_s, std::abs((again[i].event.t_s - replay_t0_s) -
+                                                     (live[i].event.t_s - live_t0_s)));
+            worst_m = std::max({worst_m, std::abs(again[i].x_m - live[i].x_m),
+                                std::abs(again[i].y_m - live[i].y_m)});
+        }
+        QVERIFY2(worst_t_s < 1e-9 && worst_m < 1e-9,
+                 qPrintable(QStringLiteral("step times %1 s, positions %2 m apart")
+                                .arg(worst_t_s)
+                                .arg(worst_m)));
+        const QString replay_report = dir_.filePath(QStringLiteral("demo-replay.html"));
+        QVERIFY2(page->exportReport(replay_report, &error), qPrintable(error));
+        QCOMPARE(reportRow(replay_report, QStringLiteral("Calibration")),
+                 QStringLiteral("the recording's own, ") + live_row);
+        page->stopReplay();
+        QVERIFY(page->processor()->calibration() == unit);  // still borrowed for the live link
     }
 
   private:

@@ -384,8 +384,7 @@ void WalkPage::applyStart() {
 }
 
 void WalkPage::setCalibrationFile(const device::CalibrationFile& file) {
-    calibration_file_ = file;
-    processor_->setCalibration(file.calibration);
+    processor_->setCalibrationFile(file);
 }
 
 void WalkPage::setTransport(device::Transport* transport) {
@@ -474,9 +473,11 @@ bool WalkPage::startRecording(const QString& path, QString* error) {
     h.device = link_->deviceInfo();
     if (h.device)
         h.sample_rate_hz = h.device->sample_rate_hz;
-    // What the samples are corrected with, so that replays and the CLI use the same.
-    if (calibration_file_.calibration.validate().empty())
-        h.calibration = QJsonDocument::fromJson(device::toJson(calibration_file_)).object();
+    // What the samples are corrected with, so that replays and the CLI use the same (the
+    // demo's borrowed calibration included).
+    const device::CalibrationFile& live = processor_->liveCalibrationFile();
+    if (live.calibration.validate().empty())
+        h.calibration = QJsonDocument::fromJson(device::toJson(live)).object();
     h.notes = tr("walker: %1").arg(profile_.name);
     if (!session_->startRecording(link_, path, h, error))
         return false;
@@ -719,7 +720,14 @@ bool WalkPage::runDemo(QString* error) {
         std::atan2(s.path_m[1].y() - s.path_m[0].y(), s.path_m[1].x() - s.path_m[0].x()));
     if (processor_->calibration() == core::Calibration{}) {
         // No calibration yet: the demo uses the virtual unit's own, so it shows the method.
-        processor_->setCalibration(m->trueCalibration());
+        // It stays in effect for the live link until the operator sets one, and it is what a
+        // recording of the demo stores and its report names.
+        device::CalibrationFile borrowed;
+        borrowed.calibration = m->trueCalibration();
+        borrowed.device_serial = m->deviceInfo().serial_number;
+        borrowed.created_utc = QDateTime::currentDateTimeUtc();
+        borrowed.operator_name = tr("the demo (the virtual unit's true calibration)");
+        processor_->setCalibrationFile(borrowed);
         emit activity(tr("Demo uses the virtual unit's true calibration (none is set)"));
     }
     startWalk();
@@ -745,11 +753,30 @@ bool WalkPage::exportPath(const QString& path, QString* error) const {
     return device::exportPathCsv(path, processor_->pipeline().steps(), error);
 }
 
+QString WalkPage::calibrationText() const {
+    using Source = device::LiveProcessor::CalibrationSource;
+    QString note;
+    switch (processor_->calibrationSource()) {
+        case Source::kRecording:
+            note = tr("the recording's own");
+            break;
+        case Source::kFallback:
+            note = tr("borrowed for this replay");
+            break;
+        case Source::kLive:
+            if (processor_->replaying())
+                note = tr("the live link's (the recording stores none)");
+            break;
+    }
+    return device::describeCalibration(processor_->calibrationFile(), note);
+}
+
 bool WalkPage::exportReport(const QString& path, QString* error) {
     const auto d = processor_->diagnostics();
     device::SessionReport r;
     r.walker = profile_.name;
     r.source = source_;
+    r.calibration = calibrationText();
     // When the walk was made: Start walk, or the replayed recording's own start time.
     r.started = session_started_.isValid() ? session_started_.toString(Qt::ISODate) : tr("unknown");
     r.duration_s = d.elapsed_s;

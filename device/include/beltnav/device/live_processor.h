@@ -13,6 +13,7 @@
 
 #include "beltnav/core/calibration.h"
 #include "beltnav/core/pipeline.h"
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 
 namespace beltnav::device {
@@ -140,10 +141,27 @@ class LiveProcessor : public QObject {
     void setSettings(const LiveProcessorSettings& settings);
     const LiveProcessorSettings& settings() const { return settings_; }
     /// The calibration for the live link, applied to every raw sample from now on; during a
-    /// replay that brought its own, from the replay's end on.
+    /// replay that brought its own, from the replay's end on. The file's other fields (module,
+    /// date, operator) are kept so that reports and recordings can name it.
+    void setCalibrationFile(const CalibrationFile& file);
+    /// setCalibrationFile() with nothing known about the calibration but its parameters.
     void setCalibration(const core::Calibration& calibration);
     /// The calibration in effect (a replay's own while it runs).
-    const core::Calibration& calibration() const { return calibration_; }
+    const core::Calibration& calibration() const { return calibration_.calibration; }
+    /// It, with what is known about it.
+    const CalibrationFile& calibrationFile() const { return calibration_; }
+    /// Where the calibration in effect came from.
+    enum class CalibrationSource {
+        kLive,       ///< setCalibrationFile(): the live link's (also during a replay without one)
+        kRecording,  ///< stored in the replayed recording's header
+        kFallback,   ///< the `fallback` startReplay() was given for a recording without one
+    };
+    CalibrationSource calibrationSource() const { return calibration_source_; }
+    /// The live link's calibration, the one in effect again once a replay ends: what a
+    /// recording of the live link is corrected with.
+    const CalibrationFile& liveCalibrationFile() const {
+        return live_calibration_ ? *live_calibration_ : calibration_;
+    }
     /// Start point and initial heading in the nav frame (the floor plan's alignment);
     /// takes effect at the next reset().
     void setStart(double x0_m, double y0_m, double heading_rad);
@@ -167,7 +185,7 @@ class LiveProcessor : public QObject {
     /// the live calibration and a fresh pipeline: the replay's walk does not go on with live
     /// samples.
     bool startReplay(const QString& path, double speed, QString* error = nullptr,
-                     const std::optional<core::Calibration>& fallback = std::nullopt);
+                     const std::optional<CalibrationFile>& fallback = std::nullopt);
     void setReplaySpeed(double speed);
     void stopReplay();
     bool replaying() const { return replay_ != nullptr; }
@@ -197,9 +215,10 @@ class LiveProcessor : public QObject {
     void endReplay();
 
     LiveProcessorSettings settings_;
-    core::Calibration calibration_;
+    CalibrationFile calibration_;
+    CalibrationSource calibration_source_ = CalibrationSource::kLive;
     /// The live calibration, kept while a replay applies its own.
-    std::optional<core::Calibration> live_calibration_;
+    std::optional<CalibrationFile> live_calibration_;
     std::unique_ptr<core::Pipeline> pipeline_;
     RingBuffer<LiveSample> samples_;
     RingBuffer<LiveStep> steps_;

@@ -72,9 +72,9 @@ class WalkPage : public QWidget {
     /// What a replay borrows for itself: a bundled example's unit calibration, walker and
     /// plan. The operator's own come back when the replay stops, and none of it is saved.
     struct ReplayOverrides {
-        std::optional<core::Calibration> calibration;  ///< for a recording that stores none
-        std::optional<device::WalkerProfile> walker;   ///< step length during the replay
-        std::optional<PlanAlignment> plan;             ///< plan under it (else NAME.plan.json)
+        std::optional<device::CalibrationFile> calibration;  ///< for a recording without one
+        std::optional<device::WalkerProfile> walker;         ///< step length during the replay
+        std::optional<PlanAlignment> plan;  ///< plan under it (else NAME.plan.json)
     };
     /// Replays a recording through the pipeline; a NAME.truth.json beside it becomes the
     /// true-path overlay, a NAME.plan.json the plan alignment for the replay. A .csv walk of
@@ -97,6 +97,8 @@ class WalkPage : public QWidget {
 
     bool exportPath(const QString& path, QString* error = nullptr) const;
     bool exportReport(const QString& path, QString* error = nullptr);
+    /// The report's Calibration row: the calibration in effect and where it came from.
+    QString calibrationText() const;
 
     const device::WalkerProfile& profile() const { return profile_; }
     void setProfile(const device::WalkerProfile& profile);
@@ -138,7 +140,6 @@ class WalkPage : public QWidget {
     void pickScale(QPointF a, QPointF b);
 
     device::DeviceLink* link_;
-    device::CalibrationFile calibration_file_;  ///< in effect live; copied into recordings
     device::LiveProcessor* processor_ = nullptr;
     device::WalkSession* session_ = nullptr;
     device::VirtualTransport* virtual_ = nullptr;
