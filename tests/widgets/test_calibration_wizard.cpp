@@ -141,6 +141,7 @@ class TestCalibrationWizard : public QObject {
     void resultsRecoverTruth();
     void verifyStep();
     void saveStep();
+    void verifyBeyondTheCalibratedRangeIsOver();
     void badFilesAreRefusedOnImport();
     void anotherModuleIsNotMixedIn();
 
@@ -382,6 +383,76 @@ void TestCalibrationWizard::verifyStep() {
                                           "holds.")),
              qPrintable(wiz_->statusText(CalibrationWizard::kVerify)));
     shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify"));
+}
+
+// A pose over a limit, as the Verify page words it. The module is verified 25 °C above the
+// calibrated range: there the calibration holds the bias at the range's edge, while the
+// unit's own bias goes on moving. The oracle is the simulator's true bias polynomial: the
+// reading at rest should be A⁻¹·(b(hot) − b(edge)), whatever the wizard makes of it.
+void TestCalibrationWizard::verifyBeyondTheCalibratedRangeIsOver() {
+    QVERIFY(wiz_->solution());
+    const core::Calibration cal = wiz_->solution()->calibration;
+    const double edge_degc = cal.temperature_max_degc;
+    const double hot_degc = edge_degc + 25.0;
+    const device::ImuErrors& unit = fast_->module()->trueErrors();
+    const core::Vec3 drift_radps = unit.gyro.biasAt(hot_degc, unit.reference_temperature_degc) -
+                                   unit.gyro.biasAt(edge_degc, unit.reference_temperature_degc);
+    const double expected_dps = (cal.gyro_inv_a * drift_radps).norm() * core::kRadToDeg;
+    qInfo("verify at %.1f degC, %.1f above the range: expected %.3f deg/s at rest", hot_degc,
+          hot_degc - edge_degc, expected_dps);
+    // The unit is drawn from a seed; this test needs one whose gyro bias moves clearly.
+    QVERIFY2(expected_dps > 0.7 && std::abs(expected_dps - 2.0) > 0.2,
+             qPrintable(QString::number(expected_dps)));
+
+    fast_->module()->setTemperature(hot_degc);
+    wiz_->showStep(CalibrationWizard::kVerify);
+    click(wiz_, "verifyAllPoses");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    fast_->module()->setTemperature(edge_degc);
+
+    const QString limit =
+        expected_dps > 2.0 ? QStringLiteral("over 2 °/s") : QStringLiteral("over 0.5 °/s");
+    auto* table = wiz_->findChild<QTableWidget*>(QStringLiteral("verifyTable"));
+    double mean_dps = 0.0;
+    for (int i = 0; i < 6; ++i) {
+        const auto& v = wiz_->capture().verification()[static_cast<std::size_t>(i)];
+        QVERIFY(v.valid);
+        // Each short window is a few hundredths of a °/s off (the ITG3200's 0.07 °/s LSB is
+        // barely dithered by its noise); their mean is closer.
+        BELTNAV_COMPARE_NEAR(v.gyro_norm_radps * core::kRadToDeg, expected_dps, 0.25);
+        mean_dps += v.gyro_norm_radps * core::kRadToDeg / 6.0;
+        const QString check = table->item(i, 4)->text();
+        QVERIFY2(
+            check.startsWith(expected_dps > 2.0 ? QStringLiteral("✗ ") : QStringLiteral("⚠ ")) &&
+                check.contains(limit),
+            qPrintable(check));
+    }
+    qInfo("measured %.3f deg/s on average over the six poses", mean_dps);
+    BELTNAV_COMPARE_NEAR(mean_dps, expected_dps, 0.08);
+    // The status names the last pose's limit and the likely cause, the temperature outside
+    // the calibrated range, and that the calibration holds in none of the six.
+    const QString status = wiz_->statusText(CalibrationWizard::kVerify);
+    const QString outside = QStringLiteral(
+                                "°C: outside the %1 to %2 °C the calibration was made "
+                                "over. Verify within that range")
+                                .arg(cal.temperature_min_degc, 0, 'f', 1)
+                                .arg(cal.temperature_max_degc, 0, 'f', 1);
+    QVERIFY2(status.startsWith(QStringLiteral("−Z up: ")) && status.contains(limit) &&
+                 status.contains(outside) &&
+                 status.endsWith(QStringLiteral("0 of 6 poses within 5 mg and 0.5 °/s.")),
+             qPrintable(status));
+    // One line per check: the column is as wide as its widest needs (it used to share the
+    // width with the figures and wrap "over 5 mg, over 2 °/s").
+    int needed_px = 0;
+    for (int i = 0; i < 6; ++i)
+        needed_px =
+            std::max(needed_px, table->sizeHintForIndex(table->model()->index(i, 4)).width());
+    QVERIFY2(
+        table->columnWidth(4) >= needed_px,
+        qPrintable(
+            QStringLiteral("%1 px for %2 px of text").arg(table->columnWidth(4)).arg(needed_px)));
+    shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify-over"));
 }
 
 void TestCalibrationWizard::saveStep() {

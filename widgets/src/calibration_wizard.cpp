@@ -30,6 +30,7 @@
 #include <QUrl>
 #include <QVBoxLayout>
 #include <algorithm>
+#include <cmath>
 
 #include "beltnav/device/calibration_report.h"
 #include "beltnav/device/serial_number.h"
@@ -529,6 +530,8 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     verify_table_->setHorizontalHeaderLabels(
         {tr("Pose"), tr("|a| (g)"), tr("|a| − 1 g (mg)"), tr("|ω| at rest (°/s)"), tr("Check")});
     verify_table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    // The check names up to two limits on one line; the figures share what is left.
+    verify_table_->horizontalHeader()->setSectionResizeMode(4, QHeaderView::ResizeToContents);
     verify_table_->verticalHeader()->hide();
     for (int i = 0; i < 6; ++i) {
         verify_table_->setItem(i, 0, new QTableWidgetItem(QString::fromUtf8(kPoseNames[i])));
@@ -952,6 +955,22 @@ void CalibrationWizard::showVerifyStatus(const QString& pose) {
                    .arg(pose)
                    .arg(v.accel_error_mg, 0, 'f', 2)
                    .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 3);
+    else if (const core::Calibration* c = solution_ ? &solution_->calibration : nullptr;
+             c && std::isfinite(v.temperature_degc) &&
+             (v.temperature_degc < c->temperature_min_degc ||
+              v.temperature_degc > c->temperature_max_degc))
+        // Outside its range the calibration holds the bias at the edge: that, not the pose,
+        // is the likely cause.
+        text = tr("%1: %2 mg off 1 g, %3 °/s at rest (%4), at %5 °C: outside the %6 to %7 °C "
+                  "the calibration was made over. Verify within that range, or repeat the "
+                  "temperature step over the range the module works in.")
+                   .arg(pose)
+                   .arg(v.accel_error_mg, 0, 'f', 1)
+                   .arg(v.gyro_norm_radps * core::kRadToDeg, 0, 'f', 2)
+                   .arg(verifyOverText(v, s))
+                   .arg(v.temperature_degc, 0, 'f', 1)
+                   .arg(c->temperature_min_degc, 0, 'f', 1)
+                   .arg(c->temperature_max_degc, 0, 'f', 1);
     else
         text = tr("%1: %2 mg off 1 g, %3 °/s at rest (%4). Hold the module still in the pose "
                   "and verify it again; if it stays over, repeat the calibration.")
