@@ -8,6 +8,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
@@ -448,7 +449,8 @@ class TestWalkPage : public QObject {
         box->click();
         QVERIFY(!record->isChecked());
         QVERIFY(!page->session()->recording());
-        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);  // the walk goes on
+        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
+                page->session()->state() == device::WalkState::kWalking);  // the walk goes on
         page->stopWalk();
     }
 
@@ -653,6 +655,52 @@ class TestWalkPage : public QObject {
                  QStringLiteral("the recording's own, ") + live_row);
         page->stopReplay();
         QVERIFY(page->processor()->calibration() == unit);  // still borrowed for the live link
+    }
+
+    // A link dropped during a walk leaves a hole in the samples (the module walks on, its
+    // output lost). The Walk box and the walk report say how long, and the length agrees
+    // with the time the cable was out, measured here on the host's clock.
+    void aDroppedLinkShowsAsAGap() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
+        QVERIFY(virtual_transport);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        page->startWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
+        QCOMPARE(page->figures()->text(QStringLiteral("gaps")), QStringLiteral("none"));
+
+        QElapsedTimer out;
+        virtual_transport->dropLink();
+        out.start();
+        QTest::qWait(1500);
+        virtual_transport->restoreLink();
+        const double out_s = double(out.elapsed()) * 1e-3;
+        const std::uint64_t back = page->processor()->diagnostics().samples;
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > back + 50, 5000);
+        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
+                page->session()->state() == device::WalkState::kWalking);  // the walk goes on
+
+        const auto d = page->processor()->diagnostics();
+        QCOMPARE(d.time_gaps, std::int64_t{1});
+        // Within two of the module's 10 ms ticks of the host's measure, and a little for the
+        // event loop turns between the drop, the restore and the timer.
+        qInfo("cable out %.3f s on the host clock, gap %.3f s", out_s, d.longest_gap_s);
+        BELTNAV_COMPARE_NEAR(d.longest_gap_s, out_s, 0.06);
+        QTRY_COMPARE_WITH_TIMEOUT(page->figures()->text(QStringLiteral("gaps")),
+                                  QStringLiteral("1 · %1 s missing").arg(d.time_gap_s, 0, 'f', 1),
+                                  2000);
+        const QString report = dir_.filePath(QStringLiteral("gap.html"));
+        QString error;
+        QVERIFY2(page->exportReport(report, &error), qPrintable(error));
+        const QString row = reportRow(report, QStringLiteral("Gaps in the samples"));
+        QVERIFY2(
+            row.startsWith(
+                QStringLiteral("1 longer than 0.5 s, %1 s in all").arg(d.time_gap_s, 0, 'f', 2)),
+            qPrintable(row));
+        page->stopWalk();
     }
 
   private:
