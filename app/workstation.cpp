@@ -126,6 +126,11 @@ Workstation::Workstation(const Options& options, QObject* parent)
         QWidget* walk =
             installWalkPage(window_.get(), link_.get(), this, calibration_file_, options_.replay);
         walk_page_ = qobject_cast<widgets::WalkPage*>(walk);
+        // The Device box names the calibration the live samples are corrected with, the
+        // demo's borrowed one included.
+        if (walk_page_)
+            connect(walk_page_, &widgets::WalkPage::liveCalibrationChanged, this,
+                    [this] { updateCalibrationMatch(false); });
         // After the window state is restored (it brings back the last page). A replay asked
         // for on the command line plays on the walk page, so that is where the window opens
         // unless another page is asked for.
@@ -414,7 +419,8 @@ void Workstation::updateCalibrationMatch(bool announce) {
     // correct this one's samples wrongly, and nothing else would show it.
     const auto serial = device::serialNumberText;
     const auto info = link_->deviceInfo();
-    const device::CalibrationFile& f = calibration_file_;
+    const device::CalibrationFile& f =
+        walk_page_ ? walk_page_->processor()->liveCalibrationFile() : calibration_file_;
     if (f.calibration == core::Calibration{}) {
         connection_panel_->setCalibrationMatch(
             tr("datasheet"),
@@ -430,10 +436,7 @@ void Workstation::updateCalibrationMatch(bool announce) {
             serial(f.device_serial), tr("Made for module %1.").arg(serial(f.device_serial)), false);
     } else if (info->serial_number == f.device_serial) {
         connection_panel_->setCalibrationMatch(
-            tr("this module"),
-            f.created_utc.isValid()
-                ? tr("Made for this module on %1.").arg(f.created_utc.toString(Qt::ISODate))
-                : tr("Made for this module."),
+            tr("this module"), tr("Made for this module: %1.").arg(device::describeCalibration(f)),
             false);
     } else {
         const QString why = tr("The calibration in effect was made for module %1, not for the "

@@ -13,6 +13,7 @@
 #include <QFileInfo>
 #include <QImage>
 #include <QJsonDocument>
+#include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QRegularExpression>
@@ -593,9 +594,17 @@ class TestWalkPage : public QObject {
         QVERIFY(!(unit == core::Calibration{}));
         const QString serial = device::serialNumberText(module->deviceInfo().serial_number);
 
+        // The Device box names the calibration the live samples get.
+        const auto* in_use = ws.window()->findChild<QLabel*>(QStringLiteral("health_calibration"));
+        QVERIFY(in_use);
+        QCOMPARE(in_use->text(), QStringLiteral("datasheet"));
+
         page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
         QString error;
         QVERIFY2(page->runDemo(&error), qPrintable(error));
+        QCOMPARE(in_use->text(), QStringLiteral("this module"));
+        QVERIFY2(in_use->toolTip().contains(QStringLiteral("true calibration")),
+                 qPrintable(in_use->toolTip()));
         QVERIFY(page->session()->recording());
         const QString path = page->session()->recordingPath();
         QVERIFY(page->processor()->calibration() == unit);
@@ -655,6 +664,11 @@ class TestWalkPage : public QObject {
                  QStringLiteral("the recording's own, ") + live_row);
         page->stopReplay();
         QVERIFY(page->processor()->calibration() == unit);  // still borrowed for the live link
+        // A real module does not get the virtual unit's calibration: the operator's comes back
+        // (here none) as soon as the link goes to another port.
+        ws.connectTo(dir_.filePath(QStringLiteral("no-such-rfcomm")));
+        QVERIFY(page->processor()->calibration() == core::Calibration{});
+        QCOMPARE(in_use->text(), QStringLiteral("datasheet"));
     }
 
     // A link dropped during a walk leaves a hole in the samples (the module walks on, its

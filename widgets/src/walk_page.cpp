@@ -384,12 +384,17 @@ void WalkPage::applyStart() {
 }
 
 void WalkPage::setCalibrationFile(const device::CalibrationFile& file) {
+    before_demo_.reset();
     processor_->setCalibrationFile(file);
+    emit liveCalibrationChanged();
 }
 
 void WalkPage::setTransport(device::Transport* transport) {
     virtual_ = qobject_cast<device::VirtualTransport*>(transport);
     demo_box_->setEnabled(virtual_ != nullptr);
+    // The virtual unit's calibration is no calibration of a real module.
+    if (before_demo_ && transport && !virtual_)
+        setCalibrationFile(*before_demo_);
     live_source_ = transport ? transport->description() : QString();
     if (!processor_->replaying())
         source_ = live_source_;
@@ -722,12 +727,14 @@ bool WalkPage::runDemo(QString* error) {
         // No calibration yet: the demo uses the virtual unit's own, so it shows the method.
         // It stays in effect for the live link until the operator sets one, and it is what a
         // recording of the demo stores and its report names.
+        before_demo_ = processor_->liveCalibrationFile();
         device::CalibrationFile borrowed;
         borrowed.calibration = m->trueCalibration();
         borrowed.device_serial = m->deviceInfo().serial_number;
         borrowed.created_utc = QDateTime::currentDateTimeUtc();
         borrowed.operator_name = tr("the demo (the virtual unit's true calibration)");
         processor_->setCalibrationFile(borrowed);
+        emit liveCalibrationChanged();
         emit activity(tr("Demo uses the virtual unit's true calibration (none is set)"));
     }
     startWalk();

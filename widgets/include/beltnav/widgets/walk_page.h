@@ -109,6 +109,9 @@ class WalkPage : public QWidget {
 
   signals:
     void activity(const QString& text);
+    /// The calibration the live link is corrected with changed: set from outside, or
+    /// borrowed by the demo (processor()->liveCalibrationFile()).
+    void liveCalibrationChanged();
     void recordWhileWalkingChanged(bool on);
 
   private:
@@ -164,6 +167,9 @@ class WalkPage : public QWidget {
     QDateTime session_started_;               ///< the last Start walk or replay, for the report
     QString live_source_;                     ///< the link's transport, for reports of live walks
     std::optional<PlanAlignment> live_plan_;  ///< the operator's plan while a replay borrows one
+    /// The live calibration before the demo borrowed the virtual unit's: back when the link
+    /// goes to a module that is not the virtual one.
+    std::optional<device::CalibrationFile> before_demo_;
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
     int import_dialog_delay_ms_ = 400;
 };
