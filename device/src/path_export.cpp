@@ -26,17 +26,18 @@ QString signedFixed(double v, int decimals) {
 }
 }  // namespace
 
-QString pathCsv(std::span<const core::PdrStep> steps) {
+QString pathCsv(std::span<const core::PdrStep> steps, double t0_s) {
     QString out = QStringLiteral("t_s,x_m,y_m,heading_rad,step_length_m\n");
     for (const auto& s : steps) {
-        out += num(s.event.t_s) + ',' + num(s.x_m) + ',' + num(s.y_m) + ',' + num(s.heading_rad) +
-               ',' + num(s.length_m) + '\n';
+        out += num(s.event.t_s - t0_s) + ',' + num(s.x_m) + ',' + num(s.y_m) + ',' +
+               num(s.heading_rad) + ',' + num(s.length_m) + '\n';
     }
     return out;
 }
 
-bool exportPathCsv(const QString& path, std::span<const core::PdrStep> steps, QString* error) {
-    return writeText(path, pathCsv(steps), error);
+bool exportPathCsv(const QString& path, std::span<const core::PdrStep> steps, QString* error,
+                   double t0_s) {
+    return writeText(path, pathCsv(steps, t0_s), error);
 }
 
 QString sessionReportHtml(const SessionReport& r) {

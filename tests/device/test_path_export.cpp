@@ -79,6 +79,25 @@ class TestPathExport : public QObject {
                                 "and turns in them are missing"));
     }
 
+    // The path's times count from the t0 given (the walk's first sample); the rest is as
+    // the pipeline made it.
+    void pathTimesCountFromTheWalksStart() {
+        std::vector<core::PdrStep> steps(2);
+        steps[0].event.t_s = 612.25;
+        steps[0].x_m = 0.7;
+        steps[0].length_m = 0.7;
+        steps[1].event.t_s = 612.8125;
+        steps[1].x_m = 1.4;
+        steps[1].y_m = -0.03;
+        steps[1].heading_rad = -0.5;
+        steps[1].length_m = 0.7;
+        QCOMPARE(device::pathCsv(steps, 610.0),
+                 QStringLiteral("t_s,x_m,y_m,heading_rad,step_length_m\n"
+                                "2.25,0.7,0,0,0.7\n"
+                                "2.8125,1.4,-0.03,-0.5,0.7\n"));
+        QVERIFY(device::pathCsv(steps).contains(QStringLiteral("\n612.25,")));
+    }
+
     void operatorTextIsEscaped() {
         QCOMPARE(row(device::sessionReportHtml(walk()), QStringLiteral("Walker")),
                  QStringLiteral("Ann &lt;QA&gt; &amp; Bo"));

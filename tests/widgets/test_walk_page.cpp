@@ -627,6 +627,8 @@ class TestWalkPage : public QObject {
         QCOMPARE(std::uint64_t(kept.size()), page->processor()->diagnostics().samples);
         const double live_t0_s = kept.at(kept.beginSeq()).t_s;
 
+        const QString live_csv = dir_.filePath(QStringLiteral("demo.csv"));
+        QVERIFY2(page->exportPath(live_csv, &error), qPrintable(error));
         const QString live_report = dir_.filePath(QStringLiteral("demo.html"));
         QVERIFY2(page->exportReport(live_report, &error), qPrintable(error));
         const QString live_row = reportRow(live_report, QStringLiteral("Calibration"));
@@ -658,6 +660,36 @@ class TestWalkPage : public QObject {
                  qPrintable(QStringLiteral("step times %1 s, positions %2 m apart")
                                 .arg(worst_t_s)
                                 .arg(worst_m)));
+        // The exported paths agree too, times included: both count from the walk's first
+        // sample (the live one used to count from the connection).
+        const QString replay_csv = dir_.filePath(QStringLiteral("demo-replay.csv"));
+        QVERIFY2(page->exportPath(replay_csv, &error), qPrintable(error));
+        const auto rows = [](const QString& file) {
+            std::vector<std::vector<double>> out;
+            QFile f(file);
+            if (!f.open(QIODevice::ReadOnly))
+                return out;
+            f.readLine();  // header
+            while (!f.atEnd()) {
+                std::vector<double> row;
+                for (const QByteArray& cell : f.readLine().trimmed().split(','))
+                    row.push_back(cell.toDouble());
+                out.push_back(row);
+            }
+            return out;
+        };
+        const auto live_rows = rows(live_csv);
+        const auto replay_rows = rows(replay_csv);
+        QCOMPARE(live_rows.size(), live.size());
+        QVERIFY(replay_rows.size() + 1 >= live_rows.size());
+        for (std::size_t i = 0; i + 1 < live_rows.size(); ++i)
+            for (std::size_t c = 0; c < 5; ++c)
+                QVERIFY2(std::abs(live_rows[i][c] - replay_rows[i][c]) < 1e-6,
+                         qPrintable(QStringLiteral("row %1 column %2: live %3, replay %4")
+                                        .arg(i)
+                                        .arg(c)
+                                        .arg(live_rows[i][c])
+                                        .arg(replay_rows[i][c])));
         const QString replay_report = dir_.filePath(QStringLiteral("demo-replay.html"));
         QVERIFY2(page->exportReport(replay_report, &error), qPrintable(error));
         QCOMPARE(reportRow(replay_report, QStringLiteral("Calibration")),

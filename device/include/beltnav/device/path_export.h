@@ -12,9 +12,12 @@
 namespace beltnav::device {
 
 /// Header: t_s,x_m,y_m,heading_rad,step_length_m; one row per step, 9 significant digits.
-QString pathCsv(std::span<const core::PdrStep> steps);
+/// t_s is written as the step's time − `t0_s`: the workstation passes the walk's first sample,
+/// so that a live walk and the replay of its recording give the same times (the live link's
+/// clock runs from the connection, a replay's from the recording's first sample).
+QString pathCsv(std::span<const core::PdrStep> steps, double t0_s = 0.0);
 bool exportPathCsv(const QString& path, std::span<const core::PdrStep> steps,
-                   QString* error = nullptr);
+                   QString* error = nullptr, double t0_s = 0.0);
 
 /// What the report shows.
 struct SessionReport {
