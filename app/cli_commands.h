@@ -26,7 +26,7 @@ struct TrackRun {
     core::PipelineDiagnostics diagnostics;
     double heading_change_rad = 0.0;  ///< integrated yaw from the first to the last sample
 };
-TrackRun trackInput(const QString& path, const std::optional<core::Calibration>& calibration,
+TrackRun trackInput(const QString& path, const std::optional<device::CalibrationFile>& calibration,
                     const core::PipelineSettings& settings);
 /// The `track` JSON document; without the per-step array when `with_steps` is false.
 QJsonObject trackJson(const TrackRun& run, bool with_steps = true);

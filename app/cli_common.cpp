@@ -137,15 +137,16 @@ bool isRecording(const QString& path) {
                        sizeof(device::kRecordingMagic)) == 0;
 }
 
-core::Calibration loadCalibration(const QString& path) {
+device::CalibrationFile loadCalibration(const QString& path) {
     QString err;
     const auto file = device::readCalibrationFile(path, &err);
     if (!file)
         fail(kExitInput, QStringLiteral("calibration %1: %2").arg(path, err));
-    return file->calibration;
+    return *file;
 }
 
-InputInfo forEachSample(const QString& path, const std::optional<core::Calibration>& calibration,
+InputInfo forEachSample(const QString& path,
+                        const std::optional<device::CalibrationFile>& calibration,
                         const std::function<void(const core::ImuSample&)>& sink) {
     InputInfo info;
     info.path = path;
@@ -158,7 +159,7 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
         if (!reader.open(path, &err))
             fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         info.sample_rate_hz = reader.header().sample_rate_hz;
-        core::Calibration cal;
+        device::CalibrationFile cal;
         info.calibration_source = QStringLiteral("none (datasheet scales)");
         if (calibration) {
             cal = *calibration;
@@ -169,9 +170,10 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             if (!file)
                 fail(kExitInput,
                      QStringLiteral("%1: calibration in the header: %2").arg(path, err));
-            cal = file->calibration;
+            cal = *file;
             info.calibration_source = QStringLiteral("recording-header");
         }
+        info.calibration_description = device::describeCalibration(cal);
         device::RecordedFrame frame;
         device::SessionClock clock(nominalPeriod_s(reader.header()));
         core::RawSample raw;
@@ -190,7 +192,7 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
                 raw.gyro_lsb[i] = s->gyro_lsb[i];
             }
             raw.temperature_lsb = s->temperature_lsb;
-            sink(cal.apply(raw));
+            sink(cal.calibration.apply(raw));
             ++info.samples;
         }
         const auto& d = reader.diagnostics();
@@ -224,6 +226,9 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
             fail(kExitInput, QStringLiteral("%1: no samples").arg(path));
         info.calibration_source =
             calibration ? QStringLiteral("file") : QStringLiteral("none (CSV is SI)");
+        info.calibration_description = calibration
+                                           ? device::describeCalibration(*calibration)
+                                           : QStringLiteral("none: the CSV is in SI units already");
         if (samples.size() > 1)
             info.sample_rate_hz = static_cast<double>(samples.size() - 1) /
                                   (samples.back().t_s - samples.front().t_s);
@@ -233,9 +238,9 @@ InputInfo forEachSample(const QString& path, const std::optional<core::Calibrati
         info.reader = QJsonObject{{QStringLiteral("rows"), static_cast<double>(report.rows)},
                                   {QStringLiteral("ignored_columns"), ignored}};
         for (const auto& s : samples) {
-            sink(calibration
-                     ? calibration->apply(s.t_s, s.accel_mps2, s.gyro_radps, s.temperature_degc)
-                     : s);
+            sink(calibration ? calibration->calibration.apply(s.t_s, s.accel_mps2, s.gyro_radps,
+                                                              s.temperature_degc)
+                             : s);
             ++info.samples;
         }
     }

@@ -14,6 +14,7 @@
 #include "beltnav/core/calibration.h"
 #include "beltnav/core/pipeline.h"
 #include "beltnav/core/step_length.h"
+#include "beltnav/device/calibration_file.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/session_clock.h"
 
@@ -54,6 +55,8 @@ struct InputInfo {
     QString format;  ///< "beltnav-recording" or "csv"
     double sample_rate_hz = 0.0;
     QString calibration_source;  ///< "file", "recording-header", "none (datasheet scales)"
+    /// device::describeCalibration() of the calibration applied (module, made when and by whom).
+    QString calibration_description;
     std::int64_t samples = 0;
     QJsonObject reader;  ///< reader diagnostics (frames, CRC errors, ignored columns)
 };
@@ -82,11 +85,12 @@ void warnReading(const QString& path, const device::SessionClock& clock,
 /// module reset) the time line is spliced one sample period on (device::SessionClock).
 /// `calibration` replaces the recording header's calibration; for a CSV (already SI) it is applied
 /// only when given. Throws CliError on a bad input.
-InputInfo forEachSample(const QString& path, const std::optional<core::Calibration>& calibration,
+InputInfo forEachSample(const QString& path,
+                        const std::optional<device::CalibrationFile>& calibration,
                         const std::function<void(const core::ImuSample&)>& sink);
 
 /// Reads a calibration file (device/calibration_file.h format); throws CliError.
-core::Calibration loadCalibration(const QString& path);
+device::CalibrationFile loadCalibration(const QString& path);
 
 /// Walker profile: {"format": "beltnav-walker-profile", "step_length": {...}}.
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s);

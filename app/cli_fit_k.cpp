@@ -29,7 +29,7 @@ int runFitK(const QStringList& argv) {
     if (d.size() != 1 && d.size() != inputs.size())
         throw CliError(kExitUsage,
                        "fit-k takes one --distance for all walks, or one per walk in order");
-    std::optional<core::Calibration> cal;
+    std::optional<device::CalibrationFile> cal;
     if (const auto c = args.value(QStringLiteral("calibration")))
         cal = loadCalibration(*c);
     const core::PipelineSettings settings = pipelineSettings(args);

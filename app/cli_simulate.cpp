@@ -145,7 +145,7 @@ int runSimulate(const QStringList& argv) {
     if (const auto c = args.value(QStringLiteral("calibration-out"))) {
         device::CalibrationFile file;
         file.calibration = device::toCoreCalibration(sim->unitErrors());
-        file.created_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
+        // Not computed at any time: the file says so (null) and stays the same on every run.
         file.operator_name = QStringLiteral("simulator truth");
         if (!device::writeCalibrationFile(*c, file, &err))
             fail(kExitInput, QStringLiteral("%1: %2").arg(*c, err));

@@ -14,7 +14,7 @@
 
 namespace beltnav::cli {
 
-TrackRun trackInput(const QString& path, const std::optional<core::Calibration>& calibration,
+TrackRun trackInput(const QString& path, const std::optional<device::CalibrationFile>& calibration,
                     const core::PipelineSettings& settings) {
     TrackRun run;
     run.settings = settings;
@@ -134,12 +134,14 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
     }
     const double fx = run.steps.empty() ? 0.0 : run.steps.back().x_m;
     const double fy = run.steps.empty() ? 0.0 : run.steps.back().y_m;
-    QJsonObject input{{QStringLiteral("path"), run.input.path},
-                      {QStringLiteral("format"), run.input.format},
-                      {QStringLiteral("samples"), static_cast<double>(run.input.samples)},
-                      {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
-                      {QStringLiteral("calibration"), run.input.calibration_source},
-                      {QStringLiteral("reader"), run.input.reader}};
+    QJsonObject input{
+        {QStringLiteral("path"), run.input.path},
+        {QStringLiteral("format"), run.input.format},
+        {QStringLiteral("samples"), static_cast<double>(run.input.samples)},
+        {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
+        {QStringLiteral("calibration"), run.input.calibration_source},
+        {QStringLiteral("calibration_description"), run.input.calibration_description},
+        {QStringLiteral("reader"), run.input.reader}};
     QJsonObject out{
         {QStringLiteral("format"), QStringLiteral("beltnav-track")},
         {QStringLiteral("input"), input},
@@ -211,7 +213,7 @@ int runTrack(const QStringList& argv) {
     checkOutputs(args, {QStringLiteral("json"), QStringLiteral("csv")},
                  {QStringLiteral("calibration"), QStringLiteral("profile")});
     const core::PipelineSettings settings = pipelineSettings(args);
-    std::optional<core::Calibration> cal;
+    std::optional<device::CalibrationFile> cal;
     if (const auto c = args.value(QStringLiteral("calibration")))
         cal = loadCalibration(*c);
     const TrackRun run = trackInput(args.positional().front(), cal, settings);

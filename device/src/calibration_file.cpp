@@ -368,7 +368,8 @@ QString describeCalibration(const CalibrationFile& file, const QString& note) {
     if (file.device_serial != 0)
         parts << QStringLiteral("module %1").arg(serialNumberText(file.device_serial));
     QString made;
-    if (file.created_utc.isValid())
+    // Files made by earlier versions of `beltnav-cli simulate` say 1970 for "not known".
+    if (file.created_utc.isValid() && file.created_utc.toSecsSinceEpoch() != 0)
         made = QStringLiteral("made %1").arg(
             file.created_utc.toUTC().toString(QStringLiteral("yyyy-MM-dd HH:mm 'UTC'")));
     if (!file.operator_name.isEmpty())

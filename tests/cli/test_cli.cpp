@@ -275,6 +275,19 @@ void TestCli::lineWalkMatchesTruth() {
     const QJsonObject res = jsonFile(path("line2.result.json"));
     device::Truth truth;
     QString err;
+    // The output names the calibration it applied, from the file's own fields.
+    const auto cal_file = device::readCalibrationFile(path("line2.cal.json"), &err);
+    QVERIFY2(cal_file, qPrintable(err));
+    const QString described = res.value(QStringLiteral("input"))
+                                  .toObject()
+                                  .value(QStringLiteral("calibration_description"))
+                                  .toString();
+    QCOMPARE(described, device::describeCalibration(*cal_file));
+    // The simulator's truth names no module and no time (it used to say 1970).
+    QVERIFY(!cal_file->created_utc.isValid());
+    QVERIFY2(
+        described.startsWith(QStringLiteral("made by simulator truth, temperature-compensated")),
+        qPrintable(described));
     QVERIFY2(device::loadTruth(path("line2.truth.json"), truth, &err), qPrintable(err));
     const QJsonArray steps = res.value(QStringLiteral("steps")).toArray();
     QCOMPARE(steps.size(), static_cast<qsizetype>(truth.steps.size()));
@@ -533,6 +546,17 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
     const QJsonObject rb = jsonFile(path("b.json"));
     QCOMPARE(rb.value(QStringLiteral("input")).toObject().value(QStringLiteral("calibration")),
              QJsonValue(QStringLiteral("recording-header")));
+    // The import's header holds the identity: datasheet scales undo its own conversion.
+    QCOMPARE(rb.value(QStringLiteral("input"))
+                 .toObject()
+                 .value(QStringLiteral("calibration_description"))
+                 .toString(),
+             QStringLiteral("none: datasheet scales, no bias correction"));
+    QCOMPARE(ra.value(QStringLiteral("input"))
+                 .toObject()
+                 .value(QStringLiteral("calibration_description"))
+                 .toString(),
+             QStringLiteral("none: the CSV is in SI units already"));
     const QJsonArray sa = ra.value(QStringLiteral("steps")).toArray();
     const QJsonArray sb = rb.value(QStringLiteral("steps")).toArray();
     qInfo("csv %d steps %.3f m; recording %d steps %.3f m", int(sa.size()),

@@ -197,6 +197,10 @@ void TestCalibrationFile::descriptionNamesWhatTheFileKnows() {
     local.created_utc = QDateTime(QDate(2024, 5, 14), QTime(11, 30, 0), QTimeZone(7200));
     QVERIFY(
         device::describeCalibration(local).contains(QStringLiteral("made 2024-05-14 09:30 UTC")));
+    // The epoch is what older files wrote for "not known".
+    local.created_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
+    QVERIFY(device::describeCalibration(local).startsWith(
+        QStringLiteral("module 5EB17000, made by A. Field Engineer, ")));
 
     // Bias and scale only: no serial, no date, no verdict; the note goes first.
     device::CalibrationFile bare;
