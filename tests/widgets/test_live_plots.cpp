@@ -127,9 +127,11 @@ class TestLivePlots : public QObject {
         QCOMPARE(std::size_t(plots.filteredGraph()->dataCount()), ring.size());
         QCOMPARE(std::size_t(plots.stepGraph()->dataCount()), p.pipeline().steps().size());
         plots.setWindow_s(15.0);
-        // The window ends at the newest sample.
+        // The window ends at the newest sample, in the walk's time (from its first sample).
+        const double t0_s = p.firstSampleTime_s();
+        QCOMPARE(t0_s, ring.at(ring.beginSeq()).t_s);
         const QCPRange x = plots.plot()->axisRect(0)->axis(QCPAxis::atBottom)->range();
-        BELTNAV_COMPARE_NEAR(x.upper, ring.back().t_s, 1e-9);
+        BELTNAV_COMPARE_NEAR(x.upper, ring.back().t_s - t0_s, 1e-9);
         BELTNAV_COMPARE_NEAR(x.size(), 15.0, 1e-9);
 
         // Paused: the view stays put; resumed, it catches up from the rings.
@@ -144,7 +146,7 @@ class TestLivePlots : public QObject {
         QCOMPARE(plots.plot()->axisRect(0)->axis(QCPAxis::atBottom)->range().upper, x.upper);
         plots.setPaused(false);
         BELTNAV_COMPARE_NEAR(plots.plot()->axisRect(0)->axis(QCPAxis::atBottom)->range().upper,
-                             p.samples().back().t_s, 1e-9);
+                             p.samples().back().t_s - t0_s, 1e-9);
         QTest::qWait(100);  // the queued replot
         QVERIFY(plots.grab().save(beltnav::test::testOutputDir() + "/live_plots_unit.png"));
 

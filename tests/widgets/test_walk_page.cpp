@@ -703,6 +703,33 @@ class TestWalkPage : public QObject {
         QCOMPARE(in_use->text(), QStringLiteral("datasheet"));
     }
 
+    // The live plots count the walk's own time, as its Elapsed figure does and as the replay
+    // of its recording will: a walk started 2 s after connecting used to be drawn from 2 s
+    // on (hundreds of seconds, after a long session).
+    void livePlotsCountFromTheWalksStart() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 200, 5000);
+        page->startWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
+        const auto* filtered = page->plots()->filteredGraph();
+        QTRY_VERIFY_WITH_TIMEOUT(filtered->dataCount() > 50, 2000);
+        const double t0_s = page->processor()->firstSampleTime_s();
+        QVERIFY2(t0_s > 1.5, qPrintable(QString::number(t0_s)));  // the link's clock
+        // Every drawn point is its sample's time less the walk's first.
+        const auto& ring = page->processor()->samples();
+        auto it = filtered->data()->constBegin();
+        const double first_key = it->key;
+        QCOMPARE(first_key, ring.at(ring.beginSeq()).t_s - t0_s);
+        QVERIFY(first_key >= 0.0 && first_key < 0.5);  // (before the mounting is known: none)
+        const double last_key = (filtered->data()->constEnd() - 1)->key;
+        QVERIFY(last_key <= page->processor()->diagnostics().elapsed_s + 1e-9);
+        QVERIFY2(last_key > 0.5, qPrintable(QString::number(last_key)));
+        page->stopWalk();
+    }
+
     // A link dropped during a walk leaves a hole in the samples (the module walks on, its
     // output lost). The Walk box and the walk report say how long, and the length agrees
     // with the time the cable was out, measured here on the host's clock.

@@ -326,13 +326,18 @@ void LivePlots::refresh() {
     if (!new_samples && !new_steps)
         return;
 
+    // The walk's own time, from its first sample: the live link's clock runs from the
+    // connection, a replay's from the recording's start, and the walk box's Elapsed from
+    // the walk's start.
+    const double t0_s =
+        std::isfinite(processor_->firstSampleTime_s()) ? processor_->firstSampleTime_s() : 0.0;
     if (new_samples) {
         const auto n = static_cast<qsizetype>(ring.endSeq() - next_sample_);
         QVector<double> t(n), raw(n), filt(n), hi(n), lo(n), zero(n), rate(n), still(n), head(n);
         qsizetype i = 0;
         for (auto s = next_sample_; s < ring.endSeq(); ++s, ++i) {
             const device::LiveSample& x = ring.at(s);
-            t[i] = x.t_s;
+            t[i] = x.t_s - t0_s;
             raw[i] = x.raw_a3d_mps2;
             filt[i] = x.filtered_a3d_mps2;
             hi[i] = x.max_threshold_mps2;
@@ -355,9 +360,9 @@ void LivePlots::refresh() {
     }
     for (; next_step_ < steps.endSeq(); ++next_step_) {
         const device::LiveStep& s = steps.at(next_step_);
-        max_peaks_->addData(s.step.event.t_max_s, s.step.event.a_max_mps2);
-        min_peaks_->addData(s.step.event.t_min_s, s.step.event.a_min_mps2);
-        crossings_->addData(s.step.event.t_s, s.zero_level_mps2);
+        max_peaks_->addData(s.step.event.t_max_s - t0_s, s.step.event.a_max_mps2);
+        min_peaks_->addData(s.step.event.t_min_s - t0_s, s.step.event.a_min_mps2);
+        crossings_->addData(s.step.event.t_s - t0_s, s.zero_level_mps2);
     }
 
     const double cut = latest_s_ - window_s() - kMargin_s;

@@ -758,7 +758,7 @@ double WalkPage::rmsErrorAgainstTruth() const {
 
 bool WalkPage::exportPath(const QString& path, QString* error) const {
     // Times from the walk's first sample, as the plots show them.
-    const double t0_s = processor_->diagnostics().first_t_s;
+    const double t0_s = processor_->firstSampleTime_s();
     return device::exportPathCsv(path, processor_->pipeline().steps(), error,
                                  std::isfinite(t0_s) ? t0_s : 0.0);
 }

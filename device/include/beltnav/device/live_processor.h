@@ -201,6 +201,9 @@ class LiveProcessor : public QObject {
     std::vector<A3dEnvelopeBin> envelope() const;
     const core::Pipeline& pipeline() const { return *pipeline_; }
     LiveProcessorDiagnostics diagnostics() const;
+    /// Time of the first sample since reset() (NaN before it): the walk's own time origin,
+    /// which the live plots and the path export count from (cheap, unlike diagnostics()).
+    double firstSampleTime_s() const { return first_t_s_; }
 
   signals:
     /// After each batch (views still redraw on their own timer).
