@@ -84,6 +84,12 @@ QString sessionReportHtml(const SessionReport& r) {
                        .arg(r.time_gaps)
                        .arg(r.gap_threshold_s)
                        .arg(fixed(r.time_gap_s, 2), fixed(r.longest_gap_s, 2)));
+    if (r.samples_lost >= 0)
+        h += row(QStringLiteral("Link"), QStringLiteral("%1 samples lost, %2 CRC errors, %3 "
+                                                        "reconnects")
+                                             .arg(r.samples_lost)
+                                             .arg(r.crc_errors)
+                                             .arg(r.reconnects));
     if (std::isfinite(r.true_distance_m)) {
         h += row(QStringLiteral("True distance"), fixed(r.true_distance_m, 2) + " m");
         if (r.true_distance_m > 0.0) {

@@ -103,6 +103,18 @@ class TestPathExport : public QObject {
                  QStringLiteral("Ann &lt;QA&gt; &amp; Bo"));
     }
 
+    // The link row counts what it is told, and is left out when the link is not known.
+    void linkIsCounted() {
+        device::SessionReport r = walk();
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Link")),
+                 QStringLiteral("(no row)"));
+        r.samples_lost = 12;
+        r.crc_errors = 3;
+        r.reconnects = 1;
+        QCOMPARE(row(device::sessionReportHtml(r), QStringLiteral("Link")),
+                 QStringLiteral("12 samples lost, 3 CRC errors, 1 reconnects"));
+    }
+
     // The calibration row says what it is told, escaped (an operator's name is in it), and
     // is left out when nothing is known rather than printed empty.
     void calibrationIsNamed() {

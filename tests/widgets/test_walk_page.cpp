@@ -703,6 +703,47 @@ class TestWalkPage : public QObject {
         QCOMPARE(in_use->text(), QStringLiteral("datasheet"));
     }
 
+    // The walk report counts the samples the link lost during the walk, and only then: the
+    // module's own count of the samples it withheld is the oracle. Losses before the walk
+    // and after its stop are left out.
+    void theReportCountsTheWalksLinkLosses() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
+        QVERIFY(virtual_transport);
+        QTRY_VERIFY_WITH_TIMEOUT(virtual_transport->module() && ws.link()->sampleCount() > 0, 5000);
+        device::VirtualModule* module = virtual_transport->module();
+        // Lets the module lose samples for `ms`, then waits until 30 good ones have come in,
+        // so that every loss has been seen by the host.
+        const auto lose = [&](double probability, int ms) {
+            module->setLinkFaults(0.0, 0.0, probability);
+            QTest::qWait(ms);
+            module->setLinkFaults(0.0, 0.0, 0.0);
+            const std::size_t from = ws.link()->sampleCount();
+            return QTest::qWaitFor([&] { return ws.link()->sampleCount() > from + 30; }, 5000);
+        };
+        QVERIFY(lose(0.3, 400));  // before the walk
+        const std::uint64_t before = module->diagnostics().samples_lost;
+        QVERIFY(before > 0);
+        page->startWalk();
+        QVERIFY(lose(0.1, 1500));
+        const std::uint64_t during = module->diagnostics().samples_lost - before;
+        QVERIFY(during > 0);
+        page->stopWalk();
+        QVERIFY(lose(0.3, 400));  // after the stop
+        QVERIFY(module->diagnostics().samples_lost > before + during);
+
+        const QString report = dir_.filePath(QStringLiteral("losses.html"));
+        QString error;
+        QVERIFY2(page->exportReport(report, &error), qPrintable(error));
+        qInfo("module withheld %llu samples during the walk",
+              static_cast<unsigned long long>(during));
+        QCOMPARE(reportRow(report, QStringLiteral("Link")),
+                 QStringLiteral("%1 samples lost, 0 CRC errors, 0 reconnects").arg(during));
+    }
+
     // The live plots count the walk's own time, as its Elapsed figure does and as the replay
     // of its recording will: a walk started 2 s after connecting used to be drawn from 2 s
     // on (hundreds of seconds, after a long session).

@@ -427,6 +427,8 @@ void WalkPage::startWalk() {
         recordLiveWalk();
     session_->start();
     session_started_ = QDateTime::currentDateTime();
+    link_at_start_ = link_ ? std::optional(link_->health()) : std::nullopt;
+    link_at_stop_.reset();
     emit activity(tr("Walk started: stand still for 5 s, then walk"));
 }
 
@@ -465,6 +467,8 @@ void WalkPage::onRecordToggled(bool on) {
 }
 
 void WalkPage::stopWalk() {
+    if (link_ && !processor_->replaying() && session_->state() != device::WalkState::kStopped)
+        link_at_stop_ = link_->health();
     session_->stop();
     emit activity(tr("Walk stopped: %1 steps, %2 m")
                       .arg(processor_->diagnostics().steps)
@@ -803,6 +807,18 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     r.time_gap_s = d.time_gap_s;
     r.longest_gap_s = d.longest_gap_s;
     r.gap_threshold_s = d.gap_threshold_s;
+    // The link over the walk: a replay's own (fresh at its start), or the live one since the
+    // walk started.
+    const device::DeviceLink* over = processor_->replaying() ? processor_->replayLink() : link_;
+    const std::optional<device::LinkHealth> from =
+        processor_->replaying() ? std::optional(device::LinkHealth{}) : link_at_start_;
+    if (over && from) {
+        const device::LinkHealth now =
+            !processor_->replaying() && link_at_stop_ ? *link_at_stop_ : over->health();
+        r.samples_lost = std::int64_t(now.samples_lost - from->samples_lost);
+        r.crc_errors = std::int64_t(now.crc_errors - from->crc_errors);
+        r.reconnects = now.reconnects - from->reconnects;
+    }
     if (truth_) {
         r.rms_error_m = rmsErrorAgainstTruth();
         r.true_distance_m = truth_->distance_m;

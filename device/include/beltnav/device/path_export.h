@@ -44,6 +44,11 @@ struct SessionReport {
     double time_gap_s = 0.0;
     double longest_gap_s = 0.0;
     double gap_threshold_s = 0.5;
+    /// The link over the walk (its counters then less those at its start); no row when
+    /// samples_lost is negative (not known).
+    std::int64_t samples_lost = -1;
+    std::int64_t crc_errors = 0;
+    std::int64_t reconnects = 0;
     /// Against a known truth (NaN when there is none).
     double rms_error_m = core::kNaN;
     double true_distance_m = core::kNaN;

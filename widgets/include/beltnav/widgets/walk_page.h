@@ -14,6 +14,7 @@
 #include "beltnav/core/calibration.h"
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/calibration_file.h"
+#include "beltnav/device/device_link.h"
 #include "beltnav/device/truth.h"
 #include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -170,6 +171,10 @@ class WalkPage : public QWidget {
     /// The live calibration before the demo borrowed the virtual unit's: back when the link
     /// goes to a module that is not the virtual one.
     std::optional<device::CalibrationFile> before_demo_;
+    /// The live link's counters when the walk started (none before a live walk): the report
+    /// counts the walk's losses from them.
+    std::optional<device::LinkHealth> link_at_start_;
+    std::optional<device::LinkHealth> link_at_stop_;  ///< and when it stopped
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
     int import_dialog_delay_ms_ = 400;
 };
