@@ -573,6 +573,16 @@ class TestWalkPage : public QObject {
         QVERIFY(page->processor()->calibration() == c);
         page->stopReplay();
         QVERIFY(page->processor()->calibration() == core::Calibration{});
+
+        // The demo, started while that replay runs, judges the live link's calibration (none),
+        // not the replay's, and so borrows the virtual unit's for its walk.
+        QVERIFY2(page->startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY2(page->runDemo(&error), qPrintable(error));
+        QVERIFY(!page->processor()->replaying());
+        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
+        QVERIFY(virtual_transport && virtual_transport->module());
+        QVERIFY(page->processor()->calibration() == virtual_transport->module()->trueCalibration());
+        page->stopWalk();
     }
 
     // With no calibration set, the demo borrows the virtual unit's true calibration. A

@@ -727,7 +727,8 @@ bool WalkPage::runDemo(QString* error) {
     floor_plan_->setStart(
         QPointF(s.path_m.front().x(), s.path_m.front().y()),
         std::atan2(s.path_m[1].y() - s.path_m[0].y(), s.path_m[1].x() - s.path_m[0].x()));
-    if (processor_->calibration() == core::Calibration{}) {
+    // The live link's, not a replay's that startWalk() is about to end.
+    if (processor_->liveCalibrationFile().calibration == core::Calibration{}) {
         // No calibration yet: the demo uses the virtual unit's own, so it shows the method.
         // It stays in effect for the live link until the operator sets one, and it is what a
         // recording of the demo stores and its report names.
