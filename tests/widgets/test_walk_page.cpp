@@ -94,6 +94,18 @@ app::Workstation::Options onTheWalkPage() {
     return options;
 }
 
+// Shows the workstation on the walk page and waits for its virtual module's first samples;
+// the page and the module's transport, or nulls when any of that fails.
+std::pair<WalkPage*, device::VirtualTransport*> showOnTheVirtualModule(app::Workstation& ws) {
+    ws.show();
+    auto* page = ws.window()->findChild<WalkPage*>();
+    auto* transport = qobject_cast<device::VirtualTransport*>(ws.transport());
+    if (!page || !transport ||
+        !QTest::qWaitFor([&] { return transport->module() && ws.link()->sampleCount() > 0; }, 5000))
+        return {nullptr, nullptr};
+    return {page, transport};
+}
+
 // Shows the workstation, waits for the virtual module's first samples and starts a walk
 // recorded to disk; null when any of that fails.
 WalkPage* startRecordedWalk(app::Workstation& ws) {
@@ -593,12 +605,8 @@ class TestWalkPage : public QObject {
     void theDemoRecordsTheCalibrationItUses() {
         app::Workstation ws(onTheWalkPage());
         ws.setCalibrationFile(device::CalibrationFile{});  // none (an earlier test saved one)
-        ws.show();
-        auto* page = ws.window()->findChild<WalkPage*>();
-        QVERIFY(page);
-        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
-        QVERIFY(virtual_transport);
-        QTRY_VERIFY_WITH_TIMEOUT(virtual_transport->module() && ws.link()->sampleCount() > 0, 5000);
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
         const device::VirtualModule* module = virtual_transport->module();
         const core::Calibration unit = module->trueCalibration();
         QVERIFY(!(unit == core::Calibration{}));
@@ -718,12 +726,8 @@ class TestWalkPage : public QObject {
     // and after its stop are left out.
     void theReportCountsTheWalksLinkLosses() {
         app::Workstation ws(onTheWalkPage());
-        ws.show();
-        auto* page = ws.window()->findChild<WalkPage*>();
-        QVERIFY(page);
-        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
-        QVERIFY(virtual_transport);
-        QTRY_VERIFY_WITH_TIMEOUT(virtual_transport->module() && ws.link()->sampleCount() > 0, 5000);
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
         device::VirtualModule* module = virtual_transport->module();
         // Lets the module lose samples for `ms`, then waits until 30 good ones have come in,
         // so that every loss has been seen by the host.
@@ -786,12 +790,8 @@ class TestWalkPage : public QObject {
     // with the time the cable was out, measured here on the host's clock.
     void aDroppedLinkShowsAsAGap() {
         app::Workstation ws(onTheWalkPage());
-        ws.show();
-        auto* page = ws.window()->findChild<WalkPage*>();
-        QVERIFY(page);
-        auto* virtual_transport = qobject_cast<device::VirtualTransport*>(ws.transport());
-        QVERIFY(virtual_transport);
-        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
         page->startWalk();
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
         QCOMPARE(page->figures()->text(QStringLiteral("gaps")), QStringLiteral("none"));
