@@ -504,11 +504,18 @@ QString linkSummary(const LinkHealth& h, LinkQuality* quality,
         *quality = q;
     if (q == LinkQuality::kDown)
         return why;
-    QString text =
-        QObject::tr("%1 Hz · lost %2").arg(h.rate_arrival_hz, 0, 'f', 0).arg(h.samples_lost);
+    // A slow link says its rate once, against the module's: "48 of 100 Hz · lost 0".
+    // (Only when slowness is the reason: a silent link says so instead.)
+    const bool slow = q == LinkQuality::kDegraded && h.samples_lost_recent == 0 &&
+                      h.last_frame_age_s <= settings.max_frame_age_s;
+    QString text = slow ? QObject::tr("%1 of %2 Hz")
+                              .arg(h.rate_arrival_hz, 0, 'f', 0)
+                              .arg(h.nominal_rate_hz, 0, 'f', 0)
+                        : QObject::tr("%1 Hz").arg(h.rate_arrival_hz, 0, 'f', 0);
+    text += QObject::tr(" · lost %1").arg(h.samples_lost);
     if (h.samples_lost_recent > 0)
         text += QObject::tr(" (%1 in the last 10 s)").arg(h.samples_lost_recent);
-    else if (q == LinkQuality::kDegraded)
+    else if (q == LinkQuality::kDegraded && !slow)
         text += QStringLiteral(" · ") + why;
     return text;
 }

@@ -503,7 +503,7 @@ class TestDeviceLink : public QObject {
         QCOMPARE(assessLink(link.health(), &why), LinkQuality::kDegraded);
         QCOMPARE(why, QStringLiteral("50 of 100 Hz"));
         LinkQuality q = LinkQuality::kGood;
-        QCOMPARE(linkSummary(link.health(), &q), QStringLiteral("50 Hz · lost 3 · 50 of 100 Hz"));
+        QCOMPARE(linkSummary(link.health(), &q), QStringLiteral("50 of 100 Hz · lost 3"));
         QCOMPARE(q, LinkQuality::kDegraded);
         feedFor(1.0, 5);  // faster than the module (a replay, a fast virtual module): fine
         QCOMPARE(assessLink(link.health(), &why), LinkQuality::kGood);

@@ -9,6 +9,7 @@
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QHelpEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMessageBox>
@@ -19,12 +20,14 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <QToolTip>
 #include <utility>
 
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
+#include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/main_window.h"
 #include "dialog_operator.h"
 #include "test_support.h"
@@ -43,6 +46,7 @@ class TestMainWindow : public QObject {
     void actionsHaveShortcuts();
     void keepsWindowState();
     void exportingAFailedCalibrationAsks();
+    void aLongMessageEndsInAnEllipsis();
 };
 
 void TestMainWindow::opensOnTheVirtualModule() {
@@ -141,6 +145,55 @@ void TestMainWindow::exportingAFailedCalibrationAsks() {
         QVERIFY(back->calibration == wizard->solution()->calibration);
         QVERIFY(QFileInfo(report).size() > 0);
     }
+}
+
+// The status bar's message is often longer than the room beside the link status. It is cut at
+// the right with "…" (not mid-glyph under the link status), the whole message stays its text
+// and is its tooltip; a short message is shown whole, with no tooltip.
+void TestMainWindow::aLongMessageEndsInAnEllipsis() {
+    widgets::MainWindow window;
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    window.setLinkStatus(QStringLiteral("Virtual belt module (fast) · 2920 Hz · lost 192 (192 in "
+                                        "the last 10 s)"),
+                         device::LinkQuality::kDegraded);
+    const QString message = QStringLiteral(
+        "−Z up: 1.7 mg off 1 g, 3.38 °/s at rest (over 2 °/s), at 60.0 °C: outside the 22.4 to "
+        "35.0 °C the calibration was made over. Verify within that range, or repeat the "
+        "temperature step over the range the module works in.");
+    QApplication::processEvents();
+    const int min_width = window.minimumSizeHint().width();
+    window.setActivity(message);
+    QApplication::processEvents();
+    // However long the message, it does not make the window wider at its smallest.
+    QCOMPARE(window.minimumSizeHint().width(), min_width);
+    auto* activity = window.findChild<widgets::ElidingLabel*>(QStringLiteral("activityStatus"));
+    const auto* link = window.findChild<QLabel*>(QStringLiteral("linkStatus"));
+    QVERIFY(activity && link);
+    QCOMPARE(activity->text(), message);
+    // The link status keeps its whole width, and the message ends before it.
+    QVERIFY2(
+        link->width() >= link->sizeHint().width(),
+        qPrintable(QStringLiteral("%1 < %2").arg(link->width()).arg(link->sizeHint().width())));
+    QVERIFY(activity->geometry().right() < link->geometry().left());
+    QVERIFY(activity->isElided());
+    const QString shown = activity->shownText();
+    QVERIFY2(shown.endsWith(QStringLiteral("…")), qPrintable(shown));
+    QVERIFY2(message.startsWith(shown.chopped(1)), qPrintable(shown));
+    QVERIFY(shown.size() > 20);
+    QVERIFY(activity->fontMetrics().horizontalAdvance(shown) <= activity->contentsRect().width());
+    {
+        QHelpEvent tip(QEvent::ToolTip, QPoint(5, 5), activity->mapToGlobal(QPoint(5, 5)));
+        QApplication::sendEvent(activity, &tip);
+        QCOMPARE(QToolTip::text(), message);
+        QToolTip::hideText();
+    }
+    window.grab().save(test::testOutputDir() + QStringLiteral("/status_bar_long_message.png"));
+    const QString brief = QStringLiteral("Rate step 6 captured.");
+    window.setActivity(brief);
+    QApplication::processEvents();
+    QVERIFY(!activity->isElided());
+    QCOMPARE(activity->shownText(), brief);
 }
 
 QTEST_MAIN(TestMainWindow)

@@ -6,8 +6,10 @@
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/walk_figures.h"
+#include "test_support.h"
 
 using namespace beltnav;
 
@@ -34,7 +36,7 @@ class TestWalkFigures : public QObject {
         // A bursty link's 1 s rate jitters: 85 % of the module's rate is not a fault, 61 % is.
         QTest::newRow("jitter") << open << 85.0 << 0 << 0 << 0.01 << "85 Hz · lost 0"
                                 << "#1b7a3a";
-        QTest::newRow("slow") << open << 61.0 << 0 << 0 << 0.01 << "61 Hz · lost 0 · 61 of 100 Hz"
+        QTest::newRow("slow") << open << 61.0 << 0 << 0 << 0.01 << "61 of 100 Hz · lost 0"
                               << "#b26a00";
         QTest::newRow("silent") << open << 0.0 << 0 << 0 << 2.5
                                 << "0 Hz · lost 0 · no frame for 2.5 s"
@@ -94,6 +96,34 @@ class TestWalkFigures : public QObject {
         figures.setFigures(d);
         QVERIFY(
             label->toolTip().startsWith(QStringLiteral("Holes in the samples longer than 1.25 s")));
+    }
+
+    // A link that loses samples has the longest summary of all. The walk page's column is as
+    // wide as the figures are when the link is good; there the summary is not clipped mid-glyph:
+    // it ends in "…" and stays whole as the label's text.
+    void aLongLinkSummaryKeepsTheColumn() {
+        widgets::WalkFigures figures;
+        device::LinkHealth h;
+        h.state = device::Transport::State::Open;
+        h.rate_arrival_hz = 100.0;
+        h.nominal_rate_hz = 100.0;
+        h.last_frame_age_s = 0.01;
+        figures.setLinkHealth(h);
+        const int width = figures.sizeHint().width();
+        h.samples_lost = 123456;
+        h.samples_lost_recent = 1234;
+        figures.setLinkHealth(h);
+        const QString whole = QStringLiteral("100 Hz · lost 123456 (1234 in the last 10 s)");
+        QCOMPARE(figures.text(QStringLiteral("link")), whole);
+        figures.resize(width, figures.sizeHint().height());
+        figures.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&figures));
+        auto* label = figures.findChild<widgets::ElidingLabel*>(QStringLiteral("figure_link"));
+        QVERIFY(label);
+        QVERIFY(label->isElided());
+        QVERIFY2(label->shownText().endsWith(QStringLiteral("…")), qPrintable(label->shownText()));
+        QVERIFY(whole.startsWith(label->shownText().chopped(1)));
+        figures.grab().save(test::testOutputDir() + QStringLiteral("/walk_figures_losing.png"));
     }
 };
 

@@ -15,6 +15,8 @@
 #include <QUrl>
 #include <QVBoxLayout>
 
+#include "beltnav/widgets/eliding_label.h"
+
 // Resources compiled into the static widgets library must be registered by name.
 static void initBeltnavResources() {
     Q_INIT_RESOURCE(beltnav);
@@ -49,7 +51,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
     link_label_ = new QLabel(tr("Not connected"), this);
     link_label_->setObjectName(QStringLiteral("linkStatus"));
-    activity_label_ = new QLabel(this);
+    // Messages are often longer than the bar beside the link status: they end in "…", and
+    // the whole message is the tooltip.
+    activity_label_ = new ElidingLabel(this);
     activity_label_->setObjectName(QStringLiteral("activityStatus"));
     statusBar()->addWidget(activity_label_, 1);
     statusBar()->addPermanentWidget(link_label_);

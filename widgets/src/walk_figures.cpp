@@ -8,6 +8,7 @@
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/walk_session.h"
+#include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/figure_row.h"
 #include "beltnav/widgets/main_window.h"
 
@@ -34,13 +35,18 @@ WalkFigures::WalkFigures(QWidget* parent) : QGroupBox(tr("Walk"), parent) {
     add(form, QStringLiteral("turned"), tr("Turned"));
     add(form, QStringLiteral("elapsed"), tr("Elapsed"));
     add(form, QStringLiteral("gaps"), tr("Gaps"));
-    add(form, QStringLiteral("link"), tr("Link"));
+    // A link summary can outgrow the column ("100 Hz · lost 12 (12 in the last 10 s)"): it is
+    // cut with "…", and the whole of it is the tooltip and the status bar's.
+    add(form, QStringLiteral("link"), tr("Link"), new ElidingLabel(this));
     setFigures({});
     setState(device::WalkState::kIdle, 0.0);
 }
 
-QLabel* WalkFigures::add(QFormLayout* form, const QString& key, const QString& label) {
-    QLabel* value = addFigureRow(form, this, QStringLiteral("figure_") + key, label);
+QLabel* WalkFigures::add(QFormLayout* form, const QString& key, const QString& label,
+                         QLabel* made) {
+    const QString name = QStringLiteral("figure_") + key;
+    QLabel* value =
+        made ? addFigureRow(form, made, name, label) : addFigureRow(form, this, name, label);
     value->setMinimumWidth(value->fontMetrics().horizontalAdvance(QStringLiteral("0000.00 m/min")));
     return value;
 }

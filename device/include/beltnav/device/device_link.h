@@ -103,7 +103,8 @@ struct LinkQualitySettings {
 LinkQuality assessLink(const LinkHealth& health, QString* why = nullptr,
                        const LinkQualitySettings& settings = {});
 /// The link in a few words for a status line: "100 Hz · lost 0", "98 Hz · lost 12 (12 in the
-/// last 10 s)", "48 Hz · lost 0 · 48 of 100 Hz", "reconnecting"; `quality` gets assessLink().
+/// last 10 s)", "48 of 100 Hz · lost 0", "0 Hz · lost 0 · no frame for
+/// 2.5 s", "reconnecting"; `quality` gets assessLink().
 QString linkSummary(const LinkHealth& health, LinkQuality* quality = nullptr,
                     const LinkQualitySettings& settings = {});
 

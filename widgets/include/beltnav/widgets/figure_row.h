@@ -13,5 +13,8 @@ namespace beltnav::widgets {
 /// selectable, owned by `parent` and named `object_name` (for tests and lookups). Returns it.
 QLabel* addFigureRow(QFormLayout* form, QWidget* parent, const QString& object_name,
                      const QString& label);
+/// The same look for a label made by the caller (an ElidingLabel, say), not made selectable.
+QLabel* addFigureRow(QFormLayout* form, QLabel* value, const QString& object_name,
+                     const QString& label);
 
 }  // namespace beltnav::widgets

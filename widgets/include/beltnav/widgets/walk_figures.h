@@ -30,7 +30,9 @@ class WalkFigures : public QGroupBox {
     QString text(const QString& key) const;
 
   private:
-    QLabel* add(QFormLayout* form, const QString& key, const QString& label);
+    /// A figure row named "figure_<key>"; `made` is a label of another kind to use, or null.
+    QLabel* add(QFormLayout* form, const QString& key, const QString& label,
+                QLabel* made = nullptr);
 };
 
 }  // namespace beltnav::widgets
