@@ -1,7 +1,8 @@
 // The whole calibration wizard driven through its buttons against the virtual module with
 // known true parameters (running 40× real time): the result recovers the simulator's truth,
 // a capture disturbed by motion is refused, a link dropped mid-capture resumes without loss,
-// the exported file round-trips, the device stores it, and every page is saved as a
+// a verification over its limits says why (too hot, or a table left turning), the exported
+// file round-trips, the device stores it, and every page is saved as a
 // screenshot. The bad-file corpus is refused through the workstation's import.
 #include <QApplication>
 #include <QDir>
@@ -142,6 +143,7 @@ class TestCalibrationWizard : public QObject {
     void verifyStep();
     void saveStep();
     void verifyBeyondTheCalibratedRangeIsOver();
+    void verifyOnATurningTableIsOver();
     void badFilesAreRefusedOnImport();
     void anotherModuleIsNotMixedIn();
 
@@ -453,6 +455,40 @@ void TestCalibrationWizard::verifyBeyondTheCalibratedRangeIsOver() {
         qPrintable(
             QStringLiteral("%1 px for %2 px of text").arg(table->columnWidth(4)).arg(needed_px)));
     shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify-over"));
+}
+
+// A pose over a limit inside the calibrated range: the operator left the rate table turning
+// slowly under the module. A steady turn passes the stillness check (the gyro does not vary),
+// so the pose is measured, and the oracle is the table's rate: |ω| at rest reads it, over the
+// 0.5 °/s limit, and the status says to hold the module still, not to blame the temperature.
+void TestCalibrationWizard::verifyOnATurningTableIsOver() {
+    QVERIFY(wiz_->solution());
+    const core::Calibration cal = wiz_->solution()->calibration;
+    fast_->module()->setTemperature(0.5 * (cal.temperature_min_degc + cal.temperature_max_degc));
+    constexpr double kTableDps = 1.2;
+    constexpr int kZUp = 4;  // the table's rows: +X, −X, +Y, −Y, +Z, −Z
+    wiz_->showStep(CalibrationWizard::kVerify);
+    wiz_->verifyPose(kZUp);  // places the module (its command is delivered synchronously)
+    fast_->module()->setRateTable(device::CalibrationPose::ZUp, kTableDps);
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
+    fast_->module()->setPose(device::CalibrationPose::ZUp);
+
+    const auto& v = wiz_->capture().verification()[kZUp];
+    QVERIFY(v.valid);
+    qInfo("on a table turning at %.2f deg/s: %.3f deg/s at rest, %.2f mg off 1 g", kTableDps,
+          v.gyro_norm_radps * core::kRadToDeg, v.accel_error_mg);
+    BELTNAV_COMPARE_NEAR(v.gyro_norm_radps * core::kRadToDeg, kTableDps, 0.15);
+    BELTNAV_COMPARE_NEAR(v.accel_error_mg, 0.0, 3.0);
+    QVERIFY(v.verdict == device::Verdict::Warn);
+    const QString check =
+        wiz_->findChild<QTableWidget*>(QStringLiteral("verifyTable"))->item(kZUp, 4)->text();
+    QCOMPARE(check, QStringLiteral("⚠ over 0.5 °/s"));
+    const QString status = wiz_->statusText(CalibrationWizard::kVerify);
+    QVERIFY2(status.startsWith(QStringLiteral("+Z up: ")) &&
+                 status.contains(QStringLiteral("°/s at rest (over 0.5 °/s). Hold the module "
+                                                "still in the pose and verify it again")) &&
+                 !status.contains(QStringLiteral("outside the")),
+             qPrintable(status));
 }
 
 void TestCalibrationWizard::saveStep() {
