@@ -11,23 +11,12 @@
 
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/recording.h"
+#include "recording_sample_pattern.h"
 
 using namespace beltnav::device;
+using beltnav::test::recordingSampleAt;
 
 namespace {
-
-// Must match sampleAt() in test_recording.cpp.
-SampleFrame sampleAt(std::uint32_t k) {
-    SampleFrame s;
-    s.sequence = k;
-    s.device_time_us = 1'000'000ull + 10'000ull * k;
-    for (int a = 0; a < 3; ++a) {
-        s.accel_lsb[a] = static_cast<std::int16_t>((k * 7 + static_cast<unsigned>(a) * 13) % 500);
-        s.gyro_lsb[a] = static_cast<std::int16_t>(static_cast<int>(k % 300) - 150 + a);
-    }
-    s.temperature_lsb = static_cast<std::int16_t>(-13200 + static_cast<int>(k % 50));
-    return s;
-}
 
 void report(const std::string& line) {
     const std::string s = line + "\n";
@@ -51,9 +40,9 @@ int main(int argc, char** argv) {
     if (mode == "partial") {
         const auto n = static_cast<std::uint32_t>(std::atoi(argv[3]));
         for (std::uint32_t k = 0; k < n; ++k)
-            writer.appendMessage(sampleAt(k));
+            writer.appendMessage(recordingSampleAt(k));
         std::uint8_t frame[kMaxFrameBytes];
-        FrameEncoder().encode(sampleAt(n), frame);
+        FrameEncoder().encode(recordingSampleAt(n), frame);
         QFile raw(path);
         if (!raw.open(QIODevice::Append | QIODevice::Unbuffered))
             return 1;
@@ -63,7 +52,7 @@ int main(int argc, char** argv) {
             ::pause();
     }
     for (std::uint32_t k = 0;; ++k) {
-        writer.appendMessage(sampleAt(k));
+        writer.appendMessage(recordingSampleAt(k));
         report(std::to_string(k + 1));
     }
 }

@@ -16,24 +16,13 @@
 
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/recording.h"
+#include "recording_sample_pattern.h"
 #include "test_support.h"
 
 using namespace beltnav::device;
+using beltnav::test::recordingSampleAt;
 
 namespace {
-
-// Must match sampleAt() in recording_writer_child.cpp.
-SampleFrame sampleAt(std::uint32_t k) {
-    SampleFrame s;
-    s.sequence = k;
-    s.device_time_us = 1'000'000ull + 10'000ull * k;
-    for (int a = 0; a < 3; ++a) {
-        s.accel_lsb[a] = static_cast<std::int16_t>((k * 7 + static_cast<unsigned>(a) * 13) % 500);
-        s.gyro_lsb[a] = static_cast<std::int16_t>(static_cast<int>(k % 300) - 150 + a);
-    }
-    s.temperature_lsb = static_cast<std::int16_t>(-13200 + static_cast<int>(k % 50));
-    return s;
-}
 
 RecordingHeader exampleHeader() {
     RecordingHeader h;
@@ -60,13 +49,13 @@ QByteArray fileBytes(const QString& path) {
     return f.readAll();
 }
 
-/// A recording of `count` sample frames, sampleAt(0..count-1), under exampleHeader().
+/// A recording of `count` sample frames, recordingSampleAt(0..count-1), under exampleHeader().
 bool writeSamples(const QString& path, std::uint32_t count) {
     RecordingWriter w;
     if (!w.open(path, exampleHeader()))
         return false;
     for (std::uint32_t k = 0; k < count; ++k)
-        if (!w.appendMessage(sampleAt(k)))
+        if (!w.appendMessage(recordingSampleAt(k)))
             return false;
     return true;
 }
@@ -115,10 +104,10 @@ class TestRecording : public QObject {
         QVERIFY2(w.open(path, exampleHeader(), &error), qPrintable(error));
         QVERIFY(w.appendMessage(exampleHeader().device.value()));
         for (std::uint32_t k = 0; k < 500; ++k)
-            QVERIFY(w.appendMessage(sampleAt(k)));
+            QVERIFY(w.appendMessage(recordingSampleAt(k)));
         QVERIFY(w.appendMessage(Ack{0x10, AckStatus::Ok}));
         // Something that is not one good frame is refused.
-        std::vector<std::uint8_t> bad = FrameEncoder().frame(sampleAt(9));
+        std::vector<std::uint8_t> bad = FrameEncoder().frame(recordingSampleAt(9));
         bad[10] ^= 0x40;
         QVERIFY(!w.appendFrame(bad));
         QVERIFY(!w.appendFrame(std::span<const std::uint8_t>(bad).first(20)));
@@ -144,7 +133,7 @@ class TestRecording : public QObject {
         const std::vector<SampleFrame> samples = sampleFrames(frames);
         QCOMPARE(samples.size(), std::size_t{500});
         for (std::uint32_t k = 0; k < 500; ++k)
-            QVERIFY(samples[k] == sampleAt(k));
+            QVERIFY(samples[k] == recordingSampleAt(k));
         QVERIFY(r.diagnostics().clean());
         QCOMPARE(r.diagnostics().sample_frames, 500u);
     }
@@ -219,7 +208,7 @@ class TestRecording : public QObject {
         for (std::uint32_t k = 0; k < 199; ++k) {
             if (k == 10 || k == 150)
                 continue;
-            QVERIFY(samples[i++] == sampleAt(k));
+            QVERIFY(samples[i++] == recordingSampleAt(k));
         }
         QCOMPARE(r.diagnostics().crc_errors, 2u);
         QCOMPARE(r.diagnostics().corrupt_bytes, 2 * kSampleFrameBytes);
@@ -245,7 +234,7 @@ class TestRecording : public QObject {
         const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
         QCOMPARE(samples.size(), std::size_t{120});
         for (std::uint32_t k = 0; k < 120; ++k)
-            QVERIFY(samples[k] == sampleAt(k));
+            QVERIFY(samples[k] == recordingSampleAt(k));
         QCOMPARE(r.diagnostics().read_error, QStringLiteral("Input/output error"));
         QCOMPARE(r.diagnostics().body_bytes, static_cast<std::uint64_t>(fail_at - body));
         QVERIFY(!r.diagnostics().clean());
@@ -281,7 +270,7 @@ class TestRecording : public QObject {
         std::size_t i = 0;
         for (std::uint32_t k = 0; k < 200; ++k) {
             if (k != 195)
-                QVERIFY(samples[i++] == sampleAt(k));
+                QVERIFY(samples[i++] == recordingSampleAt(k));
         }
         QCOMPARE(r.diagnostics().corrupt_bytes, kSampleFrameBytes);
         QCOMPARE(r.diagnostics().truncated_tail_bytes, 0u);
@@ -304,7 +293,7 @@ class TestRecording : public QObject {
             if (!w.open(path, exampleHeader(), &error))
                 return false;
             for (std::uint32_t k = 0; k < 5000; ++k)
-                if (!w.appendMessage(sampleAt(k)))
+                if (!w.appendMessage(recordingSampleAt(k)))
                     return false;
             w.close();
             return w.diagnostics().write_errors == 0 && w.diagnostics().frames_written == 5000;
@@ -368,7 +357,7 @@ class TestRecording : public QObject {
             qPrintable(
                 QStringLiteral("%1 frames read, %2 reported").arg(samples.size()).arg(reported)));
         for (std::uint32_t k = 0; k < samples.size(); ++k)
-            QVERIFY(samples[k] == sampleAt(k));
+            QVERIFY(samples[k] == recordingSampleAt(k));
         QCOMPARE(r.diagnostics().corrupt_bytes, 0u);
         qInfo("killed after %ld reported frames; read back %zu (%s)", reported, samples.size(),
               qPrintable(r.describe()));
@@ -394,7 +383,7 @@ class TestRecording : public QObject {
         const std::vector<SampleFrame> samples = sampleFrames(r.readAll());
         QCOMPARE(samples.size(), std::size_t{1234});
         for (std::uint32_t k = 0; k < samples.size(); ++k)
-            QVERIFY(samples[k] == sampleAt(k));
+            QVERIFY(samples[k] == recordingSampleAt(k));
         QVERIFY(r.diagnostics().truncated());
         QCOMPARE(r.diagnostics().truncated_tail_bytes, kSampleFrameBytes / 2);
         QCOMPARE(r.diagnostics().corrupt_bytes, 0u);
