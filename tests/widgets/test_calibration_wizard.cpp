@@ -15,6 +15,7 @@
 #include <QLineEdit>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QRegularExpression>
 #include <QScrollArea>
 #include <QScrollBar>
 #include <QSignalSpy>
@@ -384,6 +385,17 @@ void TestCalibrationWizard::verifyStep() {
                  .endsWith(QStringLiteral("All 6 poses within 5 mg and 0.5 °/s: the calibration "
                                           "holds.")),
              qPrintable(wiz_->statusText(CalibrationWizard::kVerify)));
+    // The live line reads the module at rest through the new calibration: 1 g within the same
+    // 3 mg, its offset in mg signed and consistent with it, |ω| under 0.2 °/s.
+    const QString live = wiz_->findChild<QLabel*>(QStringLiteral("verifyLive"))->text();
+    static const QRegularExpression kLive(
+        QStringLiteral(R"(^\|a\| (\d\.\d{4}) g \(([+-]\d+\.\d) mg\) · \|ω\| (\d+\.\d{3}) °/s$)"));
+    const QRegularExpressionMatch m = kLive.match(live);
+    QVERIFY2(m.hasMatch(), qPrintable(live));
+    const double live_g = m.captured(1).toDouble(), live_mg = m.captured(2).toDouble();
+    BELTNAV_COMPARE_NEAR(live_mg, 0.0, 3.0);
+    BELTNAV_COMPARE_NEAR(live_mg, (live_g - 1.0) * 1000.0, 0.11);  // both rounded
+    BELTNAV_COMPARE_NEAR(m.captured(3).toDouble(), 0.0, 0.2);
     shot(CalibrationWizard::kVerify, QStringLiteral("calibration-5-verify"));
 }
 

@@ -517,6 +517,7 @@ QWidget* CalibrationWizard::buildVerifyPage() {
     auto* live_box = new QGroupBox(tr("Live, calibrated"), page);
     auto* ll = new QHBoxLayout(live_box);
     verify_live_ = new QLabel(tr("compute the results first"), live_box);
+    verify_live_->setObjectName(QStringLiteral("verifyLive"));
     verify_live_->setFont(monospace());
     ll->addWidget(verify_live_, 1);
     auto* all = new QPushButton(tr("Verify all poses"), live_box);
@@ -1139,10 +1140,11 @@ void CalibrationWizard::refresh() {
             const double t = capture_.liveTemperature_degc();
             const double a = c.applyAccel(capture_.liveAccel_mps2(), t).norm();
             const double w = c.applyGyro(capture_.liveGyro_radps(), t).norm();
-            verify_live_->setText(tr("|a| %1 g (%2 mg) · |ω| %3 °/s")
-                                      .arg(a / core::kStandardGravity_mps2, 0, 'f', 4)
-                                      .arg((a - core::kStandardGravity_mps2) * kMg, 5, 'f', 1)
-                                      .arg(w * core::kRadToDeg, 0, 'f', 3));
+            verify_live_->setText(
+                tr("|a| %1 g (%2 mg) · |ω| %3 °/s")
+                    .arg(a / core::kStandardGravity_mps2, 0, 'f', 4)
+                    .arg(QString::asprintf("%+.1f", (a - core::kStandardGravity_mps2) * kMg))
+                    .arg(w * core::kRadToDeg, 0, 'f', 3));
         }
         for (int i = 0; i < 6; ++i) {
             const auto& v = capture_.verification()[static_cast<std::size_t>(i)];
