@@ -1,6 +1,7 @@
-// Recording format tests: header round trip, every kind of damaged header rejected clearly,
-// body corruption skipped without losing good frames, and a writer killed with SIGKILL read
-// back up to its last complete frame.
+// Recording format tests: header round trip, every kind of damaged header rejected clearly
+// (also a CRC-valid one with bad content, built from the documented layout), body corruption
+// skipped without losing good frames, and a writer killed with SIGKILL read back up to its last
+// complete frame.
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <utility>
 
 #include "beltnav/device/frame_encoder.h"
@@ -90,6 +92,29 @@ class FailingDevice : public QIODevice {
     qint64 fail_at_ = 0;
     qint64 at_ = 0;
 };
+
+/// A recording header built from the layout in docs/recording-format.md around `json` as given
+/// (the encoder only writes headers it made), its CRC valid; `length` overrides header_length.
+QByteArray headerAround(const QByteArray& json, std::uint16_t flags = 0,
+                        std::optional<std::uint32_t> length = std::nullopt) {
+    QByteArray out("BNREC\r\n\x1a", 8);
+    const std::uint32_t h = length.value_or(static_cast<std::uint32_t>(json.size()));
+    const unsigned char fields[8] = {1,
+                                     0,
+                                     static_cast<unsigned char>(flags & 0xff),
+                                     static_cast<unsigned char>(flags >> 8),
+                                     static_cast<unsigned char>(h & 0xff),
+                                     static_cast<unsigned char>((h >> 8) & 0xff),
+                                     static_cast<unsigned char>((h >> 16) & 0xff),
+                                     static_cast<unsigned char>(h >> 24)};
+    out.append(reinterpret_cast<const char*>(fields), 8);
+    out.append(json);
+    const auto* crc_from = reinterpret_cast<const std::uint8_t*>(out.constData()) + 8;
+    const std::uint16_t crc = crc16CcittFalse(crc_from, static_cast<std::size_t>(out.size()) - 8);
+    out.append(static_cast<char>(crc & 0xff));
+    out.append(static_cast<char>(crc >> 8));
+    return out;
+}
 
 }  // namespace
 
@@ -184,6 +209,62 @@ class TestRecording : public QObject {
 
         QVERIFY(!r.open(dir.filePath(QStringLiteral("missing.bnrec")), &error));
         QVERIFY(!error.isEmpty());
+    }
+
+    // A header whose CRC holds but whose content does not (another program's writer, a later
+    // version, a hand edit) is refused with the field at fault named; the same reader then
+    // opens a good recording as if nothing had happened.
+    void aHeaderWithBadContentIsRejectedClearly_data() {
+        QTest::addColumn<QByteArray>("json");
+        QTest::addColumn<int>("flags");
+        QTest::addColumn<qint64>("length");  // header_length, -1: the JSON's own
+        QTest::addColumn<QString>("error");
+        const auto row = [](const char* name, const char* json, const char* error, int flags = 0,
+                            qint64 length = -1) {
+            QTest::newRow(name) << QByteArray(json) << flags << length << QString::fromUtf8(error);
+        };
+        row("not JSON", "{\"software\": ", "header JSON: ");
+        row("an array", "[1, 2, 3]", "header JSON: not an object");
+        row("software", "{\"software\": 7}", "header: software is not a string");
+        row("start time", "{\"start_time_utc\": \"last Tuesday\"}",
+            "header: start_time_utc is not an ISO 8601 time");
+        row("rate", "{\"sample_rate_hz\": \"100\"}", "header: sample_rate_hz is not a number");
+        row("device", "{\"device\": [1]}", "header: device is not an object");
+        row("serial negative", "{\"device\": {\"serial_number\": -1}}",
+            "header: device.serial_number is not a valid number");
+        row("rate fractional", "{\"device\": {\"sample_rate_hz\": 99.5}}",
+            "header: device.sample_rate_hz is not a valid number");
+        row("range too big", "{\"device\": {\"accel_range_g\": 300}}",
+            "header: device.accel_range_g is not a valid number");
+        row("calibration", "{\"calibration\": \"none\"}", "header: calibration is not an object");
+        row("flags", "{}", "unsupported header flags 0x0001", 1);
+        row("length 1", "{", "corrupt header (JSON length 1)", 0, 1);
+        row("length 2 GiB", "{}", "corrupt header (JSON length 2147483648)", 0, qint64{0x80000000});
+    }
+    void aHeaderWithBadContentIsRejectedClearly() {
+        QFETCH(QByteArray, json);
+        QFETCH(int, flags);
+        QFETCH(qint64, length);
+        QFETCH(QString, error);
+        QTemporaryDir dir;
+        const QString good = dir.filePath(QStringLiteral("good.bnrec"));
+        QVERIFY(writeSamples(good, 3));
+        const QByteArray frames =
+            fileBytes(good).mid(encodeRecordingHeader(exampleHeader()).size());
+        const QString bad = dir.filePath(QStringLiteral("bad.bnrec"));
+        writeBytes(bad,
+                   headerAround(json, static_cast<std::uint16_t>(flags),
+                                length < 0 ? std::nullopt
+                                           : std::optional(static_cast<std::uint32_t>(length))) +
+                       frames);
+        RecordingReader r;
+        QString why;
+        QVERIFY(!r.open(bad, &why));
+        QVERIFY2(why.contains(error), qPrintable(why));
+        QVERIFY(r.readAll().empty());  // nothing half-trusted
+        QVERIFY2(r.open(good, &why), qPrintable(why));
+        QCOMPARE(sampleFrames(r.readAll()).size(), std::size_t{3});
+        QCOMPARE(r.header().notes, exampleHeader().notes);
     }
 
     void corruptBodyKeepsTheGoodFrames() {
