@@ -111,6 +111,17 @@ Workstation::Workstation(const Options& options, QObject* parent)
             [this](const device::LinkHealth&) { updateLinkStatus(); });
     connect(link_.get(), &device::DeviceLink::stateChanged, this,
             [this](device::Transport::State) { updateLinkStatus(); });
+    // A command the module refused or never answered would otherwise go unseen: a module that
+    // does not start streaming looks like a quiet one. A calibration store says so itself
+    // (calibrationStored, on the Save page).
+    connect(
+        link_.get(), &device::DeviceLink::commandFailed, this,
+        [this](std::uint8_t command, const QString& reason) {
+            if (command == static_cast<std::uint8_t>(device::FrameType::StoreCalibration))
+                return;
+            window_->setActivity(tr("The module did not take %1: %2.")
+                                     .arg(QLatin1String(device::frameTypeName(command)), reason));
+        });
     connect(link_.get(), &device::DeviceLink::deviceInfoReceived, this,
             [this](const device::DeviceInfo& info) {
                 connection_panel_->setDeviceInfo(info);

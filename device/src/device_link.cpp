@@ -75,21 +75,6 @@ void DeviceLink::setRecorder(RecordingWriter* writer) {
     recorder_ = writer;
 }
 
-void DeviceLink::resetSession() {
-    decoder_.reset();
-    retired_ = {};
-    samples_.clear();
-    first_index_ = 0;
-    session_clock_.reset();
-    samples_lost_ = sequence_gaps_ = sequence_restarts_ = 0;
-    recent_losses_.clear();
-    link_losses_ = commands_failed_ = 0;
-    reconnects_base_ = transport_ ? -transport_->reconnects() : 0;
-    last_frame_ns_ = -1;
-    samples_at_reconnect_ = 0;
-    stream_restarts_ = 0;
-}
-
 void DeviceLink::flushDecoderTail() {
     // The connection ended: frames held behind a false sync are delivered now, the partial
     // frame it cut off is counted as skipped, and the next connection starts on a clean
@@ -149,7 +134,9 @@ void DeviceLink::onFrame(const Frame& frame) {
                 const Ack ack = std::get<Ack>(*m);
                 emit ackReceived(ack);
                 answered(ack.command, ack.ok(),
-                         QStringLiteral("nack status %1").arg(static_cast<int>(ack.status)));
+                         QStringLiteral("refused by the module (%1, status %2)")
+                             .arg(QLatin1String(ackStatusText(ack.status)))
+                             .arg(static_cast<int>(ack.status)));
             }
             return;
         case FrameType::Pong:
@@ -333,6 +320,9 @@ void DeviceLink::stopStreaming() {
 }
 void DeviceLink::setRate(std::uint16_t rate_hz) {
     enqueue(SetRate{rate_hz});
+    // Then the module's own word on its rate (taken or not): nominal_rate_hz and the time
+    // line's splice step follow its DeviceInfo, and a stale 100 Hz would call 50 Hz degraded.
+    enqueue(GetInfo{});
 }
 void DeviceLink::getInfo() {
     enqueue(GetInfo{});
@@ -342,10 +332,6 @@ std::uint32_t DeviceLink::ping() {
     const std::uint32_t token = next_token_++;
     enqueue(Ping{token}, token);
     return token;
-}
-
-void DeviceLink::sendCommand(const Message& message) {
-    enqueue(message);
 }
 
 bool DeviceLink::storeCalibration(const QByteArray& blob) {

@@ -89,6 +89,28 @@ const char* frameTypeName(std::uint8_t code) {
     return "Unknown";
 }
 
+const char* ackStatusText(AckStatus status) {
+    switch (status) {
+        case AckStatus::Ok:
+            return "ok";
+        case AckStatus::UnknownCommand:
+            return "unknown command";
+        case AckStatus::BadLength:
+            return "bad length";
+        case AckStatus::InvalidArgument:
+            return "invalid argument";
+        case AckStatus::Busy:
+            return "busy";
+        case AckStatus::CalibrationSequence:
+            return "calibration chunk out of sequence";
+        case AckStatus::StorageFailed:
+            return "storage failed";
+        case AckStatus::Unsupported:
+            return "unsupported";
+    }
+    return "unknown status";
+}
+
 bool isValidPayloadLength(std::uint8_t code, std::size_t length) {
     switch (static_cast<FrameType>(code)) {
         case FrameType::Sample:

@@ -14,6 +14,7 @@
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "test_support.h"
 
@@ -729,6 +730,45 @@ class TestDeviceLink : public QObject {
         QCOMPARE(samples.size(), std::size_t{99});
         QVERIFY(r.diagnostics().clean());
         QCOMPARE(samples[40].sequence, 41u);
+    }
+    // The rate is the module's to set, and only while it is not streaming. Against the virtual
+    // module (its own rules and its own DeviceInfo are the oracle): a SetRate while streaming
+    // is refused as busy and says so; stopped, 200 Hz is taken, the link's nominal rate
+    // follows the module's answer and samples then come 200 a second by the device clock; an
+    // unsupported rate is refused as an invalid argument and changes nothing.
+    void setRateTakesEffectAndARefusalSaysWhy() {
+        VirtualTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        QSignalSpy failed(&link, &DeviceLink::commandFailed);
+        t.open();
+        link.getInfo();
+        link.startStreaming();
+        QTRY_VERIFY_WITH_TIMEOUT(link.sampleCount() > 50, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(link.health().nominal_rate_hz, 100.0, 2000);
+
+        link.setRate(200);
+        QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 1, 5000);
+        QCOMPARE(failed[0][0].value<std::uint8_t>(), std::uint8_t(FrameType::SetRate));
+        QCOMPARE(failed[0][1].toString(), QStringLiteral("refused by the module (busy, status 4)"));
+
+        link.stopStreaming();
+        link.setRate(200);
+        QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{200}, 5000);
+        QCOMPARE(link.health().nominal_rate_hz, 200.0);
+        link.startStreaming();
+        const std::size_t before = link.sampleCount();
+        QTRY_VERIFY_WITH_TIMEOUT(link.sampleCount() > before + 400, 10000);
+        BELTNAV_COMPARE_NEAR(link.health().rate_device_hz, 200.0, 2.0);
+        QCOMPARE(failed.count(), 1);
+
+        link.stopStreaming();
+        link.setRate(123);
+        QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 2, 5000);
+        QCOMPARE(failed[1][1].toString(),
+                 QStringLiteral("refused by the module (invalid argument, status 3)"));
+        QTest::qWait(100);  // the GetInfo after it
+        QCOMPARE(link.deviceInfo()->sample_rate_hz, std::uint16_t{200});
     }
 };
 

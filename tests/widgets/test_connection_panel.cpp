@@ -1,6 +1,7 @@
 // The connection dock: the virtual module preselected with no hardware, serial ports listed
 // with their descriptions, a typed path honoured, a bad path shown as failed and remembered,
-// and the live link health following the virtual module (rate, frames, last frame age).
+// and the live link health following the virtual module (rate, frames, last frame age); a
+// command the module refuses is announced.
 #include <QComboBox>
 #include <QDateTime>
 #include <QLabel>
@@ -36,6 +37,7 @@ class TestConnectionPanel : public QObject {
     void badPathFailsAndIsRemembered();
     void calibrationIsCheckedAgainstTheModule();
     void connectButtonSaysWhatItWillDo();
+    void aRefusedCommandIsAnnounced();
 };
 
 // Connect stays useful while a link is open, and says what it does then: "Reconnect" on the
@@ -197,6 +199,28 @@ void TestConnectionPanel::calibrationIsCheckedAgainstTheModule() {
     ws.setCalibrationFile(file);
     QCOMPARE(health->fieldText(QStringLiteral("calibration")), QStringLiteral("no serial"));
     QVERIFY(field->styleSheet().isEmpty());
+    QSettings().clear();
+}
+
+// A command the module refuses is said on the status line, with the module's reason: asking
+// the streaming virtual module for another rate is refused as busy (its own rule), and the
+// link keeps streaming at its rate.
+void TestConnectionPanel::aRefusedCommandIsAnnounced() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Open, 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 20, 5000);
+    auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+    QVERIFY(activity);
+    ws.link()->setRate(200);
+    QTRY_COMPARE_WITH_TIMEOUT(
+        activity->text(),
+        QStringLiteral("The module did not take SetRate: refused by the module (busy, status 4)."),
+        5000);
+    const std::size_t before = ws.link()->sampleCount();
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > before + 20, 5000);
+    QCOMPARE(ws.link()->deviceInfo()->sample_rate_hz, std::uint16_t{100});
     QSettings().clear();
 }
 

@@ -121,12 +121,11 @@ class DeviceLink : public QObject {
     /// Starts appending every good received frame to `writer` (not owned); null stops.
     void setRecorder(RecordingWriter* writer);
 
-    /// Forgets samples, counters and the time line (a new session).
-    void resetSession();
-
     // Commands, queued and sent one at a time, each awaiting its answer.
     void startStreaming();
     void stopStreaming();
+    /// Asks the module for another rate (50, 100 or 200 Hz; it refuses while streaming), then
+    /// for its DeviceInfo, so the nominal rate follows what the module says it runs at.
     void setRate(std::uint16_t rate_hz);
     void getInfo();
     /// Returns the token sent; the answer is pongReceived(token, round_trip_s).
@@ -134,8 +133,6 @@ class DeviceLink : public QObject {
     /// Splits the blob into chunks, each acked before the next; calibrationStored() ends it.
     /// False when the blob is empty or too long.
     bool storeCalibration(const QByteArray& blob);
-    /// Any message through the queue (awaits an Ack of its type).
-    void sendCommand(const Message& message);
     /// Sends a message at once without waiting for an answer (simulator commands).
     bool sendFrame(const Message& message);
 
@@ -162,7 +159,8 @@ class DeviceLink : public QObject {
     void ackReceived(const beltnav::device::Ack& ack);
     void pongReceived(std::uint32_t token, double round_trip_s);
     void simEventReceived(const QByteArray& payload);
-    /// A queued command got no answer after the retries.
+    /// A queued command was refused by the module (a nack: "refused by the module (busy,
+    /// status 4)") or got no answer after the retries ("no answer after 3 attempts").
     void commandFailed(std::uint8_t command, const QString& reason);
     void calibrationProgress(int bytes_sent, int bytes_total);
     void calibrationStored(bool ok, const QString& message);

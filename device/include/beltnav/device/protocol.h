@@ -65,6 +65,8 @@ enum class AckStatus : std::uint8_t {
     StorageFailed = 6,
     Unsupported = 7,
 };
+/// What a nack status means, in a few words for the operator ("busy", "invalid argument").
+const char* ackStatusText(AckStatus status);
 
 /// Sample rates the module supports (Hz).
 inline constexpr std::uint16_t kSupportedRates_hz[] = {50, 100, 200};
