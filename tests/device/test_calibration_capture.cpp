@@ -92,6 +92,7 @@ class TestCalibrationCapture : public QObject {
   private slots:
     void fullCaptureRecoversTruth();
     void motionIsRefused();
+    void aTurnWithoutATiltIsRefusedByTheGyro();
     void sequenceGapIsRefused();
     void wrongPoseWaitsAndNamesIt();
     void lostLinkPausesAndResumes();
@@ -159,6 +160,23 @@ void TestCalibrationCapture::fullCaptureRecoversTruth() {
     qInfo("gyro temperature bias worst error %.4f deg/s over %.1f..%.1f degC",
           e.gyro_temperature_bias_dps, c.temperature_min_degc, c.temperature_max_degc);
     QVERIFY(e.gyro_temperature_bias_dps < 0.05);
+}
+
+// Someone turns the module flat on the table, about the vertical: gravity stays on z, so the
+// accelerometer sees nothing; the gyroscope's spread over the window refuses the capture, and
+// the message says it was the gyroscope.
+void TestCalibrationCapture::aTurnWithoutATiltIsRefusedByTheGyro() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kPlusZ);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    b.module.setRateTable(device::CalibrationPose::ZUp, 10.0);
+    QVERIFY(!b.runCapture(10.0));
+    QVERIFY(b.capture.state() == CaptureState::Refused);
+    QVERIFY2(b.capture.message().rfind("motion: gyroscope spread", 0) == 0,
+             b.capture.message().c_str());
+    QVERIFY(!b.capture.poses()[static_cast<int>(AxisPose::kPlusZ)].valid);
 }
 
 void TestCalibrationCapture::motionIsRefused() {
