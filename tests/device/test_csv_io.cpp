@@ -75,6 +75,15 @@ class TestCsvIo : public QObject {
         BELTNAV_COMPARE_NEAR(s[0].gyro_radps.z(), std::numbers::pi / 2, 1e-12);
         BELTNAV_COMPARE_NEAR(s[1].gyro_radps.z(), -std::numbers::pi / 2, 1e-12);
         BELTNAV_COMPARE_NEAR(s[0].temperature_degc, 30.5, 0.0);
+
+        // Microseconds, as some loggers stamp their rows.
+        std::istringstream us(
+            "t_us,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n"
+            "1000000,0,0,9.8,0,0,0\n1010000,0,0,9.8,0,0,0\n");
+        QVERIFY2(readImuCsv(us, s, &error), error.c_str());
+        QCOMPARE(s.size(), std::size_t{2});
+        BELTNAV_COMPARE_NEAR(s[0].t_s, 1.0, 1e-15);
+        BELTNAV_COMPARE_NEAR(s[1].t_s - s[0].t_s, 0.010, 1e-12);
     }
 
     void rejectsBadFilesClearly_data() {
@@ -137,6 +146,15 @@ class TestCsvIo : public QObject {
         QTest::newRow("plus minus") << header + QStringLiteral("0,+-1,2,3,4,5,6\n")
                                     << QStringLiteral("'+-1' is not a number");
         QTest::newRow("empty") << QString() << QStringLiteral("no header line");
+        QTest::newRow("long row") << header + good + QStringLiteral("0.01,1,2,3,4,5,6,7\n")
+                                  << QStringLiteral("line 3: more fields than the header's 7");
+        QTest::newRow("temperature in fahrenheit")
+            << QStringLiteral(
+                   "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,"
+                   "gyr_z_radps,temp_degf\n0,1,2,3,4,5,6,86\n")
+            << QStringLiteral(
+                   "column 'temp_degf': unknown temperature unit 'degf' (expected "
+                   "degc)");
     }
 
     // What spreadsheets write: a byte order mark, CRLF line ends and '+' before positives.
