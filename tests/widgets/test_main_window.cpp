@@ -2,10 +2,13 @@
 // menu actions carry their shortcuts, the status bar follows the virtual link, the window
 // opens at 1280×800 and keeps its state; a screenshot of the whole window is saved. Export
 // Calibration, driven through its file dialog, asks before it writes a calibration that failed
-// its checks.
+// its checks; Import Calibration of a bad file warns and keeps the calibration; Help opens the
+// user guide; a long status message ends in "…".
 #include <QAction>
 #include <QApplication>
+#include <QDesktopServices>
 #include <QDialogButtonBox>
+#include <QDir>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -21,6 +24,7 @@
 #include <QTest>
 #include <QTimer>
 #include <QToolTip>
+#include <QUrl>
 #include <utility>
 
 #include "beltnav/device/calibration_file.h"
@@ -47,6 +51,15 @@ class TestMainWindow : public QObject {
     void keepsWindowState();
     void exportingAFailedCalibrationAsks();
     void aLongMessageEndsInAnEllipsis();
+    void importingABadFileThroughTheMenuKeepsTheCalibration();
+    void helpOpensTheUserGuide();
+
+  public slots:
+    /// Stands in for the desktop's file opener (QDesktopServices), for helpOpensTheUserGuide.
+    void openFileUrl(const QUrl& url) { opened_ << url; }
+
+  private:
+    QList<QUrl> opened_;
 };
 
 void TestMainWindow::opensOnTheVirtualModule() {
@@ -194,6 +207,63 @@ void TestMainWindow::aLongMessageEndsInAnEllipsis() {
     QApplication::processEvents();
     QVERIFY(!activity->isElided());
     QCOMPARE(activity->shownText(), brief);
+}
+
+// Import Calibration from the menu, driven through its file dialog, with a file from the
+// bad-file corpus: a warning names the file and the reason and says the calibration is
+// unchanged, and it is; the good file of the corpus then imports.
+void TestMainWindow::importingABadFileThroughTheMenuKeepsTheCalibration() {
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    device::CalibrationFile mine;
+    mine.calibration.accel_bias_mps2 = core::Vec3(0.05, -0.02, 0.11);
+    mine.device_serial = 0x5EB17000;
+    ws.setCalibrationFile(mine);
+    const QString corpus = test::testDataDir() + QStringLiteral("/calibration/");
+    QAction* import_action = ws.window()->actions().import_calibration;
+    {
+        test::DialogOperator op(corpus + QStringLiteral("malformed_truncated.json"),
+                                QMessageBox::Ok);
+        import_action->trigger();
+        QCOMPARE(op.file_dialogs, 1);
+        QCOMPARE(op.asked.size(), 1);
+        QVERIFY2(op.asked.front().startsWith(QStringLiteral("malformed_truncated.json was not "
+                                                            "imported: ")) &&
+                     op.asked.front().contains(QStringLiteral("invalid JSON at byte")) &&
+                     op.asked.front().endsWith(QStringLiteral("The current calibration is "
+                                                              "unchanged.")),
+                 qPrintable(op.asked.front()));
+    }
+    QVERIFY(ws.calibration() == mine.calibration);
+    {
+        test::DialogOperator op(corpus + QStringLiteral("good.json"), QMessageBox::Ok);
+        import_action->trigger();
+        QVERIFY2(op.asked.isEmpty(), qPrintable(op.asked.join(u'|')));
+    }
+    QString error;
+    const auto good = device::readCalibrationFile(corpus + QStringLiteral("good.json"), &error);
+    QVERIFY2(good, qPrintable(error));
+    QVERIFY(ws.calibration() == good->calibration);
+}
+
+// Help ▸ User Guide hands the guide (the source tree's here, the installed one in a package)
+// to the desktop's opener and says which file it opened.
+void TestMainWindow::helpOpensTheUserGuide() {
+    QDesktopServices::setUrlHandler(QStringLiteral("file"), this, "openFileUrl");
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    opened_.clear();
+    ws.window()->actions().user_guide->trigger();
+    QDesktopServices::unsetUrlHandler(QStringLiteral("file"));
+    QCOMPARE(opened_.size(), 1);
+    const QString path = opened_.front().toLocalFile();
+    QVERIFY2(path.endsWith(QStringLiteral("/user-guide.md")) && QFileInfo::exists(path),
+             qPrintable(path));
+    QFile guide(path);
+    QVERIFY(guide.open(QIODevice::ReadOnly));
+    QVERIFY(guide.readLine().startsWith("# beltnav user guide"));
+    auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+    QCOMPARE(activity->text(), QStringLiteral("User guide: ") + QDir::toNativeSeparators(path));
 }
 
 QTEST_MAIN(TestMainWindow)
