@@ -39,6 +39,7 @@
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
+#include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/floor_plan_view.h"
 #include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/live_plots.h"
@@ -494,6 +495,58 @@ class TestWalkPage : public QObject {
         answer(QMessageBox::Yes);
         QVERIFY(ws.window()->close());
         QVERIFY(!ws.window()->isVisible());
+    }
+
+    // What closing the window would end, it names first: a walk that is not recorded, a
+    // calibration capture. Answered No, both go on; with nothing running it closes unasked.
+    void closingDuringAWalkOrACaptureAsks() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        QStringList asked;
+        auto answerNo = [&] {
+            QTimer::singleShot(0, this, [&asked] {
+                auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+                QVERIFY(box);
+                asked << box->text();
+                box->button(QMessageBox::No)->click();
+            });
+        };
+        page->startWalk();
+        QVERIFY(!page->session()->recording());
+        answerNo();
+        QVERIFY(!ws.window()->close());
+        QCOMPARE(asked.size(), 1);
+        QVERIFY2(asked[0].contains(QStringLiteral("A walk is running")), qPrintable(asked[0]));
+        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
+                page->session()->state() == device::WalkState::kWalking);
+        page->stopWalk();
+
+        widgets::CalibrationWizard* wizard = ws.calibrationWizard();
+        wizard->startTemperature();  // a 20 min warm-up
+        QVERIFY(wizard->busy());
+        answerNo();
+        QVERIFY(!ws.window()->close());
+        QCOMPARE(asked.size(), 2);
+        QVERIFY2(asked[1].contains(QStringLiteral("A calibration capture is running")) &&
+                     !asked[1].contains(QStringLiteral("walk")),
+                 qPrintable(asked[1]));
+        QVERIFY(wizard->busy());
+        wizard->cancelRun();
+        QVERIFY(!wizard->busy());
+
+        // Nothing runs: no question. (Should one come, it is answered No, so the test fails
+        // instead of waiting on it.)
+        QTimer::singleShot(0, this, [&asked] {
+            if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+                asked << box->text();
+                box->button(QMessageBox::No)->click();
+            }
+        });
+        QVERIFY(ws.window()->close());
+        QCOMPARE(asked.size(), 2);
     }
 
     // The disk fills during a recorded walk (here: a file-size limit, so writes fail with
