@@ -923,6 +923,57 @@ void TestCli::badInputsFailClearly_data() {
                        test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"),
                        QStringLiteral("--out"), QStringLiteral("x.json")}
         << 1 << "not a beltnav recording";
+    // Usage mistakes, each refused before anything is read or written.
+    const QString sim = QStringLiteral("simulate"), out = QStringLiteral("--out");
+    QTest::newRow("simulate nothing")
+        << QStringList{sim, out, QStringLiteral("@OUT@")} << 2
+        << "simulate needs exactly one SCENARIO (a scenario JSON file or one of: line, "
+           "rectangle, six-poses)";
+    QTest::newRow("simulate nowhere")
+        << QStringList{sim, QStringLiteral("line")} << 2 << "simulate needs --out RECORDING";
+    QTest::newRow("simulate unknown errors") << QStringList{sim,
+                                                            QStringLiteral("line"),
+                                                            out,
+                                                            QStringLiteral("@OUT@"),
+                                                            QStringLiteral("--errors"),
+                                                            QStringLiteral("awful")}
+                                             << 2 << "--errors must be perfect or typical";
+    QTest::newRow("simulate bad seed") << QStringList{sim,
+                                                      QStringLiteral("line"),
+                                                      out,
+                                                      QStringLiteral("@OUT@"),
+                                                      QStringLiteral("--seed"),
+                                                      QStringLiteral("abc")}
+                                       << 2 << "--seed: 'abc' is not an unsigned integer";
+    QTest::newRow("calibrate nothing")
+        << QStringList{QStringLiteral("calibrate"), out, QStringLiteral("@OUT@")} << 2
+        << "calibrate needs exactly one RECORDING";
+    QTest::newRow("calibrate nowhere")
+        << QStringList{QStringLiteral("calibrate"), missing} << 2 << "calibrate needs --out FILE";
+    QTest::newRow("calibrate a table turning backwards")
+        << QStringList{QStringLiteral("calibrate"),
+                       missing,
+                       out,
+                       QStringLiteral("@OUT@"),
+                       QStringLiteral("--table-rate"),
+                       QStringLiteral("-90")}
+        << 2 << "--table-rate must be positive (deg/s)";
+    QTest::newRow("a flag given a value")
+        << QStringList{QStringLiteral("fit-k"), missing, QStringLiteral("--distance"),
+                       QStringLiteral("10"), QStringLiteral("--fixed=yes")}
+        << 2 << "option --fixed takes no value";
+    QTest::newRow("k and a profile")
+        << QStringList{QStringLiteral("track"),     missing,
+                       QStringLiteral("--k"),       QStringLiteral("0.45"),
+                       QStringLiteral("--profile"), QStringLiteral("walker.json")}
+        << 2 << "--k and --profile exclude each other";
+    QTest::newRow("k zero") << QStringList{QStringLiteral("track"), missing, QStringLiteral("--k"),
+                                           QStringLiteral("0")}
+                            << 2 << "--k must be positive and at most";
+    QTest::newRow("an empty output name")
+        << QStringList{QStringLiteral("track"), QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--json="), QStringLiteral("--csv"), QStringLiteral("@OUT@")}
+        << 2 << "--json needs a file name";
 }
 
 void TestCli::badInputsFailClearly() {
