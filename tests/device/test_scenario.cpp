@@ -6,6 +6,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "beltnav/core/step_detector.h"
@@ -311,6 +312,82 @@ class TestScenario : public QObject {
             QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
         }
         QVERIFY(validateScenario(rectangleWalkScenario(25.2, 7.0)).isEmpty());
+    }
+
+    // The calibration scenarios through a file and back: six poses with a transition, a rate
+    // table with its ramp and rests, each with one unit's own errors kept. The simulator's
+    // samples from the file are the original's, sample for sample; a pose given as a
+    // quaternion is that rotation, and a matrix that is not a rotation is refused.
+    void calibrationScenariosRoundTrip() {
+        for (const ScenarioKind kind : {ScenarioKind::Poses, ScenarioKind::RateTable}) {
+            Scenario s;
+            s.kind = kind;
+            s.seed = 77;
+            s.rate_hz = 200.0;
+            s.unit_errors = drawImuErrors(SensorErrorSettings::typicalLowCost(), 5);
+            if (kind == ScenarioKind::Poses) {
+                s.poses = sixPoses(3.0);
+                s.poses[2].label = "third";
+                s.pose_transition_s = 1.25;
+            } else {
+                s.rate_axis_body = Vec3(0.0, 0.6, 0.8);
+                s.rate_accel_dps2 = 250.0;
+                s.rate_rest_s = 2.5;
+                s.rate_steps = {{90.0, 3.0}, {-180.0, 2.0}};
+            }
+            QTemporaryDir dir;
+            const QString path = dir.filePath(QStringLiteral("calibration.json"));
+            QString error;
+            QVERIFY2(saveScenario(s, path, &error), qPrintable(error));
+            Scenario back;
+            QVERIFY2(loadScenario(path, back, &error), qPrintable(error));
+            QVERIFY(back.kind == kind);
+            QVERIFY(back.unit_errors.has_value());
+            QCOMPARE(back.poses.size(), s.poses.size());
+            QCOMPARE(back.rate_steps.size(), s.rate_steps.size());
+            if (kind == ScenarioKind::Poses)
+                QCOMPARE(back.poses[2].label, std::string("third"));
+            ScenarioSimulator a(s), b(back);
+            BELTNAV_COMPARE_NEAR(b.duration_s(), a.duration_s(), 1e-12);
+            core::RawSample ra, rb;
+            int n = 0;
+            while (a.next(ra)) {
+                QVERIFY(b.next(rb));
+                QCOMPARE(rb.t_s, ra.t_s);
+                for (int i = 0; i < 3; ++i) {
+                    QCOMPARE(rb.accel_lsb[i], ra.accel_lsb[i]);
+                    QCOMPARE(rb.gyro_lsb[i], ra.gyro_lsb[i]);
+                }
+                QCOMPARE(rb.temperature_lsb, ra.temperature_lsb);
+                ++n;
+            }
+            QVERIFY(!b.next(rb));
+            QVERIFY(n > 1000);
+        }
+
+        // A quarter turn about x as a quaternion [w, x, y, z], and as a matrix that is not one.
+        Scenario q;
+        QString error;
+        const QByteArray quarter = R"({"kind": "poses", "poses": [{"rotation": {"quaternion":
+            [0.7071067811865476, 0.7071067811865476, 0, 0]}, "duration_s": 1}]})";
+        QVERIFY2(fromJson(QJsonDocument::fromJson(quarter).object(), q, &error), qPrintable(error));
+        const Mat3 expected = Eigen::AngleAxisd(0.5 * std::numbers::pi, Vec3::UnitX()).matrix();
+        QVERIFY((q.poses[0].world_from_body - expected).norm() < 1e-12);
+        for (const auto& [json, says] :
+             {std::pair{R"({"kind": "poses", "poses": [{"rotation": {"matrix":
+                 [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}, "duration_s": 1}]})",
+                        "not a proper rotation"},
+              std::pair{R"({"kind": "poses", "poses": [{"rotation": {"quaternion":
+                 [0, 0, 0, 0]}, "duration_s": 1}]})",
+                        "zero length"},
+              std::pair{R"({"kind": "poses", "poses": [{"rotation": {}, "duration_s": 1}]})",
+                        "rotation needs matrix, euler_deg, quaternion or up"},
+              std::pair{R"({"kind": "rate_table", "rate_table": {"axis": [0, 1]}})",
+                        "rate_table axis must be [x, y, z]"}}) {
+            error.clear();
+            QVERIFY2(!fromJson(QJsonDocument::fromJson(json).object(), q, &error), json);
+            QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
+        }
     }
 
     void truthJsonRoundTrip() {
