@@ -453,56 +453,74 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
         sendHead();
 }
 
-LinkQuality assessLink(const LinkHealth& h, QString* why, const LinkQualitySettings& settings) {
-    const auto say = [why](const QString& text) {
-        if (why)
-            *why = text;
-    };
-    say(QString());
-    if (h.state != Transport::State::Open) {
-        say(h.state == Transport::State::Reconnecting ? QObject::tr("reconnecting")
-                                                      : QObject::tr("not connected"));
-        return LinkQuality::kDown;
-    }
-    if (h.samples_lost_recent > 0) {
-        say(QObject::tr("%1 lost in the last 10 s").arg(h.samples_lost_recent));
-        return LinkQuality::kDegraded;
-    }
-    if (h.last_frame_age_s > settings.max_frame_age_s) {
-        say(QObject::tr("no frame for %1 s").arg(h.last_frame_age_s, 0, 'f', 1));
-        return LinkQuality::kDegraded;
-    }
+namespace {
+
+/// What is wrong with a link, the first that applies in this order.
+enum class LinkProblem { kNone, kDown, kLosing, kSilent, kSlow };
+
+LinkProblem linkProblem(const LinkHealth& h, const LinkQualitySettings& settings) {
+    if (h.state != Transport::State::Open)
+        return LinkProblem::kDown;
+    if (h.samples_lost_recent > 0)
+        return LinkProblem::kLosing;
+    if (h.last_frame_age_s > settings.max_frame_age_s)
+        return LinkProblem::kSilent;
     if (h.nominal_rate_hz > 0.0 &&
-        h.rate_arrival_hz < settings.min_rate_fraction * h.nominal_rate_hz) {
-        say(QObject::tr("%1 of %2 Hz")
+        h.rate_arrival_hz < settings.min_rate_fraction * h.nominal_rate_hz)
+        return LinkProblem::kSlow;
+    return LinkProblem::kNone;
+}
+
+QString problemText(LinkProblem problem, const LinkHealth& h) {
+    switch (problem) {
+        case LinkProblem::kDown:
+            return h.state == Transport::State::Reconnecting ? QObject::tr("reconnecting")
+                                                             : QObject::tr("not connected");
+        case LinkProblem::kLosing:
+            return QObject::tr("%1 lost in the last 10 s").arg(h.samples_lost_recent);
+        case LinkProblem::kSilent:
+            return QObject::tr("no frame for %1 s").arg(h.last_frame_age_s, 0, 'f', 1);
+        case LinkProblem::kSlow:
+            return QObject::tr("%1 of %2 Hz")
                 .arg(h.rate_arrival_hz, 0, 'f', 0)
-                .arg(h.nominal_rate_hz, 0, 'f', 0));
-        return LinkQuality::kDegraded;
+                .arg(h.nominal_rate_hz, 0, 'f', 0);
+        case LinkProblem::kNone:
+            break;
     }
-    return LinkQuality::kGood;
+    return {};
+}
+
+LinkQuality qualityOf(LinkProblem problem) {
+    return problem == LinkProblem::kNone   ? LinkQuality::kGood
+           : problem == LinkProblem::kDown ? LinkQuality::kDown
+                                           : LinkQuality::kDegraded;
+}
+
+}  // namespace
+
+LinkQuality assessLink(const LinkHealth& h, QString* why, const LinkQualitySettings& settings) {
+    const LinkProblem problem = linkProblem(h, settings);
+    if (why)
+        *why = problemText(problem, h);
+    return qualityOf(problem);
 }
 
 QString linkSummary(const LinkHealth& h, LinkQuality* quality,
                     const LinkQualitySettings& settings) {
-    QString why;
-    const LinkQuality q = assessLink(h, &why, settings);
+    const LinkProblem problem = linkProblem(h, settings);
     if (quality)
-        *quality = q;
-    if (q == LinkQuality::kDown)
-        return why;
+        *quality = qualityOf(problem);
+    if (problem == LinkProblem::kDown)
+        return problemText(problem, h);
     // A slow link says its rate once, against the module's: "48 of 100 Hz · lost 0".
-    // (Only when slowness is the reason: a silent link says so instead.)
-    const bool slow = q == LinkQuality::kDegraded && h.samples_lost_recent == 0 &&
-                      h.last_frame_age_s <= settings.max_frame_age_s;
-    QString text = slow ? QObject::tr("%1 of %2 Hz")
-                              .arg(h.rate_arrival_hz, 0, 'f', 0)
-                              .arg(h.nominal_rate_hz, 0, 'f', 0)
-                        : QObject::tr("%1 Hz").arg(h.rate_arrival_hz, 0, 'f', 0);
+    QString text = problem == LinkProblem::kSlow
+                       ? problemText(problem, h)
+                       : QObject::tr("%1 Hz").arg(h.rate_arrival_hz, 0, 'f', 0);
     text += QObject::tr(" · lost %1").arg(h.samples_lost);
-    if (h.samples_lost_recent > 0)
+    if (problem == LinkProblem::kLosing)
         text += QObject::tr(" (%1 in the last 10 s)").arg(h.samples_lost_recent);
-    else if (q == LinkQuality::kDegraded && !slow)
-        text += QStringLiteral(" · ") + why;
+    else if (problem == LinkProblem::kSilent)
+        text += QStringLiteral(" · ") + problemText(problem, h);
     return text;
 }
 
