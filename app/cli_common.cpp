@@ -147,7 +147,8 @@ device::CalibrationFile loadCalibration(const QString& path) {
 
 InputInfo forEachSample(const QString& path,
                         const std::optional<device::CalibrationFile>& calibration,
-                        const std::function<void(const core::ImuSample&)>& sink) {
+                        const std::function<void(const core::ImuSample&)>& sink,
+                        const std::function<void(const InputInfo&)>& begin) {
     InputInfo info;
     info.path = path;
     if (!QFile::exists(path))
@@ -177,6 +178,8 @@ InputInfo forEachSample(const QString& path,
         device::RecordedFrame frame;
         device::SessionClock clock(nominalPeriod_s(reader.header()));
         core::RawSample raw;
+        if (begin)
+            begin(info);
         while (reader.next(frame)) {
             if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
                 continue;
@@ -229,14 +232,14 @@ InputInfo forEachSample(const QString& path,
         info.calibration_description = calibration
                                            ? device::describeCalibration(*calibration)
                                            : QStringLiteral("none: the CSV is in SI units already");
-        if (samples.size() > 1)
-            info.sample_rate_hz = static_cast<double>(samples.size() - 1) /
-                                  (samples.back().t_s - samples.front().t_s);
+        info.sample_rate_hz = device::medianSampleRate_hz(samples);
         QJsonArray ignored;
         for (const auto& c : report.ignored_columns)
             ignored.append(QString::fromStdString(c));
         info.reader = QJsonObject{{QStringLiteral("rows"), static_cast<double>(report.rows)},
                                   {QStringLiteral("ignored_columns"), ignored}};
+        if (begin)
+            begin(info);
         for (const auto& s : samples) {
             sink(calibration ? calibration->calibration.apply(s.t_s, s.accel_mps2, s.gyro_radps,
                                                               s.temperature_degc)
@@ -443,6 +446,12 @@ core::PipelineSettings pipelineSettings(const Args& args) {
     return s;
 }
 
+core::PipelineSettings forSampleRate(core::PipelineSettings settings, double sample_rate_hz) {
+    if (std::isfinite(sample_rate_hz) && sample_rate_hz > 0.0)
+        settings.step_detector.sample_rate_hz = sample_rate_hz;
+    return settings;
+}
+
 QJsonObject settingsToJson(const core::PipelineSettings& s) {
     QString mode = QStringLiteral("fixed");
     if (s.mounting_mode == core::MountingMode::kAutoAxisAligned)
@@ -455,7 +464,9 @@ QJsonObject settingsToJson(const core::PipelineSettings& s) {
         {QStringLiteral("mounting"), QString::fromStdString(s.mounting.name())},
         {QStringLiteral("step_length"), stepLengthToJson(s.step_length)},
         {QStringLiteral("step_detector"),
-         QJsonObject{{QStringLiteral("moving_average_samples"), d.moving_average_samples},
+         QJsonObject{{QStringLiteral("moving_average_s"), d.moving_average_s},
+                     {QStringLiteral("sample_rate_hz"), d.sample_rate_hz},
+                     {QStringLiteral("moving_average_samples"), d.movingAverageSamples()},
                      {QStringLiteral("track_gravity"), d.track_gravity},
                      {QStringLiteral("max_threshold_offset_mps2"), d.max_threshold_offset_mps2},
                      {QStringLiteral("min_threshold_offset_mps2"), d.min_threshold_offset_mps2},

@@ -84,10 +84,18 @@ void warnReading(const QString& path, const device::SessionClock& clock,
 /// at 0 s at its first sample and follow the device clock; where that clock went back (a
 /// module reset) the time line is spliced one sample period on (device::SessionClock).
 /// `calibration` replaces the recording header's calibration; for a CSV (already SI) it is applied
-/// only when given. Throws CliError on a bad input.
+/// only when given. `begin`, when given, is called once before the first sample with what is
+/// known of the input by then: its format and its sample rate (a recording's header; a CSV's
+/// median interval), which sizes the step detector's moving average. Throws CliError on a bad
+/// input.
 InputInfo forEachSample(const QString& path,
                         const std::optional<device::CalibrationFile>& calibration,
-                        const std::function<void(const core::ImuSample&)>& sink);
+                        const std::function<void(const core::ImuSample&)>& sink,
+                        const std::function<void(const InputInfo&)>& begin = {});
+
+/// `settings` for an input of `sample_rate_hz` (the step detector's moving average is a time);
+/// a rate that is not finite or not positive (a header without one) keeps the default.
+core::PipelineSettings forSampleRate(core::PipelineSettings settings, double sample_rate_hz);
 
 /// Reads a calibration file (device/calibration_file.h format); throws CliError.
 device::CalibrationFile loadCalibration(const QString& path);

@@ -18,9 +18,16 @@ TrackRun trackInput(const QString& path, const std::optional<device::Calibration
                     const core::PipelineSettings& settings) {
     TrackRun run;
     run.settings = settings;
-    core::Pipeline pipeline(settings);
-    run.input =
-        forEachSample(path, calibration, [&](const core::ImuSample& s) { pipeline.update(s); });
+    // Built once the input's rate is known: the step detector's moving average is a time.
+    std::optional<core::Pipeline> built;
+    run.input = forEachSample(
+        path, calibration, [&](const core::ImuSample& s) { built->update(s); },
+        [&](const InputInfo& info) {
+            built.emplace(forSampleRate(settings, info.sample_rate_hz));
+        });
+    if (!built)
+        built.emplace(settings);
+    const core::Pipeline& pipeline = *built;
     run.steps = pipeline.steps();
     run.diagnostics = pipeline.diagnostics();
     // The pipeline skips what it cannot use; say so, as warnReading() does for the file.

@@ -20,7 +20,7 @@ Pipeline::Pipeline(const PipelineSettings& settings)
     steps_.reserve(settings_.dead_reckoner.reserve_steps);
     heading_delay_ = settings_.heading_delay_samples >= 0
                          ? settings_.heading_delay_samples
-                         : (std::max(settings_.step_detector.moving_average_samples, 1) - 1) / 2;
+                         : (settings_.step_detector.movingAverageSamples() - 1) / 2;
     heading_delay_ = std::clamp(heading_delay_, 0, kMaxHeadingDelaySamples);
     reset();
 }

@@ -24,8 +24,15 @@ StepDetectorSettings paperStepDetectorSettings() {
     return s;
 }
 
+int StepDetectorSettings::movingAverageSamples() const {
+    const double n = moving_average_s * sample_rate_hz;
+    if (!std::isfinite(n) || n < 1.5)
+        return 1;
+    return static_cast<int>(std::lround(std::min(n, 1.0e6)));
+}
+
 StepDetector::StepDetector(const StepDetectorSettings& settings)
-    : settings_(settings), filter_(settings.moving_average_samples) {
+    : settings_(settings), filter_(settings.movingAverageSamples()) {
     reset();
 }
 

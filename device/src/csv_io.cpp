@@ -317,4 +317,16 @@ bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples
     return true;
 }
 
+double medianSampleRate_hz(std::span<const core::ImuSample> samples) {
+    if (samples.size() < 2)
+        return 0.0;
+    std::vector<double> dt;
+    dt.reserve(samples.size() - 1);
+    for (std::size_t i = 1; i < samples.size(); ++i)
+        dt.push_back(samples[i].t_s - samples[i - 1].t_s);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+    const double mid = dt[dt.size() / 2];
+    return mid > 0.0 ? 1.0 / mid : 0.0;
+}
+
 }  // namespace beltnav::device

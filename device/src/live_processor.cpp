@@ -60,8 +60,21 @@ void LiveProcessor::setStepLength(const core::StepLengthSettings& step_length) {
     settings_.pipeline.step_length = step_length;
 }
 
+double LiveProcessor::sampleRate_hz() const {
+    double rate_hz = 0.0;
+    if (replay_)
+        rate_hz = replay_->header().sample_rate_hz;
+    else if (link_ && link_->deviceInfo())
+        rate_hz = link_->deviceInfo()->sample_rate_hz;
+    if (std::isfinite(rate_hz) && rate_hz > 0.0)
+        return rate_hz;
+    return settings_.pipeline.step_detector.sample_rate_hz;
+}
+
 void LiveProcessor::reset() {
-    pipeline_ = std::make_unique<core::Pipeline>(settings_.pipeline);
+    core::PipelineSettings pipeline = settings_.pipeline;
+    pipeline.step_detector.sample_rate_hz = sampleRate_hz();
+    pipeline_ = std::make_unique<core::Pipeline>(pipeline);
     samples_.clear();
     steps_.clear();
     envelope_.clear();
@@ -76,10 +89,20 @@ void LiveProcessor::reset() {
 void LiveProcessor::connectLink(DeviceLink* link) {
     if (link_connection_)
         disconnect(link_connection_);
+    if (info_connection_)
+        disconnect(info_connection_);
     link_ = link;
-    if (link_)
-        link_connection_ =
-            connect(link_, &DeviceLink::samplesReceived, this, &LiveProcessor::processBatch);
+    if (!link_)
+        return;
+    link_connection_ =
+        connect(link_, &DeviceLink::samplesReceived, this, &LiveProcessor::processBatch);
+    info_connection_ = connect(link_, &DeviceLink::deviceInfoReceived, this, [this] {
+        // A module at another rate than the pipeline counts with: restart it at that rate
+        // while nothing of the walk would be lost (no step yet).
+        if (sampleRate_hz() != pipeline_->settings().step_detector.sample_rate_hz &&
+            pipeline_->steps().empty())
+            reset();
+    });
 }
 
 void LiveProcessor::attach(DeviceLink* link) {
@@ -166,6 +189,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
     d.first_t_s = first_t_s_;
     d.last_t_s = last_t_s_;
     d.elapsed_s = processed_ > 0 ? last_t_s_ - first_t_s_ : 0.0;
+    d.sample_rate_hz = p.settings().step_detector.sample_rate_hz;
+    d.moving_average_samples = p.settings().step_detector.movingAverageSamples();
     d.distance_m = p.deadReckoner().diagnostics().distance_m;
     if (!p.steps().empty())
         d.last_step_length_m = p.steps().back().length_m;

@@ -36,18 +36,6 @@ bool finite(const core::ImuSample& s) {
            !std::isinf(s.temperature_degc);
 }
 
-double medianRate_hz(std::span<const core::ImuSample> samples) {
-    if (samples.size() < 2)
-        return 0.0;
-    std::vector<double> dt;
-    dt.reserve(samples.size() - 1);
-    for (std::size_t i = 1; i < samples.size(); ++i)
-        dt.push_back(samples[i].t_s - samples[i - 1].t_s);
-    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
-    const double mid = dt[dt.size() / 2];
-    return mid > 0.0 ? 1.0 / mid : 0.0;
-}
-
 }  // namespace
 
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
@@ -86,7 +74,7 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     ImuImportReport rep;
     rep.samples = samples.size();
     rep.duration_s = samples.back().t_s - samples.front().t_s;
-    rep.sample_rate_hz = medianRate_hz(samples);
+    rep.sample_rate_hz = medianSampleRate_hz(samples);
 
     RecordingHeader header;
     header.software = settings.software;

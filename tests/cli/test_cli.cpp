@@ -155,6 +155,7 @@ class TestCli : public QObject {
     void synopsesAgree();
     void lineWalkMatchesTruth();
     void misleadingProfilesAreRefused();
+    void aKFittedAtOneRateHoldsAtAnother();
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
     void importStopsOnCtrlC();
@@ -356,6 +357,62 @@ void TestCli::lineWalkMatchesTruth() {
 // for a 14.7 m walk: K near 12, beyond what a profile may hold) is refused by fit-k, with no
 // profile written, instead of a profile that track then refuses. And a profile list whose
 // current walker cannot be read is refused rather than tracked with another walker's model.
+// A module may run at 50, 100 or 200 Hz. K is fitted on a 100 Hz walk and used on the same
+// walker's walks at each rate: the step detector's moving average is 0.1 s at every rate
+// (5, 10, 20 samples, as the output says), so the count is the truth's and the distance within
+// 2 %. With 10 samples at every rate the 50 Hz walk came out 8.8 % short.
+void TestCli::aKFittedAtOneRateHoldsAtAnother() {
+    auto simulate = [this](const QString& name, const QString& seed, const QString& rate) {
+        const Run r =
+            cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--seed"), seed,
+                 QStringLiteral("--rate"), rate, QStringLiteral("--out"),
+                 dir_.filePath(name + QStringLiteral(".bnrec")), QStringLiteral("--truth"),
+                 dir_.filePath(name + QStringLiteral(".truth.json")),
+                 QStringLiteral("--calibration-out"),
+                 dir_.filePath(name + QStringLiteral(".cal.json"))});
+        QVERIFY2(r.code == 0, r.err.constData());
+    };
+    simulate(QStringLiteral("rate_fit"), QStringLiteral("1"), QStringLiteral("100"));
+    if (QTest::currentTestFailed())
+        return;
+    const Run fit =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
+             QStringLiteral("--calibration"), path("rate_fit.cal.json"),
+             QStringLiteral("--profile-out"), path("rate_walker.json"), path("rate_fit.bnrec")});
+    QVERIFY2(fit.code == 0, fit.err.constData());
+    for (const auto& [rate, window] : {std::pair{50, 5}, std::pair{100, 10}, std::pair{200, 20}}) {
+        const QString name = QStringLiteral("rate%1").arg(rate);
+        simulate(name, QStringLiteral("2"), QString::number(rate));
+        if (QTest::currentTestFailed())
+            return;
+        const Run track =
+            cli({QStringLiteral("track"), dir_.filePath(name + QStringLiteral(".bnrec")),
+                 QStringLiteral("--calibration"), dir_.filePath(name + QStringLiteral(".cal.json")),
+                 QStringLiteral("--profile"), path("rate_walker.json")});
+        QVERIFY2(track.code == 0, track.err.constData());
+        const QJsonObject res = json(track.out);
+        const QJsonObject detector = res.value(QStringLiteral("settings"))
+                                         .toObject()
+                                         .value(QStringLiteral("step_detector"))
+                                         .toObject();
+        QCOMPARE(detector.value(QStringLiteral("sample_rate_hz")).toDouble(), double(rate));
+        QCOMPARE(detector.value(QStringLiteral("moving_average_s")).toDouble(), 0.1);
+        QCOMPARE(detector.value(QStringLiteral("moving_average_samples")).toInt(), window);
+        device::Truth truth;
+        QString err;
+        QVERIFY2(
+            device::loadTruth(dir_.filePath(name + QStringLiteral(".truth.json")), truth, &err),
+            qPrintable(err));
+        const double distance = res.value(QStringLiteral("distance_m")).toDouble();
+        qInfo("%d Hz: %d steps of %d, %.3f m of %.3f m", rate,
+              int(res.value(QStringLiteral("steps")).toArray().size()), int(truth.steps.size()),
+              distance, truth.distance_m);
+        QCOMPARE(res.value(QStringLiteral("steps")).toArray().size(),
+                 static_cast<qsizetype>(truth.steps.size()));
+        BELTNAV_COMPARE_NEAR(distance, truth.distance_m, 0.02 * truth.distance_m);
+    }
+}
+
 void TestCli::misleadingProfilesAreRefused() {
     const Run fit =
         cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),

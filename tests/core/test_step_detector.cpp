@@ -34,6 +34,7 @@ struct Walker {
     double alternate_scale = 1.0;  // every second step's amplitude factor (off-centre mount)
     double noise_lsb = 1.0;
     unsigned seed = 1;
+    double rate_hz = kRateHz;
 
     double duration_s() const {
         return stand_before_s + oscillations / frequency_hz + stand_after_s;
@@ -49,9 +50,9 @@ struct Walker {
         std::mt19937 rng(seed);
         std::normal_distribution<double> noise(0.0, noise_lsb * kLsb_mps2);
         std::vector<std::pair<double, double>> out;
-        const auto n = static_cast<int>(duration_s() * kRateHz);
+        const auto n = static_cast<int>(duration_s() * rate_hz);
         for (int i = 0; i < n; ++i) {
-            const double t = i / kRateHz;
+            const double t = i / rate_hz;
             const double phase = (t - stand_before_s) * frequency_hz;  // in steps
             double a = gravity_mps2;
             if (phase >= 0.0 && phase < oscillations) {
@@ -109,7 +110,14 @@ void verifySteps(const Run& r, const std::vector<double>& truth, double delay_s,
 
 // The moving average of n samples delays a signal by (n − 1) / 2 samples.
 double filterDelay_s(const core::StepDetectorSettings& s) {
-    return (s.moving_average_samples - 1) / 2.0 / kRateHz;
+    return (s.movingAverageSamples() - 1) / 2.0 / s.sample_rate_hz;
+}
+
+// Gain of an n-sample moving average at rate fs on a sinusoid of frequency f (the Dirichlet
+// kernel): |sin(π f n / fs) / (n sin(π f / fs))|.
+double boxGain(int n, double fs_hz, double f_hz) {
+    const double x = kPi * f_hz / fs_hz;
+    return std::abs(std::sin(n * x) / (n * std::sin(x)));
 }
 
 }  // namespace
@@ -120,6 +128,9 @@ class TestStepDetector : public QObject {
     void movingAverageMatchesDirectMean();
     void countsSimulatedWalks_data();
     void countsSimulatedWalks();
+    void movingAverageIsATime_data();
+    void movingAverageIsATime();
+    void movingAverageLengthInSamples();
     void lastStepWaitsForTheTimeout();
     void alternatingAmplitudeCountedExactly();
     void noiseWithoutWalkingGivesNoSteps();
@@ -187,6 +198,55 @@ void TestStepDetector::countsSimulatedWalks() {
     QVERIFY(r.steps.back().flushed);
     const double walk_end_s = w.stand_before_s + w.oscillations / frequency_hz;
     BELTNAV_COMPARE_NEAR(r.steps.back().t_end_s, walk_end_s, 0.2);
+}
+
+// The moving average is a length of time, so the same walk sampled at 50, 100 or 200 Hz is
+// smoothed alike: every step's a_max − a_min is the sinusoid's 2A times the gain of a box of
+// round(0.1 s · fs) samples, 0.95 at 1.8 Hz at every rate. Ten samples at every rate would give
+// 0.80 at 50 Hz and 0.99 at 200 Hz, which moves a Weinberg length by −4 % and +1 %.
+void TestStepDetector::movingAverageIsATime_data() {
+    QTest::addColumn<double>("rate_hz");
+    QTest::addColumn<int>("window_samples");
+    QTest::addRow("50 Hz") << 50.0 << 5;
+    QTest::addRow("100 Hz") << 100.0 << 10;
+    QTest::addRow("200 Hz") << 200.0 << 20;
+}
+
+void TestStepDetector::movingAverageIsATime() {
+    QFETCH(double, rate_hz);
+    QFETCH(int, window_samples);
+    Walker w;
+    w.rate_hz = rate_hz;
+    w.noise_lsb = 0.0;  // quantisation only
+    w.oscillations = 20;
+    core::StepDetectorSettings s;
+    s.sample_rate_hz = rate_hz;
+    QCOMPARE(s.movingAverageSamples(), window_samples);
+    const Run r = run(w.samples(), s);
+    verifySteps(r, w.stepTimes(), filterDelay_s(s), 0.03);
+    // The extremes fall between samples by up to half a period (cos(π f / fs) ≥ 0.994 at
+    // 50 Hz) and are quantised to 1 LSB (0.04 m/s² of 3.8): within 2 %.
+    const double expected_mps2 =
+        2.0 * w.amplitude_mps2 * boxGain(window_samples, rate_hz, w.frequency_hz);
+    BELTNAV_COMPARE_NEAR(expected_mps2, 2.0 * 2.0 * 0.948, 0.01);
+    for (const core::StepEvent& e : r.steps)
+        BELTNAV_COMPARE_NEAR(e.a_max_mps2 - e.a_min_mps2, expected_mps2, 0.02 * expected_mps2);
+}
+
+void TestStepDetector::movingAverageLengthInSamples() {
+    core::StepDetectorSettings s;
+    QCOMPARE(s.movingAverageSamples(), 10);  // 0.1 s at 100 Hz, the default
+    s.sample_rate_hz = 125.0;
+    QCOMPARE(s.movingAverageSamples(), 13);  // 12.5 rounds up
+    s.moving_average_s = 0.0;
+    QCOMPARE(s.movingAverageSamples(), 1);
+    s.moving_average_s = -0.1;
+    QCOMPARE(s.movingAverageSamples(), 1);
+    s.moving_average_s = 0.1;
+    s.sample_rate_hz = core::kNaN;
+    QCOMPARE(s.movingAverageSamples(), 1);
+    s.sample_rate_hz = 0.0;
+    QCOMPARE(s.movingAverageSamples(), 1);
 }
 
 void TestStepDetector::lastStepWaitsForTheTimeout() {
@@ -334,7 +394,7 @@ void TestStepDetector::peakMergeKeepsLargerMax() {
     // of 12, a long trough to 8.5, a crossing, then the next rise. One step, from the first
     // rise to the crossing before the next one, with a_max = 12.
     core::StepDetectorSettings s;
-    s.moving_average_samples = 1;
+    s.moving_average_s = 0.0;  // one sample: no smoothing
     s.track_gravity = false;
     s.fixed_zero_level_mps2 = 10.0;
     s.adaptive_threshold_fraction = 0.0;
@@ -398,7 +458,7 @@ struct HandMade {
     explicit HandMade(const core::StepDetectorSettings& s) : det(s) {}
     static core::StepDetectorSettings settings() {
         core::StepDetectorSettings s;
-        s.moving_average_samples = 1;
+        s.moving_average_s = 0.0;  // one sample: no smoothing
         s.track_gravity = false;
         s.fixed_zero_level_mps2 = 10.0;
         s.adaptive_threshold_fraction = 0.0;
@@ -558,8 +618,8 @@ void TestStepDetector::stepPeriodLimits() {
     w.amplitude_mps2 = 3.0;
     w.oscillations = 30;
     core::StepDetectorSettings s;
-    s.moving_average_samples = 3;  // keep the 5 Hz swing above the thresholds
-    s.peak_merge_time_s = 0.0;     // else the merge rule takes these first
+    s.moving_average_s = 0.03;  // 3 samples: keep the 5 Hz swing above the thresholds
+    s.peak_merge_time_s = 0.0;  // else the merge rule takes these first
     const Run r = run(w.samples(), s);
     QVERIFY(r.diag.rejected_too_soon > 0);
     for (std::size_t i = 1; i < r.steps.size(); ++i)

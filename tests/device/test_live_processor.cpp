@@ -17,6 +17,7 @@
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/session_clock.h"
+#include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "test_support.h"
 
@@ -459,6 +460,54 @@ class TestLiveProcessor : public QObject {
             BELTNAV_COMPARE_NEAR(samples.at(i).t_s - samples.at(i - 1).t_s, 0.005, 1e-9);
         QVERIFY(p.replayLink());
         QCOMPARE(p.replayLink()->health().clock_splices, std::uint64_t{1});
+        // The step detector counts its 0.1 s moving average at the recording's rate.
+        QCOMPARE(p.sampleRate_hz(), 200.0);
+        QCOMPARE(p.diagnostics().sample_rate_hz, 200.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+        p.stopReplay();  // back to no link: the default rate
+        QCOMPARE(p.diagnostics().sample_rate_hz, 100.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 10);
+    }
+
+    // The live pipeline follows the module's rate (its DeviceInfo is the oracle): set to
+    // 200 Hz before the walk, the pipeline restarts with a 20-sample average; once the walk
+    // has steps, a DeviceInfo with another rate does not throw them away, and the rate takes
+    // effect at the next walk.
+    void thePipelineFollowsTheModulesRate() {
+        VirtualTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        LiveProcessor p;
+        p.attach(&link);
+        QSignalSpy resets(&p, &LiveProcessor::resetDone);
+        t.open();
+        link.getInfo();
+        QTRY_VERIFY_WITH_TIMEOUT(link.deviceInfo().has_value(), 5000);
+        QCOMPARE(link.deviceInfo()->sample_rate_hz, std::uint16_t{100});
+        QCOMPARE(p.diagnostics().moving_average_samples, 10);
+        QCOMPARE(resets.count(), 0);  // the rate it already had
+
+        link.setRate(200);
+        QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{200}, 5000);
+        QCOMPARE(resets.count(), 1);
+        QCOMPARE(p.diagnostics().sample_rate_hz, 200.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+
+        // A walk with steps (fed directly), then the module is set to 50 Hz.
+        ScenarioSimulator sim(straightWalkScenario(10.0, 2));
+        core::RawSample raw;
+        while (sim.next(raw))
+            p.processRaw(raw, raw.t_s);
+        const std::size_t steps = p.pipeline().steps().size();
+        QVERIFY(steps > 5);
+        link.setRate(50);
+        QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{50}, 5000);
+        QCOMPARE(resets.count(), 1);
+        QCOMPARE(p.pipeline().steps().size(), steps);
+        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+        p.reset();  // the next walk
+        QCOMPARE(p.diagnostics().sample_rate_hz, 50.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 5);
     }
 
     void sessionCountsDownTheStand() {

@@ -9,7 +9,7 @@
 // oscillation. By default a step uses the time-weighted mean of ψ over the step period (since
 // the previous step, or at most max_step_period_s), which cancels the oscillation; the
 // instantaneous value is kept as an option. The step detector's moving average delays its
-// crossing times by (moving_average_samples − 1)/2 samples, so the heading averaged is delayed
+// crossing times by (its window in samples − 1)/2 samples, so the heading averaged is delayed
 // by as much (heading_delay_samples), keeping each step's window on its own true period; in
 // a turn at 60 °/s the 70 ms of a 15-sample filter would otherwise lag every step by 4°.
 //
@@ -63,7 +63,8 @@ struct PipelineSettings {
     /// long after the previous one starts a new walk (step period NaN for the length model).
     double max_step_period_s = 2.0;
     /// Delay (samples) of the heading used for the steps; −1: the step detector's group
-    /// delay, (moving_average_samples − 1)/2. At most kMaxHeadingDelaySamples.
+    /// delay, (StepDetectorSettings::movingAverageSamples() − 1)/2. At most
+    /// kMaxHeadingDelaySamples.
     int heading_delay_samples = -1;
 };
 

@@ -31,10 +31,19 @@ struct StepEvent {
 /// small-amplitude walks and sensors whose 1 g reading is off by a few per cent; paperSettings()
 /// gives the paper's fixed-threshold, fixed-9.81 configuration.
 struct StepDetectorSettings {
-    /// Moving-average length (samples) on a3D. 10 samples = 0.1 s at 100 Hz: removes the
-    /// heel-strike spikes and 1-LSB noise, yet a 2.5 Hz step is attenuated by < 10 %.
-    /// (Tuned on the mobgap walks: 10 beat 15 and 20, which blur slow walkers' peaks.)
-    int moving_average_samples = 10;
+    /// Moving-average length (s) on a3D. 0.1 s removes the heel-strike spikes and 1-LSB
+    /// noise, yet a 2.5 Hz step is attenuated by < 10 %. (Tuned on the mobgap walks at
+    /// 100 Hz: 10 samples beat 15 and 20, which blur slow walkers' peaks.) It is a time, not a
+    /// sample count, so a module run at 50 or 200 Hz filters the same way and a K fitted at
+    /// one rate holds at another: a fixed 10 samples changed the Weinberg amplitude enough to
+    /// move the distance by −6 % at 50 Hz and +3 % at 200 Hz.
+    double moving_average_s = 0.1;
+    /// The sample rate the moving average is counted at (Hz): the module's nominal rate (its
+    /// DeviceInfo, a recording's header). The window is movingAverageSamples() samples.
+    double sample_rate_hz = 100.0;
+    /// round(moving_average_s · sample_rate_hz), at least 1 (a rate or length that is not
+    /// finite or not positive gives 1: no smoothing).
+    int movingAverageSamples() const;
 
     /// true: the zero-crossing level follows gravity as a slow low-pass of a3D (the mean of
     /// |a| while walking is close to 1 g, and uncalibrated sensors read 9.5-9.7 m/s²).

@@ -58,4 +58,8 @@ bool importImuCsv(const std::string& path, std::vector<core::ImuSample>& samples
                   std::string* error, CsvImportReport* report = nullptr,
                   const ProgressCallback& progress = {});
 
+/// The samples' rate (Hz): one over the median interval between consecutive times, so a gap
+/// or a burst does not move it. 0 for fewer than two samples or a median interval ≤ 0.
+double medianSampleRate_hz(std::span<const core::ImuSample> samples);
+
 }  // namespace beltnav::device

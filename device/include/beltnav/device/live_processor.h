@@ -106,6 +106,10 @@ struct LiveProcessorDiagnostics {
     double first_t_s = core::kNaN;  ///< first sample since reset()
     double last_t_s = core::kNaN;
     double elapsed_s = 0.0;  ///< last − first
+    /// The rate the pipeline's step detector counts its moving average at (Hz), and that
+    /// moving average's length in samples.
+    double sample_rate_hz = 0.0;
+    int moving_average_samples = 0;
     double distance_m = 0.0;
     double cadence_spm = 0.0;  ///< steps per minute over the last cadence_steps periods
     double last_step_length_m = core::kNaN;
@@ -170,8 +174,15 @@ class LiveProcessor : public QObject {
     /// Processes the samples of `link` (not owned; null detaches). Ends a replay.
     void attach(DeviceLink* link);
     DeviceLink* attachedLink() const { return link_; }
-    /// A new walk: fresh pipeline, empty rings.
+    /// A new walk: fresh pipeline, empty rings. The pipeline's step detector is set to the
+    /// source's rate (sampleRate_hz()).
     void reset();
+    /// The rate the samples come at (Hz): a replay's header, else the attached link's
+    /// DeviceInfo, else the settings' step-detector rate (100 Hz by default). When the live
+    /// link's DeviceInfo names another rate than the pipeline's (a module set to 200 Hz) and
+    /// the walk has no step yet, the pipeline restarts at that rate; with steps, the walk goes
+    /// on and the new rate takes effect at the next reset().
+    double sampleRate_hz() const;
 
     /// One raw sample; what attach() does for every sample of a batch.
     void processRaw(const core::RawSample& raw, double arrival_s);
@@ -230,6 +241,7 @@ class LiveProcessor : public QObject {
     std::int64_t open_index_ = -1;  ///< its index from the first sample; -1: none yet
     DeviceLink* link_ = nullptr;
     QMetaObject::Connection link_connection_;
+    QMetaObject::Connection info_connection_;
     std::unique_ptr<DeviceLink> replay_link_;
     std::unique_ptr<ReplayTransport> replay_;
     DeviceLink* live_link_before_replay_ = nullptr;
