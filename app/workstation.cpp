@@ -85,6 +85,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
             &Workstation::disconnectLink);
     connect(connection_panel_, &widgets::ConnectionPanel::refreshRequested, this,
             &Workstation::refreshPorts);
+    connect(connection_panel_, &widgets::ConnectionPanel::rateRequested, this,
+            &Workstation::setModuleRate);
     const auto& actions = window_->actions();
     connect(actions.connect, &QAction::triggered, this,
             [this] { connectTo(connection_panel_->selectedPort()); });
@@ -119,6 +121,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
         [this](std::uint8_t command, const QString& reason) {
             if (command == static_cast<std::uint8_t>(device::FrameType::StoreCalibration))
                 return;
+            if (command == static_cast<std::uint8_t>(device::FrameType::SetRate))
+                requested_rate_hz_.reset();
             window_->setActivity(tr("The module did not take %1: %2.")
                                      .arg(QLatin1String(device::frameTypeName(command)), reason));
         });
@@ -126,6 +130,11 @@ Workstation::Workstation(const Options& options, QObject* parent)
             [this](const device::DeviceInfo& info) {
                 connection_panel_->setDeviceInfo(info);
                 updateCalibrationMatch(true);
+                if (requested_rate_hz_ && info.sample_rate_hz == *requested_rate_hz_) {
+                    requested_rate_hz_.reset();
+                    window_->setActivity(
+                        tr("The module now sends %1 samples a second.").arg(info.sample_rate_hz));
+                }
             });
     updateCalibrationMatch(false);
 
@@ -153,19 +162,7 @@ Workstation::Workstation(const Options& options, QObject* parent)
     // END walk page
 
     // Closing the window ends what runs: the operator confirms it first.
-    window_->setCloseGuard([this] {
-        QStringList running;
-        if (walk_page_ && walk_page_->session()->recording())
-            running << tr("A walk is being recorded to %1")
-                           .arg(QFileInfo(walk_page_->session()->recordingPath()).fileName());
-        else if (walk_page_ && !walk_page_->processor()->replaying() &&
-                 (walk_page_->session()->state() == device::WalkState::kCountdown ||
-                  walk_page_->session()->state() == device::WalkState::kWalking))
-            running << tr("A walk is running");
-        if (wizard_ && wizard_->busy())
-            running << tr("A calibration capture is running");
-        return running.join(QStringLiteral("; "));
-    });
+    window_->setCloseGuard([this] { return runningWork().join(QStringLiteral("; ")); });
 
     example_dirs_ = device::exampleDirectories();
     populateExampleMenu();
@@ -411,6 +408,36 @@ void Workstation::refreshPorts() {
     connection_panel_->setPorts(device::availableSerialPorts());
 }
 
+QStringList Workstation::runningWork() const {
+    QStringList running;
+    if (walk_page_ && walk_page_->session()->recording())
+        running << tr("A walk is being recorded to %1")
+                       .arg(QFileInfo(walk_page_->session()->recordingPath()).fileName());
+    else if (walk_page_ && !walk_page_->processor()->replaying() &&
+             (walk_page_->session()->state() == device::WalkState::kCountdown ||
+              walk_page_->session()->state() == device::WalkState::kWalking))
+        running << tr("A walk is running");
+    if (wizard_ && wizard_->busy())
+        running << tr("A calibration capture is running");
+    return running;
+}
+
+void Workstation::setModuleRate(std::uint16_t rate_hz) {
+    const QStringList running = runningWork();
+    if (!running.isEmpty()) {
+        window_->setActivity(
+            tr("The sample rate stays as it is: %1.").arg(running.join(QStringLiteral("; "))));
+        connection_panel_->setDeviceInfo(link_->deviceInfo());  // the box shows the module's
+        return;
+    }
+    requested_rate_hz_ = rate_hz;
+    window_->setActivity(tr("Setting the module to %1 Hz…").arg(rate_hz));
+    // Queued in order, each awaiting its answer: the module takes a rate only when stopped.
+    link_->stopStreaming();
+    link_->setRate(rate_hz);
+    link_->startStreaming();
+}
+
 void Workstation::updateLinkStatus() {
     const device::LinkHealth h = link_->health();
     const QString description = transport_ ? transport_->description() : tr("No link");
@@ -423,6 +450,11 @@ void Workstation::updateLinkStatus() {
     connection_panel_->setConnection(description, h.state, linked_port_,
                                      down && transport_ ? transport_->lastError() : QString());
     connection_panel_->setHealth(h);
+    const QStringList running = runningWork();
+    connection_panel_->setRateLock(running.isEmpty()
+                                       ? QString()
+                                       : tr("%1: the sample rate can change once it ends")
+                                             .arg(running.join(QStringLiteral("; "))));
 }
 
 void Workstation::updateCalibrationMatch(bool announce) {

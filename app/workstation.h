@@ -93,6 +93,12 @@ class Workstation : public QObject {
 
   private:
     void updateLinkStatus();
+    /// What would end if the window closed or the stream paused now ("A walk is running"):
+    /// a recording, a live walk, a calibration capture. Empty when nothing runs.
+    QStringList runningWork() const;
+    /// The operator chose another sample rate: the stream pauses, the module is set, and the
+    /// stream goes on (the module refuses a rate while streaming). Refused while work runs.
+    void setModuleRate(std::uint16_t rate_hz);
     /// Shows whether the calibration in effect was made for the connected module; with
     /// `announce`, a mismatch is also said on the activity line (a module just connected).
     void updateCalibrationMatch(bool announce);
@@ -116,6 +122,7 @@ class Workstation : public QObject {
     widgets::WalkPage* walk_page_ = nullptr;
     widgets::WelcomePanel* welcome_ = nullptr;
     QStringList example_dirs_;
+    std::optional<std::uint16_t> requested_rate_hz_;  ///< asked for, not yet confirmed
 };
 
 }  // namespace beltnav::app

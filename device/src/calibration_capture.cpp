@@ -135,8 +135,26 @@ CalibrationCapture::CalibrationCapture(const CalibrationCaptureSettings& setting
       classifier_(core::PoseClassifierSettings{settings.max_pose_angle_deg * core::kDegToRad}),
       rate_steps_(defaultRateSteps()) {
     rates_.resize(rate_steps_.size());
+    applySampleRate();
+}
+
+void CalibrationCapture::setSampleRate(double rate_hz) {
+    if (!(std::isfinite(rate_hz) && rate_hz > 0.0) || rate_hz == settings_.sample_rate_hz)
+        return;
+    settings_.sample_rate_hz = rate_hz;
+    const bool running = state_ == CaptureState::Settling || state_ == CaptureState::Capturing ||
+                         state_ == CaptureState::Paused;
+    if (running)
+        rate_pending_ = true;  // its windows keep their length; start() applies the rate
+    else
+        applySampleRate();
+}
+
+void CalibrationCapture::applySampleRate() {
     block_required_ = std::max(
         1, static_cast<int>(std::lround(settings_.temperature_block_s * settings_.sample_rate_hz)));
+    stillness_ = core::StillnessDetector(stillnessSettings(settings_));
+    rate_pending_ = false;
 }
 
 void CalibrationCapture::setRateSteps(const std::vector<RatePlateau>& steps) {
@@ -189,7 +207,10 @@ void CalibrationCapture::start(CaptureKind kind, int target, double duration_s) 
     sum_t_ = 0.0;
     message_ = "waiting for the module to be still";
     // Whatever came before belongs to the previous position.
-    stillness_.reset();
+    if (rate_pending_)
+        applySampleRate();
+    else
+        stillness_.reset();
     gap_expected_ = true;
 }
 

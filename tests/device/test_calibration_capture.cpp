@@ -37,6 +37,11 @@ struct Bench {
         module.receive(buf, n);
         module.takeOutput();
     }
+    void send(const device::Message& m) {
+        std::uint8_t buf[device::kMaxFrameBytes];
+        module.receive(buf, device::FrameEncoder().encode(m, buf));
+        module.takeOutput();  // its ack
+    }
     static device::CalibrationCaptureSettings fastSettings() {
         device::CalibrationCaptureSettings s;
         s.pose_duration_s = 3.0;
@@ -93,6 +98,7 @@ class TestCalibrationCapture : public QObject {
     void fullCaptureRecoversTruth();
     void motionIsRefused();
     void aTurnWithoutATiltIsRefusedByTheGyro();
+    void aPoseLastsItsTimeAtTheModulesRate();
     void sequenceGapIsRefused();
     void wrongPoseWaitsAndNamesIt();
     void lostLinkPausesAndResumes();
@@ -177,6 +183,46 @@ void TestCalibrationCapture::aTurnWithoutATiltIsRefusedByTheGyro() {
     QVERIFY2(b.capture.message().rfind("motion: gyroscope spread", 0) == 0,
              b.capture.message().c_str());
     QVERIFY(!b.capture.poses()[static_cast<int>(AxisPose::kPlusZ)].valid);
+}
+
+// The module set to 200 Hz: told the rate, a 3 s pose holds 600 samples and takes 3 s of the
+// module's clock (at the 100 Hz default it would stop after 300 samples, in 1.5 s). A rate
+// given during a capture waits for the next one.
+void TestCalibrationCapture::aPoseLastsItsTimeAtTheModulesRate() {
+    Bench b;
+    b.send(device::StopStreaming{});
+    b.send(device::SetRate{200});
+    b.send(device::StartStreaming{});
+    b.capture.setSampleRate(200.0);
+    QCOMPARE(b.capture.sampleRate_hz(), 200.0);
+    b.module.setPose(device::CalibrationPose::ZUp);
+    b.capture.startPose(AxisPose::kPlusZ);
+    double capturing_from_s = -1.0;
+    while (b.capture.state() != CaptureState::Done && b.t_s < 20.0) {
+        b.advance(0.01);
+        if (capturing_from_s < 0.0 && b.capture.state() == CaptureState::Capturing)
+            capturing_from_s = b.t_s;
+        QVERIFY2(b.capture.state() != CaptureState::Refused, b.capture.message().c_str());
+    }
+    QVERIFY(b.capture.state() == CaptureState::Done);
+    const auto& z = b.capture.poses()[static_cast<int>(AxisPose::kPlusZ)];
+    QCOMPARE(z.samples, 600);
+    BELTNAV_COMPARE_NEAR(b.t_s - capturing_from_s, 3.0, 0.02);
+
+    b.module.setPose(device::CalibrationPose::ZDown);
+    b.capture.startPose(AxisPose::kMinusZ);
+    b.advance(2.0);
+    QVERIFY(b.capture.state() == CaptureState::Capturing);
+    b.capture.setSampleRate(50.0);  // a capture runs: it keeps its 600 samples
+    // and its motion watch: the stillness window is not emptied under it.
+    QVERIFY(b.capture.stillness().window_full);
+    b.advance(0.01);
+    QVERIFY(b.capture.stillness().window_full);
+    QVERIFY(b.runCapture(20.0));
+    QCOMPARE(b.capture.poses()[static_cast<int>(AxisPose::kMinusZ)].samples, 600);
+    b.capture.startPose(AxisPose::kMinusZ);  // the next one counts at 50 Hz
+    QVERIFY(b.runCapture(20.0));
+    QCOMPARE(b.capture.poses()[static_cast<int>(AxisPose::kMinusZ)].samples, 150);
 }
 
 void TestCalibrationCapture::motionIsRefused() {

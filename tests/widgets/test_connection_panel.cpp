@@ -15,9 +15,12 @@
 
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
+#include "beltnav/device/live_processor.h"
+#include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/link_health_view.h"
 #include "beltnav/widgets/main_window.h"
+#include "beltnav/widgets/walk_page.h"
 #include "test_support.h"
 #include "workstation.h"
 
@@ -38,6 +41,7 @@ class TestConnectionPanel : public QObject {
     void calibrationIsCheckedAgainstTheModule();
     void connectButtonSaysWhatItWillDo();
     void aRefusedCommandIsAnnounced();
+    void theSampleRateIsChosenInTheDock();
 };
 
 // Connect stays useful while a link is open, and says what it does then: "Reconnect" on the
@@ -221,6 +225,55 @@ void TestConnectionPanel::aRefusedCommandIsAnnounced() {
     const std::size_t before = ws.link()->sampleCount();
     QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > before + 20, 5000);
     QCOMPARE(ws.link()->deviceInfo()->sample_rate_hz, std::uint16_t{100});
+    QSettings().clear();
+}
+
+// The operator picks 200 Hz in the dock: the stream pauses, the module is set and goes on at
+// 200 samples a second by its own clock, and what counts in samples follows (the walk
+// pipeline's 0.1 s moving average is 20 samples, the calibration captures count at 200 Hz).
+// While a walk runs the box is locked and says why; a request then changes nothing.
+void TestConnectionPanel::theSampleRateIsChosenInTheDock() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    ConnectionPanel* panel = ws.connectionPanel();
+    QComboBox* rate = panel->rateCombo();
+    QVERIFY(rate);
+    QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Open, 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->deviceInfo().has_value(), 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(rate->isEnabled(), 2000);
+    QCOMPARE(rate->currentText(), QStringLiteral("100 Hz"));
+    QCOMPARE(rate->count(), 3);
+    auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+    QVERIFY(activity);
+
+    rate->setFocus();
+    QTest::keyClick(rate, Qt::Key_Down);  // 200 Hz, as the operator picks it
+    QCOMPARE(rate->currentText(), QStringLiteral("200 Hz"));
+    QTRY_COMPARE_WITH_TIMEOUT(ws.link()->deviceInfo()->sample_rate_hz, std::uint16_t{200}, 5000);
+    QTRY_COMPARE_WITH_TIMEOUT(activity->text(),
+                              QStringLiteral("The module now sends 200 samples a second."), 2000);
+    const std::size_t before = ws.link()->sampleCount();
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > before + 300, 10000);
+    BELTNAV_COMPARE_NEAR(ws.link()->health().rate_device_hz, 200.0, 4.0);
+    QCOMPARE(ws.calibrationWizard()->capture().sampleRate_hz(), 200.0);
+    QCOMPARE(ws.walkPage()->processor()->diagnostics().moving_average_samples, 20);
+    QCOMPARE(rate->currentText(), QStringLiteral("200 Hz"));
+
+    auto* start = ws.window()->findChild<QPushButton*>(QStringLiteral("startWalk"));
+    QVERIFY(start);
+    QTest::mouseClick(start, Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(!rate->isEnabled(), 2000);
+    QVERIFY2(rate->toolTip().startsWith(QStringLiteral("A walk is running")),
+             qPrintable(rate->toolTip()));
+    emit panel->rateRequested(50);
+    QCOMPARE(activity->text(),
+             QStringLiteral("The sample rate stays as it is: A walk is running."));
+    QCOMPARE(rate->currentText(), QStringLiteral("200 Hz"));
+    QTest::qWait(300);
+    QCOMPARE(ws.link()->deviceInfo()->sample_rate_hz, std::uint16_t{200});
+    ws.walkPage()->stopWalk();
+    QTRY_VERIFY_WITH_TIMEOUT(rate->isEnabled(), 2000);
     QSettings().clear();
 }
 

@@ -729,6 +729,9 @@ bool CalibrationWizard::unitMismatch() const {
 }
 
 void CalibrationWizard::checkUnit() {
+    // The captures count their windows at the module's rate (a 3 s pose is 3 s at 200 Hz).
+    if (link_ && link_->deviceInfo())
+        capture_.setSampleRate(link_->deviceInfo()->sample_rate_hz);
     // Poses of one unit and rates of another make a calibration of neither, and storing one
     // unit's result in another would be worse.
     if (!unit_ && link_ && link_->deviceInfo() && (busy() || capture_.finishedCount() > 0))

@@ -48,6 +48,17 @@ ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
     buttons->addWidget(connect_button_);
     buttons->addWidget(disconnect_button_);
     box_layout->addLayout(buttons);
+    auto* rate_row = new QHBoxLayout;
+    auto* rate_label = new QLabel(tr("Stream at"), box);
+    rate_combo_ = new QComboBox(box);
+    rate_combo_->setObjectName(QStringLiteral("rateCombo"));
+    for (const std::uint16_t rate : device::kSupportedRates_hz)
+        rate_combo_->addItem(tr("%1 Hz").arg(rate), static_cast<int>(rate));
+    rate_label->setBuddy(rate_combo_);
+    rate_row->addWidget(rate_label);
+    rate_row->addWidget(rate_combo_);
+    rate_row->addStretch(1);
+    box_layout->addLayout(rate_row);
     connection_label_ = new QLabel(tr("Not connected"), box);
     connection_label_->setObjectName(QStringLiteral("connectionLabel"));
     connection_label_->setWordWrap(true);
@@ -70,8 +81,43 @@ ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
     connect(disconnect_button_, &QPushButton::clicked, this, &ConnectionPanel::disconnectRequested);
     connect(refresh_button_, &QPushButton::clicked, this, &ConnectionPanel::refreshRequested);
     connect(port_combo_, &QComboBox::currentTextChanged, this, [this] { updateConnectButton(); });
+    // Only the operator's choice asks (activated); following the module's DeviceInfo does not.
+    connect(rate_combo_, &QComboBox::activated, this, [this](int index) {
+        const auto rate = static_cast<std::uint16_t>(rate_combo_->itemData(index).toInt());
+        if (module_rate_hz_ && rate != *module_rate_hz_)
+            emit rateRequested(rate);
+    });
     setPorts({});
     updateConnectButton();
+    updateRateCombo();
+}
+
+void ConnectionPanel::updateRateCombo() {
+    const int index =
+        module_rate_hz_ ? rate_combo_->findData(static_cast<int>(*module_rate_hz_)) : -1;
+    rate_combo_->setCurrentIndex(index);
+    QString why;
+    if (!open_)
+        why = tr("Connect to a module to set its sample rate");
+    else if (!module_rate_hz_)
+        why = tr("Waiting for the module to say its sample rate");
+    else if (index < 0)
+        why = tr("The module runs at %1 Hz, which beltnav cannot set").arg(*module_rate_hz_);
+    else
+        why = rate_lock_;
+    rate_combo_->setEnabled(why.isEmpty());
+    rate_combo_->setToolTip(
+        why.isEmpty()
+            ? tr("Samples per second the module sends: 100 Hz suits walking; 200 Hz for fast "
+                 "motion, 50 Hz for a slow Bluetooth link. Streaming pauses while it changes.")
+            : why);
+}
+
+void ConnectionPanel::setRateLock(const QString& reason) {
+    if (reason == rate_lock_)
+        return;
+    rate_lock_ = reason;
+    updateRateCombo();
 }
 
 void ConnectionPanel::updateConnectButton() {
@@ -131,6 +177,10 @@ void ConnectionPanel::setConnection(const QString& description, device::Transpor
     connection_label_->setText(active ? tr("%1 — %2").arg(description, transportStateName(state))
                                       : tr("Not connected (%1)").arg(transportStateName(state)));
     disconnect_button_->setEnabled(active);
+    if (open_ != (state == S::Open)) {
+        open_ = state == S::Open;
+        updateRateCombo();
+    }
     if (problem_label_->text() != problem)
         problem_label_->setText(problem);
     problem_label_->setVisible(!problem.isEmpty());
@@ -142,6 +192,8 @@ void ConnectionPanel::setHealth(const device::LinkHealth& health) {
 
 void ConnectionPanel::setDeviceInfo(const std::optional<device::DeviceInfo>& info) {
     health_view_->setDeviceInfo(info);
+    module_rate_hz_ = info ? std::optional<std::uint16_t>(info->sample_rate_hz) : std::nullopt;
+    updateRateCombo();
 }
 
 void ConnectionPanel::setCalibrationMatch(const QString& text, const QString& tooltip, bool warn) {

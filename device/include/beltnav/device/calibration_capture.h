@@ -152,6 +152,13 @@ class CalibrationCapture {
     /// Stops a running capture; a warm-up keeps its blocks (finishTemperature() then).
     void cancel();
 
+    /// The module's sample rate (its DeviceInfo; Hz), which the stillness window, the capture
+    /// windows and the warm-up blocks are counted at, so a 3 s pose is 3 s at 50 or 200 Hz.
+    /// A running capture keeps the window it started with; the new rate counts from the next
+    /// one. A rate that is not finite or not positive is ignored.
+    void setSampleRate(double rate_hz);
+    double sampleRate_hz() const { return settings_.sample_rate_hz; }
+
     // Step contents; each can be redone without touching the others.
     void setRateSteps(const std::vector<RatePlateau>& steps);
     const std::vector<RatePlateau>& rateSteps() const { return rate_steps_; }
@@ -205,6 +212,7 @@ class CalibrationCapture {
     void accumulate(const core::Vec3& a, const core::Vec3& g, double temperature_degc);
     bool motionNow(std::string* why) const;
     void flushBlock();
+    void applySampleRate();  ///< sizes the stillness window and the warm-up blocks
 
     CalibrationCaptureSettings settings_;
     core::StillnessDetector stillness_;
@@ -226,6 +234,7 @@ class CalibrationCapture {
     bool has_sequence_ = false;
     std::uint32_t last_sequence_ = 0;
     bool gap_expected_ = false;
+    bool rate_pending_ = false;  ///< setSampleRate() during a capture, applied at the next
     double live_temperature_degc_ = core::kNaN;
     double settle_since_s_ = core::kNaN;
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <QWidget>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -41,7 +42,12 @@ class ConnectionPanel : public QWidget {
     void setConnection(const QString& description, device::Transport::State state,
                        const QString& port = {}, const QString& problem = {});
     void setHealth(const device::LinkHealth& health);
+    /// Also selects the module's sample rate in the rate box (what it says it runs at).
     void setDeviceInfo(const std::optional<device::DeviceInfo>& info);
+    /// Why the sample rate cannot be changed now ("A walk is running"), shown as the rate
+    /// box's tooltip while it is disabled; empty: it can, once the link is open and the module
+    /// has said its rate.
+    void setRateLock(const QString& reason);
     /// See LinkHealthView::setCalibrationMatch.
     void setCalibrationMatch(const QString& text, const QString& tooltip, bool warn);
 
@@ -49,16 +55,25 @@ class ConnectionPanel : public QWidget {
     QPushButton* connectButton() const { return connect_button_; }
     QPushButton* disconnectButton() const { return disconnect_button_; }
     QPushButton* refreshButton() const { return refresh_button_; }
+    /// The sample rates the module supports (item data: the rate in Hz).
+    QComboBox* rateCombo() const { return rate_combo_; }
     LinkHealthView* healthView() const { return health_view_; }
 
   signals:
     void connectRequested(const QString& port);
     void disconnectRequested();
     void refreshRequested();
+    /// The operator chose another sample rate than the module's (50, 100 or 200 Hz).
+    void rateRequested(std::uint16_t rate_hz);
 
   private:
     void updateConnectButton();
+    void updateRateCombo();
     bool active_ = false;
+    bool open_ = false;
+    std::optional<std::uint16_t> module_rate_hz_;
+    QString rate_lock_;
+    QComboBox* rate_combo_ = nullptr;
     QString active_port_;
     QComboBox* port_combo_ = nullptr;
     QPushButton* refresh_button_ = nullptr;
