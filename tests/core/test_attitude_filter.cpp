@@ -1,7 +1,10 @@
 // Tests of the complementary roll/pitch filter against poses built from the Euler convention.
 #include <Eigen/Geometry>
 #include <QtTest>
+#include <cmath>
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "beltnav/core/attitude_filter.h"
 #include "beltnav/core/mounting.h"
@@ -43,6 +46,43 @@ struct Noise {
 class TestAttitudeFilter : public QObject {
     Q_OBJECT
   private slots:
+    // wrapAngle_rad() returns an angle already in (−π, π] without calling remainder(); the
+    // result must be bit for bit what remainder() gives, at the edges too, and in range.
+    void wrappingIsExactAndInRange() {
+        auto reference = [](double a) {
+            const double r = std::remainder(a, 2.0 * kPi);
+            return r <= -kPi ? r + 2.0 * kPi : r;
+        };
+        std::vector<double> angles = {0.0,        -0.0,      kPi,        -kPi,   2.0 * kPi,
+                                      -2.0 * kPi, 3.0 * kPi, -3.0 * kPi, 1e6,    -1e6,
+                                      7.5,        -7.5,      1e-300,     -1e-300};
+        for (const double edge : {kPi, -kPi, 2.0 * kPi, -2.0 * kPi})
+            for (const double to : {0.0, 10.0, -10.0}) {
+                double a = edge;
+                for (int i = 0; i < 3; ++i) {
+                    a = std::nextafter(a, to);
+                    angles.push_back(a);
+                }
+            }
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> u(-40.0, 40.0);
+        for (int i = 0; i < 100000; ++i)
+            angles.push_back(u(rng));
+        for (const double a : angles) {
+            const double got = wrapAngle_rad(a);
+            const double want = reference(a);
+            QVERIFY2(std::memcmp(&got, &want, sizeof got) == 0,
+                     qPrintable(QStringLiteral("%1: %2 against %3")
+                                    .arg(a, 0, 'g', 17)
+                                    .arg(got, 0, 'g', 17)
+                                    .arg(want, 0, 'g', 17)));
+            QVERIFY(got > -kPi && got <= kPi);
+        }
+        QCOMPARE(wrapAngle_rad(kPi), kPi);
+        QCOMPARE(wrapAngle_rad(-kPi), kPi);
+        QVERIFY(std::isnan(wrapAngle_rad(kNaN)));
+    }
+
     void accelAnglesOfTiltedPoses() {
         // Closed-form poses away from gimbal lock, including roll beyond ±90°.
         for (double roll_deg : {-170.0, -100.0, -30.0, 0.0, 25.0, 95.0, 179.0}) {

@@ -39,6 +39,10 @@ struct RawSample {
 
 /// Wraps an angle to (-π, π].
 inline double wrapAngle_rad(double a_rad) {
+    // Already in range (most calls: roll, pitch, a heading short of half a turn): remainder()
+    // would return it unchanged (n = 0; at +π the tie rounds to the even 0), so skip the call.
+    if (a_rad > -kPi && a_rad <= kPi)
+        return a_rad;
     const double r = std::remainder(a_rad, 2.0 * kPi);
     return r <= -kPi ? r + 2.0 * kPi : r;
 }
