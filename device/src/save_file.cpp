@@ -4,6 +4,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QSaveFile>
+#include <algorithm>
 
 namespace beltnav::device {
 
@@ -13,6 +14,16 @@ bool failed(const QString& path, const QString& why, QString* error) {
     if (error)
         *error = QStringLiteral("cannot write %1: %2").arg(path, why);
     return false;
+}
+
+// A full disk (or a file size limit) first shows as a short write, which sets no error: Qt
+// would report "Unknown error". Say what happened instead.
+QString writeFailure(const QFileDevice& file, qint64 written, qint64 size) {
+    if (written < 0 && file.error() != QFileDevice::NoError)
+        return file.errorString();
+    return QStringLiteral("only %1 of %2 bytes could be written (is the disk full?)")
+        .arg(std::max<qint64>(written, 0))
+        .arg(size);
 }
 
 }  // namespace
@@ -27,15 +38,17 @@ bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
         QFile device(path);
         if (!device.open(QIODevice::WriteOnly))
             return failed(path, device.errorString(), error);
-        if (device.write(bytes) != bytes.size() || !device.flush())
+        if (const qint64 written = device.write(bytes); written != bytes.size())
+            return failed(path, writeFailure(device, written, bytes.size()), error);
+        if (!device.flush())
             return failed(path, device.errorString(), error);
         return true;
     }
     QSaveFile file(path);
     if (!file.open(QIODevice::WriteOnly))
         return failed(path, file.errorString(), error);
-    if (file.write(bytes) != bytes.size()) {
-        const QString why = file.errorString();
+    if (const qint64 written = file.write(bytes); written != bytes.size()) {
+        const QString why = writeFailure(file, written, bytes.size());
         file.cancelWriting();
         return failed(path, why, error);
     }

@@ -1,6 +1,7 @@
 // saveFile(): whole-file output that keeps the old file on failure and never replaces a
 // special file (a FIFO here; /dev/null is one too) with a plain one.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <QFileInfo>
 #include <QTemporaryDir>
 #include <QTest>
+#include <csignal>
 
 #include "beltnav/device/save_file.h"
 
@@ -41,6 +43,41 @@ class TestSaveFile : public QObject {
         QVERIFY2(error.contains(QStringLiteral("is a directory")), qPrintable(error));
         QVERIFY(!saveFile(QString(), "x", &error));
         QVERIFY2(error.contains(QStringLiteral("no file name")), qPrintable(error));
+    }
+
+    // The disk fills while the new file is written (a size limit stands in for the full
+    // disk: the write fails with EFBIG as it would with ENOSPC). The error names the file and
+    // the reason, the old file is as it was, and no temporary is left beside it.
+    void aFullDiskKeepsTheOldFile() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("calibration.json"));
+        const QByteArray old_bytes("{\"format\": \"old\"}\n");
+        QString error;
+        QVERIFY2(saveFile(path, old_bytes, &error), qPrintable(error));
+        const QByteArray big(256 * 1024, 'x');
+
+        rlimit before{};
+        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
+        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit small = before;
+        small.rlim_cur = 4096;
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
+        const bool saved = saveFile(path, big, &error);
+        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
+        std::signal(SIGXFSZ, old_handler);
+
+        QVERIFY(!saved);
+        QVERIFY2(error.startsWith(QStringLiteral("cannot write ") + path + QStringLiteral(": ")),
+                 qPrintable(error));
+        // The reason, not Qt's "Unknown error" for a short write.
+        QVERIFY2(error.endsWith(QStringLiteral(": only 4096 of 262144 bytes could be written (is "
+                                               "the disk full?)")),
+                 qPrintable(error));
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readAll(), old_bytes);
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::System),
+                 QStringList{QStringLiteral("calibration.json")});
     }
 
     // A FIFO given as the output (as /dev/null or /dev/stdout would be) is written into, and
