@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <utility>
 
 namespace beltnav::core {
 
@@ -25,6 +26,23 @@ double MovingAverage::update(double x) {
             sum_ = std::accumulate(buffer_.begin(), buffer_.end(), 0.0);
     }
     return value();
+}
+
+void MovingAverage::resize(int window_samples) {
+    const auto size = static_cast<std::size_t>(std::max(window_samples, 1));
+    if (size == buffer_.size())
+        return;
+    // Oldest first: a full ring starts at next_, a filling one at 0.
+    const std::size_t oldest = count_ == buffer_.size() ? next_ : 0;
+    const std::size_t keep = std::min(count_, size);
+    std::vector<double> kept(size, 0.0);
+    for (std::size_t i = 0; i < keep; ++i)
+        kept[i] = buffer_[(oldest + count_ - keep + i) % buffer_.size()];
+    buffer_ = std::move(kept);
+    count_ = keep;
+    next_ = keep == size ? 0 : keep;
+    sum_ =
+        std::accumulate(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(keep), 0.0);
 }
 
 void MovingAverage::reset() {

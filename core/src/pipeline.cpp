@@ -18,11 +18,39 @@ Pipeline::Pipeline(const PipelineSettings& settings)
                                std::max(settings_.max_rate_hz, 1.0));
     pending_.reserve(static_cast<std::size_t>(n) + 2);
     steps_.reserve(settings_.dead_reckoner.reserve_steps);
-    heading_delay_ = settings_.heading_delay_samples >= 0
-                         ? settings_.heading_delay_samples
-                         : (settings_.step_detector.movingAverageSamples() - 1) / 2;
-    heading_delay_ = std::clamp(heading_delay_, 0, kMaxHeadingDelaySamples);
+    heading_delay_ = headingDelaySamples(settings_);
     reset();
+}
+
+int Pipeline::headingDelaySamples(const PipelineSettings& settings) {
+    const int delay = settings.heading_delay_samples >= 0
+                          ? settings.heading_delay_samples
+                          : (settings.step_detector.movingAverageSamples() - 1) / 2;
+    return std::clamp(delay, 0, kMaxHeadingDelaySamples);
+}
+
+void Pipeline::setSampleRate(double rate_hz) {
+    if (!(std::isfinite(rate_hz) && rate_hz > 0.0))
+        return;
+    settings_.step_detector.sample_rate_hz = rate_hz;
+    step_detector_.setSampleRate(rate_hz);
+    const int delay = headingDelaySamples(settings_);
+    if (delay == heading_delay_)
+        return;
+    // Keep the newest ψ values that fit the new delay line, oldest first from index 0.
+    const int old_size = heading_delay_ + 1;
+    const int new_size = delay + 1;
+    const int have = static_cast<int>(std::min<std::int64_t>(processed_, old_size));
+    const int keep = std::min(have, new_size);
+    const int oldest = processed_ >= old_size ? ring_pos_ : 0;
+    std::array<double, kMaxHeadingDelaySamples + 1> ring{};
+    for (int i = 0; i < keep; ++i)
+        ring[static_cast<std::size_t>(i)] =
+            psi_ring_[static_cast<std::size_t>((oldest + have - keep + i) % old_size)];
+    psi_ring_ = ring;
+    heading_delay_ = delay;
+    processed_ = keep;
+    ring_pos_ = keep == new_size ? 0 : keep;
 }
 
 void Pipeline::reset() {

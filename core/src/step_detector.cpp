@@ -57,6 +57,13 @@ void StepDetector::reset() {
     next_index_ = 0;
 }
 
+void StepDetector::setSampleRate(double rate_hz) {
+    if (!(std::isfinite(rate_hz) && rate_hz > 0.0))
+        return;
+    settings_.sample_rate_hz = rate_hz;
+    filter_.resize(settings_.movingAverageSamples());
+}
+
 std::optional<StepEvent> StepDetector::update(double t_s, const Vec3& accel_mps2) {
     return updateMagnitude(t_s, accel_mps2.norm());
 }

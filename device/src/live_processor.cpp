@@ -97,11 +97,11 @@ void LiveProcessor::connectLink(DeviceLink* link) {
     link_connection_ =
         connect(link_, &DeviceLink::samplesReceived, this, &LiveProcessor::processBatch);
     info_connection_ = connect(link_, &DeviceLink::deviceInfoReceived, this, [this] {
-        // A module at another rate than the pipeline counts with: restart it at that rate
-        // while nothing of the walk would be lost (no step yet).
-        if (sampleRate_hz() != pipeline_->settings().step_detector.sample_rate_hz &&
-            pipeline_->steps().empty())
-            reset();
+        // A module at another rate than the pipeline counts with: the pipeline takes the
+        // rate and goes on, so no sample or step of the walk is lost.
+        if (const double rate_hz = sampleRate_hz();
+            rate_hz != pipeline_->settings().step_detector.sample_rate_hz)
+            pipeline_->setSampleRate(rate_hz);
     });
 }
 

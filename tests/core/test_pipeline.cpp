@@ -377,6 +377,70 @@ class TestPipeline : public QObject {
         }
     }
 
+    // The module changes rate twice in one walk (100 -> 200 -> 50 Hz; setSampleRate at each
+    // switch). The walk goes on: every step is counted, and each step's instantaneous heading is
+    // the heading of exactly (window - 1)/2 samples before, at the rate in force: 4, then 9,
+    // then 2. Oracle: the pipeline's own undelayed heading, recorded sample by sample. Right
+    // after the switch to a longer delay line the oldest kept value is held until the line
+    // has filled (s1 - 5: the five values the 100 Hz line held). Each switch comes a few
+    // samples before a step is emitted, so the rebuilt delay line itself is read.
+    void aRateChangeKeepsTheWalkAndTheHeadingDelay() {
+        SyntheticWalk walk;
+        walk.rate_hz = 200.0;
+        const auto all = walk.samples();
+        PipelineSettings settings = settingsFor(walk);
+        settings.mounting_mode = MountingMode::kFixed;
+        settings.mounting = walk.mounting;
+        settings.step_heading = StepHeadingMode::kInstantaneous;
+        settings.step_detector.sample_rate_hz = 100.0;
+        std::vector<double> emitted_t;  // when steps are emitted at 100 Hz throughout
+        Pipeline reference(settings);
+        for (std::size_t i = 0; i < all.size(); i += 2)
+            if (reference.update(all[i]) > 0)
+                emitted_t.push_back(all[i].t_s);
+        QCOMPARE(static_cast<int>(emitted_t.size()), walk.steps);
+        const double t1 = emitted_t[8] - 0.022;
+        const double t2 = emitted_t[24] - 0.022;
+        Pipeline p(settings);
+        std::vector<double> heading;  // wrapped ψ after each processed sample
+        std::vector<std::pair<std::size_t, double>> emitted;  // sample index, step heading
+        std::size_t s1 = 0;
+        std::size_t s2 = 0;
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            const double t = all[i].t_s;
+            if (t < t1 ? i % 2 != 0 : t >= t2 && i % 4 != 0)
+                continue;
+            if (t >= t1 && s1 == 0) {
+                s1 = heading.size();
+                p.setSampleRate(200.0);
+            }
+            if (t >= t2 && s2 == 0) {
+                s2 = heading.size();
+                p.setSampleRate(50.0);
+                QCOMPARE(p.settings().step_detector.movingAverageSamples(), 5);
+            }
+            p.update(all[i]);
+            heading.push_back(p.pose().heading_rad);
+            for (const PdrStep& st : p.newSteps())
+                emitted.emplace_back(heading.size() - 1, st.instantaneous_heading_rad);
+        }
+        QCOMPARE(static_cast<int>(p.steps().size()), walk.steps);
+        int in_b = 0;
+        int just_after_switch = 0;  // emitted before the delay line refilled
+        for (const auto& [j, psi] : emitted) {
+            std::size_t source = j - 4;
+            if (j >= s2)
+                source = j - 2;
+            else if (j >= s1)
+                source = std::max(j - 9, s1 - 5);
+            in_b += j >= s1 && j < s2;
+            just_after_switch += (j >= s1 && j < s1 + 9) + (j >= s2 && j < s2 + 2);
+            QCOMPARE(psi, heading[source]);
+        }
+        QVERIFY(in_b > 5);
+        QCOMPARE(just_after_switch, 2);
+    }
+
     // A non-finite sample (a NaN from a bad source, an Inf) would stay in the filters' state
     // for the rest of the walk. Skipped, it is as if it had not come: the run equals, bit for
     // bit, the run on the samples without it; one during the stand too.

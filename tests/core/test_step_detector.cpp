@@ -146,6 +146,7 @@ class TestStepDetector : public QObject {
     void stepPeriodLimits();
     void paperConfigurationCountsCalibratedWalk();
     void replayIsBitIdenticalAndResetRestarts();
+    void movingAverageResizeKeepsTheNewest();
 };
 
 void TestStepDetector::movingAverageMatchesDirectMean() {
@@ -167,6 +168,48 @@ void TestStepDetector::movingAverageMatchesDirectMean() {
     ma.reset();
     QCOMPARE(ma.count(), 0);
     QCOMPARE(ma.update(2.0), 2.0);
+}
+
+// A module that changes rate mid-walk changes the window: the mean goes on over the newest
+// inputs that fit. Oracle: the direct mean of the last c inputs, where c grows by one a sample
+// up to the window and a resize cuts it to the new window.
+void TestStepDetector::movingAverageResizeKeepsTheNewest() {
+    core::MovingAverage ma(10);
+    for (int i = 1; i <= 10; ++i)
+        ma.update(i);
+    ma.resize(4);
+    QCOMPARE(ma.windowSamples(), 4);
+    QCOMPARE(ma.value(), 8.5);  // 7, 8, 9, 10
+    QCOMPARE(ma.update(11.0), 9.5);
+    ma.resize(6);
+    QCOMPARE(ma.value(), 9.5);  // still 8-11: nothing older is invented
+    QCOMPARE(ma.update(12.0), 10.0);
+    QCOMPARE(ma.update(13.0), 10.5);
+    QCOMPARE(ma.update(14.0), 11.5);  // 9-14
+
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1e3, 1e3);
+    std::uniform_int_distribution<int> size(0, 13);  // 0 counts as 1
+    std::vector<double> xs;
+    std::size_t c = 0;
+    std::size_t window = 5;
+    core::MovingAverage random(static_cast<int>(window));
+    for (int i = 0; i < 2000; ++i) {
+        if (i % 7 == 3) {
+            const int n = size(rng);
+            window = static_cast<std::size_t>(std::max(n, 1));
+            random.resize(n);
+            c = std::min(c, window);
+        }
+        const double x = u(rng);
+        xs.push_back(x);
+        c = std::min(c + 1, window);
+        double sum = 0.0;
+        for (std::size_t k = xs.size() - c; k < xs.size(); ++k)
+            sum += xs[k];
+        BELTNAV_COMPARE_NEAR(random.update(x), sum / static_cast<double>(c), 1e-9);
+        QCOMPARE(random.count(), static_cast<int>(c));
+    }
 }
 
 void TestStepDetector::countsSimulatedWalks_data() {

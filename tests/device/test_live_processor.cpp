@@ -489,7 +489,7 @@ class TestLiveProcessor : public QObject {
 
         link.setRate(200);
         QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{200}, 5000);
-        QCOMPARE(resets.count(), 1);
+        QCOMPARE(resets.count(), 0);  // the pipeline takes the rate, nothing is thrown away
         QCOMPARE(p.diagnostics().sample_rate_hz, 200.0);
         QCOMPARE(p.diagnostics().moving_average_samples, 20);
 
@@ -502,12 +502,78 @@ class TestLiveProcessor : public QObject {
         QVERIFY(steps > 5);
         link.setRate(50);
         QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{50}, 5000);
-        QCOMPARE(resets.count(), 1);
+        QCOMPARE(resets.count(), 0);
         QCOMPARE(p.pipeline().steps().size(), steps);
-        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+        QCOMPARE(p.diagnostics().sample_rate_hz, 50.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 5);
         p.reset();  // the next walk
         QCOMPARE(p.diagnostics().sample_rate_hz, 50.0);
         QCOMPARE(p.diagnostics().moving_average_samples, 5);
+    }
+
+    // A module found at another rate in the middle of a walk (a reconnect to a module set to
+    // 50 Hz by another tool): the walk goes on and its steps keep their length. Oracle: the
+    // simulator's true steps. With the old window (20 samples: 0.4 s at 50 Hz) the heel-strike
+    // swings are smoothed away.
+    void aRateChangeInTheMiddleOfAWalkKeepsIt() {
+        VirtualTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        LiveProcessor p;
+        p.attach(&link);
+        t.open();
+        link.setRate(200);
+        QTRY_VERIFY_WITH_TIMEOUT(link.deviceInfo().has_value(), 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{200}, 5000);
+        p.reset();
+        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+        QSignalSpy resets(&p, &LiveProcessor::resetDone);
+
+        Scenario scenario = straightWalkScenario(20.0, 3);
+        scenario.rate_hz = 200.0;
+        ScenarioSimulator sim(scenario);
+        const Truth truth = sim.truth();
+        QVERIFY(truth.steps.size() > 20);
+        const double switch_t_s = truth.steps[truth.steps.size() / 2].t_s - 0.25;
+        core::RawSample raw;
+        while (sim.next(raw) && raw.t_s < switch_t_s)
+            p.processRaw(raw, raw.t_s);
+        const std::size_t samples_before = p.samples().size();
+        const std::size_t steps_before = p.pipeline().steps().size();
+        QVERIFY(steps_before > 8);
+
+        link.setRate(50);
+        QTRY_COMPARE_WITH_TIMEOUT(link.deviceInfo()->sample_rate_hz, std::uint16_t{50}, 5000);
+        QCOMPARE(resets.count(), 0);
+        QCOMPARE(p.samples().size(), samples_before);
+        QCOMPARE(p.pipeline().steps().size(), steps_before);
+        QCOMPARE(p.diagnostics().sample_rate_hz, 50.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 5);
+
+        for (int i = 1; sim.next(raw); ++i)  // the rest at 50 Hz: every fourth sample
+            if (i % 4 == 0)
+                p.processRaw(raw, raw.t_s);
+        const auto& steps = p.pipeline().steps();
+        QCOMPARE(steps.size(), truth.steps.size());
+
+        // Steady steps (not the walk's first and last two) before and after the switch: the
+        // estimated lengths keep the true ratio.
+        auto meanLength = [&](bool after, bool estimated) {
+            double sum = 0.0;
+            int n = 0;
+            for (std::size_t i = 2; i + 2 < steps.size(); ++i) {
+                if ((truth.steps[i].t_s > switch_t_s) != after)
+                    continue;
+                sum += estimated ? steps[i].length_m : truth.steps[i].length_m;
+                ++n;
+            }
+            return sum / n;
+        };
+        const double estimated_ratio = meanLength(true, true) / meanLength(false, true);
+        const double true_ratio = meanLength(true, false) / meanLength(false, false);
+        qInfo("step length after / before the switch: estimated %.4f, true %.4f", estimated_ratio,
+              true_ratio);
+        BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
     }
 
     void sessionCountsDownTheStand() {

@@ -17,6 +17,9 @@ class MovingAverage {
     /// Pushes `x` and returns the new mean.
     double update(double x);
     void reset();
+    /// Changes the window to `window_samples` (< 1 treated as 1) and keeps the newest inputs
+    /// that fit in it, so the mean goes on from what was averaged instead of starting over.
+    void resize(int window_samples);
 
     double value() const { return count_ == 0 ? 0.0 : sum_ / static_cast<double>(count_); }
     int windowSamples() const { return static_cast<int>(buffer_.size()); }

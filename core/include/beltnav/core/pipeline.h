@@ -120,6 +120,10 @@ class Pipeline {
   public:
     explicit Pipeline(const PipelineSettings& settings = {});
     void reset();
+    /// The module now streams at `rate_hz` (a new DeviceInfo): the step detector's moving
+    /// average and the heading delay take their lengths at that rate, and the walk goes on
+    /// (steps, path, attitude and heading are kept). Not finite or not positive: ignored.
+    void setSampleRate(double rate_hz);
 
     /// One calibrated sensor-frame sample; returns how many steps it completed (the auto
     /// mounting's replay can complete several at once), available through newSteps().
@@ -146,6 +150,7 @@ class Pipeline {
   private:
     void process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_sensor);
     void startMounting(const Mounting& m);
+    static int headingDelaySamples(const PipelineSettings& settings);
 
     PipelineSettings settings_;
     Mounting mounting_;

@@ -178,6 +178,10 @@ class StepDetector {
     explicit StepDetector(const StepDetectorSettings& settings = {});
 
     void reset();
+    /// The module's rate changed (Hz): the moving average takes the new window length and
+    /// keeps the newest samples, the walk's state (level, thresholds, open step) goes on.
+    /// A rate that is not finite or not positive is ignored.
+    void setSampleRate(double rate_hz);
     /// One calibrated accelerometer sample (any frame: only |a| is used).
     std::optional<StepEvent> update(double t_s, const Vec3& accel_mps2);
     /// Same, with a3D already computed.

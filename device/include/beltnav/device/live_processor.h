@@ -179,9 +179,9 @@ class LiveProcessor : public QObject {
     void reset();
     /// The rate the samples come at (Hz): a replay's header, else the attached link's
     /// DeviceInfo, else the settings' step-detector rate (100 Hz by default). When the live
-    /// link's DeviceInfo names another rate than the pipeline's (a module set to 200 Hz) and
-    /// the walk has no step yet, the pipeline restarts at that rate; with steps, the walk goes
-    /// on and the new rate takes effect at the next reset().
+    /// link's DeviceInfo names another rate than the pipeline's (a module set to 200 Hz), the
+    /// pipeline takes it (core::Pipeline::setSampleRate) and the walk goes on: its samples,
+    /// steps and path are kept.
     double sampleRate_hz() const;
 
     /// One raw sample; what attach() does for every sample of a batch.
