@@ -181,10 +181,13 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
         // Growing-window mean at start (the initial stand), then an exponential low-pass.
         gravity_weight_ += 1.0;
         double alpha = 1.0 / gravity_weight_;
-        // Across a gap in the samples (a dropped link) gravity did not change: the first
-        // sample after it is one more sample, not the new level.
-        if (settings_.gravity_time_constant_s > 0.0 && dt <= settings_.max_step_period_s)
-            alpha = std::max(alpha, std::min(1.0, dt / settings_.gravity_time_constant_s));
+        // Across a gap in the samples (a dropped link, a Bluetooth hiccup of half a second)
+        // gravity did not change: the first sample after it is one more sample, not the new
+        // level. So a sample weighs its interval up to two nominal periods (jitter), no more.
+        if (settings_.gravity_time_constant_s > 0.0) {
+            const double weight_s = std::min(dt, 2.0 / settings_.sample_rate_hz);
+            alpha = std::max(alpha, std::min(1.0, weight_s / settings_.gravity_time_constant_s));
+        }
         diag_.zero_level_mps2 += alpha * (a3d_mps2 - diag_.zero_level_mps2);
     }
     if (settings_.adaptive_threshold_fraction > 0.0 &&

@@ -393,26 +393,30 @@ void TestStepDetector::zeroLevelTracksGravity() {
 
 void TestStepDetector::zeroLevelHoldsAcrossAGap_data() {
     QTest::addColumn<double>("phase");  // of the step at which the link drops
-    QTest::newRow("crossing") << 0.0;
-    QTest::newRow("max") << 0.25;
-    QTest::newRow("min") << 0.75;
+    QTest::addColumn<double>("gap_s");
+    for (const double gap_s : {10.0, 1.5, 0.6}) {
+        QTest::addRow("crossing, %.1f s", gap_s) << 0.0 << gap_s;
+        QTest::addRow("max, %.1f s", gap_s) << 0.25 << gap_s;
+        QTest::addRow("min, %.1f s", gap_s) << 0.75 << gap_s;
+    }
 }
 
-// A dropped link: 10 s without samples in the middle of a walk, the walker going on. The
-// level is gravity's before and after the gap (it used to jump to the first sample after
-// it, up to 2.5 m/s² off, and lose steps), and every step after the gap is counted.
+// A dropped link: 10 s (or a Bluetooth hiccup of 0.6-1.5 s) without samples in the middle of
+// a walk, the walker going on. The level is gravity's before and after the gap (it used to
+// jump to the first sample after it, up to 2.5 m/s² off after 10 s and 1.2 after 1.5 s, the
+// sample weighted by the whole gap), and every step after the gap is counted.
 void TestStepDetector::zeroLevelHoldsAcrossAGap() {
     QFETCH(double, phase);
+    QFETCH(double, gap_s);
     Walker w;
     w.oscillations = 40;
     const double drop_s = w.stand_before_s + (15.0 + phase) / w.frequency_hz;
-    constexpr double kGap_s = 10.0;
     core::StepDetector det;
     std::vector<core::StepEvent> steps;
     double worst_level_error = 0.0;
     for (auto [t, a] : w.samples()) {
         if (t >= drop_s)
-            t += kGap_s;
+            t += gap_s;
         if (auto ev = det.updateMagnitude(t, a))
             steps.push_back(*ev);
         if (t > 1.0)
@@ -427,7 +431,7 @@ void TestStepDetector::zeroLevelHoldsAcrossAGap() {
             ++expected;
     int found = 0;
     for (const auto& e : steps)
-        if (e.t_s >= drop_s + kGap_s + 1.0 / w.frequency_hz)
+        if (e.t_s >= drop_s + gap_s + 1.0 / w.frequency_hz)
             ++found;
     QCOMPARE(found, expected);
 }
