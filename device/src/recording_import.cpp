@@ -12,6 +12,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/session_clock.h"
 
 namespace beltnav::device {
 
@@ -65,7 +66,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
                                 .arg(samples[i].t_s)
                                 .arg(kMaxTime_s));
         if (i > 0 && samples[i].t_s <= samples[i - 1].t_s)
-            return failWith(QStringLiteral("sample %1: time %2 s does not follow %3 s")
+            return failWith(QStringLiteral("sample %1: time %2 s does not follow %3 s (a "
+                                           "recording's times must increase)")
                                 .arg(i + 1)
                                 .arg(samples[i].t_s)
                                 .arg(samples[i - 1].t_s));
@@ -108,6 +110,12 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     };
     const std::int16_t default_temperature_lsb = temperatureLsb(settings.temperature_degc);
     SampleFrame frame;
+    // Sequence numbers go on like the module's: one a sample, and at a gap in time as many as
+    // the samples the gap held, so a reader sees the gap as lost samples on a time line that
+    // keeps it (numbered one a sample, a gap over a second was refused as implausible).
+    const double period_s = 1.0 / rep.sample_rate_hz;
+    std::uint32_t sequence = 0;
+    std::uint64_t last_us = 0;
     bool ok = true;
     bool cancelled = false;
     constexpr std::size_t kProgressSamples = 8192;
@@ -118,8 +126,15 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
             break;
         }
         const core::ImuSample& s = samples[i];
-        frame.sequence = static_cast<std::uint32_t>(i);
         frame.device_time_us = static_cast<std::uint64_t>(std::llround(s.t_s * 1e6));
+        if (i > 0) {
+            const std::uint64_t advance_us = frame.device_time_us - last_us;
+            const double periods = std::round(static_cast<double>(advance_us) * 1e-6 / period_s);
+            const auto steps = static_cast<std::uint32_t>(std::clamp(periods, 1.0, 1.0e9));
+            sequence += std::max(steps, SessionClock::minimumSequenceSteps(advance_us));
+        }
+        frame.sequence = sequence;
+        last_us = frame.device_time_us;
         std::size_t clipped_a = 0;
         std::size_t clipped_g = 0;
         for (int k = 0; k < 3; ++k) {

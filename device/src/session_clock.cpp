@@ -33,17 +33,26 @@ namespace {
 // Whether a sample `sequence`/`us` can follow one at `from_sequence`/`from_us`: the sequence
 // goes on, and the clock by more than nothing and at most what that many samples at 50 Hz,
 // the slowest rate, take twice over, plus a second.
+constexpr std::uint64_t kStepAllowanceUs = 2 * 20'000;
+constexpr std::uint64_t kJumpAllowanceUs = 1'000'000;
 bool follows(std::uint32_t from_sequence, std::uint64_t from_us, std::uint32_t sequence,
              std::uint64_t us) {
     const std::uint32_t steps = sequence - from_sequence;
-    constexpr std::uint64_t kSlowestPeriodUs = 20'000;
-    return us > from_us && us - from_us <= 2 * kSlowestPeriodUs * steps + 1'000'000;
+    return us > from_us && us - from_us <= kStepAllowanceUs * steps + kJumpAllowanceUs;
 }
 bool continues(std::uint32_t from_sequence, std::uint32_t sequence) {
     const std::uint32_t steps = sequence - from_sequence;
     return steps >= 1 && steps <= 0x80000000u;
 }
 }  // namespace
+
+std::uint32_t SessionClock::minimumSequenceSteps(std::uint64_t advance_us) {
+    if (advance_us <= kStepAllowanceUs + kJumpAllowanceUs)
+        return 1;
+    const std::uint64_t over = advance_us - kJumpAllowanceUs;
+    const std::uint64_t steps = (over + kStepAllowanceUs - 1) / kStepAllowanceUs;
+    return static_cast<std::uint32_t>(std::min<std::uint64_t>(steps, 0x80000000u));
+}
 
 std::optional<double> SessionClock::place(std::uint32_t sequence, std::uint64_t device_time_us) {
     if (has_sequence_ && started_ && continues(last_sequence_, sequence) &&

@@ -17,6 +17,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/recording_import.h"
+#include "beltnav/device/session_clock.h"
 #include "test_support.h"
 
 using namespace beltnav;
@@ -107,6 +108,44 @@ class TestRecordingImport : public QObject {
         BELTNAV_COMPARE_NEAR(rep.max_accel_error_mps2, worst_a, 1e-12);
         BELTNAV_COMPARE_NEAR(rep.max_gyro_error_radps, worst_g, 1e-12);
         QVERIFY(worst_a > 0.1 * half_a && worst_g > 0.1 * half_g);
+    }
+
+    // A source with gaps in time: every sample must reach a reader at its own time. Numbered
+    // one a sample, the sample after a gap of over ~1 s (and the next) were refused by the
+    // readers' session clock as implausible for their sequence number. Oracle: the readers'
+    // SessionClock::place() on the frames read back, and the source's own times.
+    void gapsKeepEverySampleAtItsTime() {
+        std::vector<core::ImuSample> samples;
+        auto add = [&](double t0, int n, double period) {
+            for (int i = 0; i < n; ++i) {
+                core::ImuSample s;
+                s.t_s = t0 + period * i;
+                s.accel_mps2 = core::Vec3(0.0, 0.0, 9.81);
+                samples.push_back(s);
+            }
+        };
+        add(0.0, 1000, 0.01);   // 100 Hz
+        add(13.0, 1000, 0.01);  // after a 3.01 s gap
+        add(323.0, 5, 0.01);    // after a 5-minute gap
+        add(330.0, 4, 2.0);     // a slow tail: one sample every 2 s
+        QTemporaryDir dir;
+        const QString path = dir.filePath("gaps.bnrec");
+        QString err;
+        QVERIFY2(writeImportedRecording(path, samples, {}, nullptr, &err), qPrintable(err));
+        const auto frames = readBack(path);
+        QCOMPARE(frames.size(), samples.size());
+        SessionClock clock;
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const auto t = clock.place(frames[i].sequence, frames[i].device_time_us);
+            QVERIFY2(t.has_value(), qPrintable(QString("sample %1 refused").arg(i)));
+            BELTNAV_COMPARE_NEAR(*t, samples[i].t_s - samples.front().t_s, 1e-6);
+        }
+        QCOMPARE(clock.implausible(), std::size_t(0));
+        // Within a run one number a sample; a gap counts the samples it held, as a module's
+        // lost samples would.
+        QCOMPARE(frames[999].sequence - frames[0].sequence, std::uint32_t(999));
+        QCOMPARE(frames[1000].sequence - frames[999].sequence, std::uint32_t(301));
+        QCOMPARE(frames[2000].sequence - frames[1999].sequence, std::uint32_t(30001));
     }
 
     void clipsAtTheBeltsRangesAndFillsTemperature() {

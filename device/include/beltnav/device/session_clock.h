@@ -32,6 +32,11 @@ class SessionClock {
     /// Should the clock really jump with the sequence going on, three samples in a row that
     /// agree with each other are taken as the new run (two are lost).
     std::optional<double> place(std::uint32_t sequence, std::uint64_t device_time_us);
+    /// The fewest sequence steps across which place() accepts a clock advance of
+    /// `advance_us` (at least 1). A writer that numbers samples itself (an import) moves its
+    /// sequence on by at least this much at a gap in time, so no reader refuses the sample
+    /// after the gap.
+    static std::uint32_t minimumSequenceSteps(std::uint64_t advance_us);
     /// Samples place() refused.
     std::size_t implausible() const { return implausible_; }
     /// Sequence number of the last sample place() placed; none before the first (or after
