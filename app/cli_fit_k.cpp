@@ -47,6 +47,7 @@ int runFitK(const QStringList& argv) {
                 QStringLiteral("%1: no steps detected, cannot fit K").arg(inputs[i]).toStdString());
         core::KnownDistanceWalk w;
         w.distance_m = dist;
+        w.max_step_period_s = settings.max_step_period_s;
         for (const auto& s : run.steps)
             w.steps.push_back(s.event);
         double duration = run.steps.back().event.t_s - run.steps.front().event.t_s;

@@ -50,9 +50,16 @@ double StepLengthModel::walkStepLength_m(const StepEvent& step, double step_peri
 
 namespace {
 
-// A fit's walk is one walk: its first step has no period, as at run time.
+// A step's period as the pipeline gives it: none for the walk's first step, nor for one that
+// comes more than max_step_period_s after the one before (a pause: a walk begins again).
 double periodInWalk(const KnownDistanceWalk& w, std::size_t i) {
-    return i == 0 ? kNaN : w.steps[i].t_s - w.steps[i - 1].t_s;
+    if (i == 0)
+        return kNaN;
+    const double since = w.steps[i].t_s - w.steps[i - 1].t_s;
+    return since > 0.0 && since <= w.max_step_period_s ? since : kNaN;
+}
+bool firstOfWalk(const KnownDistanceWalk& w, std::size_t i) {
+    return std::isnan(periodInWalk(w, i));
 }
 
 }  // namespace
@@ -70,7 +77,7 @@ namespace {
 double amplitudeSum(const StepLengthModel& unit, const KnownDistanceWalk& w) {
     double sum_r = 0.0;
     for (std::size_t i = 0; i < w.steps.size(); ++i)
-        sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
+        sum_r += unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], firstOfWalk(w, i));
     return sum_r;
 }
 
@@ -137,7 +144,8 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         double b = 0.0;
         for (std::size_t i = 0; i < w.steps.size(); ++i) {
             const double period = periodInWalk(w, i);
-            const double r = unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], i == 0);
+            const double r =
+                unit.amplitudeTerm(w.steps[i]) * unit.endFactor(w.steps[i], std::isnan(period));
             const double f = effectiveFrequency(fit.settings, period);
             a += r;
             b += (f - fit.settings.reference_frequency_hz) * r;

@@ -113,6 +113,17 @@ void TestStepLength::fitKClosedForm() {
     // A flushed step in the middle of a fit's walk (a stop and a restart) is a walk end too.
     b.steps[1].flushed = true;
     BELTNAV_COMPARE_NEAR(core::fitK({b}), 1.9 * 3.4 / (3.4 * 3.4), 1e-12);
+    // And the step after the stop, when the stop is longer than the pipeline's
+    // max_step_period_s (2 s): the pipeline starts a walk there (no period, walk-end factor),
+    // so the fit does too. Σr = 4 × 0.8 = 3.2; counted in full it was 3.4, and the K fitted
+    // on such a walk made it 6 % short at run time.
+    core::KnownDistanceWalk c{{step(0.0, 1.0), step(0.5, 1.0), step(3.5, 1.0), step(4.0, 1.0)},
+                              1.9};
+    c.steps[1].flushed = true;
+    c.steps[3].flushed = true;
+    BELTNAV_COMPARE_NEAR(core::fitK({c}), 1.9 / 3.2, 1e-12);
+    c.max_step_period_s = 3.5;  // a pipeline that waits longer keeps the walk going
+    BELTNAV_COMPARE_NEAR(core::fitK({c}), 1.9 / 3.4, 1e-12);
 }
 
 void TestStepLength::fitKRecoversTrueK() {

@@ -63,6 +63,10 @@ class StepLengthModel {
 struct KnownDistanceWalk {
     std::vector<StepEvent> steps;
     double distance_m = 0.0;
+    /// The pipeline's PipelineSettings::max_step_period_s (s): a step that long after the one
+    /// before (a pause in the walk) begins a walk again, with no period and the walk-end
+    /// factor, in the fit as at run time.
+    double max_step_period_s = 2.0;
 };
 
 /// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i e_i·r_i − D_w)² with
