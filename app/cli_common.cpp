@@ -290,8 +290,8 @@ core::StepLengthSettings loadProfile(const QString& path) {
             fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         const device::WalkerProfile* p = list->find(list->current);
         // The current profile unreadable: no other walker's model is taken in its place.
-        for (const QJsonObject& bad : list->unreadable)
-            if (!p && bad.value(QStringLiteral("name")).toString() == list->current)
+        for (const QJsonValue& bad : list->unreadable)
+            if (!p && bad.toObject().value(QStringLiteral("name")).toString() == list->current)
                 fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
         if (!err.isEmpty())
             warn(QStringLiteral("%1: %2").arg(path, err));

@@ -132,7 +132,7 @@ class Reader {
                                      const QString& path) {
         std::vector<double> out;
         const QJsonValue v = o.value(key);
-        if (v.isUndefined() || !ok())
+        if (v.isUndefined() || v.isNull() || !ok())
             return out;
         if (!v.isArray())
             return fail(QStringLiteral("\"%1\" must be an array of numbers").arg(path)), out;

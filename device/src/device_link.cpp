@@ -347,6 +347,7 @@ bool DeviceLink::storeCalibration(const QByteArray& blob) {
         encoder_.append(chunks[i], p.frame);  // the chunk's view is copied into the frame here
         p.calibration_chunk = true;
         p.last_chunk = i + 1 == chunks.size();
+        p.chunk_offset = chunks[i].offset;
         p.chunk_end = chunks[i].offset + static_cast<int>(chunks[i].data.size());
         queue_.push_back(std::move(p));
     }
@@ -439,9 +440,11 @@ void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {
     if (done.calibration_chunk) {
         const int total = wire::getU16(done.frame.data() + kHeaderBytes);
         if (!ok) {
-            emit calibrationStored(
-                false,
-                QStringLiteral("calibration chunk at %1 failed: %2").arg(done.chunk_end).arg(why));
+            emit calibrationStored(false, QStringLiteral("calibration bytes %1-%2 of %3 failed: %4")
+                                              .arg(done.chunk_offset)
+                                              .arg(done.chunk_end - 1)
+                                              .arg(total)
+                                              .arg(why));
         } else {
             emit calibrationProgress(done.chunk_end, total);
             if (done.last_chunk)

@@ -158,6 +158,21 @@ RecordingWriter::~RecordingWriter() {
 bool RecordingWriter::open(const QString& path, const RecordingHeader& header, QString* error) {
     close();
     diag_ = {};
+    // A header its own reader would refuse as corrupt is refused here, before the file is
+    // touched (notes of a megabyte: the reader's bound on a damaged length field).
+    const QByteArray bytes = encodeRecordingHeader(header);
+    if (const std::size_t json_bytes = bytes.size() - kRecordingPreludeBytes - 2;
+        json_bytes > kRecordingMaxHeaderJsonBytes) {
+        last_error_ = QStringLiteral(
+                          "cannot write %1: the header would be %2 bytes of JSON, "
+                          "more than a reader accepts (%3); shorten its notes")
+                          .arg(path)
+                          .arg(json_bytes)
+                          .arg(kRecordingMaxHeaderJsonBytes);
+        if (error)
+            *error = last_error_;
+        return false;
+    }
     file_.setFileName(path);
     // Write-through (unbuffered): each write() goes straight to the OS, which is what makes
     // kill -9 safe. Buffered only when the settings say no one needs that.
@@ -170,7 +185,6 @@ bool RecordingWriter::open(const QString& path, const RecordingHeader& header, Q
             *error = last_error_;
         return false;
     }
-    const QByteArray bytes = encodeRecordingHeader(header);
     if (!writeAll(bytes.constData(), bytes.size()) || !flush()) {
         if (error)
             *error = last_error_;

@@ -172,7 +172,13 @@ std::optional<WalkerProfileList> loadWalkerProfiles(const QString& path, QString
     for (const QJsonValue& v : root.value("profiles").toArray()) {
         WalkerProfile p;
         QString why;
-        if (fromJson(v.toObject(), p, &why)) {
+        if (!v.isObject()) {
+            // Not a profile at all (a number, a null): read as {} it would have become a
+            // "Default walker". Kept as it is, and named in the message.
+            list.unreadable.push_back(v);
+            skipped << QStringLiteral("entry %1 skipped: not a profile (a JSON object)")
+                           .arg(list.profiles.size() + list.unreadable.size());
+        } else if (fromJson(v.toObject(), p, &why)) {
             list.profiles.push_back(p);
         } else {
             list.unreadable.push_back(v.toObject());

@@ -56,6 +56,7 @@ class TestCalibrationFile : public QObject {
     void roundTripKeepsEveryField();
     void writeRefusesUnusable();
     void creationTimeRoundTrips();
+    void unknownQualityFiguresMayBeNull();
     void deviceBlobFitsTheProtocol();
     void goodCorpusFileLoads();
     void badCorpus_data();
@@ -119,6 +120,29 @@ void TestCalibrationFile::creationTimeRoundTrips() {
     without.remove(QStringLiteral("created_utc"));
     QVERIFY(!device::parseCalibrationFile(QJsonDocument(without).toJson(), &error));
     QVERIFY2(error.contains(QStringLiteral("created_utc")), qPrintable(error));
+}
+
+// The format says unknown quality figures are null: a list is no exception (a third party's
+// writer, a hand edit). It reads as unknown, and a list of the wrong type is still refused.
+void TestCalibrationFile::unknownQualityFiguresMayBeNull() {
+    QJsonObject o = QJsonDocument::fromJson(device::toJson(sample(), false)).object();
+    QJsonObject quality = o.value(QStringLiteral("quality")).toObject();
+    quality.insert(QStringLiteral("pose_residual_mg"), QJsonValue::Null);
+    quality.insert(QStringLiteral("rate_residual_dps"), QJsonValue::Null);
+    quality.insert(QStringLiteral("accel_rms_residual_mg"), QJsonValue::Null);
+    o.insert(QStringLiteral("quality"), quality);
+    QString error;
+    const auto back = device::parseCalibrationFile(QJsonDocument(o).toJson(), &error);
+    QVERIFY2(back, qPrintable(error));
+    QVERIFY(back->quality.pose_residual_mg.empty());
+    QVERIFY(back->quality.rate_residual_dps.empty());
+    QVERIFY(std::isnan(back->quality.accel_rms_residual_mg));
+    QVERIFY(back->calibration == sample().calibration);
+    quality.insert(QStringLiteral("pose_residual_mg"), QStringLiteral("0.3"));
+    o.insert(QStringLiteral("quality"), quality);
+    QVERIFY(!device::parseCalibrationFile(QJsonDocument(o).toJson(), &error));
+    QVERIFY2(error.contains(QStringLiteral("\"quality.pose_residual_mg\" must be an array")),
+             qPrintable(error));
 }
 
 void TestCalibrationFile::deviceBlobFitsTheProtocol() {

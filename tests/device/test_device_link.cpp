@@ -599,6 +599,24 @@ class TestDeviceLink : public QObject {
         QCOMPARE(types[0], std::uint8_t(FrameType::GetInfo));
     }
 
+    // A chunk the module refuses is named by its own bytes (the second of three: 250-499),
+    // not by where it ends.
+    void aRefusedChunkIsNamedByItsBytes() {
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        QSignalSpy stored(&link, &DeviceLink::calibrationStored);
+        QVERIFY(link.storeCalibration(QByteArray(600, 'x')));
+        t.feed(encode(Ack{std::uint8_t(FrameType::StoreCalibration), AckStatus::Ok}));
+        t.feed(encode(Ack{std::uint8_t(FrameType::StoreCalibration), AckStatus::StorageFailed}));
+        QCOMPARE(stored.count(), 1);
+        QCOMPARE(stored[0][0].toBool(), false);
+        const QString why = stored[0][1].toString();
+        QVERIFY2(why.startsWith(QStringLiteral("calibration bytes 250-499 of 600 failed: ")),
+                 qPrintable(why));
+    }
+
     // Bluetooth slower than the command timeout: chunk 0 is sent, resent, and both copies are
     // acked. The second Ack must not count for chunk 1, which the module has not seen: a Ping
     // goes first, and chunk 1 only after its Pong.

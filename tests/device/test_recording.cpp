@@ -211,6 +211,34 @@ class TestRecording : public QObject {
         QVERIFY(!error.isEmpty());
     }
 
+    // The writer refuses a header its reader would refuse (JSON over the reader's 1 MiB bound)
+    // before touching the file; one just under the bound is written and read back.
+    void aHeaderTooLargeToReadIsNotWritten() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("notes.bnrec"));
+        QVERIFY(writeSamples(path, 3));
+        const QByteArray before = fileBytes(path);
+        RecordingHeader header = exampleHeader();
+        const qsizetype base = encodeRecordingHeader(header).size() -
+                               static_cast<qsizetype>(kRecordingPreludeBytes) - 2;
+        const auto fits = static_cast<qsizetype>(kRecordingMaxHeaderJsonBytes) - base;
+        header.notes += QString(fits, QLatin1Char('n'));
+        header.notes += QLatin1Char('!');  // one byte over
+        RecordingWriter writer;
+        QString error;
+        QVERIFY(!writer.open(path, header, &error));
+        QVERIFY2(error.contains(QStringLiteral("more than a reader accepts")), qPrintable(error));
+        QCOMPARE(fileBytes(path), before);
+
+        header.notes.chop(1);  // exactly at the bound
+        const QString at_bound = dir.filePath(QStringLiteral("bound.bnrec"));
+        QVERIFY2(writer.open(at_bound, header, &error), qPrintable(error));
+        writer.close();
+        RecordingReader reader;
+        QVERIFY2(reader.open(at_bound, &error), qPrintable(error));
+        QCOMPARE(reader.header().notes, header.notes);
+    }
+
     // A header whose CRC holds but whose content does not (another program's writer, a later
     // version, a hand edit) is refused with the field at fault named; the same reader then
     // opens a good recording as if nothing had happened.

@@ -130,11 +130,13 @@ class TestWalkerProfile : public QObject {
             QFile f(path);
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write(QJsonDocument(
-                        QJsonObject{{"format", "beltnav-walkers"},
-                                    {"version", 1},
-                                    {"profiles",
-                                     QJsonArray{QJsonObject{{"name", "Anna"}, {"k", 0.52}}, bob}},
-                                    {"current", "Anna"}})
+                        QJsonObject{
+                            {"format", "beltnav-walkers"},
+                            {"version", 1},
+                            {"profiles", QJsonArray{QJsonObject{{"name", "Anna"}, {"k", 0.52}}, bob,
+                                                    // no profile at all: not a "Default walker"
+                                                    42, QJsonValue::Null}},
+                            {"current", "Anna"}})
                         .toJson());
         }
         QString error;
@@ -144,7 +146,10 @@ class TestWalkerProfile : public QObject {
         QVERIFY(list->find("Anna"));
         QVERIFY(!list->find("Bob"));
         QVERIFY2(error.contains("Bob") && error.contains("at most 10"), qPrintable(error));
-        QCOMPARE(list->unreadable.size(), std::size_t(1));
+        QVERIFY2(error.contains("entry 3 skipped: not a profile") &&
+                     error.contains("entry 4 skipped: not a profile"),
+                 qPrintable(error));
+        QCOMPARE(list->unreadable.size(), std::size_t(3));
 
         WalkerProfile carla;
         carla.name = QStringLiteral("Carla");
@@ -154,8 +159,9 @@ class TestWalkerProfile : public QObject {
         QVERIFY(f.open(QIODevice::ReadOnly));
         const QJsonArray saved =
             QJsonDocument::fromJson(f.readAll()).object().value("profiles").toArray();
-        QCOMPARE(saved.size(), 3);
+        QCOMPARE(saved.size(), 5);
         QVERIFY(saved.contains(bob));  // byte for byte the entry it was
+        QVERIFY(saved.contains(42) && saved.contains(QJsonValue::Null));
         const auto again = loadWalkerProfiles(path, &error);
         QVERIFY(again && again->find("Anna") && again->find("Carla"));
     }

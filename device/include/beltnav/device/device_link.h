@@ -181,7 +181,8 @@ class DeviceLink : public QObject {
         std::uint32_t ping_token = 0;
         bool calibration_chunk = false;
         bool last_chunk = false;
-        int chunk_end = 0;
+        int chunk_offset = 0;  // first byte of the chunk in the blob
+        int chunk_end = 0;     // one past its last
     };
 
     void onBytes(const QByteArray& bytes);

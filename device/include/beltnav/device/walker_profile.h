@@ -52,8 +52,9 @@ struct WalkerProfileList {
     std::vector<WalkerProfile> profiles;
     QString current;
     /// Entries of the file that could not be read (loadWalkerProfiles says why). They are
-    /// written back unchanged, so a profile no version can read is never lost by a save.
-    std::vector<QJsonObject> unreadable;
+    /// written back unchanged, so a profile no version can read is never lost by a save (nor
+    /// an entry that is no object at all).
+    std::vector<QJsonValue> unreadable;
     const WalkerProfile* find(const QString& name) const;
     /// Replaces the profile of the same name or appends it.
     void upsert(const WalkerProfile& profile);
