@@ -101,6 +101,12 @@ int main(int argc, char** argv) {
     options.force_virtual = parser.isSet(cl.virtual_module);
     options.replay = parser.value(cl.replay);
     options.page = parser.value(cl.page);
+    if (!options.page.isEmpty() && options.page != QLatin1String("calibrate") &&
+        options.page != QLatin1String("walk")) {
+        std::fprintf(stderr, "beltnav: --page is calibrate or walk, not \"%s\"\n",
+                     qPrintable(options.page));
+        return 2;
+    }
     const QString shot = parser.value(cl.screenshot);
     // The welcome is a panel, never a modal dialog: nothing waits for it. Screenshots for
     // documents leave it out unless asked for.

@@ -383,6 +383,13 @@ void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
 
 void Workstation::connectTo(const QString& port) {
     const QString chosen = port.trimmed();
+    const QString target = chosen.isEmpty() ? widgets::ConnectionPanel::virtualPort() : chosen;
+    if (target != linked_port_ &&
+        !mayEndRunningWork(tr("Connecting to %1")
+                               .arg(target == widgets::ConnectionPanel::virtualPort()
+                                        ? tr("the virtual module")
+                                        : target)))
+        return;
     if (chosen.isEmpty() || chosen == widgets::ConnectionPanel::virtualPort()) {
         useTransport(std::make_unique<device::VirtualTransport>());
         connection_panel_->setSelectedPort(widgets::ConnectionPanel::virtualPort());
@@ -399,6 +406,8 @@ void Workstation::connectTo(const QString& port) {
 }
 
 void Workstation::disconnectLink() {
+    if (!mayEndRunningWork(tr("Disconnecting")))
+        return;
     if (transport_)
         transport_->close();
     updateLinkStatus();
@@ -420,6 +429,29 @@ QStringList Workstation::runningWork() const {
     if (wizard_ && wizard_->busy())
         running << tr("A calibration capture is running");
     return running;
+}
+
+bool Workstation::mayEndRunningWork(const QString& action) {
+    const QStringList running = runningWork();
+    if (running.isEmpty())
+        return true;
+    QMessageBox ask(QMessageBox::Question, tr("Connection"),
+                    tr("%1. %2 ends it. Go on?").arg(running.join(QStringLiteral("; ")), action),
+                    QMessageBox::Yes | QMessageBox::No, window_.get());
+    ask.setObjectName(QStringLiteral("confirmEndWork"));
+    ask.setDefaultButton(QMessageBox::No);
+    if (ask.exec() != QMessageBox::Yes) {
+        connection_panel_->setSelectedPort(linked_port_);  // the box shows the port in use
+        window_->setActivity(tr("The link stays as it is: %1.").arg(running.join("; ")));
+        return false;
+    }
+    if (walk_page_ && !walk_page_->processor()->replaying() &&
+        (walk_page_->session()->state() == device::WalkState::kCountdown ||
+         walk_page_->session()->state() == device::WalkState::kWalking))
+        walk_page_->stopWalk();
+    if (wizard_ && wizard_->busy())
+        wizard_->cancelRun();
+    return true;
 }
 
 void Workstation::setModuleRate(std::uint16_t rate_hz) {

@@ -59,8 +59,12 @@ class Workstation : public QObject {
     /// own transports (e.g. a virtual module running faster than real time).
     void useTransport(std::unique_ptr<device::Transport> transport);
     /// Connects to `port`: widgets::ConnectionPanel::virtualPort() or a serial path. Keeps
-    /// the choice in QSettings for the next start.
+    /// the choice in QSettings for the next start. Another port than the one in use while
+    /// work runs (runningWork()) asks first, and ends that work when the operator goes on: a
+    /// walk must not carry on recording from another module. The same port again (Reconnect)
+    /// keeps the walk.
     void connectTo(const QString& port);
+    /// Closes the link; asks first while work runs, as connectTo() does.
     void disconnectLink();
     /// Imports a calibration file; on any problem the calibration in effect is kept and
     /// false returned with the reason.
@@ -83,6 +87,9 @@ class Workstation : public QObject {
     bool openExample(const QString& path, QString* error = nullptr);
     /// Opens docs/user-guide.md (installed or in the source tree) with the desktop's viewer.
     void openUserGuide();
+    /// What would end if the window closed, the stream paused or the link went now ("A walk
+    /// is running"): a recording, a live walk, a calibration capture. Empty when nothing runs.
+    QStringList runningWork() const;
 
   signals:
     void calibrationChanged(const beltnav::core::Calibration& calibration);
@@ -93,9 +100,10 @@ class Workstation : public QObject {
 
   private:
     void updateLinkStatus();
-    /// What would end if the window closed or the stream paused now ("A walk is running"):
-    /// a recording, a live walk, a calibration capture. Empty when nothing runs.
-    QStringList runningWork() const;
+    /// Whether the operator lets `action` ("Disconnecting") end the running work: true at
+    /// once when nothing runs; after a Yes the walk is stopped (its recording closed) and a
+    /// calibration capture cancelled.
+    bool mayEndRunningWork(const QString& action);
     /// The operator chose another sample rate: the stream pauses, the module is set, and the
     /// stream goes on (the module refuses a rate while streaming). Refused while work runs.
     void setModuleRate(std::uint16_t rate_hz);

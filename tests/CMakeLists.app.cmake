@@ -13,3 +13,13 @@ if(TARGET beltnav)
     beltnav_no_display_test(version "beltnav ${PROJECT_VERSION}" --version)
     beltnav_no_display_test(start "beltnav: no display to open the window on.*QT_QPA_PLATFORM=offscreen")
 endif()
+
+# A mistyped page in a launcher script says so and exits 2 instead of opening on another page.
+if(TARGET beltnav)
+    add_test(NAME app_bad_page
+             COMMAND "${CMAKE_COMMAND}" -E env QT_QPA_PLATFORM=offscreen
+                     $<TARGET_FILE:beltnav> --page bogus --quit-after 0)
+    set_tests_properties(app_bad_page PROPERTIES
+        PASS_REGULAR_EXPRESSION "beltnav: --page is calibrate or walk, not \"bogus\"" LABELS app
+        TIMEOUT 60)
+endif()

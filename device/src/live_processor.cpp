@@ -229,10 +229,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
     return d;
 }
 
-bool LiveProcessor::startReplay(const QString& path, double speed, QString* error,
-                                const std::optional<CalibrationFile>& fallback) {
-    if (replay_)
-        endReplay();
+std::unique_ptr<ReplayTransport> LiveProcessor::openReplay(const QString& path, double speed,
+                                                           QString* error) {
     ReplaySettings rs;
     rs.path = path;
     rs.speed = speed;
@@ -244,8 +242,25 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
         if (error)
             *error = replay->lastError().isEmpty() ? tr("%1 holds no frames").arg(path)
                                                    : replay->lastError();
-        return false;
+        return nullptr;
     }
+    return replay;
+}
+
+bool LiveProcessor::startReplay(const QString& path, double speed, QString* error,
+                                const std::optional<CalibrationFile>& fallback) {
+    auto replay = openReplay(path, speed, error);
+    if (!replay)
+        return false;
+    startReplay(std::move(replay), fallback);
+    return true;
+}
+
+void LiveProcessor::startReplay(std::unique_ptr<ReplayTransport> replay,
+                                const std::optional<CalibrationFile>& fallback) {
+    // Only now, with the new file read, does a running replay end.
+    if (replay_)
+        endReplay();
     std::optional<CalibrationFile> own = fallback;
     CalibrationSource source = CalibrationSource::kFallback;
     const QJsonObject stored = replay->header().calibration;
@@ -284,7 +299,6 @@ bool LiveProcessor::startReplay(const QString& path, double speed, QString* erro
     });
     reset();
     replay_->resume();
-    return true;
 }
 
 void LiveProcessor::setReplaySpeed(double speed) {

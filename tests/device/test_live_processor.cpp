@@ -379,11 +379,12 @@ class TestLiveProcessor : public QObject {
         QCOMPARE(p.liveCalibrationFile().operator_name, newer.operator_name);
     }
 
-    // Opening a bad file during a replay ends the running replay at once. The walk page then
-    // shows a message box, whose nested event loop holds back deferred deletes: the old
-    // transport used to play on there, reporting progress, and its end dereferenced the
-    // replay it no longer had (a crash).
-    void aFailedReplayEndsTheOneBefore() {
+    // Opening a bad file during a replay leaves the running replay as it was (it used to end
+    // it before the file was read). The walk page then shows a message box, whose nested
+    // event loop holds back deferred deletes; the replay plays on through it to its end, with
+    // its progress and one finish, and its samples all arrive. (When the bad file ended it, the
+    // old transport played on there and its end dereferenced the replay it no longer had.)
+    void aFailedReplayKeepsTheOneBefore() {
         QTemporaryDir dir;
         const QString csv = dir.filePath("walk.csv");
         const QString good = dir.filePath("walk.bnrec");
@@ -422,10 +423,13 @@ class TestLiveProcessor : public QObject {
         outer.exec();
         QVERIFY2(started, qPrintable(error));
         QVERIFY(refused);
+        QVERIFY(p.replaying());
+        QVERIFY(progress_after > 0);
+        QCOMPARE(finished_after, 1);
+        QVERIFY(p.diagnostics().samples > samples_then);
+        QCOMPARE(p.diagnostics().samples, std::uint64_t{100});  // the whole second of it
+        p.stopReplay();
         QVERIFY(!p.replaying());
-        QCOMPARE(progress_after, 0);
-        QCOMPARE(finished_after, 0);
-        QCOMPARE(p.diagnostics().samples, samples_then);  // nothing more arrived
     }
 
     // A 200 Hz recording whose module reset halfway (clock and sequence back to 0): the

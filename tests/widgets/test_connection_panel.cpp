@@ -2,20 +2,26 @@
 // with their descriptions, a typed path honoured, a bad path shown as failed and remembered,
 // and the live link health following the virtual module (rate, frames, last frame age); a
 // command the module refuses is announced.
+#include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDateTime>
+#include <QFileInfo>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTest>
 #include <QTimeZone>
+#include <QTimer>
 
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/walk_session.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/link_health_view.h"
@@ -42,6 +48,7 @@ class TestConnectionPanel : public QObject {
     void connectButtonSaysWhatItWillDo();
     void aRefusedCommandIsAnnounced();
     void theSampleRateIsChosenInTheDock();
+    void leavingTheModuleDuringAWalkAsks();
 };
 
 // Connect stays useful while a link is open, and says what it does then: "Reconnect" on the
@@ -274,6 +281,70 @@ void TestConnectionPanel::theSampleRateIsChosenInTheDock() {
     QCOMPARE(ws.link()->deviceInfo()->sample_rate_hz, std::uint16_t{200});
     ws.walkPage()->stopWalk();
     QTRY_VERIFY_WITH_TIMEOUT(rate->isEnabled(), 2000);
+    QSettings().clear();
+}
+
+// Disconnecting or connecting to another port during a recorded walk asks first: the walk
+// used to carry on recording from whatever module the new port had, under the old one's
+// header. No keeps the link and the walk; Yes ends the walk (its file closed) and then
+// switches. Reconnecting to the port in use asks nothing and keeps the walk.
+void TestConnectionPanel::leavingTheModuleDuringAWalkAsks() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Open, 5000);
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+    widgets::WalkPage* page = ws.walkPage();
+    page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+    page->startWalk();
+    QVERIFY(page->session()->recording());
+    const QString path = page->session()->recordingPath();
+    QStringList asked;
+    auto answer = [&](QMessageBox::StandardButton button) {
+        QTimer::singleShot(0, this, [&asked, button] {
+            auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+            QVERIFY(box);
+            QCOMPARE(box->objectName(), QStringLiteral("confirmEndWork"));
+            if (asked.isEmpty())  // for people to look at
+                box->grab().save(test::testOutputDir() + QStringLiteral("/confirm_end_work.png"));
+            asked << box->text();
+            box->button(button)->click();
+        });
+    };
+    auto* disconnect =
+        ws.connectionPanel()->findChild<QPushButton*>(QStringLiteral("disconnectButton"));
+    QVERIFY(disconnect);
+    answer(QMessageBox::No);
+    QTest::mouseClick(disconnect, Qt::LeftButton);
+    QCOMPARE(asked.size(), 1);
+    QVERIFY2(asked[0].startsWith(QStringLiteral("A walk is being recorded to %1. Disconnecting "
+                                                "ends it.")
+                                     .arg(QFileInfo(path).fileName())),
+             qPrintable(asked[0]));
+    QCOMPARE(ws.transport()->state(), device::Transport::State::Open);
+    QVERIFY(page->session()->recording());
+
+    answer(QMessageBox::No);
+    ws.connectTo(QStringLiteral("/dev/rfcomm7"));
+    QCOMPARE(asked.size(), 2);
+    QVERIFY2(asked[1].contains(QStringLiteral("Connecting to /dev/rfcomm7 ends it")),
+             qPrintable(asked[1]));
+    QCOMPARE(ws.transport()->kind(), QStringLiteral("virtual"));
+    QCOMPARE(ws.connectionPanel()->selectedPort(), ConnectionPanel::virtualPort());
+    QVERIFY(page->session()->recording());
+
+    ws.connectTo(ConnectionPanel::virtualPort());  // Reconnect: the same module, no question
+    QCOMPARE(asked.size(), 2);
+    QVERIFY(page->session()->recording());
+    QCOMPARE(page->session()->recordingPath(), path);
+
+    answer(QMessageBox::Yes);
+    QTest::mouseClick(disconnect, Qt::LeftButton);
+    QCOMPARE(asked.size(), 3);
+    QVERIFY(!page->session()->recording());
+    QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+    QVERIFY(ws.transport()->state() != device::Transport::State::Open);
+    QVERIFY(ws.runningWork().isEmpty());
     QSettings().clear();
 }
 

@@ -30,6 +30,7 @@
 
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/calibration_file.h"
+#include "beltnav/device/example_files.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/replay_transport.h"
@@ -440,6 +441,116 @@ class TestWalkPage : public QObject {
         QVERIFY2(samples.size() >= received, qPrintable(QString::number(samples.size())));
         QVERIFY(!reader.diagnostics().truncated());
         QCOMPARE(reader.diagnostics().corrupt_bytes, 0u);
+    }
+
+    // F5 and Shift+F5 can do what the buttons can, no more. F5 in the middle of a recorded
+    // walk used to throw the walk away and split its recording in two files; Shift+F5 during
+    // a replay stopped the session while the replay went on counting steps.
+    void theWalkKeysFollowTheButtons() {
+        app::Workstation ws(onTheWalkPage());
+        WalkPage* page = startRecordedWalk(ws);
+        QVERIFY(page);
+        const auto& a = ws.window()->actions();
+        auto* start = page->findChild<QPushButton*>(QStringLiteral("startWalk"));
+        auto* stop = page->findChild<QPushButton*>(QStringLiteral("stopWalk"));
+        QVERIFY(!start->isEnabled() && stop->isEnabled());
+        QVERIFY(!a.start_walk->isEnabled() && a.stop_walk->isEnabled());
+        const QString path = page->session()->recordingPath();
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().elapsed_s > 1.0, 5000);
+        const double elapsed = page->processor()->diagnostics().elapsed_s;
+        QTest::keyClick(ws.window(), Qt::Key_F5);
+        page->startWalk();  // as a script or a stale shortcut would: refused all the same
+        QVERIFY(page->processor()->diagnostics().elapsed_s >= elapsed);
+        QVERIFY(page->session()->recording());
+        QCOMPARE(page->session()->recordingPath(), path);
+        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
+                page->session()->state() == device::WalkState::kWalking);
+        a.stop_walk->trigger();
+        QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+        QVERIFY(a.start_walk->isEnabled() && !a.stop_walk->isEnabled());
+
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        QVERIFY(!line.isEmpty());
+        QString error;
+        QVERIFY2(page->startReplay(line, 1.0, &error), qPrintable(error));  // real time
+        QVERIFY(!a.start_walk->isEnabled() && !a.stop_walk->isEnabled());
+        page->stopWalk();
+        QVERIFY(page->processor()->replaying());
+        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
+        page->stopReplay();
+    }
+
+    // Stop in the replay bar part-way through a replay ends the replay's walk too: it used to
+    // go on as a walk on the live link that no one had started, with Start walk and Stop both
+    // greyed out, the rate locked and Quit asking about it.
+    void stoppingAReplayPartWayEndsItsWalk() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        const auto& a = ws.window()->actions();
+        QVERIFY(a.start_walk->isEnabled() && !a.stop_walk->isEnabled());  // nothing runs yet
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        QString error;
+        QVERIFY2(page->startReplay(line, 1.0, &error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 150, 5000);
+        auto* stop_replay =
+            page->replayBar()->findChild<QPushButton*>(QStringLiteral("replayStop"));
+        QVERIFY(stop_replay && stop_replay->isEnabled());
+        QTest::mouseClick(stop_replay, Qt::LeftButton);
+        QVERIFY(!page->processor()->replaying());
+        QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+        QVERIFY(page->findChild<QPushButton*>(QStringLiteral("startWalk"))->isEnabled());
+        QVERIFY(a.start_walk->isEnabled() && !a.stop_walk->isEnabled());
+        QVERIFY2(ws.runningWork().isEmpty(), qPrintable(ws.runningWork().join("; ")));
+        QTest::qWait(300);  // live samples come: no walk counts them
+        QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+    }
+
+    // A file that cannot be replayed changes nothing: the live walk goes on recording to its
+    // file, and a replay on screen keeps playing with its walker, truth and plan. Both used
+    // to end before the file was looked at.
+    void aFileThatCannotBeReplayedChangesNothing() {
+        const QString bad = dir_.filePath(QStringLiteral("not-a-recording.bnrec"));
+        {
+            QFile f(bad);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("this is no recording\n");
+        }
+        app::Workstation ws(onTheWalkPage());
+        WalkPage* page = startRecordedWalk(ws);
+        QVERIFY(page);
+        const QString path = page->session()->recordingPath();
+        QString error;
+        QVERIFY(!page->startReplay(bad, 0.0, &error));
+        QVERIFY2(error.contains(QStringLiteral("bad magic")), qPrintable(error));
+        QVERIFY(page->session()->recording());
+        QCOMPARE(page->session()->recordingPath(), path);
+        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
+                page->session()->state() == device::WalkState::kWalking);
+        QVERIFY(!page->processor()->replaying());
+        page->stopWalk();
+
+        const QString rectangle = device::findExample(device::exampleDirectories(),
+                                                      QStringLiteral("walk-rectangle.bnrec"));
+        page->replayBar()->setSpeed(1.0);
+        QVERIFY2(ws.openExample(rectangle, &error), qPrintable(error));
+        QVERIFY(page->truth().has_value());
+        const double k = page->processor()->pipeline().settings().step_length.k;
+        const QString plan = page->floorPlan()->alignment().image_path;
+        QVERIFY(!plan.isEmpty());
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
+        QVERIFY(!page->startReplay(bad, 0.0, &error));
+        QVERIFY(page->processor()->replaying());
+        QVERIFY(page->truth().has_value());
+        QCOMPARE(page->processor()->pipeline().settings().step_length.k, k);
+        QCOMPARE(page->floorPlan()->alignment().image_path, plan);
+        const std::uint64_t samples = page->processor()->diagnostics().samples;
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > samples + 50, 5000);
+        QVERIFY(page->findChild<QPushButton*>(QStringLiteral("replayStop"))->isEnabled());
+        page->stopReplay();
+        QCOMPARE(page->session()->state(), device::WalkState::kStopped);
     }
 
     // Ctrl+R and the box are one setting; switched on during a live walk it records from

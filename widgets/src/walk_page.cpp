@@ -204,6 +204,7 @@ QGroupBox* WalkPage::buildSessionBox() {
         start_button_->setEnabled(!running);
         // A replay is stopped in its own bar; this Stop is the live walk's.
         stop_button_->setEnabled(running && !processor_->replaying());
+        emit walkControlsChanged(start_button_->isEnabled(), stop_button_->isEnabled());
         updateFigures();
         // The countdown's "stand still" would otherwise stay on the status line all walk.
         if (s == device::WalkState::kWalking && !processor_->replaying())
@@ -401,6 +402,10 @@ void WalkPage::setTransport(device::Transport* transport) {
 }
 
 void WalkPage::stopReplay() {
+    // The replay's walk ends with it (Start walk again, not a walk on the live link that no
+    // one started).
+    if (processor_->replaying())
+        session_->stop();
     processor_->stopReplay();
     replay_bar_->setReplaying(false);
     processor_->setStepLength(profile_.effectiveStepLength());
@@ -419,6 +424,16 @@ void WalkPage::restoreLivePlan() {
 }
 
 void WalkPage::startWalk() {
+    if (!start_button_->isEnabled()) {
+        emit activity(processor_->replaying()
+                          ? tr("A replay is running: Stop in the replay bar ends it")
+                          : tr("A walk is running: Stop ends it before a new one starts"));
+        return;
+    }
+    beginWalk();
+}
+
+void WalkPage::beginWalk() {
     if (processor_->replaying())
         stopReplay();
     applyStart();
@@ -467,6 +482,11 @@ void WalkPage::onRecordToggled(bool on) {
 }
 
 void WalkPage::stopWalk() {
+    if (processor_->replaying() && session_->state() != device::WalkState::kStopped &&
+        session_->state() != device::WalkState::kIdle) {
+        emit activity(tr("A replay is running: Stop in the replay bar ends it"));
+        return;
+    }
     if (link_ && !processor_->replaying() && session_->state() != device::WalkState::kStopped)
         link_at_stop_ = link_->health();
     session_->stop();
@@ -651,6 +671,12 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
                               .arg(QFileInfo(path).fileName())
                               .arg(report.clipped_accel + report.clipped_gyro));
     }
+    // The file is read and checked first: one that cannot be replayed leaves the live walk,
+    // or the replay on screen, as it was.
+    std::unique_ptr<device::ReplayTransport> replay =
+        device::LiveProcessor::openReplay(recording, speed, error);
+    if (!replay)
+        return false;
     // The walk being recorded live ends here, its file closed, rather than going on
     // recording the live link behind the replay.
     if (!processor_->replaying() && session_->state() != device::WalkState::kIdle &&
@@ -661,7 +687,6 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
         !plan && f.exists() && f.open(QIODevice::ReadOnly))
         plan = planAlignmentFromJson(QJsonDocument::fromJson(f.readAll()).object(),
                                      QFileInfo(path).absolutePath());
-    const std::optional<PlanAlignment> plan_before = live_plan_;
     if (plan) {
         if (!live_plan_)
             live_plan_ = floor_plan_->alignment();
@@ -677,12 +702,7 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
     processor_->setStepLength(overrides.walker ? overrides.walker->effectiveStepLength()
                                                : profile_.effectiveStepLength());
     replay_bar_->setSpeed(speed);
-    if (!processor_->startReplay(recording, speed, error, overrides.calibration)) {
-        if (!plan_before)
-            restoreLivePlan();  // a replay still running keeps the plan it borrowed
-        processor_->setStepLength(profile_.effectiveStepLength());
-        return false;
-    }
+    processor_->startReplay(std::move(replay), overrides.calibration);
     session_->start();
     // A recording knows when it was made; an imported CSV does not.
     const QDateTime recorded = processor_->replayTransport()->header().start_time_utc;
@@ -742,7 +762,7 @@ bool WalkPage::runDemo(QString* error) {
         emit liveCalibrationChanged();
         emit activity(tr("Demo uses the virtual unit's true calibration (none is set)"));
     }
-    startWalk();
+    beginWalk();
     if (!m->runScenario(device::SimScenario::Loaded)) {
         if (error)
             *error = tr("The virtual module refused the scenario");
@@ -968,6 +988,11 @@ QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
     const auto& a = window->actions();
     QObject::connect(a.start_walk, &QAction::triggered, page, &WalkPage::startWalk);
     QObject::connect(a.stop_walk, &QAction::triggered, page, &WalkPage::stopWalk);
+    // F5 and Shift+F5 can do what the buttons can, no more.
+    a.stop_walk->setEnabled(false);
+    QObject::connect(page, &WalkPage::walkControlsChanged, a.start_walk, &QAction::setEnabled);
+    QObject::connect(page, &WalkPage::walkControlsChanged, a.stop_walk,
+                     [stop = a.stop_walk](bool, bool can_stop) { stop->setEnabled(can_stop); });
     // Ctrl+R and the box are one setting, whichever is used.
     QObject::connect(a.record, &QAction::toggled, page, &WalkPage::setRecordWhileWalking);
     QObject::connect(page, &WalkPage::recordWhileWalkingChanged, a.record, &QAction::setChecked);

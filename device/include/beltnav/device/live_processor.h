@@ -192,10 +192,19 @@ class LiveProcessor : public QObject {
     /// event loop goes), detached from the live link meanwhile. Uses the calibration stored in
     /// the recording's header when it has one, else `fallback` when given (e.g. the bundled
     /// examples' unit), else the one in effect. False with a message
-    /// when the file cannot be read. Stopping it (or attach()) goes back to the live link with
-    /// the live calibration and a fresh pipeline: the replay's walk does not go on with live
-    /// samples.
+    /// when the file cannot be read; what was running (the live walk, a replay) then goes on
+    /// untouched. Stopping it (or attach()) goes back to the live link with the live
+    /// calibration and a fresh pipeline: the replay's walk does not go on with live samples.
     bool startReplay(const QString& path, double speed, QString* error = nullptr,
+                     const std::optional<CalibrationFile>& fallback = std::nullopt);
+    /// The first half of startReplay(): reads `path` into a paused replay, touching nothing
+    /// else. Null with a message when the file cannot be replayed (not a recording, no
+    /// frames), so a caller can check the file before it ends what is running.
+    static std::unique_ptr<ReplayTransport> openReplay(const QString& path, double speed,
+                                                       QString* error = nullptr);
+    /// The second half: replays what openReplay() opened (not null), ending a replay that
+    /// runs.
+    void startReplay(std::unique_ptr<ReplayTransport> replay,
                      const std::optional<CalibrationFile>& fallback = std::nullopt);
     void setReplaySpeed(double speed);
     void stopReplay();

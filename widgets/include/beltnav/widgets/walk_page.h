@@ -62,7 +62,10 @@ class WalkPage : public QWidget {
     void setTransport(beltnav::device::Transport* transport);
 
   public:
+    /// Starts a live walk (a finished replay ends first). Refused while a walk or a replay
+    /// runs: F5 in the middle of a walk would have thrown it away and split its recording.
     void startWalk();
+    /// Stops the live walk. Refused during a replay, which its own bar stops.
     void stopWalk();
     /// Records the link to `path` while walking (plan alignment saved beside it).
     bool startRecording(const QString& path, QString* error = nullptr);
@@ -114,6 +117,8 @@ class WalkPage : public QWidget {
     /// borrowed by the demo (processor()->liveCalibrationFile()).
     void liveCalibrationChanged();
     void recordWhileWalkingChanged(bool on);
+    /// Whether Start walk and Stop can act now (the buttons' state, for the menu's actions).
+    void walkControlsChanged(bool can_start, bool can_stop);
 
   private:
     QGroupBox* buildSessionBox();
@@ -127,6 +132,7 @@ class WalkPage : public QWidget {
     void applyStart();
     void openRecordingDialog();
     void recordLiveWalk();  ///< starts a recording named by the time (recordings folder)
+    void beginWalk();       ///< startWalk() without its refusal (the demo restarts the walk)
     void onRecordToggled(bool on);
     void restoreLivePlan();  ///< gives back the plan a replay borrowed (if any); applyStart()
     /// device::importCsvAsRecording on a worker thread, this thread's events still served
