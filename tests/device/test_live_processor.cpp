@@ -474,9 +474,9 @@ class TestLiveProcessor : public QObject {
     }
 
     // The live pipeline follows the module's rate (its DeviceInfo is the oracle): set to
-    // 200 Hz before the walk, the pipeline restarts with a 20-sample average; once the walk
-    // has steps, a DeviceInfo with another rate does not throw them away, and the rate takes
-    // effect at the next walk.
+    // 200 Hz before the walk, the pipeline takes a 20-sample average without a restart; once
+    // the walk has steps, a DeviceInfo with another rate keeps them, and the pipeline counts at
+    // that rate from then on, as the next walk does.
     void thePipelineFollowsTheModulesRate() {
         VirtualTransport t;
         DeviceLink link;

@@ -42,9 +42,9 @@ struct ImuImportReport {
 /// Writes `samples` (times strictly ascending, s) to `path` as a recording. Sequence numbers
 /// go on one a sample, and across a gap in time by the samples it held, so every reader
 /// places every sample at its time. False with a message when there is nothing to write, a
-/// sample is not finite, a time repeats, goes back, is negative or is beyond 1e12 s, or the file cannot be written; a partial file is removed. `progress`, if
-/// given, is told the fraction of samples written and may cancel: the message is then
-/// "cancelled" and no file is left.
+/// sample is not finite, a time repeats, goes back, is negative or is beyond 1e12 s, or the file
+/// cannot be written; a partial file is removed. `progress`, if given, is told the fraction of
+/// samples written and may cancel: the message is then "cancelled" and no file is left.
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report = nullptr,
                             QString* error = nullptr, const ProgressCallback& progress = {});
