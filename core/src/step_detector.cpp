@@ -32,7 +32,9 @@ int StepDetectorSettings::movingAverageSamples() const {
 }
 
 StepDetector::StepDetector(const StepDetectorSettings& settings)
-    : settings_(settings), filter_(settings.movingAverageSamples()) {
+    : settings_(settings),
+      filter_(settings.movingAverageSamples()),
+      gravity_max_dt_s_(2.0 / settings.sample_rate_hz) {
     reset();
 }
 
@@ -62,6 +64,7 @@ void StepDetector::setSampleRate(double rate_hz) {
         return;
     settings_.sample_rate_hz = rate_hz;
     filter_.resize(settings_.movingAverageSamples());
+    gravity_max_dt_s_ = 2.0 / rate_hz;
 }
 
 std::optional<StepEvent> StepDetector::update(double t_s, const Vec3& accel_mps2) {
@@ -185,7 +188,7 @@ std::optional<StepEvent> StepDetector::updateMagnitude(double t_s, double a3d_mp
         // gravity did not change: the first sample after it is one more sample, not the new
         // level. So a sample weighs its interval up to two nominal periods (jitter), no more.
         if (settings_.gravity_time_constant_s > 0.0) {
-            const double weight_s = std::min(dt, 2.0 / settings_.sample_rate_hz);
+            const double weight_s = std::min(dt, gravity_max_dt_s_);
             alpha = std::max(alpha, std::min(1.0, weight_s / settings_.gravity_time_constant_s));
         }
         diag_.zero_level_mps2 += alpha * (a3d_mps2 - diag_.zero_level_mps2);

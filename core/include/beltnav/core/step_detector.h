@@ -210,6 +210,7 @@ class StepDetector {
     double decay_dt_s_ = kNaN;           // sample interval the cached decay factor is for
     double decay_factor_ = 1.0;          // exp(-dt / amplitude_decay_time_constant_s)
     double gravity_weight_ = 0.0;        // samples averaged so far, for the growing start window
+    double gravity_max_dt_s_ = 0.02;     // the most a sample weighs in the level: 2 periods
     std::int64_t next_index_ = 0;
 };
 
