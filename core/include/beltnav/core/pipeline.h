@@ -40,8 +40,11 @@ enum class MountingMode : std::uint8_t {
 };
 
 enum class StepHeadingMode : std::uint8_t {
-    kStepAverage,    ///< time-weighted mean ψ over the step period (default)
-    kInstantaneous,  ///< ψ at the step's zero crossing (delay-compensated)
+    kStepAverage,  ///< time-weighted mean ψ over the step period (default)
+    /// ψ at the sample that completes the step, the filter delay compensated: when the next
+    /// step's rise passes the max threshold (some 20 ms after the crossing that ends the step),
+    /// or, for a walk's last step, when the end-of-walk timeout flushes it (about 1 s later)
+    kInstantaneous,
 };
 
 struct PipelineSettings {
@@ -79,8 +82,9 @@ struct PdrStep {
     /// The same heading without wrapping: differences between steps are turns, however many
     /// turns and however long the steps (a wrapped difference is ambiguous near ±180°).
     double heading_unwrapped_rad = 0.0;
-    double instantaneous_heading_rad = 0.0;  ///< ψ at the zero crossing, for comparison
-    double x_m = 0.0;                        ///< position after the step
+    /// ψ when the step was complete (as StepHeadingMode::kInstantaneous), for comparison
+    double instantaneous_heading_rad = 0.0;
+    double x_m = 0.0;  ///< position after the step
     double y_m = 0.0;
 };
 
