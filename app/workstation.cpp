@@ -423,8 +423,7 @@ QStringList Workstation::runningWork() const {
         running << tr("A walk is being recorded to %1")
                        .arg(QFileInfo(walk_page_->session()->recordingPath()).fileName());
     else if (walk_page_ && !walk_page_->processor()->replaying() &&
-             (walk_page_->session()->state() == device::WalkState::kCountdown ||
-              walk_page_->session()->state() == device::WalkState::kWalking))
+             walk_page_->session()->running())
         running << tr("A walk is running");
     if (wizard_ && wizard_->busy())
         running << tr("A calibration capture is running");
@@ -445,9 +444,7 @@ bool Workstation::mayEndRunningWork(const QString& action) {
         window_->setActivity(tr("The link stays as it is: %1.").arg(running.join("; ")));
         return false;
     }
-    if (walk_page_ && !walk_page_->processor()->replaying() &&
-        (walk_page_->session()->state() == device::WalkState::kCountdown ||
-         walk_page_->session()->state() == device::WalkState::kWalking))
+    if (walk_page_ && !walk_page_->processor()->replaying() && walk_page_->session()->running())
         walk_page_->stopWalk();
     if (wizard_ && wizard_->busy())
         wizard_->cancelRun();

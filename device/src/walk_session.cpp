@@ -41,7 +41,7 @@ void WalkSession::start() {
 
 void WalkSession::stop() {
     stopRecording();
-    if (state_ == WalkState::kCountdown || state_ == WalkState::kWalking)
+    if (running())
         setState(WalkState::kStopped);
 }
 

@@ -200,7 +200,7 @@ QGroupBox* WalkPage::buildSessionBox() {
     connect(record_check_, &QCheckBox::toggled, this, &WalkPage::onRecordToggled);
     connect(stop_button_, &QPushButton::clicked, this, &WalkPage::stopWalk);
     connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
-        const bool running = s == device::WalkState::kCountdown || s == device::WalkState::kWalking;
+        const bool running = session_->running();
         start_button_->setEnabled(!running);
         // A replay is stopped in its own bar; this Stop is the live walk's.
         stop_button_->setEnabled(running && !processor_->replaying());
@@ -469,9 +469,7 @@ void WalkPage::setRecordWhileWalking(bool on) {
 
 void WalkPage::onRecordToggled(bool on) {
     emit recordWhileWalkingChanged(on);
-    const bool live_walk =
-        !processor_->replaying() && (session_->state() == device::WalkState::kCountdown ||
-                                     session_->state() == device::WalkState::kWalking);
+    const bool live_walk = !processor_->replaying() && session_->running();
     if (!on && session_->recording()) {
         const QString path = session_->recordingPath();
         stopRecording();
@@ -482,8 +480,7 @@ void WalkPage::onRecordToggled(bool on) {
 }
 
 void WalkPage::stopWalk() {
-    if (processor_->replaying() && session_->state() != device::WalkState::kStopped &&
-        session_->state() != device::WalkState::kIdle) {
+    if (processor_->replaying() && session_->running()) {
         emit activity(tr("A replay is running: Stop in the replay bar ends it"));
         return;
     }
@@ -679,8 +676,7 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
         return false;
     // The walk being recorded live ends here, its file closed, rather than going on
     // recording the live link behind the replay.
-    if (!processor_->replaying() && session_->state() != device::WalkState::kIdle &&
-        session_->state() != device::WalkState::kStopped)
+    if (!processor_->replaying() && session_->running())
         stopWalk();
     std::optional<PlanAlignment> plan = overrides.plan;
     if (QFile f(sidecar(path, QStringLiteral(".plan.json")));

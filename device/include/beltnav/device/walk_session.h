@@ -42,6 +42,10 @@ class WalkSession : public QObject {
     /// Ends the walk (and the recording).
     void stop();
     WalkState state() const { return state_; }
+    /// A walk is under way: counting down or walking (what Stop can end).
+    bool running() const {
+        return state_ == WalkState::kCountdown || state_ == WalkState::kWalking;
+    }
     /// Seconds of the stand still to go (0 once walking).
     double countdown_s() const;
     /// Sample time since start() (s).
