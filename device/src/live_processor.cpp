@@ -83,7 +83,31 @@ void LiveProcessor::reset() {
     processed_ = 0;
     first_t_s_ = core::kNaN;
     last_t_s_ = core::kNaN;
+    intake_ = Intake::kOpen;
+    finish_at_t_s_ = core::kNaN;
+    held_samples_ = 0;
+    module_serial_ = link_ && link_->deviceInfo() ? link_->deviceInfo()->serial_number : 0;
     emit resetDone();
+}
+
+void LiveProcessor::finishWalk() {
+    if (intake_ != Intake::kOpen)
+        return;
+    intake_ = Intake::kFinishing;
+    finish_at_t_s_ = last_t_s_;
+    const double open_since_s = pipeline_->stepDetector().diagnostics().step_start_t_s;
+    if (processed_ == 0 || !pipeline_->mountingKnown() || std::isnan(open_since_s))
+        endIntake();
+}
+
+void LiveProcessor::hold() {
+    if (intake_ != Intake::kHeld)
+        endIntake();
+}
+
+void LiveProcessor::endIntake() {
+    intake_ = Intake::kHeld;
+    emit walkEnded();
 }
 
 void LiveProcessor::connectLink(DeviceLink* link) {
@@ -92,17 +116,26 @@ void LiveProcessor::connectLink(DeviceLink* link) {
     if (info_connection_)
         disconnect(info_connection_);
     link_ = link;
+    module_serial_ = link_ && link_->deviceInfo() ? link_->deviceInfo()->serial_number : 0;
     if (!link_)
         return;
     link_connection_ =
         connect(link_, &DeviceLink::samplesReceived, this, &LiveProcessor::processBatch);
-    info_connection_ = connect(link_, &DeviceLink::deviceInfoReceived, this, [this] {
-        // A module at another rate than the pipeline counts with: the pipeline takes the
-        // rate and goes on, so no sample or step of the walk is lost.
-        if (const double rate_hz = sampleRate_hz();
-            rate_hz != pipeline_->settings().step_detector.sample_rate_hz)
-            pipeline_->setSampleRate(rate_hz);
-    });
+    info_connection_ =
+        connect(link_, &DeviceLink::deviceInfoReceived, this, [this](const DeviceInfo& info) {
+            // A module at another rate than the pipeline counts with: the pipeline takes the
+            // rate and goes on, so no sample or step of the walk is lost.
+            if (const double rate_hz = sampleRate_hz();
+                rate_hz != pipeline_->settings().step_detector.sample_rate_hz)
+                pipeline_->setSampleRate(rate_hz);
+            // Samples before the first DeviceInfo are taken to be the module it names.
+            if (info.serial_number == 0 || info.serial_number == module_serial_)
+                return;
+            const std::uint32_t before = module_serial_;
+            module_serial_ = info.serial_number;
+            if (before != 0 && processed_ > 0)
+                emit moduleChanged(before, info.serial_number);
+        });
 }
 
 void LiveProcessor::attach(DeviceLink* link) {
@@ -123,6 +156,10 @@ void LiveProcessor::processBatch(const std::vector<LinkSample>& batch) {
 }
 
 void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
+    if (intake_ == Intake::kHeld) {
+        ++held_samples_;
+        return;
+    }
     const core::ImuSample sample = calibration_.calibration.apply(raw);
     const int completed = pipeline_->update(sample);
 
@@ -169,6 +206,16 @@ void LiveProcessor::processRaw(const core::RawSample& raw, double arrival_s) {
     }
     last_t_s_ = sample.t_s;
     ++processed_;
+
+    if (intake_ == Intake::kFinishing) {
+        // The step open at finishWalk() has been emitted (or dropped by a period rule), or
+        // the step now open began after it: nothing more of the walk is to come.
+        const core::StepDetectorSettings& limits = p.stepDetector().settings();
+        const double open_since_s = sd.step_start_t_s;
+        if (std::isnan(open_since_s) || open_since_s > finish_at_t_s_ ||
+            sample.t_s - finish_at_t_s_ > limits.max_step_period_s + limits.end_of_walk_timeout_s)
+            endIntake();
+    }
 }
 
 std::vector<A3dEnvelopeBin> LiveProcessor::envelope() const {
@@ -226,6 +273,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
         d.replay_position_s = replay_->position_s();
         d.replay_duration_s = replay_->duration_s();
     }
+    d.held = held();
+    d.held_samples = held_samples_;
     return d;
 }
 

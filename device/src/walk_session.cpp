@@ -26,8 +26,16 @@ const char* toString(WalkState state) {
 
 WalkSession::WalkSession(LiveProcessor* processor, const WalkSessionSettings& settings,
                          QObject* parent)
-    : QObject(parent), processor_(processor), settings_(settings) {
+    : QObject(parent), processor_(processor), settings_(settings), finish_timer_(new QTimer(this)) {
     connect(processor_, &LiveProcessor::processed, this, &WalkSession::onProcessed);
+    // The walk's intake is over: so is its recording.
+    connect(processor_, &LiveProcessor::walkEnded, this, &WalkSession::stopRecording);
+    connect(processor_, &LiveProcessor::moduleChanged, this, &WalkSession::onModuleChanged);
+    finish_timer_->setSingleShot(true);
+    connect(finish_timer_, &QTimer::timeout, this, [this] {
+        if (processor_->finishing())
+            processor_->hold();
+    });
 }
 
 WalkSession::~WalkSession() {
@@ -35,14 +43,33 @@ WalkSession::~WalkSession() {
 }
 
 void WalkSession::start() {
+    finish_timer_->stop();
+    stopRecording();
     processor_->reset();
     setState(WalkState::kCountdown);
 }
 
 void WalkSession::stop() {
-    stopRecording();
-    if (running())
+    if (!running()) {
+        stopRecording();
+        return;
+    }
+    processor_->finishWalk();  // walkEnded, now or once the last step is complete
+    if (processor_->finishing())
+        finish_timer_->start(std::max(0, settings_.finish_timeout_ms));
+    setState(WalkState::kStopped);
+}
+
+void WalkSession::onModuleChanged(std::uint32_t from_serial, std::uint32_t to_serial) {
+    if (running() || processor_->finishing()) {
+        finish_timer_->stop();
+        const bool was_recording = recording();
+        processor_->hold();  // walkEnded: the recording closes
         setState(WalkState::kStopped);
+        emit walkEndedByModuleChange(from_serial, to_serial, was_recording);
+    } else if (!processor_->held()) {
+        processor_->reset();  // no walk to keep: the new unit's mounting is found afresh
+    }
 }
 
 double WalkSession::elapsed_s() const {

@@ -580,6 +580,73 @@ class TestLiveProcessor : public QObject {
         BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
     }
 
+    // Stop ends the walk, and the walker may go on walking (back to the desk): nothing of it
+    // joins the walk. The step under way at Stop still does, finished by the next rise or by
+    // the end-of-walk timeout, so the walk holds exactly the true heel strikes before Stop,
+    // whether the walker stopped with it or walks on. Start begins a new walk that takes
+    // samples again.
+    void aStoppedWalkKeepsItsLastStepAndNoMore_data() {
+        QTest::addColumn<int>("stop_after_step");  // counted from the end when negative
+        QTest::addColumn<double>("stop_delay_s");  // after that step's true heel strike
+        QTest::newRow("mid-walk, the walker walks on") << 12 << 0.15;
+        QTest::newRow("just after the last step") << -1 << 0.3;
+    }
+    void aStoppedWalkKeepsItsLastStepAndNoMore() {
+        QFETCH(int, stop_after_step);
+        QFETCH(double, stop_delay_s);
+        LiveProcessor p;
+        WalkSession session(&p);
+        session.start();
+        const Scenario scenario = straightWalkScenario(20.0, 5);
+        ScenarioSimulator sim(scenario);
+        const Truth truth = sim.truth();
+        const auto n_true = static_cast<int>(truth.steps.size());
+        QVERIFY(n_true > 20);
+        const int last = stop_after_step >= 0 ? stop_after_step : n_true + stop_after_step;
+        const double stop_t_s = truth.steps[static_cast<std::size_t>(last)].t_s + stop_delay_s;
+        QVERIFY(last + 1 == n_true || truth.steps[static_cast<std::size_t>(last) + 1].t_s >
+                                          stop_t_s + 0.2);  // the next heel strike is after it
+        std::vector<LinkSample> batch(1);
+        core::RawSample raw;
+        std::uint64_t after_stop = 0;
+        std::uint64_t fed = 0;
+        while (sim.next(raw)) {
+            if (raw.t_s > stop_t_s && session.running()) {
+                session.stop();
+                QCOMPARE(session.state(), WalkState::kStopped);
+            }
+            after_stop += session.running() ? 0 : 1;
+            ++fed;
+            batch[0].raw = raw;
+            p.processBatch(batch);
+        }
+        QVERIFY(p.held());
+        const auto& steps = p.pipeline().steps();
+        qInfo("stopped %.2f s after true step %d of %d: %zu steps, %llu samples held", stop_delay_s,
+              last + 1, n_true, steps.size(),
+              static_cast<unsigned long long>(p.diagnostics().held_samples));
+        QCOMPARE(static_cast<int>(steps.size()), last + 1);
+        for (std::size_t i = 0; i < steps.size(); ++i)
+            BELTNAV_COMPARE_NEAR(steps[i].event.t_s, truth.steps[i].t_s, 0.1);
+        // The samples taken after Stop finished that step: at most a step period and the
+        // end-of-walk timeout of them, the rest held.
+        const core::StepDetectorSettings& sd = p.pipeline().stepDetector().settings();
+        QVERIFY(p.diagnostics().last_t_s - stop_t_s <=
+                sd.max_step_period_s + sd.end_of_walk_timeout_s + 0.02);
+        QCOMPARE(p.diagnostics().held_samples + p.diagnostics().samples, fed);
+        QVERIFY(p.diagnostics().held_samples > 0 && p.diagnostics().held_samples < after_stop);
+        QCOMPARE(p.samples().back().t_s, p.diagnostics().last_t_s);
+
+        session.start();  // a new walk takes samples again
+        QVERIFY(!p.held());
+        ScenarioSimulator again(straightWalkScenario(10.0, 6));
+        while (again.next(raw)) {
+            batch[0].raw = raw;
+            p.processBatch(batch);
+        }
+        QCOMPARE(p.pipeline().steps().size(), again.truth().steps.size());
+    }
+
     void sessionCountsDownTheStand() {
         LiveProcessor p;
         WalkSession session(&p);

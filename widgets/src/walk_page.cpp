@@ -40,6 +40,7 @@
 #include "beltnav/device/recording_import.h"
 #include "beltnav/device/replay_transport.h"
 #include "beltnav/device/scenario.h"
+#include "beltnav/device/serial_number.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/widgets/floor_plan_view.h"
@@ -210,6 +211,29 @@ QGroupBox* WalkPage::buildSessionBox() {
         if (s == device::WalkState::kWalking && !processor_->replaying())
             emit activity(tr("Walking: heading aligned; steps and the path follow as you walk"));
     });
+    connect(processor_, &device::LiveProcessor::walkEnded, this, [this] {
+        if (announce_stop_)
+            announceStop();
+    });
+    connect(session_, &device::WalkSession::walkEndedByModuleChange, this,
+            [this](std::uint32_t from, std::uint32_t to, bool recording_closed) {
+                if (link_ && !processor_->replaying())
+                    link_at_stop_ = link_->health();
+                const auto d = processor_->diagnostics();
+                const QString text =
+                    tr("Module %1 was replaced by %2: the walk ended there with %3 steps, "
+                       "%4 m, all from %1%5. Start a new walk for %2 with its own calibration.")
+                        .arg(device::serialNumberText(from), device::serialNumberText(to))
+                        .arg(d.steps)
+                        .arg(d.distance_m, 0, 'f', 2)
+                        .arg(recording_closed ? tr("; its recording is closed") : QString());
+                emit activity(text);
+                auto* warning =
+                    new QMessageBox(QMessageBox::Warning, tr("Walk"), text, QMessageBox::Ok, this);
+                warning->setObjectName(QStringLiteral("moduleChanged"));
+                warning->setAttribute(Qt::WA_DeleteOnClose);
+                warning->open();
+            });
     connect(session_, &device::WalkSession::recordingFailed, this,
             [this](const QString& path, const QString& why) {
                 const QString text =
@@ -438,9 +462,9 @@ void WalkPage::beginWalk() {
         stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
+    session_->start();  // first: it closes a recording the last walk still finished
     if (record_check_->isChecked())
         recordLiveWalk();
-    session_->start();
     session_started_ = QDateTime::currentDateTime();
     link_at_start_ = link_ ? std::optional(link_->health()) : std::nullopt;
     link_at_stop_.reset();
@@ -486,7 +510,18 @@ void WalkPage::stopWalk() {
     }
     if (link_ && !processor_->replaying() && session_->state() != device::WalkState::kStopped)
         link_at_stop_ = link_->health();
+    const bool was_running = session_->running();
     session_->stop();
+    // A step under way is still finished (a second or so of samples): the figures are the
+    // walk's once the intake holds.
+    if (was_running && processor_->finishing())
+        announce_stop_ = true;
+    else
+        announceStop();
+}
+
+void WalkPage::announceStop() {
+    announce_stop_ = false;
     emit activity(tr("Walk stopped: %1 steps, %2 m")
                       .arg(processor_->diagnostics().steps)
                       .arg(processor_->diagnostics().distance_m, 0, 'f', 2));

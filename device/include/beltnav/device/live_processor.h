@@ -133,6 +133,10 @@ struct LiveProcessorDiagnostics {
     bool replaying = false;
     double replay_position_s = 0.0;
     double replay_duration_s = 0.0;
+    /// The walk's intake has ended (LiveProcessor::finishWalk(), hold()): the samples that
+    /// arrived since are counted here and not processed.
+    bool held = false;
+    std::uint64_t held_samples = 0;
 };
 
 class LiveProcessor : public QObject {
@@ -184,6 +188,24 @@ class LiveProcessor : public QObject {
     /// steps and path are kept.
     double sampleRate_hz() const;
 
+    /// Ends the walk (Stop): the step open at the last sample (its heel strike before now) is
+    /// still finished, by the next rise or the end-of-walk timeout, so the walker's last step
+    /// counts; then the intake holds (walkEnded). A step that begins after now never joins,
+    /// nor does a sample after the hold: the steps, path, plots and figures stay as they were
+    /// until reset(). At most the step detector's max_step_period_s + end_of_walk_timeout_s of
+    /// sample time is taken after now; without a step open, or before the mounting is known,
+    /// it holds at once.
+    void finishWalk();
+    /// Holds at once (walkEnded), the open step dropped: another module's samples are coming.
+    void hold();
+    /// finishWalk() is taking its last samples.
+    bool finishing() const { return intake_ == Intake::kFinishing; }
+    /// The intake holds: samples are counted, not processed, until reset().
+    bool held() const { return intake_ == Intake::kHeld; }
+    /// The serial number of the module whose samples the walk holds: the attached link's
+    /// DeviceInfo at reset(), or the first one after it. 0: not known yet.
+    std::uint32_t moduleSerial() const { return module_serial_; }
+
     /// One raw sample; what attach() does for every sample of a batch.
     void processRaw(const core::RawSample& raw, double arrival_s);
     void processBatch(const std::vector<LinkSample>& batch);
@@ -232,8 +254,17 @@ class LiveProcessor : public QObject {
     void replayProgress(double position_s, double duration_s);
     void replayFinished();
     void resetDone();
+    /// The intake holds (finishWalk() or hold()); emitted once per walk.
+    void walkEnded();
+    /// The attached link's DeviceInfo names another module than the one the samples since
+    /// reset() came from (a module swapped behind the same port): its samples and the walk's
+    /// would be one walk with two units' calibrations and mountings. Nothing is held or reset
+    /// here; the WalkSession decides.
+    void moduleChanged(std::uint32_t from_serial, std::uint32_t to_serial);
 
   private:
+    enum class Intake { kOpen, kFinishing, kHeld };
+    void endIntake();
     void connectLink(DeviceLink* link);
     void endReplay();
 
@@ -257,6 +288,10 @@ class LiveProcessor : public QObject {
     std::uint64_t processed_ = 0;
     double first_t_s_ = core::kNaN;
     double last_t_s_ = core::kNaN;
+    Intake intake_ = Intake::kOpen;
+    double finish_at_t_s_ = core::kNaN;  ///< the last sample time when finishWalk() was called
+    std::uint64_t held_samples_ = 0;
+    std::uint32_t module_serial_ = 0;
 };
 
 }  // namespace beltnav::device

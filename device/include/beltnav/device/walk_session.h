@@ -6,6 +6,8 @@
 
 #include <QObject>
 #include <QString>
+#include <QTimer>
+#include <cstdint>
 #include <memory>
 
 #include "beltnav/device/recording.h"
@@ -28,6 +30,9 @@ const char* toString(WalkState state);
 struct WalkSessionSettings {
     /// The initial stand (s): the heading estimator's alignment (paper: 5 s).
     double stand_s = 5.0;
+    /// Wall time (ms) stop() waits for the samples that finish the walk's last step before it
+    /// holds without it: longer than the most sample time finishing takes (3 s by default).
+    int finish_timeout_ms = 5000;
 };
 
 class WalkSession : public QObject {
@@ -37,9 +42,13 @@ class WalkSession : public QObject {
                 QObject* parent = nullptr);
     ~WalkSession() override;
 
-    /// Resets the processor and starts the countdown.
+    /// Resets the processor and starts the countdown (a recording still open is closed).
     void start();
-    /// Ends the walk (and the recording).
+    /// Ends the walk: the processor finishes the step under way and then holds
+    /// (LiveProcessor::finishWalk()), so the walk keeps its last step and takes nothing of
+    /// what the walker does after Stop. A recording goes on until then, so that its replay
+    /// ends as the walk did; if no sample comes to finish it (the link went down), the hold
+    /// comes after finish_timeout_ms of wall time without the open step.
     void stop();
     WalkState state() const { return state_; }
     /// A walk is under way: counting down or walking (what Stop can end).
@@ -64,8 +73,15 @@ class WalkSession : public QObject {
     void stateChanged(beltnav::device::WalkState state);
     /// The recording to `path` stopped because a write failed; the walk goes on.
     void recordingFailed(const QString& path, const QString& reason);
+    /// Another module's DeviceInfo came in during the walk (LiveProcessor::moduleChanged):
+    /// the walk ended at once (state Stopped, the processor held, the recording closed), with
+    /// the first module's steps and path kept; `recording_closed`: it was being recorded.
+    /// Outside a walk the processor starts afresh on the new module instead, with no signal.
+    void walkEndedByModuleChange(std::uint32_t from_serial, std::uint32_t to_serial,
+                                 bool recording_closed);
 
   private:
+    void onModuleChanged(std::uint32_t from_serial, std::uint32_t to_serial);
     void onProcessed();
     void setState(WalkState state);
 
@@ -76,6 +92,7 @@ class WalkSession : public QObject {
     DeviceLink* recorded_link_ = nullptr;
     QString recording_path_;
     QMetaObject::Connection recording_failed_;
+    QTimer* finish_timer_ = nullptr;
 };
 
 /// Simulates `scenario` into a recording at `path` (DeviceInfo, then every sample frame, the

@@ -121,6 +121,8 @@ class WalkPage : public QWidget {
     void walkControlsChanged(bool can_start, bool can_stop);
 
   private:
+    /// "Walk stopped: N steps, D m" on the status line.
+    void announceStop();
     QGroupBox* buildSessionBox();
     QGroupBox* buildWalkerBox();
     QGroupBox* buildDemoBox();
@@ -181,6 +183,7 @@ class WalkPage : public QWidget {
     /// counts the walk's losses from them.
     std::optional<device::LinkHealth> link_at_start_;
     std::optional<device::LinkHealth> link_at_stop_;  ///< and when it stopped
+    bool announce_stop_ = false;     ///< Stop was pressed; announceStop() once the intake holds
     bool replay_cancelled_ = false;  ///< the last startReplay() ended in a cancelled import
     int import_dialog_delay_ms_ = 400;
 };
