@@ -14,6 +14,7 @@
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/scenario.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "test_support.h"
@@ -65,6 +66,52 @@ SampleFrame sampleAt(std::uint32_t k) {
 std::vector<std::uint8_t> encode(const Message& m) {
     return FrameEncoder().frame(m);
 }
+
+/// Sample frames of a simulated walk, as its module would send them.
+class WalkFeed {
+  public:
+    explicit WalkFeed(const Scenario& scenario) : sim_(scenario) {}
+    const ScenarioSimulator& simulator() const { return sim_; }
+    /// Feeds the samples up to (not including) time `until_s` to `t`, ten frames a chunk;
+    /// returns how many.
+    int feedUntil(FeedTransport& t, double until_s) {
+        int n = 0;
+        std::vector<std::uint8_t> chunk;
+        while (pending_ || sim_.next(raw_)) {
+            pending_ = raw_.t_s >= until_s;  // kept for the next call
+            if (pending_)
+                break;
+            append(chunk);
+            ++n;
+            if (n % 10 == 0) {
+                t.feed(chunk);
+                chunk.clear();
+            }
+        }
+        if (!chunk.empty())
+            t.feed(chunk);
+        return n;
+    }
+    /// Then the rest.
+    int feedRest(FeedTransport& t) { return feedUntil(t, kInf); }
+
+  private:
+    void append(std::vector<std::uint8_t>& chunk) {
+        SampleFrame f;
+        f.sequence = sequence_++;
+        f.device_time_us = static_cast<std::uint64_t>(std::llround(raw_.t_s * 1e6));
+        std::copy(std::begin(raw_.accel_lsb), std::end(raw_.accel_lsb), f.accel_lsb);
+        std::copy(std::begin(raw_.gyro_lsb), std::end(raw_.gyro_lsb), f.gyro_lsb);
+        f.temperature_lsb = raw_.temperature_lsb;
+        const auto bytes = encode(f);
+        chunk.insert(chunk.end(), bytes.begin(), bytes.end());
+    }
+    static constexpr double kInf = std::numeric_limits<double>::infinity();
+    ScenarioSimulator sim_;
+    beltnav::core::RawSample raw_;
+    std::uint32_t sequence_ = 0;
+    bool pending_ = false;
+};
 
 // Messages the host wrote, decoded.
 std::vector<std::vector<std::uint8_t>> hostFrames(const QByteArray& written,
@@ -721,6 +768,132 @@ class TestDeviceLink : public QObject {
         QVERIFY2(r.diagnostics().clean(), qPrintable(r.describe()));  // the cut frame is gone
         for (std::uint32_t k = 0; k < 10; ++k)
             QVERIFY(samples[k] == sampleAt(k));
+    }
+
+    // A module swapped behind the same port during a recorded walk (the Bluetooth link
+    // dropped and came back to another belt): its DeviceInfo ends the walk at once, with the
+    // first module's steps, and the recording closes with only the first module's samples.
+    // The same module coming back keeps the walk.
+    void anotherModuleOnTheLinkEndsTheWalk() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("swap.bnrec"));
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        LiveProcessor p;
+        p.attach(&link);
+        WalkSession session(&p);
+        DeviceInfo first;
+        first.serial_number = 0x5EB1'7000;
+        first.sample_rate_hz = 100;
+        t.feed(encode(first));
+        session.start();
+        QVERIFY(session.startRecording(&link, path, RecordingHeader{}));
+        QSignalSpy ended(&session, &WalkSession::walkEndedByModuleChange);
+        WalkFeed walk(straightWalkScenario(30.0, 6));
+        const Truth truth = walk.simulator().truth();
+        std::uint64_t sent = walk.feedUntil(t, truth.steps[6].t_s + 0.2);
+        t.lose();
+        t.reconnect();
+        t.feed(encode(first));
+        sent += walk.feedUntil(t, truth.steps[14].t_s + 0.2);
+        QCOMPARE(ended.count(), 0);
+        QCOMPARE(session.state(), WalkState::kWalking);
+        QVERIFY(session.recording());
+        const std::size_t steps_before = p.pipeline().steps().size();
+        QVERIFY2(steps_before >= 13, qPrintable(QString::number(steps_before)));  // of 15
+
+        t.lose();
+        t.reconnect();
+        DeviceInfo second = first;
+        second.serial_number = 0x0BE1'7001;
+        t.feed(encode(second));
+        QCOMPARE(ended.count(), 1);
+        QCOMPARE(ended[0][0].toUInt(), first.serial_number);
+        QCOMPARE(ended[0][1].toUInt(), second.serial_number);
+        QVERIFY(ended[0][2].toBool());  // it was recorded
+        QCOMPARE(session.state(), WalkState::kStopped);
+        QVERIFY(!session.recording());
+        QVERIFY(p.held());
+        const std::uint64_t rest = walk.feedRest(t);  // the other module walks on
+        QVERIFY(rest > 500);
+        QCOMPARE(p.pipeline().steps().size(), steps_before);
+        QCOMPARE(p.diagnostics().samples, sent);
+        QCOMPARE(p.diagnostics().held_samples, rest);
+        QCOMPARE(p.moduleSerial(), second.serial_number);
+        RecordingReader r;
+        QVERIFY(r.open(path));
+        QCOMPARE(sampleFrames(r.readAll()).size(), static_cast<std::size_t>(sent));
+
+        session.start();  // a walk of the new module
+        QVERIFY(!p.held());
+        QCOMPARE(p.moduleSerial(), second.serial_number);
+    }
+
+    // Stop in the middle of a recorded walk: the recording takes the samples that finish the
+    // step under way, so its replay ends as the live walk did, step for step. With no sample to
+    // finish it (the link went down), the walk still ends, after the session's finish timeout.
+    void aStoppedWalksRecordingReplaysToTheSameSteps() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("stopped.bnrec"));
+        FeedTransport t;
+        DeviceLink link;
+        link.setTransport(&t);
+        t.open();
+        LiveProcessor p;
+        p.attach(&link);
+        WalkSessionSettings settings;
+        settings.finish_timeout_ms = 100;
+        WalkSession session(&p, settings);
+        session.start();
+        QVERIFY(session.startRecording(&link, path, RecordingHeader{}));
+        WalkFeed walk(straightWalkScenario(20.0, 7));
+        const Truth truth = walk.simulator().truth();
+        walk.feedUntil(t, truth.steps[12].t_s + 0.15);
+        session.stop();
+        QVERIFY(session.recording());  // until the step under way is complete
+        QVERIFY(p.finishing());
+        walk.feedRest(t);
+        QVERIFY(!session.recording());
+        QVERIFY(p.held());
+        const auto& live = p.pipeline().steps();
+        QCOMPARE(live.size(), std::size_t{13});
+
+        LiveProcessor replay;
+        QSignalSpy finished(&replay, &LiveProcessor::replayFinished);
+        QString error;
+        QVERIFY2(replay.startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(20000));
+        const auto& again = replay.pipeline().steps();
+        QCOMPARE(again.size(), live.size());
+        for (std::size_t i = 0; i < live.size(); ++i) {
+            QCOMPARE(again[i].event.t_s, live[i].event.t_s);
+            QCOMPARE(again[i].x_m, live[i].x_m);
+            QCOMPARE(again[i].y_m, live[i].y_m);
+        }
+
+        session.start();
+        QVERIFY(session.startRecording(&link, dir.filePath(QStringLiteral("cut.bnrec")),
+                                       RecordingHeader{}));
+        WalkFeed second(straightWalkScenario(20.0, 8));
+        second.feedUntil(t, second.simulator().truth().steps[8].t_s + 0.15);
+        session.stop();
+        QVERIFY(p.finishing() && session.recording());
+        t.lose();  // and nothing more comes
+        QTRY_VERIFY_WITH_TIMEOUT(!session.recording(), 2000);
+        QVERIFY(p.held());
+
+        t.reconnect();  // Stop, then Start at once: the last walk's recording ends there
+        session.start();
+        QVERIFY(session.startRecording(&link, dir.filePath(QStringLiteral("third.bnrec")),
+                                       RecordingHeader{}));
+        WalkFeed third(straightWalkScenario(20.0, 9));
+        third.feedUntil(t, third.simulator().truth().steps[8].t_s + 0.15);
+        session.stop();
+        QVERIFY(p.finishing() && session.recording());
+        session.start();
+        QVERIFY(!session.recording() && !p.finishing() && !p.held());
     }
 
     void recordsOnlyGoodFrames() {

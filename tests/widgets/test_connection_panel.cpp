@@ -21,6 +21,8 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/serial_number.h"
+#include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
@@ -49,6 +51,7 @@ class TestConnectionPanel : public QObject {
     void aRefusedCommandIsAnnounced();
     void theSampleRateIsChosenInTheDock();
     void leavingTheModuleDuringAWalkAsks();
+    void anotherModuleOnTheLinkEndsTheWalk();
 };
 
 // Connect stays useful while a link is open, and says what it does then: "Reconnect" on the
@@ -349,4 +352,45 @@ void TestConnectionPanel::leavingTheModuleDuringAWalkAsks() {
 }
 
 QTEST_MAIN(TestConnectionPanel)
+// The link comes back with another module during a recorded walk (two belts paired to one
+// rfcomm path): the walk ends at once with its steps, a warning names both modules, the
+// recording is closed, and nothing of the new module joins the walk.
+void TestConnectionPanel::anotherModuleOnTheLinkEndsTheWalk() {
+    QSettings().clear();
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    QTRY_VERIFY_WITH_TIMEOUT(ws.link()->deviceInfo() && ws.link()->sampleCount() > 0, 5000);
+    const std::uint32_t first = ws.link()->deviceInfo()->serial_number;
+    widgets::WalkPage* page = ws.walkPage();
+    page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+    page->startWalk();
+    QVERIFY(page->session()->recording());
+    QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
+
+    device::VirtualTransportSettings other;
+    other.module.serial_number = 0x0BE1'7001;
+    QVERIFY(other.module.serial_number != first);
+    ws.useTransport(std::make_unique<device::VirtualTransport>(other));
+    QMessageBox* box = nullptr;
+    QTRY_VERIFY_WITH_TIMEOUT(
+        (box = ws.window()->findChild<QMessageBox*>(QStringLiteral("moduleChanged"))), 5000);
+    const QString text = box->text();
+    QVERIFY2(text.startsWith(QStringLiteral("Module %1 was replaced by 0BE17001: the walk ended")
+                                 .arg(device::serialNumberText(first))) &&
+                 text.contains(QStringLiteral("its recording is closed")),
+             qPrintable(text));
+    QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+    QVERIFY(!page->session()->recording());
+    QVERIFY(ws.runningWork().isEmpty());
+    const auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+    QVERIFY(activity);
+    QCOMPARE(activity->text(), text);
+    const std::uint64_t kept = page->processor()->diagnostics().samples;
+    QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().held_samples > 20, 5000);
+    QCOMPARE(page->processor()->diagnostics().samples, kept);
+    QVERIFY(box->grab().save(test::testOutputDir() + "/module_changed.png"));
+    box->button(QMessageBox::Ok)->click();
+    QSettings().clear();
+}
+
 #include "test_connection_panel.moc"

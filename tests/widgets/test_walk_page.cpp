@@ -792,8 +792,9 @@ class TestWalkPage : public QObject {
         QVERIFY(page->processor()->calibration() == unit);
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 6, 20000);
         page->stopWalk();
+        // The recording ends with the walk: once the step under way at Stop is complete.
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->held(), 5000);
         QVERIFY(!page->session()->recording());
-        // The steps seen live up to the recording's end (the link goes on after the stop).
         device::RecordingReader reader;
         QVERIFY2(reader.open(path, &error), qPrintable(error));
         const auto recorded = device::sampleFrames(reader.readAll());
@@ -822,17 +823,15 @@ class TestWalkPage : public QObject {
         QCOMPARE(page->processor()->calibrationSource(),
                  device::LiveProcessor::CalibrationSource::kRecording);
         QVERIFY(page->processor()->calibration() == unit);
-        // Every live step but the last (the replay ends earlier and flushes it at its end).
+        // Every live step, the last included: the recording holds the samples that finished it.
         const auto& again = page->processor()->pipeline().steps();
-        QVERIFY2(
-            again.size() + 1 >= live.size(),
-            qPrintable(QStringLiteral("%1 replayed, %2 live").arg(again.size()).arg(live.size())));
+        QCOMPARE(again.size(), live.size());
         const double replay_t0_s =
             page->processor()->samples().at(page->processor()->samples().beginSeq()).t_s;
         // Not bit for bit: the time origins differ, so each dt rounds in its last digit.
         double worst_t_s = 0.0;
         double worst_m = 0.0;
-        for (std::size_t i = 0; i + 1 < live.size(); ++i) {
+        for (std::size_t i = 0; i < live.size(); ++i) {
             worst_t_s = std::max(worst_t_s, std::abs((again[i].event.t_s - replay_t0_s) -
                                                      (live[i].event.t_s - live_t0_s)));
             worst_m = std::max({worst_m, std::abs(again[i].x_m - live[i].x_m),
@@ -863,8 +862,8 @@ class TestWalkPage : public QObject {
         const auto live_rows = rows(live_csv);
         const auto replay_rows = rows(replay_csv);
         QCOMPARE(live_rows.size(), live.size());
-        QVERIFY(replay_rows.size() + 1 >= live_rows.size());
-        for (std::size_t i = 0; i + 1 < live_rows.size(); ++i)
+        QCOMPARE(replay_rows.size(), live_rows.size());
+        for (std::size_t i = 0; i < live_rows.size(); ++i)
             for (std::size_t c = 0; c < 5; ++c)
                 QVERIFY2(std::abs(live_rows[i][c] - replay_rows[i][c]) < 1e-6,
                          qPrintable(QStringLiteral("row %1 column %2: live %3, replay %4")
