@@ -564,8 +564,8 @@ class TestPipeline : public QObject {
     }
 
     void mobgapStandsAndStraightWalks() {
-        // Real lower-back walks: the stand gives x up; over a straight Test5 bout the heading
-        // barely changes and the path length follows the step count.
+        // Real lower-back walks: the stand gives x up; over a straight Test5 bout the steps
+        // are the reference's contacts (±1) and the heading barely changes.
         const QStringList files = beltnav::test::mobgapRecordings();
         QVERIFY(!files.isEmpty());
         for (const QString& path : files) {
@@ -595,9 +595,11 @@ class TestPipeline : public QObject {
             const double turn_deg = wrapAngle_rad(last - first) * kRadToDeg;
             qInfo("%s: %d steps in the bout (reference %zu), heading change %.1f deg",
                   qPrintable(walk.name), in_bout, bout.initial_contacts_s.size(), turn_deg);
-            QVERIFY(in_bout >= 4);
-            // A straight 5 m walk: within ±20° (pelvis yaw and a real walker's drift).
-            QVERIFY2(std::abs(turn_deg) < 20.0, qPrintable(walk.name));
+            QVERIFY2(std::abs(in_bout - static_cast<int>(bout.initial_contacts_s.size())) <= 1,
+                     qPrintable(walk.name));
+            // A straight 5 m walk: within ±10° (pelvis yaw and a real walker's drift; 4-7°
+            // measured).
+            QVERIFY2(std::abs(turn_deg) < 10.0, qPrintable(walk.name));
         }
     }
 };

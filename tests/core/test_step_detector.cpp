@@ -669,6 +669,8 @@ void TestStepDetector::stepPeriodLimits() {
     s.peak_merge_time_s = 0.0;  // else the merge rule takes these first
     const Run r = run(w.samples(), s);
     QVERIFY(r.diag.rejected_too_soon > 0);
+    // 30 swings 0.2 s apart, every other one too soon: about 15 steps, less the start.
+    QVERIFY2(r.steps.size() >= 10, qPrintable(QString::number(r.steps.size())));
     for (std::size_t i = 1; i < r.steps.size(); ++i)
         QVERIFY(r.steps[i].t_s - r.steps[i - 1].t_s >= s.min_step_period_s);
     // A max peak followed by a trough lasting longer than max_step_period_s is no step.
@@ -708,6 +710,7 @@ void TestStepDetector::replayIsBitIdenticalAndResetRestarts() {
     for (const auto& [t, a] : samples)
         if (auto ev = det.updateMagnitude(t, a))
             first.push_back(*ev);
+    QCOMPARE(first.size(), static_cast<std::size_t>(w.oscillations));  // not two empty runs
     det.reset();
     QCOMPARE(det.diagnostics().steps, std::int64_t{0});
     std::vector<core::StepEvent> second;

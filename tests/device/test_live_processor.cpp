@@ -121,6 +121,8 @@ class TestLiveProcessor : public QObject {
 
         const LiveProcessorDiagnostics d = p.diagnostics();
         const double rms = independentRms_m(p, truth);
+        // The workstation's own RMS (the walk page's and the report's) agrees with it.
+        BELTNAV_COMPARE_NEAR(rmsPositionError_m(p, truth), rms, 1e-12);
         const double closure = std::hypot(d.x_m - truth.trajectory.back().position_m.x(),
                                           d.y_m - truth.trajectory.back().position_m.y());
         qInfo(
@@ -309,7 +311,8 @@ class TestLiveProcessor : public QObject {
         QSignalSpy finished(&p, &LiveProcessor::replayFinished);
         QVERIFY2(p.startReplay(recording, 0.0, &error), qPrintable(error));
         const auto during = applied(p.calibration());
-        QVERIFY(during != applied(live));  // the header's, not the live one
+        QVERIFY(during != applied(live));                 // the header's, not the live one:
+        QVERIFY(during == applied(core::Calibration{}));  // the import's identity
         QVERIFY(finished.wait(20000));
         QVERIFY(p.diagnostics().samples > 0);
         p.setCalibration(newer);  // e.g. a calibration file imported while looking at it

@@ -138,6 +138,7 @@ class TestScenario : public QObject {
         // Uncorrected, the errors are visible: that is what calibration is for.
         const double raw_error = std::abs(means[4].accel.norm() - core::kStandardGravity_mps2);
         qInfo("+z pose uncorrected |V| - g = %.1f mg", raw_error / kMg);
+        QVERIFY2(raw_error > 5.0 * kMg, "the simulated unit has no visible error");
     }
 
     void poseTransitionsAreRotationsWithExactRates() {

@@ -243,7 +243,7 @@ class TestWalkerProfile : public QObject {
         // The fitted K(f) reproduces the true one at each speed, whatever its f_ref.
         for (double f : {1.3, 1.8, 2.3}) {
             const double truth = k + slope * (f - f_ref);
-            BELTNAV_COMPARE_NEAR(fitted.gain(1.0 / f), truth, 2e-3);
+            BELTNAV_COMPARE_NEAR(fitted.gain(1.0 / f), truth, 1e-9);  // exact data
         }
         // One speed only: the fit falls back to a fixed K.
         const auto one = fitWalkerProfile(WalkerProfile{}, {walks[1], walks[1]}, true);

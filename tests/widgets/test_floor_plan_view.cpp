@@ -37,6 +37,41 @@ class TestFloorPlanView : public QObject {
         // One metre is as long across as it is up.
         QCOMPARE(std::abs(view.transform().m11()), std::abs(view.transform().m22()));
         QVERIFY(view.grab().save(beltnav::test::testOutputDir() + "/floor_plan_grid.png"));
+        // The grid, read back from the pixels along a line half a metre off the horizontal
+        // ones: a line at every whole metre, the stronger one every 5 m, nothing in between.
+        QVERIFY(view.transform().m11() > 12.0);  // 1 m lines at this size
+        const QImage image = view.viewport()->grab().toImage();
+        const QRectF seen = view.mapToScene(view.viewport()->rect()).boundingRect();
+        const double y_m = std::floor(seen.top()) + 1.5;
+        auto darkest = [&](double x_m) {  // within a pixel of where x_m lands
+            const QPoint at = view.mapFromScene(QPointF(x_m, y_m));
+            int lightness = 255;
+            for (int dx = -1; dx <= 1; ++dx)
+                lightness = std::min(lightness, image.pixelColor(at.x() + dx, at.y()).lightness());
+            return lightness;
+        };
+        // (A line may fall between two pixels and be drawn half as dark in both.)
+        const int background = QColor(0xfb, 0xfb, 0xfa).lightness();
+        int lightest_major = 0;
+        int darkest_minor = 255;
+        int lines = 0;
+        for (double x = std::ceil(seen.left()) + 1.0; x < seen.right() - 1.0; x += 1.0) {
+            const int line = darkest(x);
+            const bool fifth = std::fmod(std::abs(x), 5.0) < 1e-9;
+            QVERIFY2(line <= background - 8,
+                     qPrintable(QStringLiteral("x %1 m: %2").arg(x).arg(line)));
+            if (fifth)
+                lightest_major = std::max(lightest_major, line);
+            else
+                darkest_minor = std::min(darkest_minor, line);
+            QVERIFY2(std::abs(darkest(x + 0.5) - background) <= 2,
+                     qPrintable(QStringLiteral("x %1 m: %2").arg(x + 0.5).arg(darkest(x + 0.5))));
+            ++lines;
+        }
+        qInfo("grid lightness: background %d, minor lines down to %d, major up to %d", background,
+              darkest_minor, lightest_major);
+        QVERIFY(lines >= 10);
+        QVERIFY(lightest_major > 0 && lightest_major < darkest_minor);
     }
 
     void scaleFromTwoPoints() {
