@@ -123,6 +123,10 @@ Workstation::Workstation(const Options& options, QObject* parent)
                 return;
             if (command == static_cast<std::uint8_t>(device::FrameType::SetRate))
                 requested_rate_hz_.reset();
+            // A port that did not open has said so in the Connection box; that its commands
+            // went unanswered says nothing more (and would blame a module that is not there).
+            if (!transport_ || transport_->state() != device::Transport::State::Open)
+                return;
             window_->setActivity(tr("The module did not take %1: %2.")
                                      .arg(QLatin1String(device::frameTypeName(command)), reason));
         });

@@ -59,6 +59,10 @@ void DeviceLink::setTransport(Transport* transport) {
         reconnects_base_ += transport_->reconnects();
         flushDecoderTail();
     }
+    // Another transport may reach another module (or none): what the last one said of itself
+    // is not shown for it. The next DeviceInfo names it.
+    if (transport != transport_)
+        device_info_.reset();
     transport_ = transport;
     if (transport_ == nullptr)
         return;

@@ -896,6 +896,28 @@ class TestDeviceLink : public QObject {
         QVERIFY(!session.recording() && !p.finishing() && !p.held());
     }
 
+    // Another transport is another module, or none (a port that does not open): the last
+    // module's DeviceInfo is not shown for it, until the new one answers.
+    void anotherTransportForgetsTheModule() {
+        FeedTransport a;
+        FeedTransport b;
+        DeviceLink link;
+        link.setTransport(&a);
+        a.open();
+        DeviceInfo info;
+        info.serial_number = 0x5EB1'7000;
+        a.feed(encode(info));
+        QVERIFY(link.deviceInfo());
+        link.setTransport(&a);  // the same one: kept
+        QVERIFY(link.deviceInfo());
+        link.setTransport(&b);
+        QVERIFY(!link.deviceInfo());
+        b.open();
+        info.serial_number = 0x0BE1'7001;
+        b.feed(encode(info));
+        QCOMPARE(link.deviceInfo()->serial_number, info.serial_number);
+    }
+
     void recordsOnlyGoodFrames() {
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("link.bnrec"));

@@ -139,6 +139,7 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
     {
         app::Workstation ws(app::Workstation::Options{});
         ConnectionPanel* panel = ws.connectionPanel();
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->deviceInfo(), 5000);  // the virtual module's
         panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
         QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
         QCOMPARE(ws.transport()->kind(), QStringLiteral("serial"));
@@ -156,6 +157,14 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         QVERIFY2(problem->text().startsWith(QStringLiteral("/nonexistent/ttyBELT: ")) &&
                      problem->text().contains(QStringLiteral("rfcomm bind")),
                  qPrintable(problem->text()));
+        // No module there: the Device box does not show the virtual one, and the status line
+        // does not blame a module for commands that never left.
+        QCOMPARE(panel->healthView()->fieldText(QStringLiteral("serial")), QStringLiteral("—"));
+        QTest::qWait(1500);  // past the command retries
+        const auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+        QVERIFY(activity);
+        QVERIFY2(!activity->text().contains(QStringLiteral("did not take")),
+                 qPrintable(activity->text()));
         ws.show();
         QVERIFY(QTest::qWaitForWindowExposed(ws.window()));
         QVERIFY(panel->grab().save(test::testOutputDir() +

@@ -304,6 +304,18 @@ class TestWalkerProfile : public QObject {
         auto* ok = dialog.findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
         auto* result = dialog.findChild<QLabel*>(QStringLiteral("knownDistanceResult"));
         QVERIFY(ok && result);
+        // Nothing typed yet: Enter must not fit K to a distance nobody measured.
+        QVERIFY(!ok->isEnabled());
+        QVERIFY2(result->text().startsWith(QStringLiteral("Type the distance walked")),
+                 qPrintable(result->text()));
+        dialog.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&dialog));
+        QTest::keyClick(&dialog, Qt::Key_Return);
+        QVERIFY(dialog.isVisible());  // not accepted
+        dialog.setDistance_m(1.0);
+        QTest::keyClick(&dialog, Qt::Key_Return);  // typed: Enter takes it
+        QVERIFY(!dialog.isVisible());
+        QCOMPARE(dialog.result(), int(QDialog::Accepted));
         // K · 4^(1/4) per step, the first a walk end at walk_end_fraction: a closed form.
         const double per_k = std::pow(4.0, 0.25) * (1.0 + walker.step_length.walk_end_fraction);
         dialog.setDistance_m(50.0);

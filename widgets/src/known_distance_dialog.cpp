@@ -31,10 +31,12 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     form->addRow(tr("Steps detected"), new QLabel(QString::number(steps_.size()), this));
     distance_ = new QDoubleSpinBox(this);
     distance_->setObjectName(QStringLiteral("knownDistance"));
-    distance_->setRange(1.0, 1000.0);
+    // Empty until typed: a distance nobody measured must not become K with one Enter.
+    distance_->setRange(0.0, 1000.0);
     distance_->setDecimals(2);
     distance_->setSuffix(tr(" m"));
-    distance_->setValue(20.0);
+    distance_->setSpecialValueText(tr("type it"));
+    distance_->setValue(0.0);
     form->addRow(tr("Distance walked"), distance_);
     adaptive_ = new QCheckBox(tr("Speed-adaptive K(f) (needs walks at several speeds)"), this);
     adaptive_->setObjectName(QStringLiteral("fitAdaptive"));
@@ -87,6 +89,11 @@ std::optional<device::WalkerProfile> KnownDistanceDialog::fitted(QString* why) c
     if (steps_.empty()) {
         if (why)
             *why = tr("No steps in the last walk: walk first.");
+        return std::nullopt;
+    }
+    if (!(distance_->value() >= 1.0)) {
+        if (why)
+            *why = tr("Type the distance walked, as measured (1 m or more).");
         return std::nullopt;
     }
     return device::fitWalkerProfile(profile_, walks(), adaptive_->isChecked(),

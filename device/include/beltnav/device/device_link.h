@@ -146,6 +146,8 @@ class DeviceLink : public QObject {
     /// Retained samples numbered [index, sampleCount()); index is typically the previous
     /// sampleCount(). Samples already dropped from memory are skipped.
     std::vector<LinkSample> samplesSince(std::size_t index) const;
+    /// What the module last said of itself; none after setTransport() until the module on the
+    /// new transport says it.
     std::optional<DeviceInfo> deviceInfo() const { return device_info_; }
     LinkHealth health() const;
 
