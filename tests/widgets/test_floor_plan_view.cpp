@@ -246,7 +246,7 @@ class TestFloorPlanView : public QObject {
         QCOMPARE(view.keyEntries(), QStringList({"path, a dot per step", "start", "now"}));
         view.setTruthPath(truth);
         QCOMPARE(view.keyEntries(),
-                 QStringList({"path, a dot per step", "reference", "start", "now"}));
+                 QStringList({"path, a dot per step", "true path", "start", "now"}));
         view.refresh();
         const auto& steps = p.pipeline().steps();
         QCOMPARE(view.drawnSteps().size(), steps.size());

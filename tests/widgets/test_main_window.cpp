@@ -80,6 +80,11 @@ void TestMainWindow::opensOnTheVirtualModule() {
     QVERIFY(status->text().startsWith(QStringLiteral("Virtual belt module")));
     QVERIFY(ws.link()->deviceInfo().has_value());
     QVERIFY(ws.saveScreenshot(test::testOutputDir() + QStringLiteral("/main-window.png")));
+    // The window can be made as small as a small laptop's screen is wide.
+    const QSize smallest = ws.window()->minimumSizeHint().expandedTo(ws.window()->minimumSize());
+    qInfo("smallest window: %d x %d", smallest.width(), smallest.height());
+
+    QVERIFY2(smallest.width() <= 1024, qPrintable(QString::number(smallest.width())));
 }
 
 void TestMainWindow::actionsHaveShortcuts() {

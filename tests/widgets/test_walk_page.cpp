@@ -468,6 +468,13 @@ class TestWalkPage : public QObject {
         a.stop_walk->trigger();
         QCOMPARE(page->session()->state(), device::WalkState::kStopped);
         QVERIFY(a.start_walk->isEnabled() && !a.stop_walk->isEnabled());
+        // F5 on another page starts the walk where it can be seen.
+        ws.window()->showPage(0);
+        QVERIFY(ws.window()->pages()->currentWidget() != page);
+        QTest::keyClick(ws.window(), Qt::Key_F5);
+        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
+        QCOMPARE(ws.window()->pages()->currentWidget(), page);
+        a.stop_walk->trigger();
 
         const QString line =
             device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));

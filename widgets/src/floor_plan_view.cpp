@@ -103,7 +103,7 @@ class PlanKey : public QWidget {
     QStringList entries() const {
         QStringList e{tr("path, a dot per step")};
         if (truth_)
-            e << tr("reference");
+            e << tr("true path");
         e << tr("start") << tr("now");
         return e;
     }

@@ -43,6 +43,7 @@
 #include "beltnav/device/serial_number.h"
 #include "beltnav/device/virtual_transport.h"
 #include "beltnav/device/walk_session.h"
+#include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/floor_plan_view.h"
 #include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/live_plots.h"
@@ -85,8 +86,8 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
     processor_->attach(link_);
 
     auto* layout = new QHBoxLayout(this);
-    layout->setContentsMargins(8, 8, 8, 8);
-    layout->setSpacing(8);
+    layout->setContentsMargins(4, 6, 4, 4);  // the tab frame is margin enough
+    layout->setSpacing(6);
 
     auto* left = new QWidget(this);
     auto* left_layout = new QVBoxLayout(left);
@@ -365,7 +366,10 @@ QWidget* WalkPage::buildPlanBar() {
     scale->setCheckable(true);
     start->setCheckable(true);
     h->addStretch(1);
-    auto* hint = new QLabel(tr("drag to pan · wheel to zoom"), bar);
+    // Elided, not a minimum: the window must fit a small laptop's screen.
+    auto* hint = new ElidingLabel(bar);
+    hint->setText(tr("drag to pan · wheel to zoom"));
+    hint->setToolTip(hint->text());
     hint->setStyleSheet(QStringLiteral("QLabel { color: #777; }"));
     h->addWidget(hint);
     connect(load, &QToolButton::clicked, this, [this] {
@@ -1018,6 +1022,11 @@ QWidget* installWalkPage(widgets::MainWindow* window, device::DeviceLink* link,
     QObject::connect(page, &WalkPage::activity, window, &widgets::MainWindow::setActivity);
     const auto& a = window->actions();
     QObject::connect(a.start_walk, &QAction::triggered, page, &WalkPage::startWalk);
+    // F5 from another page (the Calibrate one): the walk is shown, not counted down unseen.
+    QObject::connect(a.start_walk, &QAction::triggered, page, [window, page] {
+        if (page->session()->running())
+            window->showPage(window->pages()->indexOf(page));
+    });
     QObject::connect(a.stop_walk, &QAction::triggered, page, &WalkPage::stopWalk);
     // F5 and Shift+F5 can do what the buttons can, no more.
     a.stop_walk->setEnabled(false);
