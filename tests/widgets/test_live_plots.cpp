@@ -71,6 +71,9 @@ class TestLivePlots : public QObject {
                                         .arg(axis->range().lower)
                                         .arg(axis->range().upper)));
             }
+            // ψ in eighth turns or coarser: a corner of the walk reads off the axis.
+            for (double v : plots.headingGraph()->valueAxis()->tickVector())
+                QVERIFY2(std::abs(std::remainder(v, 45.0)) < 1e-9, qPrintable(QString::number(v)));
         }
         QVERIFY2(max_seen > 2.0, qPrintable(QString::number(max_seen)));  // the case is met
     }

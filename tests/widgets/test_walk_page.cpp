@@ -446,6 +446,22 @@ class TestWalkPage : public QObject {
     // F5 and Shift+F5 can do what the buttons can, no more. F5 in the middle of a recorded
     // walk used to throw the walk away and split its recording in two files; Shift+F5 during
     // a replay stopped the session while the replay went on counting steps.
+    // Tab follows the page from top to bottom: through the plan bar, then into the plan
+    // under it (the plan used to come before its own bar).
+    void tabGoesThroughThePlanBarBeforeThePlan() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        ws.window()->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(ws.window()));
+        auto* no_plan = page->findChild<QToolButton*>(QStringLiteral("noPlan"));
+        QVERIFY(no_plan);
+        no_plan->setFocus(Qt::TabFocusReason);
+        QTRY_COMPARE(QApplication::focusWidget(), no_plan);
+        QTest::keyClick(no_plan, Qt::Key_Tab);
+        QCOMPARE(QApplication::focusWidget(), page->floorPlan());
+    }
+
     void theWalkKeysFollowTheButtons() {
         app::Workstation ws(onTheWalkPage());
         WalkPage* page = startRecordedWalk(ws);

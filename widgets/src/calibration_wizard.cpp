@@ -144,7 +144,8 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, 
         scroll->setWidget(page);
         scroll->setWidgetResizable(true);
         scroll->setFrameShape(QFrame::NoFrame);
-        scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+        // A window narrower than the page scrolls rather than cutting its right edge off.
+        scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
         stack_->addWidget(scroll);
     }
     right->addWidget(stack_, 1);
@@ -1105,10 +1106,11 @@ void CalibrationWizard::refresh() {
                             .arg(est.angle_deg, 4, 'f', 1)
                             .arg(est.magnitude_mps2 / core::kStandardGravity_mps2, 6, 'f', 4)
                       : tr("No reading"));
-        meter_->setLevels(diag.stillness, diag.hold_progress, diag.still,
-                          tr("accel %1 m/s² · gyro %2 °/s")
-                              .arg(diag.accel_spread_mps2, 0, 'f', 3)
-                              .arg(diag.gyro_level_radps * core::kRadToDeg, 0, 'f', 2));
+        meter_->setLevels(
+            diag.stillness, diag.hold_progress, diag.still,
+            tr("accel spread %1 mg · gyro %2 °/s")
+                .arg(1000.0 * diag.accel_spread_mps2 / core::kStandardGravity_mps2, 0, 'f', 1)
+                .arg(diag.gyro_level_radps * core::kRadToDeg, 0, 'f', 2));
     } else if (step == kRateTable) {
         // A window under way says how far it is, and that it waits when the link is down.
         const QString running_text =

@@ -42,14 +42,13 @@ ConnectionPanel::ConnectionPanel(QWidget* parent) : QWidget(parent) {
     auto* buttons = new QHBoxLayout;
     connect_button_ = new QPushButton(tr("Connect"), box);
     connect_button_->setObjectName(QStringLiteral("connectButton"));
-    connect_button_->setDefault(true);
     disconnect_button_ = new QPushButton(tr("Disconnect"), box);
     disconnect_button_->setObjectName(QStringLiteral("disconnectButton"));
     buttons->addWidget(connect_button_);
     buttons->addWidget(disconnect_button_);
     box_layout->addLayout(buttons);
     auto* rate_row = new QHBoxLayout;
-    auto* rate_label = new QLabel(tr("Stream at"), box);
+    auto* rate_label = new QLabel(tr("Stream &at"), box);
     rate_combo_ = new QComboBox(box);
     rate_combo_->setObjectName(QStringLiteral("rateCombo"));
     for (const std::uint16_t rate : device::kSupportedRates_hz)

@@ -20,6 +20,22 @@
 namespace beltnav::widgets {
 
 namespace {
+/// Heading ticks in eighth, quarter, half or whole turns, two to four on the short strip, so
+/// that a rectangle's 90° corners read off the axis (a plain ticker put them at 0 and 100).
+class TurnTicker : public QCPAxisTicker {
+  protected:
+    double getTickStep(const QCPRange& range) override {
+        const double span_deg = range.size();
+        if (span_deg <= 150.0)
+            return 45.0;
+        if (span_deg <= 300.0)
+            return 90.0;
+        if (span_deg <= 600.0)
+            return 180.0;
+        return 360.0 * std::ceil(span_deg / 1080.0);
+    }
+};
+
 constexpr double kMinWindow_s = 5.0;
 constexpr double kMaxWindow_s = 60.0;
 // Data this far before the window is kept (a little pan room); replot time grows with the
@@ -179,10 +195,7 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
 
     heading_ = line(heading_rect_, kHeading, 1.4, Qt::SolidLine, tr("heading"));
     heading_rect_->axis(QCPAxis::atLeft)->setRange(-180.0, 180.0);
-    heading_rect_->axis(QCPAxis::atLeft)->ticker()->setTickCount(2);
-    heading_rect_->axis(QCPAxis::atLeft)
-        ->ticker()
-        ->setTickStepStrategy(QCPAxisTicker::tssMeetTickCount);
+    heading_rect_->axis(QCPAxis::atLeft)->setTicker(QSharedPointer<TurnTicker>::create());
     layout->addWidget(plot_, 1);
 
     connect(window_spin_, qOverload<int>(&QSpinBox::valueChanged), this, [this](int) {

@@ -126,8 +126,11 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
     plan_layout->setContentsMargins(6, 6, 6, 6);
     floor_plan_ = new FloorPlanView(plan_box);
     floor_plan_->setProcessor(processor_);
-    plan_layout->addWidget(buildPlanBar());
+    QWidget* plan_bar = buildPlanBar();
+    plan_layout->addWidget(plan_bar);
     plan_layout->addWidget(floor_plan_, 1);
+    // Tab goes through the bar before the plan under it (the plan was made first).
+    QWidget::setTabOrder(plan_bar->findChildren<QToolButton*>().constLast(), floor_plan_);
     splitter->addWidget(plots_box);
     splitter->addWidget(plan_box);
     splitter->setStretchFactor(0, 3);
@@ -363,6 +366,7 @@ QWidget* WalkPage::buildPlanBar() {
         button(tr("Set start"), tr("Press at the start point and drag toward the initial heading"));
     auto* fit = button(tr("Fit"), tr("Show the plan and the whole path"));
     auto* clear = button(tr("No plan"), tr("Remove the plan; show the metric grid"));
+    clear->setObjectName(QStringLiteral("noPlan"));
     scale->setCheckable(true);
     start->setCheckable(true);
     h->addStretch(1);
