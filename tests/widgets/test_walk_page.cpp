@@ -448,6 +448,25 @@ class TestWalkPage : public QObject {
     // a replay stopped the session while the replay went on counting steps.
     // Tab follows the page from top to bottom: through the plan bar, then into the plan
     // under it (the plan used to come before its own bar).
+    // Before the first Start the Walk box shows no walk: the processor runs on the live
+    // samples for the plots, but the time since the connection is no walk's elapsed time.
+    void theFiguresWaitForAWalk() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().elapsed_s > 1.0, 5000);
+        auto* figures = page->findChild<widgets::WalkFigures*>();
+        QVERIFY(figures);
+        QTest::qWait(400);  // the figures' refresh
+        QCOMPARE(figures->text(QStringLiteral("elapsed")), QStringLiteral("00:00.0"));
+        QCOMPARE(figures->text(QStringLiteral("steps")), QStringLiteral("0"));
+        QCOMPARE(figures->text(QStringLiteral("cadence")), QStringLiteral("—"));
+        page->startWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(
+            figures->text(QStringLiteral("elapsed")) >= QStringLiteral("00:01.0"), 5000);
+        page->stopWalk();
+    }
+
     void tabGoesThroughThePlanBarBeforeThePlan() {
         app::Workstation ws(onTheWalkPage());
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);

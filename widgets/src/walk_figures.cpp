@@ -63,7 +63,9 @@ void WalkFigures::setFigures(const device::LiveProcessorDiagnostics& d) {
     };
     set("steps", QString::number(d.steps));
     set("distance", fixedOrDash(d.distance_m, 2, QStringLiteral("m")));
-    set("cadence", fixedOrDash(d.cadence_spm, 1, QStringLiteral("/min")));
+    // Two steps make a cadence: before them there is none, not a cadence of 0.
+    set("cadence", d.cadence_spm > 0.0 ? fixedOrDash(d.cadence_spm, 1, QStringLiteral("/min"))
+                                       : QStringLiteral("—"));
     set("step", fixedOrDash(d.last_step_length_m, 2, QStringLiteral("m")));
     set("heading", fixedOrDash(d.heading_rad * core::kRadToDeg, 1, QStringLiteral("°")));
     // The heading within ±180° above; the turn since the start continuous, as the ψ plot.

@@ -909,7 +909,10 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
 }
 
 void WalkPage::updateFigures() {
-    figures_->setFigures(processor_->diagnostics());
+    // No walk yet: the processor runs on the live samples for the plots, but its counts are
+    // not a walk's (the time since the connection, steps taken while calibrating).
+    const bool no_walk = session_->state() == device::WalkState::kIdle && !processor_->replaying();
+    figures_->setFigures(no_walk ? device::LiveProcessorDiagnostics{} : processor_->diagnostics());
     figures_->setState(session_->state(), session_->countdown_s(), processor_->replaying());
 }
 
