@@ -528,7 +528,10 @@ void TestCalibrationWizard::saveStep() {
     // The report carries the Verify page's readings.
     QVERIFY(read_html(html).contains(QStringLiteral("6 of 6 poses verified, 0 over a warn limit")));
 
+    auto* store_progress = wiz_->findChild<QProgressBar*>(QStringLiteral("saveProgress"));
+    QVERIFY(store_progress && store_progress->isHidden());  // no store yet: no empty bar
     click(wiz_, "storeOnDevice");
+    QVERIFY(!store_progress->isHidden());
     const QByteArray blob = device::deviceBlob(wiz_->resultFile());
     QTRY_VERIFY_WITH_TIMEOUT(!fast_->module()->storedCalibration().empty(), 20000);
     const auto& stored = fast_->module()->storedCalibration();
@@ -581,6 +584,11 @@ void TestCalibrationWizard::saveStep() {
     // dropped from the Verify table and from the report, not shown as this one's.
     click(wiz_, "computeResults");
     QCOMPARE(device::summarizeVerification(wiz_->capture().verification()).verified, 0);
+    QCOMPARE(record->text().split(QLatin1Char('\n')),
+             QStringList({QStringLiteral("· Not in use yet"),
+                          QStringLiteral("· Not stored on the device"),
+                          QStringLiteral("· Not exported to a file")}));
+    QVERIFY(store_progress->isHidden());
     wiz_->showStep(CalibrationWizard::kVerify);
     QTest::qWait(150);  // a refresh tick
     auto* table = wiz_->findChild<QTableWidget*>(QStringLiteral("verifyTable"));

@@ -598,6 +598,7 @@ QWidget* CalibrationWizard::buildSavePage() {
     progress_[kSave] = new QProgressBar(page);
     progress_[kSave]->setObjectName(QStringLiteral("saveProgress"));
     progress_[kSave]->setFormat(QStringLiteral("%p %"));  // as the other pages write it
+    progress_[kSave]->hide();                             // until a store on the device runs
     l->addWidget(progress_[kSave]);
     status_[kSave] = makeStatus(page);
     l->addWidget(status_[kSave]);
@@ -764,6 +765,7 @@ void CalibrationWizard::startOver() {
     results_view_->clear();
     save_summary_->clear();
     saved_ = {};
+    progress_[kSave]->hide();
     showSaveRecord();
     for (int i = 0; i < kStepCount; ++i)
         setStatus(i, QString());
@@ -1260,6 +1262,7 @@ void CalibrationWizard::readRateTable() {
 void CalibrationWizard::computeResults() {
     solution_ = capture_.solve(previous_.calibration);
     saved_ = {};  // a new result: nothing done with it yet
+    progress_[kSave]->hide();
     // Readings of the calibration before say nothing of this one, nor may its report. (Compute
     // is disabled while a capture runs, so no verification is under way.)
     capture_.clearVerification();
@@ -1275,8 +1278,9 @@ void CalibrationWizard::showSaveRecord() {
     lines << line(saved_.applied, saved_.applied ? tr("In use in beltnav") : tr("Not in use yet"));
     lines << line(!saved_.stored.isEmpty(),
                   saved_.stored.isEmpty() ? tr("Not stored on the device") : saved_.stored);
-    if (!saved_.exported.isEmpty())
-        lines << line(true, tr("Exported to %1").arg(saved_.exported));
+    lines << line(!saved_.exported.isEmpty(), saved_.exported.isEmpty()
+                                                  ? tr("Not exported to a file")
+                                                  : tr("Exported to %1").arg(saved_.exported));
     if (!saved_.report.isEmpty())
         lines << line(true, tr("Report saved to %1").arg(saved_.report));
     saved_label_->setText(lines.join(QLatin1Char('\n')));
@@ -1456,6 +1460,8 @@ void CalibrationWizard::storeOnDevice() {
     const QByteArray blob = device::deviceBlob(resultFile());
     disconnect(link_, &device::DeviceLink::calibrationProgress, this, nullptr);
     disconnect(link_, &device::DeviceLink::calibrationStored, this, nullptr);
+    progress_[kSave]->setValue(0);
+    progress_[kSave]->show();
     connect(link_, &device::DeviceLink::calibrationProgress, this, [this](int sent, int total) {
         progress_[kSave]->setValue(total > 0 ? sent * 100 / total : 0);
     });
