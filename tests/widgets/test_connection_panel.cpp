@@ -140,6 +140,12 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         app::Workstation ws(app::Workstation::Options{});
         ConnectionPanel* panel = ws.connectionPanel();
         QTRY_VERIFY_WITH_TIMEOUT(ws.link()->deviceInfo(), 5000);  // the virtual module's
+        // The wizard places the virtual module in every pose; a real one is held in each.
+        auto* capture = ws.calibrationWizard()->findChild<QPushButton*>("captureAllPoses");
+        auto* verify = ws.calibrationWizard()->findChild<QPushButton*>("verifyAllPoses");
+        QVERIFY(capture && verify);
+        QCOMPARE(capture->text(), QStringLiteral("Capture remaining poses"));
+        QCOMPARE(verify->text(), QStringLiteral("Verify all poses"));
         panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
         QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
         QCOMPARE(ws.transport()->kind(), QStringLiteral("serial"));
@@ -160,6 +166,8 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         // No module there: the Device box does not show the virtual one, and the status line
         // does not blame a module for commands that never left.
         QCOMPARE(panel->healthView()->fieldText(QStringLiteral("serial")), QStringLiteral("—"));
+        QCOMPARE(capture->text(), QStringLiteral("Capture this pose"));
+        QCOMPARE(verify->text(), QStringLiteral("Verify this pose"));
         QTest::qWait(1500);  // past the command retries
         const auto* activity = ws.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
         QVERIFY(activity);

@@ -183,6 +183,18 @@ void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
         disconnect(link_, nullptr, this, nullptr);
     link_ = link;
     virtual_ = is_virtual;
+    // The virtual module is placed in every pose by the wizard; a real one is captured in the
+    // pose it is held in, one at a time, so the buttons say what they will do.
+    if (auto* all = findChild<QPushButton*>(QStringLiteral("captureAllPoses"))) {
+        all->setText(virtual_ ? tr("Capture remaining poses") : tr("Capture this pose"));
+        all->setToolTip(virtual_ ? tr("The wizard places the virtual module in each pose")
+                                 : tr("Captures the pose the module is held in, once it is still"));
+    }
+    if (auto* all = findChild<QPushButton*>(QStringLiteral("verifyAllPoses"))) {
+        all->setText(virtual_ ? tr("Verify all poses") : tr("Verify this pose"));
+        all->setToolTip(virtual_ ? tr("The wizard places the virtual module in each pose")
+                                 : tr("Verifies the pose the module is held in, once it is still"));
+    }
     next_sample_ = link_ ? link_->sampleCount() : 0;
     checkUnit();
     if (!link_)
