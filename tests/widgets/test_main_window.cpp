@@ -85,6 +85,13 @@ void TestMainWindow::opensOnTheVirtualModule() {
     qInfo("smallest window: %d x %d", smallest.width(), smallest.height());
 
     QVERIFY2(smallest.width() <= 1024, qPrintable(QString::number(smallest.width())));
+    // And as short as a 1366 x 768 screen with a title bar and a panel, the first run's
+    // welcome banner included.
+    ws.showWelcome();
+    const QSize first_run = ws.window()->minimumSizeHint().expandedTo(ws.window()->minimumSize());
+    qInfo("smallest window with the welcome: %d x %d", first_run.width(), first_run.height());
+    QVERIFY2(first_run.height() <= 700, qPrintable(QString::number(first_run.height())));
+    QVERIFY2(first_run.width() <= 1024, qPrintable(QString::number(first_run.width())));
 }
 
 void TestMainWindow::actionsHaveShortcuts() {

@@ -129,7 +129,7 @@ LivePlots::LivePlots(QWidget* parent) : QWidget(parent) {
     plot_->setObjectName(QStringLiteral("livePlot"));
     // Tall enough for the three strips at a glance, short enough that the walk page fits a
     // 768 px screen with the welcome panel above it; the splitter gives it more by default.
-    plot_->setMinimumHeight(220);
+    plot_->setMinimumHeight(150);
     plot_->setNoAntialiasingOnDrag(true);
     plot_->setPlottingHint(QCP::phCacheLabels, true);
     // Dense live lines: no antialiasing and fast polylines (the replot dominates the CPU).

@@ -61,12 +61,19 @@ WelcomePanel::WelcomePanel(QWidget* parent) : QFrame(parent) {
     auto* connect_module = button(tr("Connect a module…"), "welcomeConnect");
     auto* guide = button(tr("User guide"), "welcomeGuide");
     buttons->addStretch(1);
+    layout->addLayout(buttons);
+    // On a row of their own: in one row with the actions the banner made the window wider
+    // than a 1024 px screen.
+    auto* closing = new QHBoxLayout;
+    closing->addStretch(1);
     dont_show_ = new QCheckBox(tr("Don't show again"), this);
     dont_show_->setObjectName(QStringLiteral("welcomeDontShow"));
     dont_show_->setChecked(dontShowAgain());
-    buttons->addWidget(dont_show_);
-    close_ = button(tr("Close"), "welcomeClose");
-    layout->addLayout(buttons);
+    closing->addWidget(dont_show_);
+    close_ = new QPushButton(tr("Close"), this);
+    close_->setObjectName(QStringLiteral("welcomeClose"));
+    closing->addWidget(close_);
+    layout->addLayout(closing);
 
     connect(calibrate, &QPushButton::clicked, this, &WelcomePanel::startCalibrationRequested);
     connect(walk, &QPushButton::clicked, this, &WelcomePanel::showWalkRequested);
