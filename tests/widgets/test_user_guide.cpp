@@ -279,6 +279,13 @@ void TestUserGuide::replayAnExample() {
     // The replay ran with the example walker (K fitted on the example line walk only), so the
     // rectangle's length comes out right too; the operator's unfitted walker stays theirs.
     QCOMPARE(page->profile().name, walker_before);
+    // The Walker box says whose K the replay uses.
+    const auto* replay_walker = page->findChild<QLabel*>(QStringLiteral("replayWalker"));
+    QVERIFY(replay_walker && replay_walker->isVisible());
+    const QString used_k =
+        QString::number(page->processor()->settings().pipeline.step_length.k, 'f', 3);
+    QVERIFY2(replay_walker->text().contains(QStringLiteral("K ") + used_k),
+             qPrintable(replay_walker->text() + QStringLiteral(" / K ") + used_k));
     double walked_m = 0.0;
     for (const auto& st : steps)
         walked_m += st.length_m;
@@ -318,6 +325,7 @@ void TestUserGuide::exportTheWalk() {
     // Stopping the replay gives the operator's plan back, and the live link's signals.
     click(page, "replayStop");
     QVERIFY(!page->processor()->replaying());
+    QVERIFY(page->findChild<QLabel*>(QStringLiteral("replayWalker"))->isHidden());
     QCOMPARE(page->floorPlan()->alignment().image_path, plan_before_replay_);
     QVERIFY(!page->truth().has_value());
 }

@@ -269,6 +269,13 @@ QGroupBox* WalkPage::buildWalkerBox() {
     grid->addWidget(profile_combo_, 0, 0, 1, 2);
     grid->addWidget(edit, 1, 0);
     grid->addWidget(fit, 1, 1);
+    // A replay that brings its own walker (the examples) says so here, where the operator's
+    // walker is named, for as long as it plays.
+    replay_walker_ = new ElidingLabel(box);  // one line: the column must not need a scroll bar
+    replay_walker_->setObjectName(QStringLiteral("replayWalker"));
+    replay_walker_->setStyleSheet(QStringLiteral("QLabel { color: #1f5fa8; }"));
+    replay_walker_->hide();
+    grid->addWidget(replay_walker_, 2, 0, 1, 2);
     connect(edit, &QPushButton::clicked, this, &WalkPage::editProfile);
     connect(fit, &QPushButton::clicked, this, &WalkPage::knownDistance);
     connect(profile_combo_, &QComboBox::textActivated, this, [this](const QString& name) {
@@ -440,6 +447,7 @@ void WalkPage::stopReplay() {
         session_->stop();
     processor_->stopReplay();
     replay_bar_->setReplaying(false);
+    replay_walker_->hide();
     processor_->setStepLength(profile_.effectiveStepLength());
     setTruth(std::nullopt);
     source_ = live_source_;
@@ -751,12 +759,20 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
                            : QDateTime();
     replay_bar_->setReplaying(true, QFileInfo(path).fileName());
     source_ = QFileInfo(path).fileName();
-    if (overrides.walker)
+    if (overrides.walker) {
         emit activity(tr("Replaying %1 with %2 (K %3; yours is kept)")
                           .arg(QFileInfo(path).fileName(), overrides.walker->name)
                           .arg(overrides.walker->step_length.k, 0, 'f', 3));
-    else
+        replay_walker_->setText(tr("This replay: K %1, %2")
+                                    .arg(overrides.walker->step_length.k, 0, 'f', 3)
+                                    .arg(overrides.walker->name));
+        replay_walker_->setToolTip(
+            tr("The replay uses the walker that came with it; yours is kept for live walks"));
+        replay_walker_->show();
+    } else {
+        replay_walker_->hide();
         emit activity(tr("Replaying %1").arg(QFileInfo(path).fileName()));
+    }
     return true;
 }
 

@@ -22,6 +22,7 @@
 class QCheckBox;
 class QComboBox;
 class QGroupBox;
+class QLabel;
 class QPushButton;
 class QSplitter;
 
@@ -163,6 +164,7 @@ class WalkPage : public QWidget {
     QPushButton* stop_button_ = nullptr;
     QCheckBox* record_check_ = nullptr;
     QComboBox* profile_combo_ = nullptr;
+    QLabel* replay_walker_ = nullptr;  ///< the walker a replay brought, while it plays
     QComboBox* demo_combo_ = nullptr;
     QPushButton* demo_button_ = nullptr;
     QGroupBox* demo_box_ = nullptr;
