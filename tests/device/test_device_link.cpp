@@ -8,6 +8,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <csignal>
+#include <tuple>
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/frame_decoder.h"
@@ -66,6 +67,25 @@ SampleFrame sampleAt(std::uint32_t k) {
 std::vector<std::uint8_t> encode(const Message& m) {
     return FrameEncoder().frame(m);
 }
+
+/// A walk on the feed: transport open, link, processor attached, session.
+class WalkRig {
+  public:
+    explicit WalkRig(const WalkSessionSettings& settings = {}) : session_(&processor_, settings) {
+        link_.setTransport(&transport_);
+        transport_.open();
+        processor_.attach(&link_);
+    }
+    std::tuple<FeedTransport&, DeviceLink&, LiveProcessor&, WalkSession&> parts() {
+        return {transport_, link_, processor_, session_};
+    }
+
+  private:
+    FeedTransport transport_;
+    DeviceLink link_;
+    LiveProcessor processor_;
+    WalkSession session_;
+};
 
 /// Sample frames of a simulated walk, as its module would send them.
 class WalkFeed {
@@ -777,13 +797,8 @@ class TestDeviceLink : public QObject {
     void anotherModuleOnTheLinkEndsTheWalk() {
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("swap.bnrec"));
-        FeedTransport t;
-        DeviceLink link;
-        link.setTransport(&t);
-        t.open();
-        LiveProcessor p;
-        p.attach(&link);
-        WalkSession session(&p);
+        WalkRig rig;
+        auto [t, link, p, session] = rig.parts();  // references, as the tuple holds
         DeviceInfo first;
         first.serial_number = 0x5EB1'7000;
         first.sample_rate_hz = 100;
@@ -837,15 +852,10 @@ class TestDeviceLink : public QObject {
     void aStoppedWalksRecordingReplaysToTheSameSteps() {
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("stopped.bnrec"));
-        FeedTransport t;
-        DeviceLink link;
-        link.setTransport(&t);
-        t.open();
-        LiveProcessor p;
-        p.attach(&link);
         WalkSessionSettings settings;
         settings.finish_timeout_ms = 100;
-        WalkSession session(&p, settings);
+        WalkRig rig(settings);
+        auto [t, link, p, session] = rig.parts();  // references, as the tuple holds
         session.start();
         QVERIFY(session.startRecording(&link, path, RecordingHeader{}));
         WalkFeed walk(straightWalkScenario(20.0, 7));
