@@ -421,7 +421,9 @@ void TestCalibrationWizard::verifyBeyondTheCalibratedRangeIsOver() {
     fast_->module()->setTemperature(hot_degc);
     wiz_->showStep(CalibrationWizard::kVerify);
     click(wiz_, "verifyAllPoses");
-    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 20000);
+    // Under way at once; it may be over before a poll would see it capture (a loaded machine
+    // lets the fast module run a whole pose between two polls).
+    QVERIFY(wiz_->busy());
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
     fast_->module()->setTemperature(edge_degc);
 
