@@ -478,7 +478,8 @@ void WalkPage::beginWalk() {
         stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
-    session_->start();  // first: it closes a recording the last walk still finished
+    announce_stop_ = false;  // the last walk's end is not this one's
+    session_->start();       // first: it closes a recording the last walk still finished
     if (record_check_->isChecked())
         recordLiveWalk();
     session_started_ = QDateTime::currentDateTime();
