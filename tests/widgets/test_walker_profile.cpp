@@ -179,7 +179,7 @@ class TestWalkerProfile : public QObject {
             QTimer::singleShot(0, this, [&, second] {
                 auto* dialog = QApplication::activeModalWidget();
                 QVERIFY(dialog);
-                auto* distance = dialog->findChild<QDoubleSpinBox*>("knownDistance");
+                auto* distance = dialog->findChild<QLineEdit*>("knownDistance");
                 auto* exponent = dialog->findChild<QCheckBox*>("fitExponent");
                 QVERIFY(distance && exponent);
                 typeInto(distance, QStringLiteral("14.70"));
@@ -214,8 +214,7 @@ class TestWalkerProfile : public QObject {
             QTimer::singleShot(0, this, [&, exponent_too] {
                 auto* dialog = QApplication::activeModalWidget();
                 QVERIFY(dialog);
-                typeInto(dialog->findChild<QDoubleSpinBox*>("knownDistance"),
-                         QStringLiteral("14.70"));
+                typeInto(dialog->findChild<QLineEdit*>("knownDistance"), QStringLiteral("14.70"));
                 if (exponent_too)
                     QTest::mouseClick(dialog->findChild<QCheckBox*>("fitExponent"), Qt::LeftButton);
                 dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
@@ -312,8 +311,15 @@ class TestWalkerProfile : public QObject {
         QVERIFY(QTest::qWaitForWindowExposed(&dialog));
         QTest::keyClick(&dialog, Qt::Key_Return);
         QVERIFY(dialog.isVisible());  // not accepted
-        dialog.setDistance_m(1.0);
-        QTest::keyClick(&dialog, Qt::Key_Return);  // typed: Enter takes it
+        // A click into the box and a number typed: the box takes it as it is (a spin box with
+        // an "empty" text refused every digit until that text was selected away).
+        auto* distance = dialog.findChild<QLineEdit*>(QStringLiteral("knownDistance"));
+        QVERIFY(distance);
+        QTest::mouseClick(distance, Qt::LeftButton, {}, QPoint(distance->width() - 8, 6));
+        QTest::keyClicks(distance, QStringLiteral("1"));
+        QCOMPARE(distance->text(), QStringLiteral("1"));
+        QVERIFY(ok->isEnabled());
+        QTest::keyClick(distance, Qt::Key_Return);  // typed: Enter takes it
         QVERIFY(!dialog.isVisible());
         QCOMPARE(dialog.result(), int(QDialog::Accepted));
         // K · 4^(1/4) per step, the first a walk end at walk_end_fraction: a closed form.

@@ -3,11 +3,14 @@
 
 #include <QCheckBox>
 #include <QDialogButtonBox>
-#include <QDoubleSpinBox>
+#include <QDoubleValidator>
 #include <QFormLayout>
 #include <QLabel>
+#include <QLineEdit>
+#include <QLocale>
 #include <QPushButton>
 #include <QVBoxLayout>
+#include <limits>
 
 namespace beltnav::widgets {
 
@@ -29,15 +32,16 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     layout->addWidget(intro);
     auto* form = new QFormLayout;
     form->addRow(tr("Steps detected"), new QLabel(QString::number(steps_.size()), this));
-    distance_ = new QDoubleSpinBox(this);
+    // Empty until typed: a distance nobody measured must not become K with one Enter. A line
+    // edit, not a spin box: a spin box's "empty" text has to be selected away before a digit
+    // can be typed, and a click into it leaves the cursor in that text.
+    distance_ = new QLineEdit(this);
     distance_->setObjectName(QStringLiteral("knownDistance"));
-    // Empty until typed: a distance nobody measured must not become K with one Enter.
-    distance_->setRange(0.0, 1000.0);
-    distance_->setDecimals(2);
-    distance_->setSuffix(tr(" m"));
-    distance_->setSpecialValueText(tr("type it"));
-    distance_->setValue(0.0);
-    form->addRow(tr("Distance walked"), distance_);
+    distance_->setPlaceholderText(tr("type it, in metres"));
+    auto* validator = new QDoubleValidator(0.0, 1000.0, 2, distance_);
+    validator->setNotation(QDoubleValidator::StandardNotation);
+    distance_->setValidator(validator);
+    form->addRow(tr("Distance walked (m)"), distance_);
     adaptive_ = new QCheckBox(tr("Speed-adaptive K(f) (needs walks at several speeds)"), this);
     adaptive_->setObjectName(QStringLiteral("fitAdaptive"));
     adaptive_->setChecked(profile.speed_adaptive);
@@ -59,8 +63,7 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
     layout->addWidget(buttons);
-    connect(distance_, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
-            [this](double) { update(); });
+    connect(distance_, &QLineEdit::textChanged, this, [this] { update(); });
     // One model or the other: K(f) at Weinberg's p, or a fixed K with the walker's own p.
     connect(adaptive_, &QCheckBox::toggled, this, [this](bool on) {
         if (on)
@@ -76,12 +79,18 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
 }
 
 void KnownDistanceDialog::setDistance_m(double distance_m) {
-    distance_->setValue(distance_m);
+    distance_->setText(QLocale().toString(distance_m, 'f', 2));
+}
+
+double KnownDistanceDialog::distance_m() const {
+    bool ok = false;
+    const double d = QLocale().toDouble(distance_->text().trimmed(), &ok);
+    return ok ? d : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::vector<core::KnownDistanceWalk> KnownDistanceDialog::walks() const {
     std::vector<core::KnownDistanceWalk> w = earlier_;
-    w.push_back(core::KnownDistanceWalk{steps_, distance_->value()});
+    w.push_back(core::KnownDistanceWalk{steps_, distance_m()});
     return w;
 }
 
@@ -91,7 +100,7 @@ std::optional<device::WalkerProfile> KnownDistanceDialog::fitted(QString* why) c
             *why = tr("No steps in the last walk: walk first.");
         return std::nullopt;
     }
-    if (!(distance_->value() >= 1.0)) {
+    if (!(distance_m() >= 1.0)) {
         if (why)
             *why = tr("Type the distance walked, as measured (1 m or more).");
         return std::nullopt;

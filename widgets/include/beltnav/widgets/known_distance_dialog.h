@@ -10,7 +10,7 @@
 #include "beltnav/core/step_length.h"
 #include "beltnav/device/walker_profile.h"
 
-class QDoubleSpinBox;
+class QLineEdit;
 class QCheckBox;
 class QLabel;
 class QPushButton;
@@ -40,7 +40,9 @@ class KnownDistanceDialog : public QDialog {
     device::WalkerProfile profile_;
     std::vector<core::StepEvent> steps_;
     std::vector<core::KnownDistanceWalk> earlier_;
-    QDoubleSpinBox* distance_ = nullptr;
+    /// The distance typed (m); NaN while the box is empty or holds no number.
+    double distance_m() const;
+    QLineEdit* distance_ = nullptr;
     QCheckBox* adaptive_ = nullptr;
     QCheckBox* exponent_ = nullptr;
     QLabel* result_ = nullptr;
