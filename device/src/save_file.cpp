@@ -36,7 +36,7 @@ bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
         return failed(path, QStringLiteral("it is a directory"), error);
     if (info.exists() && !info.isFile()) {
         QFile device(path);
-        if (!device.open(QIODevice::WriteOnly))
+        if (!device.open(QIODevice::WriteOnly | QIODevice::Unbuffered))
             return failed(path, device.errorString(), error);
         if (const qint64 written = device.write(bytes); written != bytes.size())
             return failed(path, writeFailure(device, written, bytes.size()), error);
@@ -44,8 +44,12 @@ bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
             return failed(path, device.errorString(), error);
         return true;
     }
+    // Unbuffered: each write reaches the file, so a full disk shows as the short write it is.
+    // Buffered, a file smaller than Qt's write buffer is written out only by commit(), and
+    // Qt 6.4's commit() does not check that flush: it renamed the first 4096 bytes of a
+    // 6000-byte file over the old one and returned true (tests/device/test_save_file).
     QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly))
+    if (!file.open(QIODevice::WriteOnly | QIODevice::Unbuffered))
         return failed(path, file.errorString(), error);
     if (const qint64 written = file.write(bytes); written != bytes.size()) {
         const QString why = writeFailure(file, written, bytes.size());

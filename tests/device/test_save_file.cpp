@@ -16,6 +16,29 @@
 
 using namespace beltnav::device;
 
+namespace {
+// saveFile() with the process's file size limited to `limit` bytes, a stand-in for a disk
+// that fills: writes past it fail with EFBIG as they would with ENOSPC. The limit and the
+// SIGXFSZ handler are restored before returning.
+bool saveUnderSizeLimit(const QString& path, const QByteArray& bytes, rlim_t limit,
+                        QString* error) {
+    rlimit before{};
+    if (::getrlimit(RLIMIT_FSIZE, &before) != 0)
+        return true;  // taken for a success: the caller's check fails
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lower = before;
+    lower.rlim_cur = limit;
+    if (::setrlimit(RLIMIT_FSIZE, &lower) != 0) {
+        std::signal(SIGXFSZ, old_handler);
+        return true;
+    }
+    const bool saved = saveFile(path, bytes, error);
+    ::setrlimit(RLIMIT_FSIZE, &before);
+    std::signal(SIGXFSZ, old_handler);
+    return saved;
+}
+}  // namespace
+
 class TestSaveFile : public QObject {
     Q_OBJECT
 
@@ -47,31 +70,31 @@ class TestSaveFile : public QObject {
 
     // The disk fills while the new file is written (a size limit stands in for the full
     // disk: the write fails with EFBIG as it would with ENOSPC). The error names the file and
-    // the reason, the old file is as it was, and no temporary is left beside it.
+    // the reason, the old file is as it was, and no temporary is left beside it. A file
+    // smaller than Qt's write buffer is the case that lost data: buffered, it was written out
+    // only at QSaveFile::commit(), which did not check that flush and renamed a truncated
+    // file (its first 4096 bytes) over the old one.
+    void aFullDiskKeepsTheOldFile_data() {
+        QTest::addColumn<int>("size");
+        QTest::newRow("beyond the write buffer") << 256 * 1024;
+        QTest::newRow("within the write buffer") << 6000;
+    }
+
     void aFullDiskKeepsTheOldFile() {
+        QFETCH(int, size);
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("calibration.json"));
         const QByteArray old_bytes("{\"format\": \"old\"}\n");
         QString error;
         QVERIFY2(saveFile(path, old_bytes, &error), qPrintable(error));
-        const QByteArray big(256 * 1024, 'x');
-
-        rlimit before{};
-        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
-        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-        rlimit small = before;
-        small.rlim_cur = 4096;
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
-        const bool saved = saveFile(path, big, &error);
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
-        std::signal(SIGXFSZ, old_handler);
-
-        QVERIFY(!saved);
+        const QByteArray bytes(size, 'x');
+        QVERIFY(!saveUnderSizeLimit(path, bytes, 4096, &error));
         QVERIFY2(error.startsWith(QStringLiteral("cannot write ") + path + QStringLiteral(": ")),
                  qPrintable(error));
         // The reason, not Qt's "Unknown error" for a short write.
-        QVERIFY2(error.endsWith(QStringLiteral(": only 4096 of 262144 bytes could be written (is "
-                                               "the disk full?)")),
+        QVERIFY2(error.endsWith(
+                     QStringLiteral(": only 4096 of %1 bytes could be written (is the disk full?)")
+                         .arg(size)),
                  qPrintable(error));
         QFile f(path);
         QVERIFY(f.open(QIODevice::ReadOnly));

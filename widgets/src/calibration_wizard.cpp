@@ -33,6 +33,7 @@
 #include <cmath>
 
 #include "beltnav/device/calibration_report.h"
+#include "beltnav/device/save_file.h"
 #include "beltnav/device/serial_number.h"
 #include "beltnav/device/sim_commands.h"
 #include "beltnav/widgets/pose_picture.h"
@@ -1448,12 +1449,12 @@ bool CalibrationWizard::saveReport(const QString& path, QString* error) {
         printer.setOutputFileName(path);
         doc.print(&printer);
         ok = QFileInfo(path).size() > 0;
+        if (!ok && error)
+            *error = tr("cannot write %1").arg(path);
     } else {
-        QFile file(path);
-        ok = file.open(QIODevice::WriteOnly) && file.write(html.toUtf8()) > 0;
+        // As the calibration file: whole or not at all, with the reason when not.
+        ok = device::saveFile(path, html.toUtf8(), error);
     }
-    if (!ok && error)
-        *error = tr("cannot write %1").arg(path);
     if (ok) {
         saved_.report = QFileInfo(path).fileName();
         showSaveRecord();

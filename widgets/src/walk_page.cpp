@@ -18,7 +18,6 @@
 #include <QMetaObject>
 #include <QProgressDialog>
 #include <QPushButton>
-#include <QSaveFile>
 #include <QScrollArea>
 #include <QSettings>
 #include <QSplitter>
@@ -39,6 +38,7 @@
 #include "beltnav/device/path_export.h"
 #include "beltnav/device/recording_import.h"
 #include "beltnav/device/replay_transport.h"
+#include "beltnav/device/save_file.h"
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/serial_number.h"
 #include "beltnav/device/virtual_transport.h"
@@ -559,12 +559,17 @@ bool WalkPage::startRecording(const QString& path, QString* error) {
     h.notes = tr("walker: %1").arg(profile_.name);
     if (!session_->startRecording(link_, path, h, error))
         return false;
-    // The plan alignment goes with the session.
-    QSaveFile f(sidecar(path, QStringLiteral(".plan.json")));
-    if (f.open(QIODevice::WriteOnly)) {
-        f.write(QJsonDocument(toJson(floor_plan_->alignment(), QFileInfo(path).absolutePath()))
-                    .toJson());
-        f.commit();
+    // The plan alignment goes with the session; without it the recording still replays, on
+    // the plan on screen then.
+    QString plan_error;
+    if (!device::saveFile(
+            sidecar(path, QStringLiteral(".plan.json")),
+            QJsonDocument(toJson(floor_plan_->alignment(), QFileInfo(path).absolutePath()))
+                .toJson(),
+            &plan_error)) {
+        emit activity(tr("Recording to %1; its floor plan was not saved: %2")
+                          .arg(QFileInfo(path).fileName(), plan_error));
+        return true;
     }
     emit activity(tr("Recording to %1").arg(QFileInfo(path).fileName()));
     return true;
