@@ -472,7 +472,7 @@ void Workstation::setModuleRate(std::uint16_t rate_hz) {
 }
 
 void Workstation::updateLinkStatus() {
-    const device::LinkHealth h = link_->health();
+    const device::LinkHealth h = link_->connectionHealth();  // this port's, not the last one's
     const QString description = transport_ ? transport_->description() : tr("No link");
     device::LinkQuality quality = device::LinkQuality::kDown;
     const QString summary = device::linkSummary(h, &quality);

@@ -56,13 +56,20 @@ void DeviceLink::setClock(std::function<std::int64_t()> now_ns) {
 void DeviceLink::setTransport(Transport* transport) {
     if (transport_ != nullptr) {
         disconnect(transport_, nullptr, this, nullptr);
-        reconnects_base_ += transport_->reconnects();
+        if (transport != transport_)  // the same one again goes on counting its own
+            reconnects_base_ += transport_->reconnects();
         flushDecoderTail();
     }
     // Another transport may reach another module (or none): what the last one said of itself
     // is not shown for it. The next DeviceInfo names it.
     if (transport != transport_)
         device_info_.reset();
+    if (transport != nullptr && transport != transport_) {
+        transport_ = nullptr;  // the base holds no transport's state or reconnections
+        connection_base_ = health();
+        connection_first_sample_ = sampleCount();
+        connection_start_ns_ = now();
+    }
     transport_ = transport;
     if (transport_ == nullptr)
         return;
@@ -236,6 +243,31 @@ std::vector<LinkSample> DeviceLink::samplesSince(std::size_t index) const {
 }
 
 LinkHealth DeviceLink::health() const {
+    return measure(0, std::numeric_limits<std::int64_t>::min());
+}
+
+LinkHealth DeviceLink::connectionHealth() const {
+    LinkHealth h = measure(connection_first_sample_, connection_start_ns_);
+    const LinkHealth& b = connection_base_;
+    h.bytes_received -= b.bytes_received;
+    h.frames_ok -= b.frames_ok;
+    h.crc_errors -= b.crc_errors;
+    h.bytes_skipped -= b.bytes_skipped;
+    h.dropped_frames -= b.dropped_frames;
+    h.samples -= b.samples;
+    h.samples_lost -= b.samples_lost;
+    h.sequence_gaps -= b.sequence_gaps;
+    h.sequence_restarts -= b.sequence_restarts;
+    h.clock_splices -= b.clock_splices;
+    h.implausible_samples -= b.implausible_samples;
+    h.link_losses -= b.link_losses;
+    h.reconnects -= b.reconnects;
+    h.commands_failed -= b.commands_failed;
+    h.stream_restarts -= b.stream_restarts;
+    return h;
+}
+
+LinkHealth DeviceLink::measure(std::size_t first_sample, std::int64_t from_ns) const {
     LinkHealth h;
     FrameDecoderDiagnostics d = retired_;
     addCounters(d, decoder_.diagnostics());
@@ -257,31 +289,35 @@ LinkHealth DeviceLink::health() const {
     h.commands_pending = static_cast<int>(queue_.size());
     h.commands_failed = commands_failed_;
     const std::int64_t t_ns = now();
-    if (last_frame_ns_ >= 0)
+    if (last_frame_ns_ >= 0 && last_frame_ns_ >= from_ns)
         h.last_frame_age_s = static_cast<double>(t_ns - last_frame_ns_) * 1e-9;
+    // The retained samples numbered first_sample on: the newest `counted` of samples_.
+    const std::size_t counted =
+        sampleCount() > first_sample ? std::min(samples_.size(), sampleCount() - first_sample) : 0;
+    const auto newest = samples_.rbegin();
+    const auto past_oldest = newest + static_cast<std::ptrdiff_t>(counted);
     const double window = settings_.rate_window_s;
     const double t_now = static_cast<double>(t_ns) * 1e-9;
     std::size_t arrived = 0;
-    for (auto it = samples_.rbegin(); it != samples_.rend() && it->arrival_s > t_now - window; ++it)
+    for (auto it = newest; it != past_oldest && it->arrival_s > t_now - window; ++it)
         ++arrived;
     // A link opened less than a window ago is measured over the time it has had: over the
     // whole window it read 59 Hz for a 100 Hz module half a second after connecting.
     double span = window;
-    if (arrived > 0 && arrived == samples_.size())
-        span = std::clamp(t_now - samples_.front().arrival_s, 0.2, window);
+    if (arrived > 0 && arrived == counted)
+        span = std::clamp(t_now - (past_oldest - 1)->arrival_s, 0.2, window);
     h.rate_arrival_hz = static_cast<double>(arrived) / span;
     const auto loss_window_ns = static_cast<std::int64_t>(settings_.recent_loss_window_s * 1e9);
     for (const auto& [at_ns, n] : recent_losses_)
-        if (at_ns >= t_ns - loss_window_ns)
+        if (at_ns >= t_ns - loss_window_ns && at_ns >= from_ns)
             h.samples_lost_recent += n;
     if (device_info_)
         h.nominal_rate_hz = device_info_->sample_rate_hz;
-    if (samples_.size() >= 2) {
-        const double t_last = samples_.back().raw.t_s;
+    if (counted >= 2) {
+        const double t_last = newest->raw.t_s;
         std::size_t n = 0;
         double t_first = t_last;
-        for (auto it = samples_.rbegin(); it != samples_.rend() && it->raw.t_s > t_last - window;
-             ++it) {
+        for (auto it = newest; it != past_oldest && it->raw.t_s > t_last - window; ++it) {
             ++n;
             t_first = it->raw.t_s;
         }

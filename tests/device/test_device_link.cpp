@@ -42,6 +42,7 @@ class FeedTransport : public Transport {
         feed(QByteArray(reinterpret_cast<const char*>(bytes.data()),
                         static_cast<qsizetype>(bytes.size())));
     }
+    void fail() { setState(State::Failed); }
     void lose() {
         setState(State::Reconnecting);
         emit linkLost(QStringLiteral("test loss"));
@@ -926,6 +927,83 @@ class TestDeviceLink : public QObject {
         info.serial_number = 0x0BE1'7001;
         b.feed(encode(info));
         QCOMPARE(link.deviceInfo()->serial_number, info.serial_number);
+    }
+
+    // The Link health box shows the transport in use. A port that never delivers reads no
+    // frames, no rate and "never", not the figures of the port before it; a third that
+    // reaches the module counts from its own first frame, its reconnection included. The
+    // session's health() keeps every count, for a walk that spans the change.
+    void anotherTransportCountsItsOwn() {
+        FeedTransport a;
+        FeedTransport failing;
+        FeedTransport c;
+        DeviceLink link;
+        std::int64_t now_ns = 0;
+        link.setClock([&] { return now_ns; });
+        link.setTransport(&a);
+        a.open();
+        std::uint32_t k = 0;
+        // `n` samples from k on at 100 Hz, one a frame every 10 ms; every 50th is never sent,
+        // and the frame after it is damaged when `damage`.
+        const auto feed = [&](FeedTransport& t, std::uint32_t n, bool damage) {
+            for (std::uint32_t i = 0; i < n; ++i, ++k) {
+                now_ns += 10'000'000;
+                if (k % 50 == 49)
+                    continue;
+                auto f = encode(sampleAt(k));
+                if (damage && k % 50 == 0 && k > 0)
+                    f[kHeaderBytes + 3] ^= 0x40;
+                t.feed(f);
+            }
+        };
+        feed(a, 300, true);  // 6 not sent, 5 damaged: 289 frames, 11 lost
+        const LinkHealth on_a = link.connectionHealth();
+        QCOMPARE(on_a.frames_ok, std::uint64_t{289});
+        QCOMPARE(on_a.crc_errors, std::uint64_t{5});
+        QCOMPARE(on_a.samples_lost, std::uint64_t{10});  // the 6th unsent is the last: no gap yet
+        // Over the last second of device time (k 199-298): 96 received, the first at k 201.
+        BELTNAV_COMPARE_NEAR(on_a.rate_device_hz, 95.0 / 0.97, 1e-9);
+
+        now_ns += 1'000'000'000;
+        link.setTransport(nullptr);  // as the workstation does: detach, then the next port
+        link.setTransport(&failing);
+        now_ns += 1'000'000'000;
+        failing.fail();
+        LinkHealth h = link.connectionHealth();
+        QCOMPARE(h.state, Transport::State::Failed);
+        QCOMPARE(h.frames_ok, std::uint64_t{0});
+        QCOMPARE(h.crc_errors, std::uint64_t{0});
+        QCOMPARE(h.samples_lost, std::uint64_t{0});
+        QCOMPARE(h.samples, std::uint64_t{0});
+        QCOMPARE(h.rate_device_hz, 0.0);
+        QCOMPARE(h.rate_arrival_hz, 0.0);
+        QCOMPARE(h.last_frame_age_s, -1.0);
+        QCOMPARE(h.samples_lost_recent, std::uint64_t{0});
+        QCOMPARE(link.health().frames_ok, on_a.frames_ok);                 // the session's, kept
+        BELTNAV_COMPARE_NEAR(link.health().last_frame_age_s, 2.01, 1e-9);  // a's last sent
+
+        link.setTransport(nullptr);
+        link.setTransport(&c);
+        c.open();
+        k += 20;  // 20 samples went while nothing was connected
+        feed(c, 100, false);
+        c.lose();
+        c.reconnect();
+        link.setTransport(&c);  // the same one again: still its own counts, its reconnection once
+        feed(c, 100, false);
+        h = link.connectionHealth();
+        QCOMPARE(h.frames_ok, std::uint64_t{196});
+        QCOMPARE(h.crc_errors, std::uint64_t{0});
+        // a's last sample (never sent), the 20, and the four c did not send.
+        QCOMPARE(h.samples_lost, std::uint64_t{1 + 20 + 4});
+        QCOMPARE(h.reconnects, 1);
+        QCOMPARE(h.link_losses, std::uint64_t{1});
+        BELTNAV_COMPARE_NEAR(h.rate_device_hz, 97.0 / 0.99, 1e-9);  // k 420-519, 98 received
+        const LinkHealth all = link.health();
+        QCOMPARE(all.frames_ok, std::uint64_t{289 + 196});
+        QCOMPARE(all.crc_errors, std::uint64_t{5});
+        QCOMPARE(all.samples_lost, std::uint64_t{10 + 25});
+        QCOMPARE(all.reconnects, 1);
     }
 
     void recordsOnlyGoodFrames() {

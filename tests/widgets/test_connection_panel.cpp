@@ -166,6 +166,12 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         // No module there: the Device box does not show the virtual one, and the status line
         // does not blame a module for commands that never left.
         QCOMPARE(panel->healthView()->fieldText(QStringLiteral("serial")), QStringLiteral("—"));
+        // Nor the virtual module's link figures: this port has delivered nothing.
+        QCOMPARE(panel->healthView()->fieldText(QStringLiteral("frames")), QStringLiteral("0"));
+        QCOMPARE(panel->healthView()->fieldText(QStringLiteral("age")), QStringLiteral("never"));
+        QCOMPARE(panel->healthView()->fieldText(QStringLiteral("device_rate")),
+                 QStringLiteral("0.0 Hz"));
+        QVERIFY(ws.link()->health().frames_ok > 0);  // the session's own count keeps them
         QCOMPARE(capture->text(), QStringLiteral("Capture this pose"));
         QCOMPARE(verify->text(), QStringLiteral("Verify this pose"));
         QTest::qWait(1500);  // past the command retries

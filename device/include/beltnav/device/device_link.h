@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -149,7 +150,14 @@ class DeviceLink : public QObject {
     /// What the module last said of itself; none after setTransport() until the module on the
     /// new transport says it.
     std::optional<DeviceInfo> deviceInfo() const { return device_info_; }
+    /// The session's health: counters over every transport the session has used, so a walk
+    /// can take the difference across a reconnection.
     LinkHealth health() const;
+    /// The same, for the transport in use only (counted from the setTransport() that attached
+    /// it; its own reconnections included): what the Link health box and the status line show.
+    /// Another port that never delivered reads 0 frames, no rate and "never", not the last
+    /// port's figures.
+    LinkHealth connectionHealth() const;
 
     /// For tests: the host monotonic clock (ns). Default: a QElapsedTimer.
     void setClock(std::function<std::int64_t()> now_ns);
@@ -201,6 +209,9 @@ class DeviceLink : public QObject {
     void deliverBatch();   ///< moves batch_ into samples_ and emits samplesReceived
     void failRecording();  ///< detaches the recorder after a failed write
     std::int64_t now() const { return clock_(); }
+    /// health() over the samples numbered from `first_sample` and the frames and losses from
+    /// host time `from_ns` on; the counters are the session's.
+    LinkHealth measure(std::size_t first_sample, std::int64_t from_ns) const;
 
     DeviceLinkSettings settings_;
     Transport* transport_ = nullptr;
@@ -233,6 +244,11 @@ class DeviceLink : public QObject {
     std::optional<DeviceInfo> device_info_;
     std::deque<Pending> queue_;
     std::uint32_t next_token_ = 1;
+    // Where the transport in use began: the session's counters then, its sample count and the
+    // host time (connectionHealth()).
+    LinkHealth connection_base_;
+    std::size_t connection_first_sample_ = 0;
+    std::int64_t connection_start_ns_ = std::numeric_limits<std::int64_t>::min();
 };
 
 }  // namespace beltnav::device
