@@ -119,6 +119,16 @@ WalkPage* startRecordedWalk(app::Workstation& ws) {
     page->startWalk();
     return page->session()->recording() ? page : nullptr;
 }
+
+// Lets the virtual module lose samples with `probability` for `ms`, then waits until 30 good
+// ones have come in, so that every loss has been seen by the host.
+bool loseSamples(app::Workstation& ws, device::VirtualModule* module, double probability, int ms) {
+    module->setLinkFaults(0.0, 0.0, probability);
+    QTest::qWait(ms);
+    module->setLinkFaults(0.0, 0.0, 0.0);
+    const std::size_t from = ws.link()->sampleCount();
+    return QTest::qWaitFor([&] { return ws.link()->sampleCount() > from + 30; }, 5000);
+}
 }  // namespace
 
 class TestWalkPage : public QObject {
@@ -934,14 +944,8 @@ class TestWalkPage : public QObject {
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
         QVERIFY(page && virtual_transport);
         device::VirtualModule* module = virtual_transport->module();
-        // Lets the module lose samples for `ms`, then waits until 30 good ones have come in,
-        // so that every loss has been seen by the host.
         const auto lose = [&](double probability, int ms) {
-            module->setLinkFaults(0.0, 0.0, probability);
-            QTest::qWait(ms);
-            module->setLinkFaults(0.0, 0.0, 0.0);
-            const std::size_t from = ws.link()->sampleCount();
-            return QTest::qWaitFor([&] { return ws.link()->sampleCount() > from + 30; }, 5000);
+            return loseSamples(ws, module, probability, ms);
         };
         QVERIFY(lose(0.3, 400));  // before the walk
         const std::uint64_t before = module->diagnostics().samples_lost;
@@ -961,6 +965,42 @@ class TestWalkPage : public QObject {
               static_cast<unsigned long long>(during));
         QCOMPARE(reportRow(report, QStringLiteral("Link")),
                  QStringLiteral("%1 samples lost, 0 CRC errors, 0 reconnects").arg(during));
+    }
+
+    // During a replay the Walk box's Link row tells of the recording: the samples its link
+    // lost (the module's own count of what it withheld while the walk was recorded), not the
+    // live link's health behind the replay. Stopping the replay brings the live link back.
+    void aReplaysLinkRowIsTheRecordings() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        device::VirtualModule* module = virtual_transport->module();
+        QVERIFY(loseSamples(ws, module, 0.3, 400));  // the live link's, before the recording
+        QVERIFY(startRecordedWalk(ws) == page);
+        const QString path = page->session()->recordingPath();
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 4096, 5000);
+        const std::uint64_t before = module->diagnostics().samples_lost;
+        QVERIFY(loseSamples(ws, module, 0.1, 1000));
+        const std::uint64_t recorded_lost = module->diagnostics().samples_lost - before;
+        QVERIFY(recorded_lost > 0);
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(!page->session()->recording(), 6000);
+        const std::uint64_t live_lost = ws.link()->health().samples_lost;
+        QVERIFY2(live_lost > recorded_lost, qPrintable(QString::number(live_lost)));
+
+        QString error;
+        QVERIFY2(page->startReplay(path, 0.0, &error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->session()->state() == device::WalkState::kStopped, 10000);
+        const QString recorded = QStringLiteral("recorded · lost %1").arg(recorded_lost);
+        QTRY_COMPARE_WITH_TIMEOUT(page->figures()->text(QStringLiteral("link")), recorded, 2000);
+        QTest::qWait(1200);  // the live link's health ticks do not take the row back
+        QCOMPARE(page->figures()->text(QStringLiteral("link")), recorded);
+
+        page->stopReplay();
+        const QString live = page->figures()->text(QStringLiteral("link"));
+        QVERIFY2(
+            live.contains(QStringLiteral(" Hz · lost %1").arg(ws.link()->health().samples_lost)),
+            qPrintable(live));
     }
 
     // The live plots count the walk's own time, as its Elapsed figure does and as the replay

@@ -127,4 +127,19 @@ void WalkFigures::setLinkHealth(const device::LinkHealth& h) {
     }
 }
 
+void WalkFigures::setRecordedLink(const device::LinkHealth& h) {
+    auto* l = findChild<QLabel*>(QStringLiteral("figure_link"));
+    if (!l)
+        return;
+    QString text = tr("recorded · lost %1").arg(h.samples_lost);
+    if (h.crc_errors > 0)
+        text += tr(" · %n corrupt frame(s) in the file", nullptr, int(h.crc_errors));
+    l->setText(text);
+    // The live link's colours would say the replay is healthy or failing now; it is neither.
+    // Amber still marks a recording with holes.
+    l->setStyleSheet(h.samples_lost + h.crc_errors > 0
+                         ? linkQualityStyle(device::LinkQuality::kDegraded)
+                         : QString());
+}
+
 }  // namespace beltnav::widgets

@@ -173,7 +173,12 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
                           .arg(processor_->diagnostics().steps)
                           .arg(processor_->diagnostics().distance_m, 0, 'f', 2));
     });
-    connect(link_, &device::DeviceLink::healthUpdated, figures_, &WalkFigures::setLinkHealth);
+    // While a replay is on screen its Link row is the recording's (updateFigures()).
+    // The live row is the link in use, as the Link health box and the status line show it.
+    connect(link_, &device::DeviceLink::healthUpdated, this, [this] {
+        if (!processor_->replaying())
+            figures_->setLinkHealth(link_->connectionHealth());
+    });
 
     loadProfiles();
     figures_timer_.setInterval(100);
@@ -446,6 +451,8 @@ void WalkPage::stopReplay() {
     if (processor_->replaying())
         session_->stop();
     processor_->stopReplay();
+    if (link_)
+        figures_->setLinkHealth(link_->connectionHealth());  // live again, not at its next tick
     replay_bar_->setReplaying(false);
     replay_walker_->hide();
     processor_->setStepLength(profile_.effectiveStepLength());
@@ -936,6 +943,8 @@ void WalkPage::updateFigures() {
     const bool no_walk = session_->state() == device::WalkState::kIdle && !processor_->replaying();
     figures_->setFigures(no_walk ? device::LiveProcessorDiagnostics{} : processor_->diagnostics());
     figures_->setState(session_->state(), session_->countdown_s(), processor_->replaying());
+    if (const device::DeviceLink* replay = processor_->replayLink())
+        figures_->setRecordedLink(replay->health());
 }
 
 void WalkPage::loadProfiles() {

@@ -25,6 +25,10 @@ class WalkFigures : public QGroupBox {
     /// The session's state; a session that plays a replay reads "replaying", not "walking".
     void setState(device::WalkState state, double countdown_s, bool replaying = false);
     void setLinkHealth(const device::LinkHealth& health);
+    /// During a replay the Link row tells of the recording, not of the live link behind it:
+    /// the samples the recorded link lost (its sequence gaps) and any corrupt frames in the
+    /// file, as the replay's own link decoded them.
+    void setRecordedLink(const device::LinkHealth& replay_health);
     /// The text of one figure ("steps", "distance", "cadence", "step", "heading", "elapsed",
     /// "state", "link"), for tests.
     QString text(const QString& key) const;
