@@ -147,6 +147,7 @@ class TestCalibrationWizard : public QObject {
     void verifyOnATurningTableIsOver();
     void badFilesAreRefusedOnImport();
     void anotherModuleIsNotMixedIn();
+    void backAndNextHaveKeys();
 
   private:
     void shot(int step, const QString& name);
@@ -702,6 +703,29 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     QCOMPARE(wiz_->unit()->serial_number, other_unit.serial_number);
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
     QCOMPARE(captured(), 1);
+}
+
+// Alt+N and Alt+B step through the wizard as its buttons do, and stop at either end. (A
+// mnemonic clicks its button as a click is animated: 100 ms later.)
+void TestCalibrationWizard::backAndNextHaveKeys() {
+    ws_->window()->activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(ws_->window()));
+    wiz_->showStep(CalibrationWizard::kTemperature);
+    const auto press = [&](Qt::Key key) { QTest::keyClick(ws_->window(), key, Qt::AltModifier); };
+    for (int step = 1; step < CalibrationWizard::kStepCount; ++step) {
+        press(Qt::Key_N);
+        QTRY_COMPARE_WITH_TIMEOUT(wiz_->currentStep(), step, 2000);
+    }
+    press(Qt::Key_N);  // the last step: no further
+    QTest::qWait(300);
+    QCOMPARE(wiz_->currentStep(), CalibrationWizard::kStepCount - 1);
+    for (int step = CalibrationWizard::kStepCount - 2; step >= 0; --step) {
+        press(Qt::Key_B);
+        QTRY_COMPARE_WITH_TIMEOUT(wiz_->currentStep(), step, 2000);
+    }
+    press(Qt::Key_B);
+    QTest::qWait(300);
+    QCOMPARE(wiz_->currentStep(), 0);
 }
 
 QTEST_MAIN(TestCalibrationWizard)

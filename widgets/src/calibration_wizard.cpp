@@ -152,8 +152,11 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, 
     right->addWidget(stack_, 1);
     auto* nav = new QHBoxLayout;
     nav->addStretch(1);
-    back_ = new QPushButton(tr("◀ Back"), this);
-    next_ = new QPushButton(tr("Next ▶"), this);
+    // Alt+B and Alt+N, as a QWizard has them; no menu or page button takes those letters.
+    back_ = new QPushButton(tr("◀ &Back"), this);
+    next_ = new QPushButton(tr("&Next ▶"), this);
+    back_->setObjectName(QStringLiteral("wizardBack"));
+    next_->setObjectName(QStringLiteral("wizardNext"));
     nav->addWidget(back_);
     nav->addWidget(next_);
     right->addLayout(nav);
