@@ -221,6 +221,16 @@ void Pipeline::process(double t_s, const Vec3& accel_sensor, const Vec3& gyro_se
     pose_.pitch_rad = attitude_.pitch_rad();
 }
 
+double headingSpread_rad(std::span<const PdrStep> steps) {
+    if (steps.size() < 2)
+        return 0.0;
+    const auto [lo, hi] =
+        std::minmax_element(steps.begin(), steps.end(), [](const PdrStep& a, const PdrStep& b) {
+            return a.heading_unwrapped_rad < b.heading_unwrapped_rad;
+        });
+    return hi->heading_unwrapped_rad - lo->heading_unwrapped_rad;
+}
+
 PipelineDiagnostics Pipeline::diagnostics() const {
     PipelineDiagnostics d;
     d.samples = samples_;

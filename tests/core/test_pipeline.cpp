@@ -298,11 +298,36 @@ class TestPipeline : public QObject {
             (steps.back().heading_unwrapped_rad - steps.front().heading_unwrapped_rad) * kRadToDeg;
         qInfo("net turn from unwrapped step headings: %.1f deg (truth 540)", turn_deg);
         BELTNAV_COMPARE_NEAR(turn_deg, 540.0, 3.0);
+        // How far the walk turned, for the known-distance check: the whole turn again.
+        BELTNAV_COMPARE_NEAR(headingSpread_rad(steps) * kRadToDeg, 540.0, 3.0);
         // The wrapped end headings alone cannot tell 540° from 180°.
         BELTNAV_COMPARE_NEAR(
             std::abs(wrapAngle_rad(steps.back().heading_rad - steps.front().heading_rad)) *
                 kRadToDeg,
             180.0, 3.0);
+    }
+
+    // The spread is the range of the unwrapped headings, whichever way the walk turned (a
+    // turn and back spans the turn), and none for a walk too short to have turned.
+    void headingSpreadIsTheRangeTurned() {
+        std::vector<PdrStep> steps(4);
+        const double unwrapped[] = {0.3, -0.4, 4.1, 3.9};  // past 180°: wrapped, it spans less
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            steps[i].heading_unwrapped_rad = unwrapped[i];
+            steps[i].heading_rad = wrapAngle_rad(unwrapped[i]);
+        }
+        BELTNAV_COMPARE_NEAR(headingSpread_rad(steps), 4.5, 1e-15);
+        QCOMPARE(headingSpread_rad(std::span(steps).first(1)), 0.0);
+        QCOMPARE(headingSpread_rad({}), 0.0);
+        // A straight synthetic walk spans only its heading noise.
+        SyntheticWalk walk;
+        walk.turn_rad = 0.0;
+        Pipeline p(settingsFor(walk));
+        for (const ImuSample& s : walk.samples())
+            p.update(s);
+        QCOMPARE(static_cast<int>(p.steps().size()), walk.steps);
+        qInfo("straight walk spans %.2f deg", headingSpread_rad(p.steps()) * kRadToDeg);
+        QVERIFY(headingSpread_rad(p.steps()) * kRadToDeg < 2.0);
     }
 
     void stepAverageHeadingBeatsInstantaneous() {

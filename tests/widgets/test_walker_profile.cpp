@@ -182,6 +182,8 @@ class TestWalkerProfile : public QObject {
                 auto* distance = dialog->findChild<QLineEdit*>("knownDistance");
                 auto* exponent = dialog->findChild<QCheckBox*>("fitExponent");
                 QVERIFY(distance && exponent);
+                // A straight walk: no word of turning.
+                QVERIFY(dialog->findChild<QLabel*>("knownDistanceNotStraight")->isHidden());
                 typeInto(distance, QStringLiteral("14.70"));
                 if (second) {
                     QTest::mouseClick(exponent, Qt::LeftButton);
@@ -230,6 +232,63 @@ class TestWalkerProfile : public QObject {
         fitOnce(false);
         QCOMPARE(page->profile().name, QStringLiteral("Other"));
         QVERIFY2(page->profile().fit_note.contains("1 walk"), qPrintable(page->profile().fit_note));
+    }
+
+    // A walk round corners is not the straight walk the fit assumes. The dialog says how far
+    // it turned, against the simulator's true path, and still takes a distance measured
+    // along the path.
+    void knownDistanceWarnsOfAWalkThatTurned() {
+        auto* page = ws_->walkPage();
+        page->replayBar()->setSpeed(0.0);
+        QTemporaryDir dir;
+        const device::Scenario sc = device::rectangleWalkScenario(10.0, 4.0, 5);
+        const QString rec = dir.filePath(QStringLiteral("corners.bnrec"));
+        device::Truth truth;
+        QString error;
+        QVERIFY2(device::recordScenario(sc, rec, &truth, &error), qPrintable(error));
+        page->setCalibrationFile(calibrationFile(truth));
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(60000));
+        // The true turn: the range of the true steps' headings, unwrapped.
+        QVERIFY(truth.steps.size() > 10);
+        double heading = truth.steps.front().heading_rad;
+        double lo = heading;
+        double hi = heading;
+        for (std::size_t i = 1; i < truth.steps.size(); ++i) {
+            heading += std::remainder(truth.steps[i].heading_rad - truth.steps[i - 1].heading_rad,
+                                      2.0 * core::kPi);
+            lo = std::min(lo, heading);
+            hi = std::max(hi, heading);
+        }
+        const double true_deg = (hi - lo) * core::kRadToDeg;
+        QVERIFY2(true_deg > 180.0, qPrintable(QString::number(true_deg)));  // three corners
+        QString said;
+        bool shown = false;
+        bool ok_enabled = false;
+        QTimer::singleShot(0, this, [&] {
+            auto* dialog = QApplication::activeModalWidget();
+            QVERIFY(dialog);
+            const auto* warning = dialog->findChild<QLabel*>("knownDistanceNotStraight");
+            QVERIFY(warning);
+            shown = warning->isVisibleTo(dialog);
+            said = warning->text();
+            typeInto(dialog->findChild<QLineEdit*>("knownDistance"), QStringLiteral("26.0"));
+            auto* ok = dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+            ok_enabled = ok->isEnabled();
+            dialog->grab().save(test::testOutputDir() + "/known_distance_not_straight.png");
+            dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Cancel)->click();
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("knownDistance"), Qt::LeftButton);
+        QVERIFY(shown);
+        QVERIFY(ok_enabled);  // a warning, not a refusal
+        const QRegularExpressionMatch m =
+            QRegularExpression(QStringLiteral("turned through (\\d+)°")).match(said);
+        QVERIFY2(m.hasMatch(), qPrintable(said));
+        qInfo("turned %s° on the dead-reckoned steps, %.1f° true", qPrintable(m.captured(1)),
+              true_deg);
+        QVERIFY2(std::abs(m.captured(1).toDouble() - true_deg) < 10.0, qPrintable(said));
+        page->stopReplay();
     }
 
     // Profiles on disk that cannot all be read. One with K 12.5 (beyond what a profile may

@@ -32,6 +32,12 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
     layout->addWidget(intro);
     auto* form = new QFormLayout;
     form->addRow(tr("Steps detected"), new QLabel(QString::number(steps_.size()), this));
+    not_straight_ = new QLabel(this);
+    not_straight_->setObjectName(QStringLiteral("knownDistanceNotStraight"));
+    not_straight_->setWordWrap(true);
+    not_straight_->setStyleSheet(QStringLiteral("QLabel { color: #b26a00; font-weight: bold; }"));
+    not_straight_->hide();
+    form->addRow(not_straight_);
     // Empty until typed: a distance nobody measured must not become K with one Enter. A line
     // edit, not a spin box: a spin box's "empty" text has to be selected away before a digit
     // can be typed, and a click into it leaves the cursor in that text.
@@ -80,6 +86,16 @@ KnownDistanceDialog::KnownDistanceDialog(const device::WalkerProfile& profile,
 
 void KnownDistanceDialog::setDistance_m(double distance_m) {
     distance_->setText(QLocale().toString(distance_m, 'f', 2));
+}
+
+void KnownDistanceDialog::setTurned_rad(double turned_rad) {
+    const double turned_deg = turned_rad * core::kRadToDeg;
+    // Still allowed: a tape along a corridor with a bend measures the path walked.
+    not_straight_->setText(tr("This walk turned through %1°: it was not straight. Type the "
+                              "length of the path as walked, measured along it, or walk a "
+                              "straight line again.")
+                               .arg(turned_deg, 0, 'f', 0));
+    not_straight_->setVisible(turned_deg > kMaxStraightTurn_deg);
 }
 
 double KnownDistanceDialog::distance_m() const {

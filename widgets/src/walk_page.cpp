@@ -1033,6 +1033,7 @@ void WalkPage::knownDistance() {
                w.steps.front().t_s == steps.front().t_s && w.steps.back().t_s == steps.back().t_s;
     });
     KnownDistanceDialog dialog(profile_, steps, earlier, this);
+    dialog.setTurned_rad(core::headingSpread_rad(processor_->pipeline().steps()));
     if (dialog.exec() != QDialog::Accepted)
         return;
     if (auto fitted = dialog.fitted()) {

@@ -88,6 +88,11 @@ struct PdrStep {
     double y_m = 0.0;
 };
 
+/// How far a walk turned, whichever way: the range (max − min) of its steps'
+/// heading_unwrapped_rad, rad; 0 for fewer than two steps. A straight walk spans a few degrees
+/// (the gait's sway and the gyro's drift), a walk round a corner at least the corner.
+double headingSpread_rad(std::span<const PdrStep> steps);
+
 /// Current pose of the body in the nav frame.
 struct Pose {
     double t_s = 0.0;

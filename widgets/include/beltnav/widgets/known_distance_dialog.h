@@ -27,6 +27,13 @@ class KnownDistanceDialog : public QDialog {
                         QWidget* parent = nullptr);
 
     void setDistance_m(double distance_m);
+    /// A walk that turned more than this (°) is not the straight walk the fit assumes; the
+    /// dialog says so and asks for the distance along the path walked. 30° is well above a
+    /// straight walk's few degrees of sway and drift, and below any corner taken.
+    static constexpr double kMaxStraightTurn_deg = 30.0;
+    /// How far the walk turned (core::headingSpread_rad); the warning shows above
+    /// kMaxStraightTurn_deg. Not set: no warning.
+    void setTurned_rad(double turned_rad);
     /// The fitted profile for the distance typed; nullopt and `why` without steps or when
     /// the fit is out of a profile's bounds (device::fitWalkerProfile). OK is enabled only
     /// with a fit.
@@ -46,6 +53,7 @@ class KnownDistanceDialog : public QDialog {
     QCheckBox* adaptive_ = nullptr;
     QCheckBox* exponent_ = nullptr;
     QLabel* result_ = nullptr;
+    QLabel* not_straight_ = nullptr;
     QPushButton* ok_ = nullptr;
 };
 
