@@ -44,6 +44,25 @@ device::CalibrationFile calibrationFile(const device::Truth& truth) {
     return f;
 }
 
+// Records `scenario` to `path`, puts its unit's true calibration in effect and replays it on
+// the page as fast as it goes, to its end; the truth in `truth`. False (and why, as a warning)
+// when any of that fails.
+bool replayScenario(widgets::WalkPage* page, const device::Scenario& scenario, const QString& path,
+                    device::Truth* truth) {
+    QString error;
+    if (!device::recordScenario(scenario, path, truth, &error)) {
+        qWarning("%s", qPrintable(error));
+        return false;
+    }
+    page->setCalibrationFile(calibrationFile(*truth));
+    QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+    if (!page->startReplay(path, 0.0, &error)) {
+        qWarning("%s", qPrintable(error));
+        return false;
+    }
+    return finished.wait(60000);
+}
+
 // Replaces a spin box's text as typed keys do.
 void typeInto(QWidget* field, const QString& text) {
     field->setFocus();
@@ -167,14 +186,9 @@ class TestWalkerProfile : public QObject {
         for (const double speed : {0.7, 1.5}) {
             device::Scenario sc = device::straightWalkScenario(14.7, 3);
             sc.walker.speed_mps = speed;
-            const QString rec = dir.filePath(QStringLiteral("walk-%1.bnrec").arg(speed));
             device::Truth truth;
-            QString error;
-            QVERIFY2(device::recordScenario(sc, rec, &truth, &error), qPrintable(error));
-            page->setCalibrationFile(calibrationFile(truth));
-            QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
-            QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
-            QVERIFY(finished.wait(60000));
+            QVERIFY(replayScenario(
+                page, sc, dir.filePath(QStringLiteral("walk-%1.bnrec").arg(speed)), &truth));
             const bool second = speed > 1.0;
             QTimer::singleShot(0, this, [&, second] {
                 auto* dialog = QApplication::activeModalWidget();
@@ -241,15 +255,9 @@ class TestWalkerProfile : public QObject {
         auto* page = ws_->walkPage();
         page->replayBar()->setSpeed(0.0);
         QTemporaryDir dir;
-        const device::Scenario sc = device::rectangleWalkScenario(10.0, 4.0, 5);
-        const QString rec = dir.filePath(QStringLiteral("corners.bnrec"));
         device::Truth truth;
-        QString error;
-        QVERIFY2(device::recordScenario(sc, rec, &truth, &error), qPrintable(error));
-        page->setCalibrationFile(calibrationFile(truth));
-        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
-        QVERIFY2(page->startReplay(rec, 0.0, &error), qPrintable(error));
-        QVERIFY(finished.wait(60000));
+        QVERIFY(replayScenario(page, device::rectangleWalkScenario(10.0, 4.0, 5),
+                               dir.filePath(QStringLiteral("corners.bnrec")), &truth));
         // The true turn: the range of the true steps' headings, unwrapped.
         QVERIFY(truth.steps.size() > 10);
         double heading = truth.steps.front().heading_rad;
