@@ -8,6 +8,7 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
@@ -965,6 +966,41 @@ class TestWalkPage : public QObject {
               static_cast<unsigned long long>(during));
         QCOMPARE(reportRow(report, QStringLiteral("Link")),
                  QStringLiteral("%1 samples lost, 0 CRC errors, 0 reconnects").arg(during));
+    }
+
+    // A recording's floor-plan sidecar that cannot be written (a folder holds its name here)
+    // is announced, and the recording goes on; on a good path the sidecar is written whole.
+    void aPlanSidecarThatCannotBeWrittenIsAnnounced() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        QTemporaryDir dir;
+        QVERIFY(QDir().mkpath(dir.filePath(QStringLiteral("blocked.plan.json"))));
+        QSignalSpy said(page, &WalkPage::activity);
+        QString error;
+        const QString blocked = dir.filePath(QStringLiteral("blocked.bnrec"));
+        QVERIFY2(page->startRecording(blocked, &error), qPrintable(error));
+        QVERIFY(page->session()->recording());
+        QVERIFY(!said.isEmpty());
+        const QString text = said.last().at(0).toString();
+        QVERIFY2(text.startsWith(QStringLiteral("Recording to blocked.bnrec; its floor plan was "
+                                                "not saved: cannot write ")) &&
+                     text.endsWith(QStringLiteral("it is a directory")),
+                 qPrintable(text));
+        const std::size_t from = ws.link()->sampleCount();
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > from + 20, 5000);
+        page->stopRecording();
+        QVERIFY(QFileInfo(blocked).size() > 1000);  // the samples, recorded all the same
+
+        const QString good = dir.filePath(QStringLiteral("good.bnrec"));
+        QVERIFY2(page->startRecording(good, &error), qPrintable(error));
+        QCOMPARE(said.last().at(0).toString(), QStringLiteral("Recording to good.bnrec"));
+        page->stopRecording();
+        QFile plan(dir.filePath(QStringLiteral("good.plan.json")));
+        QVERIFY(plan.open(QIODevice::ReadOnly));
+        QJsonParseError parse{};
+        QVERIFY(QJsonDocument::fromJson(plan.readAll(), &parse).isObject());
+        QCOMPARE(parse.error, QJsonParseError::NoError);
     }
 
     // During a replay the Walk box's Link row tells of the recording: the samples its link
