@@ -1,13 +1,11 @@
 // DeviceLink on an in-test transport: health counters for a stream with known CRC errors and
 // gaps fed in odd chunk sizes, the session surviving a link loss, the rates, the command queue
 // (ping, calibration chunks acked one by one, retry) and recording of the good frames.
-#include <sys/resource.h>
 
 #include <QFileInfo>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
-#include <csignal>
 #include <tuple>
 
 #include "beltnav/device/device_link.h"
@@ -762,20 +760,15 @@ class TestDeviceLink : public QObject {
         QVERIFY(session.startRecording(&link, path, RecordingHeader{}));
         QSignalSpy failed(&session, &WalkSession::recordingFailed);
 
-        rlimit before{};
-        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
-        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-        rlimit small = before;
-        small.rlim_cur = static_cast<rlim_t>(QFileInfo(path).size()) + 10 * kSampleFrameBytes + 7;
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
         std::vector<std::uint8_t> stream;
         for (std::uint32_t k = 0; k < 100; ++k) {
             const auto f = encode(sampleAt(k));
             stream.insert(stream.end(), f.begin(), f.end());
         }
-        t.feed(stream);
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
-        std::signal(SIGXFSZ, old_handler);
+        beltnav::test::underFileSizeLimit(QFileInfo(path).size() + 10 * kSampleFrameBytes + 7, [&] {
+            t.feed(stream);
+            return true;
+        });
 
         QCOMPARE(failed.count(), 1);
         QCOMPARE(failed[0][0].toString(), path);

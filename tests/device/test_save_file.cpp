@@ -1,7 +1,6 @@
 // saveFile(): whole-file output that keeps the old file on failure and never replaces a
 // special file (a FIFO here; /dev/null is one too) with a plain one.
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,34 +9,12 @@
 #include <QFileInfo>
 #include <QTemporaryDir>
 #include <QTest>
-#include <csignal>
 
 #include "beltnav/device/save_file.h"
+#include "test_support.h"
 
+using namespace beltnav;
 using namespace beltnav::device;
-
-namespace {
-// saveFile() with the process's file size limited to `limit` bytes, a stand-in for a disk
-// that fills: writes past it fail with EFBIG as they would with ENOSPC. The limit and the
-// SIGXFSZ handler are restored before returning.
-bool saveUnderSizeLimit(const QString& path, const QByteArray& bytes, rlim_t limit,
-                        QString* error) {
-    rlimit before{};
-    if (::getrlimit(RLIMIT_FSIZE, &before) != 0)
-        return true;  // taken for a success: the caller's check fails
-    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-    rlimit lower = before;
-    lower.rlim_cur = limit;
-    if (::setrlimit(RLIMIT_FSIZE, &lower) != 0) {
-        std::signal(SIGXFSZ, old_handler);
-        return true;
-    }
-    const bool saved = saveFile(path, bytes, error);
-    ::setrlimit(RLIMIT_FSIZE, &before);
-    std::signal(SIGXFSZ, old_handler);
-    return saved;
-}
-}  // namespace
 
 class TestSaveFile : public QObject {
     Q_OBJECT
@@ -88,7 +65,7 @@ class TestSaveFile : public QObject {
         QString error;
         QVERIFY2(saveFile(path, old_bytes, &error), qPrintable(error));
         const QByteArray bytes(size, 'x');
-        QVERIFY(!saveUnderSizeLimit(path, bytes, 4096, &error));
+        QVERIFY(!test::underFileSizeLimit(4096, [&] { return saveFile(path, bytes, &error); }));
         QVERIFY2(error.startsWith(QStringLiteral("cannot write ") + path + QStringLiteral(": ")),
                  qPrintable(error));
         // The reason, not Qt's "Unknown error" for a short write.

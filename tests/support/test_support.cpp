@@ -1,6 +1,8 @@
 // Helpers shared by the beltnav test suites.
 #include "test_support.h"
 
+#include <sys/resource.h>
+
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -10,6 +12,7 @@
 #include <QTextStream>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 
 namespace beltnav::test {
 
@@ -152,6 +155,23 @@ CalibrationErrors calibrationErrors(const core::Calibration& got, const core::Ca
             std::max(e.gyro_temperature_bias_dps, d.cwiseAbs().maxCoeff() * core::kRadToDeg);
     }
     return e;
+}
+
+bool underFileSizeLimit(long limit_bytes, const std::function<bool()>& write) {
+    rlimit before{};
+    if (::getrlimit(RLIMIT_FSIZE, &before) != 0)
+        return true;
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit lower = before;
+    lower.rlim_cur = static_cast<rlim_t>(limit_bytes);
+    if (::setrlimit(RLIMIT_FSIZE, &lower) != 0) {
+        std::signal(SIGXFSZ, old_handler);
+        return true;
+    }
+    const bool result = write();
+    ::setrlimit(RLIMIT_FSIZE, &before);
+    std::signal(SIGXFSZ, old_handler);
+    return result;
 }
 
 }  // namespace beltnav::test

@@ -5,6 +5,7 @@
 #include <QString>
 #include <QStringList>
 #include <QTest>
+#include <functional>
 #include <vector>
 
 #include "beltnav/core/calibration.h"
@@ -62,6 +63,12 @@ struct CalibrationErrors {
 };
 CalibrationErrors calibrationErrors(const core::Calibration& got, const core::Calibration& truth,
                                     double operating_degc);
+
+/// Runs `write` with the process's file size limit (RLIMIT_FSIZE) lowered to `limit_bytes`,
+/// as a disk that fills up after that many bytes of a file, and returns what it returns. A
+/// write beyond the limit fails with EFBIG (SIGXFSZ is ignored meanwhile). When the limit
+/// cannot be set, true: a caller that expects a failure then fails.
+bool underFileSizeLimit(long limit_bytes, const std::function<bool()>& write);
 
 }  // namespace beltnav::test
 

@@ -3,7 +3,6 @@
 // through the GUI. The drawn path is judged against the simulator's truth, the plot markers
 // against the pipeline's step events, and screenshots are saved for people to look at.
 #include <qcustomplot.h>
-#include <sys/resource.h>
 
 #include <QAction>
 #include <QApplication>
@@ -26,7 +25,6 @@
 #include <QTimeZone>
 #include <QTimer>
 #include <QToolButton>
-#include <csignal>
 #include <memory>
 
 #include "beltnav/core/metrics.h"
@@ -724,21 +722,15 @@ class TestWalkPage : public QObject {
         const QString path = page->session()->recordingPath();
         QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(path).size() > 4096, 5000);
 
-        rlimit before{};
-        QCOMPARE(::getrlimit(RLIMIT_FSIZE, &before), 0);
-        const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
-        rlimit small = before;
-        small.rlim_cur = static_cast<rlim_t>(QFileInfo(path).size()) + 2000;
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &small), 0);
         QMessageBox* warning = nullptr;
-        const bool warned = QTest::qWaitFor(
-            [&] {
-                warning = page->findChild<QMessageBox*>(QStringLiteral("recordingFailed"));
-                return warning != nullptr && warning->isVisible();
-            },
-            10000);
-        QCOMPARE(::setrlimit(RLIMIT_FSIZE, &before), 0);
-        std::signal(SIGXFSZ, old_handler);
+        const bool warned = test::underFileSizeLimit(QFileInfo(path).size() + 2000, [&] {
+            return QTest::qWaitFor(
+                [&] {
+                    warning = page->findChild<QMessageBox*>(QStringLiteral("recordingFailed"));
+                    return warning != nullptr && warning->isVisible();
+                },
+                10000);
+        });
         QVERIFY(warned);
         QVERIFY2(warning->text().contains(QFileInfo(path).fileName()), qPrintable(warning->text()));
         QVERIFY(!page->session()->recording());
