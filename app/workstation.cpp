@@ -29,6 +29,7 @@
 #include "beltnav/widgets/calibration_wizard.h"
 #include "beltnav/widgets/connection_panel.h"
 #include "beltnav/widgets/floor_plan_view.h"
+#include "beltnav/widgets/image_file.h"
 #include "beltnav/widgets/main_window.h"
 #include "beltnav/widgets/replay_bar.h"
 #include "beltnav/widgets/walk_page.h"
@@ -210,7 +211,7 @@ void Workstation::show() {
 bool Workstation::saveScreenshot(const QString& path) const {
     const QFileInfo info(path);
     QDir().mkpath(info.absolutePath());
-    return window_->grab().save(path, "PNG");
+    return widgets::savePng(window_->grab(), path);
 }
 
 void Workstation::setCalibration(const core::Calibration& calibration) {

@@ -524,6 +524,17 @@ void TestCalibrationWizard::saveStep() {
     QVERIFY2(wiz_->saveReport(html, &error), qPrintable(error));
     QVERIFY(QFileInfo(pdf).size() > 10000);  // holds the plot
     QVERIFY(QFileInfo(html).size() > 10000);
+    // A whole PDF, and a disk that fills while the next one is saved keeps it: the printer
+    // wrote into the file as it went, and a truncated PDF was reported saved.
+    const auto read_bytes = [](const QString& file) {
+        QFile f(file);
+        return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+    };
+    const QByteArray pdf_bytes = read_bytes(pdf);
+    QVERIFY(pdf_bytes.startsWith("%PDF-") && pdf_bytes.trimmed().endsWith("%%EOF"));
+    QVERIFY(!test::underFileSizeLimit(4096, [&] { return wiz_->saveReport(pdf, &error); }));
+    QVERIFY2(error.startsWith(QStringLiteral("cannot write %1: ").arg(pdf)), qPrintable(error));
+    QCOMPARE(read_bytes(pdf), pdf_bytes);
     const auto read_html = [](const QString& file) {
         QFile f(file);
         return f.open(QIODevice::ReadOnly) ? QString::fromUtf8(f.readAll()) : QString();

@@ -283,6 +283,44 @@ class TestFloorPlanView : public QObject {
         QCOMPARE(view.drawnSteps().size(), std::size_t(0));
     }
 
+    // An export the disk cannot hold fails with the reason and leaves the last one as it was:
+    // QImage::save() and QSvgGenerator wrote into the target as they went, and a full disk
+    // left a truncated picture in place of the old one.
+    void aFullDiskKeepsTheLastExport_data() {
+        QTest::addColumn<QString>("format");
+        QTest::newRow("png") << QStringLiteral("png");
+        QTest::newRow("svg") << QStringLiteral("svg");
+    }
+
+    void aFullDiskKeepsTheLastExport() {
+        QFETCH(QString, format);
+        FloorPlanView view;
+        view.resize(600, 400);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        view.fitAll();
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("plan.") + format);
+        const auto exportTo = [&](QString* error) {
+            return format == QLatin1String("png") ? view.exportPng(path, error)
+                                                  : view.exportSvg(path, error);
+        };
+        const auto read = [&path] {
+            QFile f(path);
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+        };
+        QString error;
+        QVERIFY2(exportTo(&error), qPrintable(error));
+        const QByteArray old = read();
+        QVERIFY2(old.size() > 2048, qPrintable(QString::number(old.size())));
+        QVERIFY(!beltnav::test::underFileSizeLimit(1024, [&] { return exportTo(&error); }));
+        QVERIFY2(error.startsWith(QStringLiteral("cannot write ") + path + QStringLiteral(": ")),
+                 qPrintable(error));
+        QCOMPARE(read(), old);
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
+                 QStringList{QStringLiteral("plan.") + format});
+    }
+
   private:
     QTemporaryDir dir_;
 };

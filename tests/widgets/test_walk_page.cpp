@@ -315,6 +315,18 @@ class TestWalkPage : public QObject {
         report.seek(0);
         const QString html = QString::fromUtf8(report.readAll());
         QCOMPARE(html.count(QStringLiteral("<figure>")), 3);
+        // A disk that fills while the figures are written: no report that reads as complete
+        // without them, and the reason names the figure.
+        {
+            QTemporaryDir full;
+            const QString path = full.filePath(QStringLiteral("walk.html"));
+            QVERIFY(!test::underFileSizeLimit(1024, [&] { return page->exportReport(path, &e); }));
+            QVERIFY2(e.startsWith(QStringLiteral("cannot write %1: ")
+                                      .arg(full.filePath(QStringLiteral("walk-plan.png")))),
+                     qPrintable(e));
+            QVERIFY(!QFileInfo::exists(path));
+            QCOMPARE(QDir(full.path()).entryList(QDir::Files | QDir::Hidden), QStringList());
+        }
         // The turn as the Walk box shows it, and the distance error against the truth's own
         // length: the pipeline's distance less the truth's, in metres and per cent.
         QVERIFY2(html.contains(QStringLiteral("<tr><th>Turned</th><td>%1</td></tr>").arg(turned)),

@@ -17,7 +17,6 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
-#include <QPrinter>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
@@ -36,6 +35,7 @@
 #include "beltnav/device/save_file.h"
 #include "beltnav/device/serial_number.h"
 #include "beltnav/device/sim_commands.h"
+#include "beltnav/widgets/image_file.h"
 #include "beltnav/widgets/pose_picture.h"
 #include "beltnav/widgets/stillness_meter.h"
 
@@ -1447,13 +1447,7 @@ bool CalibrationWizard::saveReport(const QString& path, QString* error) {
                             QVariant::fromValue(image));
         }
         doc.setHtml(html);
-        QPrinter printer(QPrinter::HighResolution);
-        printer.setOutputFormat(QPrinter::PdfFormat);
-        printer.setOutputFileName(path);
-        doc.print(&printer);
-        ok = QFileInfo(path).size() > 0;
-        if (!ok && error)
-            *error = tr("cannot write %1").arg(path);
+        ok = savePdf(doc, path, error);
     } else {
         // As the calibration file: whole or not at all, with the reason when not.
         ok = device::saveFile(path, html.toUtf8(), error);

@@ -2,6 +2,7 @@
 // path, the dots and the pose; grid in drawBackground; path appended on a ~30 Hz timer.
 #include "beltnav/widgets/floor_plan_view.h"
 
+#include <QBuffer>
 #include <QDir>
 #include <QFileInfo>
 #include <QFontMetrics>
@@ -23,6 +24,8 @@
 #include <cmath>
 
 #include "beltnav/device/live_processor.h"
+#include "beltnav/device/save_file.h"
+#include "beltnav/widgets/image_file.h"
 
 namespace beltnav::widgets {
 
@@ -630,17 +633,15 @@ QImage FloorPlanView::renderImage(double scale) const {
 }
 
 bool FloorPlanView::exportPng(const QString& path, QString* error, double scale) {
-    if (!renderImage(scale).save(path, "PNG")) {
-        if (error)
-            *error = tr("cannot write %1").arg(path);
-        return false;
-    }
-    return true;
+    return savePng(renderImage(scale), path, error);
 }
 
 bool FloorPlanView::exportSvg(const QString& path, QString* error) {
+    // Drawn in memory and saved whole, as the PNG is.
+    QBuffer buffer;
+    buffer.open(QIODevice::WriteOnly);
     QSvgGenerator svg;
-    svg.setFileName(path);
+    svg.setOutputDevice(&buffer);
     const QSize size = viewport()->size();
     const int key_h = key_->isVisible() ? key_->height() : 0;
     const QSize whole(size.width(), size.height() + key_h);
@@ -650,7 +651,7 @@ bool FloorPlanView::exportSvg(const QString& path, QString* error) {
     QPainter painter;
     if (!painter.begin(&svg)) {
         if (error)
-            *error = tr("cannot write %1").arg(path);
+            *error = tr("cannot write %1: the plan could not be drawn").arg(path);
         return false;
     }
     painter.setRenderHint(QPainter::Antialiasing);
@@ -658,7 +659,7 @@ bool FloorPlanView::exportSvg(const QString& path, QString* error) {
     if (key_h > 0)
         key_->render(&painter, QPoint(0, size.height()), QRegion(), QWidget::DrawChildren);
     painter.end();
-    return QFileInfo(path).size() > 0;
+    return device::saveFile(path, buffer.data(), error);
 }
 
 }  // namespace beltnav::widgets

@@ -45,6 +45,7 @@
 #include "beltnav/device/walk_session.h"
 #include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/floor_plan_view.h"
+#include "beltnav/widgets/image_file.h"
 #include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/live_plots.h"
 #include "beltnav/widgets/main_window.h"
@@ -912,28 +913,32 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
         r.rms_error_m = rmsErrorAgainstTruth();
         r.true_distance_m = truth_->distance_m;
     }
-    // The views as images beside the report.
+    // The views as images beside the report, each saved whole. A figure that cannot be
+    // saved fails the report: a report without its figures would read as complete.
     const QFileInfo info(path);
     const QString plan_png = info.completeBaseName() + QStringLiteral("-plan.png");
     const QString plots_png = info.completeBaseName() + QStringLiteral("-signals.png");
     const QString steps_png = info.completeBaseName() + QStringLiteral("-steps.png");
     const QString dir = info.path() + QLatin1Char('/');
-    if (floor_plan_->exportPng(dir + plan_png))
-        r.figures.push_back({plan_png, tr("The dead-reckoned path")});
+    if (!floor_plan_->exportPng(dir + plan_png, error))
+        return false;
+    r.figures.push_back({plan_png, tr("The dead-reckoned path")});
     // The whole walk step by step; the signals only as the plot's window shows them.
     const auto& steps = processor_->pipeline().steps();
-    if (walkOverviewFigure(steps, processor_->envelope(), processor_->settings().envelope_bin_s,
-                           std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
-            .save(dir + steps_png))
-        r.figures.push_back({steps_png, tr("The whole walk: the filtered a3D's range every "
-                                           "%1 s, and each step's length, cadence and heading")
-                                            .arg(processor_->settings().envelope_bin_s)});
-    if (plots_->figure().save(dir + plots_png))
-        r.figures.push_back(
-            {plots_png,
-             tr("The signals of the last %1 s (the live plots' window): filtered a3D with the "
-                "thresholds, peaks and steps; ω3D; heading")
-                 .arg(std::min(plots_->window_s(), d.elapsed_s), 0, 'f', 0)});
+    if (!savePng(
+            walkOverviewFigure(steps, processor_->envelope(), processor_->settings().envelope_bin_s,
+                               std::isfinite(d.first_t_s) ? d.first_t_s : 0.0),
+            dir + steps_png, error))
+        return false;
+    r.figures.push_back({steps_png, tr("The whole walk: the filtered a3D's range every "
+                                       "%1 s, and each step's length, cadence and heading")
+                                        .arg(processor_->settings().envelope_bin_s)});
+    if (!savePng(plots_->figure(), dir + plots_png, error))
+        return false;
+    r.figures.push_back(
+        {plots_png, tr("The signals of the last %1 s (the live plots' window): filtered a3D with "
+                       "the thresholds, peaks and steps; ω3D; heading")
+                        .arg(std::min(plots_->window_s(), d.elapsed_s), 0, 'f', 0)});
     return device::exportSessionReport(path, r, error);
 }
 

@@ -101,6 +101,9 @@ class WalkPage : public QWidget {
     double rmsErrorAgainstTruth() const;
 
     bool exportPath(const QString& path, QString* error = nullptr) const;
+    /// The walk report (HTML) and its three figures beside it (PATH-plan.png, -steps.png,
+    /// -signals.png), each saved whole. False with `error` set when any of them cannot be
+    /// written; the report is then not written either.
     bool exportReport(const QString& path, QString* error = nullptr);
     /// The report's Calibration row: the calibration in effect and where it came from.
     QString calibrationText() const;
