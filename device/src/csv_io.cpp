@@ -2,6 +2,8 @@
 // SI) once, so rows are parsed with from_chars and no per-row lookups.
 #include "beltnav/device/csv_io.h"
 
+#include <QByteArray>
+#include <QString>
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -11,7 +13,10 @@
 #include <istream>
 #include <limits>
 #include <ostream>
+#include <sstream>
 #include <string_view>
+
+#include "beltnav/device/save_file.h"
 
 namespace beltnav::device {
 
@@ -149,17 +154,15 @@ void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples
 
 bool exportSamplesCsv(const std::string& path, std::span<const core::RawSample> samples,
                       const CsvExportSettings& settings, std::string* error) {
-    std::ofstream out(path);
-    if (!out) {
-        if (error)
-            *error = path + ": cannot create file";
-        return false;
-    }
+    // Written in memory, then saved whole: a full disk leaves an old file as it was.
+    std::ostringstream out;
     writeSamplesCsv(out, samples, settings);
-    out.flush();
-    if (!out) {
+    const std::string text = std::move(out).str();
+    QString why;
+    if (!saveFile(QString::fromStdString(path),
+                  QByteArray(text.data(), static_cast<qsizetype>(text.size())), &why)) {
         if (error)
-            *error = path + ": write failed";
+            *error = why.toStdString();
         return false;
     }
     return true;

@@ -219,6 +219,26 @@ class TestCsvIo : public QObject {
             BELTNAV_COMPARE_NEAR(back[i].temperature_degc,
                                  35.0 + (raw[i].temperature_lsb + 13200) / 280.0, 1e-6);
         }
+
+        // To a file, saved whole: a disk that fills while the next export is written leaves
+        // this one as it was (a plain stream wrote into it and left it truncated).
+        QTemporaryDir dir;
+        const std::string path = dir.filePath(QStringLiteral("samples.csv")).toStdString();
+        QVERIFY2(exportSamplesCsv(path, raw, settings, &error), error.c_str());
+        const auto read = [&path] {
+            QFile f(QString::fromStdString(path));
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+        };
+        const QByteArray first = read();
+        QCOMPARE(first, QByteArray::fromStdString(csv.str()));
+        std::vector<core::RawSample> longer(raw);
+        longer.insert(longer.end(), raw.begin(), raw.end());
+        QVERIFY(!test::underFileSizeLimit(
+            2048, [&] { return exportSamplesCsv(path, longer, settings, &error); }));
+        QVERIFY2(error.starts_with("cannot write " + path + ": "), error.c_str());
+        QCOMPARE(read(), first);
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
+                 QStringList{QStringLiteral("samples.csv")});
     }
 };
 

@@ -1,6 +1,6 @@
 // CSV in and out of beltnav: export of raw recorded samples with units in the column names,
 // and import of third-party IMU walks whose header names each column's quantity and unit.
-// Plain C++ (no Qt), for the GUI and beltnav-cli alike.
+// A plain C++ interface (no Qt), for the GUI and beltnav-cli alike.
 #pragma once
 
 #include <functional>
@@ -24,6 +24,8 @@ struct CsvExportSettings {
 /// temp_degc [, acc_x_lsb, ..., temp_lsb]. One row per sample.
 void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples,
                      const CsvExportSettings& settings = {});
+/// writeSamplesCsv() into `path`, saved whole (saveFile(): a failure leaves an old file as it
+/// was). False with `error` set to "cannot write PATH: why".
 bool exportSamplesCsv(const std::string& path, std::span<const core::RawSample> samples,
                       const CsvExportSettings& settings = {}, std::string* error = nullptr);
 
