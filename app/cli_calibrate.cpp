@@ -420,7 +420,7 @@ int runCalibrate(const QStringList& argv) {
     file.operator_name = QStringLiteral("beltnav-cli calibrate");
     QString err;
     if (!device::writeCalibrationFile(*out, file, &err))
-        throw CliError(kExitInput, QStringLiteral("%1: %2").arg(*out, err).toStdString());
+        throw CliError(kExitInput, aboutFile(*out, err).toStdString());
     for (const QString& l : log)
         warn(l);
     const core::Calibration& c = file.calibration;

@@ -103,6 +103,10 @@ void setCommandName(const QString& command) {
     g_command = command;
 }
 
+QString aboutFile(const QString& path, const QString& why) {
+    return why.contains(path) ? why : QStringLiteral("%1: %2").arg(path, why);
+}
+
 void warn(const QString& message) {
     const QString who = g_command.isEmpty() ? QStringLiteral("beltnav-cli")
                                             : QStringLiteral("beltnav-cli ") + g_command;

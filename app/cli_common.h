@@ -69,6 +69,9 @@ bool isRecording(const QString& path);
 double nominalPeriod_s(const device::RecordingHeader& header);
 /// The command being run ("track", ...), named by every warning as errors are.
 void setCommandName(const QString& command);
+/// "PATH: why", or `why` alone when it already names the file (saveFile()'s "cannot write
+/// PATH: …" does): a message names its file once.
+QString aboutFile(const QString& path, const QString& why);
 /// One line on stderr, "beltnav-cli <command>: <message>", the form of the error lines: what
 /// was used anyway, skipped or changed.
 void warn(const QString& message);

@@ -109,7 +109,7 @@ int runSimulate(const QStringList& argv) {
     QString err;
     PartFile recording(*out);  // an existing file stays until the new one is whole
     if (!writer.open(recording.path(), header, &err))
-        fail(kExitInput, QStringLiteral("%1: %2").arg(*out, err));
+        fail(kExitInput, aboutFile(*out, err));
     core::RawSample raw;
     device::SampleFrame frame;
     const auto samples_csv = args.value(QStringLiteral("samples-csv"));
@@ -126,7 +126,7 @@ int runSimulate(const QStringList& argv) {
         }
         frame.temperature_lsb = raw.temperature_lsb;
         if (!writer.appendMessage(frame))
-            fail(kExitInput, QStringLiteral("%1: %2").arg(*out, writer.lastError()));
+            fail(kExitInput, aboutFile(*out, writer.lastError()));
     }
     writer.close();
     if (writer.diagnostics().write_errors > 0)
@@ -136,11 +136,11 @@ int runSimulate(const QStringList& argv) {
     if (samples_csv) {
         std::string e;
         if (!device::exportSamplesCsv(samples_csv->toStdString(), kept, {}, &e))
-            fail(kExitInput, QStringLiteral("%1: %2").arg(*samples_csv, QString::fromStdString(e)));
+            fail(kExitInput, aboutFile(*samples_csv, QString::fromStdString(e)));
     }
     if (const auto t = args.value(QStringLiteral("truth"))) {
         if (!device::saveTruth(sim->truth(), *t, &err))
-            fail(kExitInput, QStringLiteral("%1: %2").arg(*t, err));
+            fail(kExitInput, aboutFile(*t, err));
     }
     if (const auto c = args.value(QStringLiteral("calibration-out"))) {
         device::CalibrationFile file;
@@ -148,7 +148,7 @@ int runSimulate(const QStringList& argv) {
         // Not computed at any time: the file says so (null) and stays the same on every run.
         file.operator_name = QStringLiteral("simulator truth");
         if (!device::writeCalibrationFile(*c, file, &err))
-            fail(kExitInput, QStringLiteral("%1: %2").arg(*c, err));
+            fail(kExitInput, aboutFile(*c, err));
     }
     return 0;
 }

@@ -166,6 +166,8 @@ class TestCli : public QObject {
     void badInputsFailClearly_data();
     void badInputsFailClearly();
     void outputsGoWhereTheyAreSent();
+    void aFullDiskFailsEveryOutput_data();
+    void aFullDiskFailsEveryOutput();
     void moduleResetIsSpliced();
     void aDamagedTimeIsSkipped();
     void repeatedCsvTimesAreSkipped();
@@ -1125,6 +1127,80 @@ void TestCli::outputsGoWhereTheyAreSent() {
     QVERIFY(kept.open(QIODevice::ReadOnly));
     QVERIFY(kept.readAll() == before);
     QVERIFY(!QFileInfo::exists(walk + QStringLiteral(".part")));
+}
+
+// Every file output given /dev/full (a disk with no room left) fails the command with status 1
+// and one line that names the output once and says why. The CSV of samples was written by a
+// plain stream that could leave a truncated file, and simulate and calibrate named the
+// file twice ("/dev/full: cannot write /dev/full: ...").
+void TestCli::aFullDiskFailsEveryOutput_data() {
+    QTest::addColumn<QStringList>("args");
+    const QString out = QStringLiteral("--out");
+    const QString full = QStringLiteral("/dev/full");
+    const QString walk = QStringLiteral("@WALK@");
+    const QString sim = QStringLiteral("simulate");
+    const QString line = QStringLiteral("line");
+    const QString fresh = QStringLiteral("@FRESH@");
+    QTest::newRow("simulate --out") << QStringList{sim, line, out, full};
+    for (const char* option : {"--truth", "--calibration-out", "--samples-csv"})
+        QTest::newRow(qPrintable(QStringLiteral("simulate ") + QLatin1String(option)))
+            << QStringList{sim, line, out, fresh, QLatin1String(option), full};
+    for (const char* option : {"--json", "--csv"})
+        QTest::newRow(qPrintable(QStringLiteral("track ") + QLatin1String(option)))
+            << QStringList{QStringLiteral("track"), walk, QLatin1String(option), full};
+    for (const char* option : {"--json", "--profile-out"})
+        QTest::newRow(qPrintable(QStringLiteral("fit-k ") + QLatin1String(option)))
+            << QStringList{QStringLiteral("fit-k"), QStringLiteral("--distance"),
+                           QStringLiteral("14.7"),  walk,
+                           QLatin1String(option),   full};
+    QTest::newRow("calibrate --out")
+        << QStringList{QStringLiteral("calibrate"), QStringLiteral("@POSES@"), out, full};
+    QTest::newRow("evaluate --json")
+        << QStringList{QStringLiteral("evaluate"), QStringLiteral("@RESULT@"),
+                       QStringLiteral("@TRUTH@"), QStringLiteral("--json"), full};
+    QTest::newRow("import --out") << QStringList{QStringLiteral("import"), QStringLiteral("@CSV@"),
+                                                 out, full};
+    QTest::newRow("import --json") << QStringList{QStringLiteral("import"),
+                                                  QStringLiteral("@CSV@"),
+                                                  out,
+                                                  fresh,
+                                                  QStringLiteral("--json"),
+                                                  full};
+}
+
+void TestCli::aFullDiskFailsEveryOutput() {
+    QFETCH(QStringList, args);
+    if (!QFileInfo(QStringLiteral("/dev/full")).exists())
+        QSKIP("no /dev/full on this machine");
+    // The inputs, made once for all rows.
+    const QString walk = path("full-disk.bnrec");
+    const QString truth = path("full-disk.truth.json");
+    const QString csv = path("full-disk.csv");
+    const QString result = path("full-disk.result.json");
+    const QString poses = path("full-disk-poses.bnrec");
+    if (!QFileInfo::exists(poses)) {
+        const Run w =
+            cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"), walk,
+                 QStringLiteral("--truth"), truth, QStringLiteral("--samples-csv"), csv});
+        QVERIFY2(w.code == 0, w.err.constData());
+        const Run t = cli({QStringLiteral("track"), walk, QStringLiteral("--json"), result});
+        QVERIFY2(t.code == 0, t.err.constData());
+        const Run p = cli({QStringLiteral("simulate"), QStringLiteral("six-poses"),
+                           QStringLiteral("--out"), poses});
+        QVERIFY2(p.code == 0, p.err.constData());
+    }
+    args.replaceInStrings(QStringLiteral("@WALK@"), walk);
+    args.replaceInStrings(QStringLiteral("@TRUTH@"), truth);
+    args.replaceInStrings(QStringLiteral("@CSV@"), csv);
+    args.replaceInStrings(QStringLiteral("@RESULT@"), result);
+    args.replaceInStrings(QStringLiteral("@POSES@"), poses);
+    args.replaceInStrings(QStringLiteral("@FRESH@"), path("full-disk-fresh.bnrec"));
+    const Run r = cli(args);
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.startsWith("beltnav-cli " + args.front().toUtf8() + ": "), r.err.constData());
+    QVERIFY2(r.err.contains("No space left on device"), r.err.constData());
+    QVERIFY2(r.err.count("/dev/full") == 1, r.err.constData());
+    QVERIFY(r.out.isEmpty());
 }
 
 // A module that resets mid-walk restarts its clock. Copy a simulated walk and restamp the
