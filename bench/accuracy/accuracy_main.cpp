@@ -9,6 +9,7 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QElapsedTimer>
+#include <QEventLoop>
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
@@ -44,12 +45,18 @@ constexpr double kMobilisedToleranceS = 0.5;  // evaluate --rule mobilise-d
 
 std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
 std::string fmt(const char* f, ...) {
-    char buf[512];
+    // Measured first: a fixed buffer cut the longer table captions off mid-word.
     va_list ap;
     va_start(ap, f);
-    std::vsnprintf(buf, sizeof buf, f, ap);
+    va_list again;
+    va_copy(again, ap);
+    const int n = std::vsnprintf(nullptr, 0, f, ap);
     va_end(ap);
-    return buf;
+    std::string out(n > 0 ? std::size_t(n) : 0, '\0');
+    if (n > 0)
+        std::vsnprintf(out.data(), out.size() + 1, f, again);
+    va_end(again);
+    return out;
 }
 
 struct Sim {
@@ -388,9 +395,11 @@ int replayScale(const QString& path, const QString& truth_path, double every_s) 
     const double open_s = static_cast<double>(wall.nsecsElapsed()) * 1e-9;
     const long rss_open = vmRssKib();
     const device::ReplayTransport* rt = lp.replayTransport();
-    const std::size_t frames = rt->frameCount();
-    const std::uint64_t sample_frames = rt->readDiagnostics().sample_frames;
-    const double duration = rt->duration_s();
+    // A large file is scanned for its length in the background while it plays: its frame
+    // counts are read once that scan is done.
+    double scan_s = rt->durationKnown() ? open_s : -1.0;
+    QObject::connect(rt, &device::ReplayTransport::scanned,
+                     [&] { scan_s = static_cast<double>(wall.nsecsElapsed()) * 1e-9; });
     std::string rows;
     double next_mark = 0.0;
     const auto row = [&](double position_s) {
@@ -426,6 +435,14 @@ int replayScale(const QString& path, const QString& truth_path, double every_s) 
         std::fprintf(stderr, "beltnav-accuracy: the replay did not finish\n");
         return 1;
     }
+    if (!rt->durationKnown()) {
+        QEventLoop wait;
+        QObject::connect(rt, &device::ReplayTransport::scanned, &wait, &QEventLoop::quit);
+        wait.exec();
+    }
+    const std::size_t frames = rt->frameCount();
+    const std::uint64_t sample_frames = rt->readDiagnostics().sample_frames;
+    const double duration = rt->duration_s();
     row(duration);
     const long hwm = procStatusKib("VmHWM");
     const device::LinkHealth h = lp.replayLink()->health();
@@ -444,13 +461,14 @@ int replayScale(const QString& path, const QString& truth_path, double every_s) 
     md += "|---|---|---|---|---|---|---|---|---|---|---|\n" + rows;
     md += fmt(
         "\nRecording: %zu frames, %llu of them samples, %.2f h of device time. VmRSS %.0f "
-        "MiB before the replay, %.0f MiB once the recording is open (%.2f s). The whole "
+        "MiB before the replay, %.0f MiB once the recording is open (%.2f s; the scan for "
+        "its length, in the background while it plays, was done after %.2f s). The whole "
         "replay took %.1f s (%.0f samples/s). At the end: %llu samples delivered by the "
         "link of %llu sample frames in the file, %llu processed, %llu CRC errors, %llu "
         "sequence gaps (%llu samples lost), %llu restarts; %llu steps",
         frames, static_cast<unsigned long long>(sample_frames), duration / 3600.0,
         static_cast<double>(rss_start) / 1024.0, static_cast<double>(rss_open) / 1024.0, open_s,
-        total_s, static_cast<double>(h.samples) / total_s,
+        scan_s, total_s, static_cast<double>(h.samples) / total_s,
         static_cast<unsigned long long>(h.samples), static_cast<unsigned long long>(sample_frames),
         static_cast<unsigned long long>(d.samples), static_cast<unsigned long long>(h.crc_errors),
         static_cast<unsigned long long>(h.sequence_gaps),
