@@ -280,11 +280,21 @@ void Workstation::populateExampleMenu() {
             plans = true;
         }
         QString text = e.title;
-        if (e.kind == device::ExampleFile::Kind::FloorPlan)
-            text = tr("%1 (floor plan)").arg(e.title);
-        else if (device::Truth truth;
-                 !e.truth_path.isEmpty() && device::loadTruth(e.truth_path, truth))
-            text = tr("%1 (with true path)").arg(e.title);  // not a real walk's reference steps
+        if (e.kind == device::ExampleFile::Kind::FloorPlan) {
+            // "Floor plan courtyard (floor plan)" said it twice.
+            QString name = e.title;
+            if (name.startsWith(QLatin1String("Floor plan "), Qt::CaseInsensitive)) {
+                name.remove(0, 11);
+                name[0] = name[0].toUpper();
+            }
+            text = tr("%1 (floor plan)").arg(name);
+        } else if (device::Truth truth; !e.truth_path.isEmpty() &&
+                                        device::loadTruth(e.truth_path, truth) &&
+                                        truth.distance_m > 0.0) {
+            // A simulated walk: its true path is drawn. Not a calibration session, which
+            // walks nowhere, nor a real walk, whose reference is contacts and bouts.
+            text = tr("%1 (with true path)").arg(e.title);
+        }
         QAction* a = menu->addAction(text);
         a->setObjectName(QStringLiteral("example:") + QFileInfo(e.path).fileName());
         a->setData(e.path);

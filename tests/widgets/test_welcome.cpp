@@ -175,7 +175,8 @@ class TestWelcome : public QObject {
                                  "calibration-six-poses.bnrec", "floor-plan-courtyard.svg"})
             QVERIFY2(files.contains(QLatin1String(want)), qPrintable(files.join(", ")));
         // "with true path" only where a path overlay will show: the simulated walks, not the
-        // real walk, whose reference is contacts and bouts.
+        // real walk, whose reference is contacts and bouts, nor a calibration session, whose
+        // truth walks nowhere. A plan is named once as one.
         auto text = [menu](const char* file) {
             for (QAction* a : menu->actions())
                 if (a->objectName() == QStringLiteral("example:") + QLatin1String(file))
@@ -186,6 +187,8 @@ class TestWelcome : public QObject {
                  qPrintable(text("walk-rectangle.bnrec")));
         const QString real = text("real-walk-ha001-test5.bnrec");
         QVERIFY2(!real.isEmpty() && !real.contains(QStringLiteral("true path")), qPrintable(real));
+        QCOMPARE(text("calibration-six-poses.bnrec"), QStringLiteral("Calibration six poses"));
+        QCOMPARE(text("floor-plan-courtyard.svg"), QStringLiteral("Courtyard (floor plan)"));
         QVERIFY(plan);
         ws.walkPage()->floorPlan()->clearPlan();  // a plan kept from an earlier start
         QVERIFY(!ws.walkPage()->floorPlan()->hasPlan());
