@@ -23,3 +23,13 @@ if(TARGET beltnav)
         PASS_REGULAR_EXPRESSION "beltnav: --page is calibrate or walk, not \"bogus\"" LABELS app
         TIMEOUT 60)
 endif()
+
+# Every option of `beltnav --help` is documented in its manual page and the user guide.
+if(TARGET beltnav)
+    add_test(NAME app_options_documented
+             COMMAND "${CMAKE_COMMAND}" -DBELTNAV=$<TARGET_FILE:beltnav>
+                     "-DMAN=${PROJECT_SOURCE_DIR}/packaging/beltnav.1"
+                     "-DGUIDE=${PROJECT_SOURCE_DIR}/docs/user-guide.md"
+                     -P "${CMAKE_CURRENT_LIST_DIR}/app_options_documented.cmake")
+    set_tests_properties(app_options_documented PROPERTIES LABELS app TIMEOUT 60)
+endif()

@@ -1,0 +1,42 @@
+# Every option `beltnav --help` lists is in its manual page and in the user guide's "From the
+# command line" (--welcome was in neither). Run as
+#   cmake -DBELTNAV=<program> -DMAN=<beltnav.1> -DGUIDE=<user-guide.md> -P app_options_documented.cmake
+execute_process(COMMAND "${CMAKE_COMMAND}" -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY
+                        --unset=QT_QPA_PLATFORM "${BELTNAV}" --help
+                OUTPUT_VARIABLE help RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+    message(FATAL_ERROR "beltnav --help failed (${status})")
+endif()
+string(REGEX MATCHALL "\n  (-[a-z], )?--[a-z][a-z-]*" found "${help}")
+list(LENGTH found count)
+if(count LESS 5)
+    message(FATAL_ERROR "read only ${count} options from beltnav --help:\n${help}")
+endif()
+file(READ "${MAN}" man)
+string(REPLACE "\\-" "-" man "${man}")  # roff writes a hyphen as \-
+file(READ "${GUIDE}" guide)
+string(FIND "${guide}" "## From the command line" at)
+if(at LESS 0)
+    message(FATAL_ERROR "${GUIDE} has no section \"From the command line\"")
+endif()
+string(SUBSTRING "${guide}" ${at} -1 guide)
+set(missing "")
+foreach(entry IN LISTS found)
+    string(REGEX REPLACE ".*--" "" name "${entry}")
+    if(name STREQUAL "help-all")  # Qt's own
+        continue()
+    endif()
+    string(FIND "${man}" "--${name}" in_man)
+    if(in_man LESS 0)
+        list(APPEND missing "--${name} (not in ${MAN})")
+    endif()
+    string(FIND "${guide}" "--${name}" in_guide)
+    if(in_guide LESS 0)
+        list(APPEND missing "--${name} (not in the user guide's \"From the command line\")")
+    endif()
+endforeach()
+if(missing)
+    list(JOIN missing "\n  " text)
+    message(FATAL_ERROR "options of beltnav --help that are not documented:\n  ${text}")
+endif()
+message(STATUS "${count} options of beltnav --help, each in the manual page and the guide")
