@@ -147,6 +147,8 @@ int runSimulate(const QStringList& argv) {
         file.calibration = device::toCoreCalibration(sim->unitErrors());
         // Not computed at any time: the file says so (null) and stays the same on every run.
         file.operator_name = QStringLiteral("simulator truth");
+        // The unit's own temperature model, not "bias only": what a warm-up would measure.
+        file.quality.temperature_calibrated = true;
         if (!device::writeCalibrationFile(*c, file, &err))
             fail(kExitInput, aboutFile(*c, err));
     }

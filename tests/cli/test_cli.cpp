@@ -257,6 +257,12 @@ void TestCli::lineWalkMatchesTruth() {
              dir_.filePath(QStringLiteral("line%1.cal.json").arg(s))});
         QVERIFY2(r.code == 0, r.err.constData());
     }
+    // The unit's true calibration holds its temperature model, and says so.
+    QString cal_error;
+    const auto truth_cal = device::readCalibrationFile(path("line1.cal.json"), &cal_error);
+    QVERIFY2(truth_cal, qPrintable(cal_error));
+    QVERIFY(truth_cal->calibration.gyro_temperature.k1.norm() > 0.0);
+    QVERIFY(truth_cal->quality.temperature_calibrated);
     const Run fit =
         cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
              QStringLiteral("--calibration"), path("line1.cal.json"),
