@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Refreshes docs/images/ from the pictures the widgets_user_guide test makes (the guide's
 # screenshots are never drawn by hand). Usage: tools/user_guide_images.sh [BUILD_DIR]
-# (default build-main); runs the test first unless --no-run is given.
+# (default build, the folder tools/run.sh builds in); runs the test first unless --no-run is
+# given.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 run=1
-build="$root/build-main"
+build="$root/build"
 for arg in "$@"; do
     case "$arg" in
         --no-run) run=0 ;;
