@@ -2,7 +2,6 @@
 // SI) once, so rows are parsed with from_chars and no per-row lookups.
 #include "beltnav/device/csv_io.h"
 
-#include <QByteArray>
 #include <QString>
 #include <algorithm>
 #include <array>
@@ -123,14 +122,15 @@ bool mapColumn(std::string_view raw_name, Column& col, std::string& error) {
 constexpr const char* kSlotNames[kSlots] = {"time (t_s)", "acc_x", "acc_y", "acc_z",
                                             "gyr_x",      "gyr_y", "gyr_z", "temperature"};
 
-}  // namespace
-
-void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples,
-                     const CsvExportSettings& settings) {
+void writeHeader(std::ostream& out, const CsvExportSettings& settings) {
     out << kSiColumns;
     if (settings.raw_columns)
         out << kRawColumns;
     out << '\n';
+}
+
+void writeRows(std::ostream& out, std::span<const core::RawSample> samples,
+               const CsvExportSettings& settings) {
     const auto old_precision = out.precision(settings.precision);
     for (const core::RawSample& s : samples) {
         const core::Vec3 a = settings.scales.accelSi(s.accel_lsb);
@@ -152,20 +152,36 @@ void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples
     out.precision(old_precision);
 }
 
+}  // namespace
+
+void writeSamplesCsv(std::ostream& out, std::span<const core::RawSample> samples,
+                     const CsvExportSettings& settings) {
+    writeHeader(out, settings);
+    writeRows(out, samples, settings);
+}
+
 bool exportSamplesCsv(const std::string& path, std::span<const core::RawSample> samples,
                       const CsvExportSettings& settings, std::string* error) {
-    // Written in memory, then saved whole: a full disk leaves an old file as it was.
-    std::ostringstream out;
-    writeSamplesCsv(out, samples, settings);
-    const std::string text = std::move(out).str();
-    QString why;
-    if (!saveFile(QString::fromStdString(path),
-                  QByteArray(text.data(), static_cast<qsizetype>(text.size())), &why)) {
-        if (error)
-            *error = why.toStdString();
-        return false;
+    // Saved whole (a full disk leaves an old file as it was), in blocks of rows: the text of a
+    // long walk is never held at once.
+    constexpr std::size_t kRowsPerBlock = 8192;  // about 1 MB of text
+    FileSaver saver(QString::fromStdString(path));
+    std::ostringstream block;
+    const auto flush = [&] {
+        const std::string text = block.str();
+        block.str({});
+        return saver.write(text.data(), static_cast<qint64>(text.size()));
+    };
+    bool ok = saver.open();
+    writeHeader(block, settings);
+    for (std::size_t i = 0; ok && i < samples.size(); i += kRowsPerBlock) {
+        writeRows(block, samples.subspan(i, std::min(kRowsPerBlock, samples.size() - i)), settings);
+        ok = flush();
     }
-    return true;
+    ok = ok && flush() && saver.commit();
+    if (!ok && error)
+        *error = saver.errorString().toStdString();
+    return ok;
 }
 
 bool readImuCsv(std::istream& in, std::vector<core::ImuSample>& samples, std::string* error,

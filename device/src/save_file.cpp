@@ -4,61 +4,90 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QSaveFile>
-#include <algorithm>
+#include <utility>
 
 namespace beltnav::device {
 
-namespace {
+FileSaver::FileSaver(QString path) : path_(std::move(path)) {}
 
-bool failed(const QString& path, const QString& why, QString* error) {
-    if (error)
-        *error = QStringLiteral("cannot write %1: %2").arg(path, why);
+FileSaver::~FileSaver() {
+    // Without commit() a QSaveFile drops its temporary: the target stays as it was.
+    if (auto* save = dynamic_cast<QSaveFile*>(file_.get()); save && save->isOpen())
+        save->cancelWriting();
+}
+
+bool FileSaver::fail(const QString& why) {
+    if (error_.isEmpty())
+        error_ = QStringLiteral("cannot write %1: %2").arg(path_, why);
+    if (auto* save = dynamic_cast<QSaveFile*>(file_.get()); save && save->isOpen())
+        save->cancelWriting();
     return false;
 }
 
-// A full disk (or a file size limit) first shows as a short write, which sets no error: Qt
-// would report "Unknown error". Say what happened instead.
-QString writeFailure(const QFileDevice& file, qint64 written, qint64 size) {
-    if (written < 0 && file.error() != QFileDevice::NoError)
-        return file.errorString();
-    return QStringLiteral("only %1 of %2 bytes could be written (is the disk full?)")
-        .arg(std::max<qint64>(written, 0))
-        .arg(size);
-}
-
-}  // namespace
-
-bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
-    if (path.isEmpty())
-        return failed(path, QStringLiteral("no file name given"), error);
-    const QFileInfo info(path);  // follows symlinks
+bool FileSaver::open() {
+    if (path_.isEmpty())
+        return fail(QStringLiteral("no file name given"));
+    const QFileInfo info(path_);  // follows symlinks
     if (info.isDir())
-        return failed(path, QStringLiteral("it is a directory"), error);
-    if (info.exists() && !info.isFile()) {
-        QFile device(path);
-        if (!device.open(QIODevice::WriteOnly | QIODevice::Unbuffered))
-            return failed(path, device.errorString(), error);
-        if (const qint64 written = device.write(bytes); written != bytes.size())
-            return failed(path, writeFailure(device, written, bytes.size()), error);
-        if (!device.flush())
-            return failed(path, device.errorString(), error);
-        return true;
-    }
+        return fail(QStringLiteral("it is a directory"));
+    in_place_ = info.exists() && !info.isFile();
     // Unbuffered: each write reaches the file, so a full disk shows as the short write it is.
     // Buffered, a file smaller than Qt's write buffer is written out only by commit(), and
     // Qt 6.4's commit() does not check that flush: it renamed the first 4096 bytes of a
     // 6000-byte file over the old one and returned true (tests/device/test_save_file).
-    QSaveFile file(path);
-    if (!file.open(QIODevice::WriteOnly | QIODevice::Unbuffered))
-        return failed(path, file.errorString(), error);
-    if (const qint64 written = file.write(bytes); written != bytes.size()) {
-        const QString why = writeFailure(file, written, bytes.size());
-        file.cancelWriting();
-        return failed(path, why, error);
-    }
-    if (!file.commit())
-        return failed(path, file.errorString(), error);
+    if (in_place_)
+        file_ = std::make_unique<QFile>(path_);
+    else
+        file_ = std::make_unique<QSaveFile>(path_);
+    if (!file_->open(QIODevice::WriteOnly | QIODevice::Unbuffered))
+        return fail(file_->errorString());
     return true;
+}
+
+bool FileSaver::write(const char* data, qint64 size) {
+    if (!error_.isEmpty())
+        return false;
+    if (!file_ || !file_->isOpen())
+        return fail(QStringLiteral("not open"));
+    attempted_ += size;
+    const qint64 n = size > 0 ? file_->write(data, size) : 0;
+    if (n > 0)
+        written_ += n;
+    if (n == size)
+        return true;
+    // A full disk (or a file size limit) first shows as a short write, which sets no error: Qt
+    // would report "Unknown error". Say what happened instead.
+    if (n < 0 && file_->error() != QFileDevice::NoError)
+        return fail(file_->errorString());
+    return fail(QStringLiteral("only %1 of %2 bytes could be written (is the disk full?)")
+                    .arg(written_)
+                    .arg(attempted_));
+}
+
+bool FileSaver::commit() {
+    if (!error_.isEmpty())
+        return false;
+    if (!file_ || !file_->isOpen())
+        return fail(QStringLiteral("not open"));
+    if (in_place_) {
+        if (!file_->flush())
+            return fail(file_->errorString());
+        file_->close();
+        return true;
+    }
+    auto* save = static_cast<QSaveFile*>(file_.get());
+    if (!save->commit())
+        return fail(save->errorString());
+    return true;
+}
+
+bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
+    FileSaver saver(path);
+    if (saver.open() && saver.write(bytes) && saver.commit())
+        return true;
+    if (error)
+        *error = saver.errorString();
+    return false;
 }
 
 }  // namespace beltnav::device

@@ -80,6 +80,50 @@ class TestSaveFile : public QObject {
                  QStringList{QStringLiteral("calibration.json")});
     }
 
+    // Made in pieces: nothing reaches the target before commit(), a saver dropped without one
+    // leaves the old file, and a disk that fills in a later piece says how far it got.
+    void aFileSaverReplacesOnlyOnCommit() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("walk.csv"));
+        const QByteArray old_bytes("t_s\n0\n");
+        QString error;
+        QVERIFY2(saveFile(path, old_bytes, &error), qPrintable(error));
+        const auto read = [&path] {
+            QFile f(path);
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+        };
+        const QByteArray piece(3000, 'y');
+        {
+            FileSaver saver(path);
+            QVERIFY(saver.open());
+            QVERIFY(saver.write(piece) && saver.write(piece));
+            QCOMPARE(read(), old_bytes);  // not yet
+        }                                 // no commit
+        QCOMPARE(read(), old_bytes);
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
+                 QStringList{QStringLiteral("walk.csv")});
+        {
+            FileSaver saver(path);
+            QVERIFY(saver.open() && saver.write(piece) && saver.write(piece) && saver.commit());
+        }
+        QCOMPARE(read(), piece + piece);
+        // The second of three pieces crosses a 4096-byte limit.
+        const bool saved = test::underFileSizeLimit(4096, [&] {
+            FileSaver saver(path);
+            const bool ok = saver.open() && saver.write(piece) && saver.write(piece) &&
+                            saver.write(piece) && saver.commit();
+            error = saver.errorString();
+            return ok;
+        });
+        QVERIFY(!saved);
+        QCOMPARE(error, QStringLiteral("cannot write %1: only 4096 of 6000 bytes could be written "
+                                       "(is the disk full?)")
+                            .arg(path));
+        QCOMPARE(read(), piece + piece);
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
+                 QStringList{QStringLiteral("walk.csv")});
+    }
+
     // A FIFO given as the output (as /dev/null or /dev/stdout would be) is written into, and
     // is still a FIFO afterwards: renaming a temporary over it would have made it a file.
     void writesIntoASpecialFileInPlace() {
