@@ -555,6 +555,7 @@ CalibrationSolution CalibrationCapture::solve(const core::Calibration& previous)
             rp.mean_reading_radps = rates_[i].gyro_radps - (cal.gyro_temperature.at(tau) -
                                                             cal.gyro_temperature.at(tau_rest));
             points.push_back(rp);
+            out.rate_steps.push_back(static_cast<int>(i));
         }
         out.rate_table = core::RateTableSolver().solve(points, rest_.gyro_radps);
         if (out.rate_table.ok()) {

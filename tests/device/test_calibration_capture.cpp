@@ -126,14 +126,29 @@ void TestCalibrationCapture::fullCaptureRecoversTruth() {
     b.module.setPose(device::CalibrationPose::ZUp);
     b.capture.startRest();
     QVERIFY(b.runCapture(20.0));
-    for (int i = 0; i < static_cast<int>(b.capture.rateSteps().size()); ++i) {
+    const int steps = static_cast<int>(b.capture.rateSteps().size());
+    QVERIFY(steps >= 5);
+    const auto captureStep = [&](int i) {
         const auto& step = b.capture.rateSteps()[static_cast<std::size_t>(i)];
         b.module.setRateTable(simPose(step.axis), step.rate_dps);
         b.capture.startRate(i);
-        QVERIFY2(b.runCapture(20.0), b.capture.message().c_str());
-    }
+        return b.runCapture(20.0);
+    };
+    for (int i = 0; i < steps; ++i)
+        if (i != 1)
+            QVERIFY2(captureStep(i), b.capture.message().c_str());
+    // Step 2 of the table left out: each residual names the table step it belongs to.
+    const device::CalibrationSolution partial = b.capture.solve(core::Calibration{});
+    std::vector<int> used;
+    for (int i = 0; i < steps; ++i)
+        if (i != 1)
+            used.push_back(i);
+    QCOMPARE(partial.rate_steps, used);
+    QCOMPARE(partial.rate_table.residual_dps.size(), used.size());
+    QVERIFY2(captureStep(1), b.capture.message().c_str());
 
     const device::CalibrationSolution sol = b.capture.solve(core::Calibration{});
+    QCOMPARE(sol.rate_steps.size(), static_cast<std::size_t>(steps));
     QVERIFY2(sol.verdict == device::Verdict::Pass, sol.verdict_reason.c_str());
     QVERIFY(sol.temperature_calibrated);
     // The file's quality block carries the solution's figures unchanged (the wizard's export

@@ -4,6 +4,8 @@
 // a verification over its limits says why (too hot, or a table left turning), the exported
 // file round-trips, the device stores it, and every page is saved as a
 // screenshot. The bad-file corpus is refused through the workstation's import.
+#include <qcustomplot.h>
+
 #include <QApplication>
 #include <QDir>
 #include <QDoubleSpinBox>
@@ -148,6 +150,7 @@ class TestCalibrationWizard : public QObject {
     void badFilesAreRefusedOnImport();
     void anotherModuleIsNotMixedIn();
     void backAndNextHaveKeys();
+    void whatCannotBeDoneIsRefused();
 
   private:
     void shot(int step, const QString& name);
@@ -546,6 +549,9 @@ void TestCalibrationWizard::saveStep() {
     QVERIFY(store_progress && store_progress->isHidden());  // no store yet: no empty bar
     click(wiz_, "storeOnDevice");
     QVERIFY(!store_progress->isHidden());
+    // One store at a time: a second press would queue the blob again.
+    auto* store = wiz_->findChild<QPushButton*>(QStringLiteral("storeOnDevice"));
+    QVERIFY(!store->isEnabled());
     const QByteArray blob = device::deviceBlob(wiz_->resultFile());
     QTRY_VERIFY_WITH_TIMEOUT(!fast_->module()->storedCalibration().empty(), 20000);
     const auto& stored = fast_->module()->storedCalibration();
@@ -558,6 +564,7 @@ void TestCalibrationWizard::saveStep() {
     QTRY_VERIFY_WITH_TIMEOUT(
         wiz_->statusText(CalibrationWizard::kSave).contains(QStringLiteral("Stored on the device")),
         10000);
+    QVERIFY(store->isEnabled());
     // The device panel learns what the module now holds (it said "none" until a reconnect).
     QTRY_VERIFY_WITH_TIMEOUT(
         ws_->link()->deviceInfo() &&
@@ -588,6 +595,12 @@ void TestCalibrationWizard::saveStep() {
     const auto written = device::readCalibrationFile(again, &error);
     QVERIFY2(written, qPrintable(error));
     QVERIFY(written->calibration == wiz_->solution()->calibration);
+    // Made when it was computed, not at each use: the earlier export says the same time.
+    const auto first_export = device::readCalibrationFile(path, &error);
+    QVERIFY2(first_export, qPrintable(error));
+    QVERIFY(written->created_utc.isValid());
+    QCOMPARE(written->created_utc, first_export->created_utc);
+    QCOMPARE(ws_->calibrationFile().created_utc, first_export->created_utc);
     QVERIFY(QFileInfo(dir_.filePath(QStringLiteral("from-save-page-report.pdf"))).size() > 10000);
     QCOMPARE(record->text().split(QLatin1Char('\n')).mid(2),
              QStringList({QStringLiteral("✓ Exported to from-save-page.json"),
@@ -596,8 +609,13 @@ void TestCalibrationWizard::saveStep() {
 
     // Computed again, the result is a new calibration: the readings of the one before are
     // dropped from the Verify table and from the report, not shown as this one's.
+    QTest::qWait(1100);  // a new result is made a second later
     click(wiz_, "computeResults");
     QCOMPARE(device::summarizeVerification(wiz_->capture().verification()).verified, 0);
+    QVERIFY(wiz_->resultFile().created_utc > first_export->created_utc);
+    // Nor do the Verify and Save pages still speak of the one before.
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kVerify), QString());
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kSave), QString());
     QCOMPARE(record->text().split(QLatin1Char('\n')),
              QStringList({QStringLiteral("· Not in use yet"),
                           QStringLiteral("· Not stored on the device"),
@@ -702,6 +720,14 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     connect(other_unit);
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->unitMismatch(), 10000);
     click(banner, "startOver");
+    // The warm-up plot (which a report prints) is the new session's: empty.
+    auto* plot = wiz_->findChild<QCustomPlot*>(QStringLiteral("temperaturePlot"));
+    QVERIFY(plot);
+    for (int g = 0; g < plot->graphCount(); ++g)
+        QCOMPARE(plot->graph(g)->dataCount(), 0);
+    QTest::qWait(300);  // refresh ticks: the discarded session's last job is not reported
+    for (int step = 0; step < CalibrationWizard::kStepCount; ++step)
+        QCOMPARE(wiz_->statusText(step), QString());
     QVERIFY(!wiz_->unitMismatch());
     QVERIFY(!banner->isVisible());
     QVERIFY(!wiz_->unit());
@@ -714,6 +740,8 @@ void TestCalibrationWizard::anotherModuleIsNotMixedIn() {
     QCOMPARE(wiz_->unit()->serial_number, other_unit.serial_number);
     QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), kTimeoutMs);
     QCOMPARE(captured(), 1);
+    // Reported as itself: the discarded session's last job is not announced again.
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kPoses), QStringLiteral("+X up captured."));
 }
 
 // Alt+N and Alt+B step through the wizard as its buttons do, and stop at either end. (A
@@ -737,6 +765,66 @@ void TestCalibrationWizard::backAndNextHaveKeys() {
     press(Qt::Key_B);
     QTest::qWait(300);
     QCOMPARE(wiz_->currentStep(), 0);
+}
+
+// What the wizard cannot do is refused with the reason, and changes nothing: a rate table whose
+// row is not a step (a decimal comma), a capture of a step the table does not have, a failed
+// result stored on the module, and Skip pressed during a warm-up.
+void TestCalibrationWizard::whatCannotBeDoneIsRefused() {
+    // The session holds one pose of the other module (anotherModuleIsNotMixedIn).
+    wiz_->showStep(CalibrationWizard::kRateTable);
+    QTableWidget* table = wiz_->rateTable();
+    QVERIFY(table->rowCount() >= 3);
+    const auto plan = wiz_->capture().rateSteps();
+    table->item(1, 1)->setText(QStringLiteral("-90,0"));
+    table->setCurrentCell(2, 1);
+    click(wiz_, "captureRateStep");
+    QVERIFY(!wiz_->busy());
+    QVERIFY2(
+        wiz_->statusText(CalibrationWizard::kRateTable).startsWith(QStringLiteral("Rate step 2 ")),
+        qPrintable(wiz_->statusText(CalibrationWizard::kRateTable)));
+    QCOMPARE(wiz_->capture().rateSteps().size(), plan.size());  // no row dropped
+    click(wiz_, "addRateStep");  // refused as well: the typed row stays as typed
+    QCOMPARE(table->rowCount(), static_cast<int>(plan.size()));
+    QCOMPARE(table->item(1, 1)->text(), QStringLiteral("-90,0"));
+    // Typed right, Add step keeps what was typed in the other rows.
+    table->item(1, 1)->setText(QStringLiteral("-45.0"));
+    click(wiz_, "addRateStep");
+    QCOMPARE(table->rowCount(), static_cast<int>(plan.size()) + 1);
+    QCOMPARE(wiz_->capture().rateSteps()[1].rate_dps, -45.0);
+    QCOMPARE(table->item(1, 1)->text(), QStringLiteral("-45.0"));
+    // Every step removed: Capture selected has nothing to capture (it read past the plan).
+    while (table->rowCount() > 0) {
+        table->setCurrentCell(0, 1);
+        click(wiz_, "removeRateStep");
+    }
+    QVERIFY(wiz_->capture().rateSteps().empty());
+    click(wiz_, "captureRateStep");
+    QVERIFY(!wiz_->busy());
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kRateTable),
+             QStringLiteral("No rate step to capture: add one to the table."));
+
+    // One pose is no calibration: Store refuses it, as Use does.
+    wiz_->showStep(CalibrationWizard::kResults);
+    click(wiz_, "computeResults");
+    QVERIFY(wiz_->solution() && wiz_->solution()->verdict == device::Verdict::Fail);
+    const std::size_t stored = fast_->module()->storedCalibration().size();
+    wiz_->showStep(CalibrationWizard::kSave);
+    click(wiz_, "storeOnDevice");
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kSave),
+             QStringLiteral("A failed calibration is not stored on the device."));
+    QTest::qWait(300);
+    QCOMPARE(fast_->module()->storedCalibration().size(), stored);
+
+    // Skip during a warm-up: the step says skipped, not that the warm-up was captured.
+    wiz_->showStep(CalibrationWizard::kTemperature);
+    click(wiz_, "startTemperature");
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing, 10000);
+    click(wiz_, "skipTemperature");
+    QTRY_VERIFY_WITH_TIMEOUT(!wiz_->busy(), 5000);
+    QTest::qWait(300);  // refresh ticks: a late report of the warm-up would show now
+    QVERIFY(wiz_->capture().temperatureSkipped());
+    QCOMPARE(wiz_->statusText(CalibrationWizard::kTemperature), QStringLiteral("Skipped."));
 }
 
 QTEST_MAIN(TestCalibrationWizard)

@@ -464,12 +464,16 @@ QWidget* CalibrationWizard::buildRatePage() {
     tl->addLayout(buttons);
     l->addWidget(table_box, 1);
     connect(add, &QPushButton::clicked, this, [this] {
+        if (!readRateTable())  // what was typed stays
+            return;
         auto steps = capture_.rateSteps();
         steps.push_back(device::RatePlateau{});
         capture_.setRateSteps(steps);
         fillRateTable();
     });
     connect(remove, &QPushButton::clicked, this, [this] {
+        if (!readRateTable())
+            return;
         auto steps = capture_.rateSteps();
         const int row = rate_table_->currentRow();
         if (row >= 0 && row < static_cast<int>(steps.size())) {
@@ -642,6 +646,8 @@ void CalibrationWizard::placeForJob(const Job& job) {
             sendSim(device::SimSetPose{device::CalibrationPose::ZUp});
             break;
         case CaptureKind::Rate: {
+            if (job.target < 0 || job.target >= static_cast<int>(capture_.rateSteps().size()))
+                break;
             const auto& step = capture_.rateSteps()[static_cast<std::size_t>(job.target)];
             sendSim(device::SimSetRateTable{static_cast<device::CalibrationPose>(step.axis),
                                             step.rate_dps});
@@ -775,6 +781,13 @@ void CalibrationWizard::startOver() {
     const std::vector<device::RatePlateau> table = capture_.rateSteps();  // the operator's
     capture_ = device::CalibrationCapture(settings_.capture);
     capture_.setRateSteps(table);
+    seen_finished_ = capture_.finishedCount();  // the new capture counts from 0
+    running_ = {};
+    plotted_blocks_ = 0;
+    for (int g = 0; g < temperature_plot_->graphCount(); ++g)
+        temperature_plot_->graph(g)->data()->clear();
+    temperature_plot_->replot();
+    temperature_warning_->hide();
     solution_.reset();
     unit_.reset();
     verdict_label_->clear();
@@ -791,7 +804,7 @@ void CalibrationWizard::startOver() {
 }
 
 void CalibrationWizard::updateButtons() {
-    const bool running = busy() || unitMismatch();
+    const bool running = busy() || unitMismatch() || storing_;
     for (QPushButton* b : start_buttons_)
         b->setEnabled(!running);
     // On the virtual module it captures the poses not yet captured: with all six done it has
@@ -843,8 +856,13 @@ void CalibrationWizard::stopTemperature() {
 }
 
 void CalibrationWizard::skipTemperature() {
-    if (capture_.kind() == CaptureKind::Temperature && busy())
+    if (capture_.kind() == CaptureKind::Temperature && busy()) {
         capture_.cancel();
+        // Ended by the skip: not reported as a warm-up that was captured.
+        seen_finished_ = capture_.finishedCount();
+        running_ = {};
+        updateButtons();
+    }
     capture_.setTemperatureSkipped(true);
     temperature_warning_->setText(
         tr("⚠ Temperature step skipped: only a constant bias will be calibrated, valid near "
@@ -884,13 +902,19 @@ void CalibrationWizard::captureRest() {
 }
 
 void CalibrationWizard::captureRate(int step) {
-    readRateTable();
+    if (!readRateTable())
+        return;
+    if (step < 0 || step >= static_cast<int>(capture_.rateSteps().size())) {
+        setStatus(kRateTable, tr("No rate step to capture: add one to the table."), true);
+        return;
+    }
     queue_.clear();
     startJob({CaptureKind::Rate, step});
 }
 
 void CalibrationWizard::runRateTable() {
-    readRateTable();
+    if (!readRateTable())
+        return;
     queue_.clear();
     for (int i = 0; i < static_cast<int>(capture_.rateSteps().size()); ++i)
         queue_.push_back({CaptureKind::Rate, i});
@@ -1251,17 +1275,27 @@ void CalibrationWizard::fillRateTable() {
     }
 }
 
-void CalibrationWizard::readRateTable() {
+bool CalibrationWizard::readRateTable() {
     std::vector<device::RatePlateau> steps;
     for (int r = 0; r < rate_table_->rowCount(); ++r) {
         device::RatePlateau s;
         if (auto* axis = qobject_cast<QComboBox*>(rate_table_->cellWidget(r, 0)))
             s.axis = static_cast<core::AxisPose>(axis->currentIndex());
         bool ok1 = false, ok2 = false;
-        s.rate_dps = rate_table_->item(r, 1)->text().toDouble(&ok1);
-        s.duration_s = rate_table_->item(r, 2)->text().toDouble(&ok2);
-        if (!ok1 || !ok2 || s.duration_s <= 0.0)
-            continue;
+        const QTableWidgetItem* rate = rate_table_->item(r, 1);
+        const QTableWidgetItem* duration = rate_table_->item(r, 2);
+        s.rate_dps = rate ? rate->text().toDouble(&ok1) : 0.0;
+        s.duration_s = duration ? duration->text().toDouble(&ok2) : 0.0;
+        // Refused, not skipped: the plan's steps and the table's rows go one for one, and a
+        // row left out would shift every later capture onto its neighbour's rate.
+        if (!ok1 || !ok2 || !std::isfinite(s.rate_dps) || !(s.duration_s > 0.0)) {
+            setStatus(kRateTable,
+                      tr("Rate step %1 is not a plan: its rate must be a number (°/s, with a "
+                         "point for decimals) and its duration a number of seconds above 0.")
+                          .arg(r + 1),
+                      true);
+            return false;
+        }
         steps.push_back(s);
     }
     // Keep what was captured when the table did not change.
@@ -1273,15 +1307,21 @@ void CalibrationWizard::readRateTable() {
     }
     if (!same)
         capture_.setRateSteps(steps);
+    return true;
 }
 
 void CalibrationWizard::computeResults() {
     solution_ = capture_.solve(previous_.calibration);
+    computed_utc_ = QDateTime::currentDateTimeUtc();
+    computed_utc_.setTime(QTime(computed_utc_.time().hour(), computed_utc_.time().minute(),
+                                computed_utc_.time().second()));
     saved_ = {};  // a new result: nothing done with it yet
     progress_[kSave]->hide();
     // Readings of the calibration before say nothing of this one, nor may its report. (Compute
     // is disabled while a capture runs, so no verification is under way.)
     capture_.clearVerification();
+    setStatus(kVerify, QString());
+    setStatus(kSave, QString());
     showSaveRecord();
     updateResults();
 }
@@ -1358,9 +1398,10 @@ void CalibrationWizard::updateResults() {
              .arg(s.six_pose.rms_residual_mg, 0, 'f', 2)
              .arg(QString::fromStdString(s.leave_one_out).toHtmlEscaped());
     h += QStringLiteral("<table><tr><td><b>Rate step</b></td><td><b>°/s</b></td></tr>");
+    // Numbered as the table's steps: a step not captured is not in the fit.
     for (std::size_t i = 0; i < s.rate_table.residual_dps.size(); ++i)
         h += QStringLiteral("<tr><td>%1</td><td align='right'><tt>%2</tt></td></tr>")
-                 .arg(i + 1)
+                 .arg(i < s.rate_steps.size() ? s.rate_steps[i] + 1 : int(i) + 1)
                  .arg(s.rate_table.residual_dps[i], 0, 'f', 3);
     h += QStringLiteral("</table><p>Condition number %1 · RMS %2 °/s</p>")
              .arg(s.rate_table.condition_number, 0, 'f', 2)
@@ -1395,9 +1436,7 @@ device::CalibrationFile CalibrationWizard::resultFile() const {
                          .arg(info.firmware_minor)
                          .arg(info.firmware_patch);
     }
-    f.created_utc = QDateTime::currentDateTimeUtc();
-    f.created_utc.setTime(QTime(f.created_utc.time().hour(), f.created_utc.time().minute(),
-                                f.created_utc.time().second()));
+    f.created_utc = computed_utc_;  // when the calibration was computed, not each use of it
     f.operator_name = operator_edit_->text();
     f.quality = device::qualityOf(s);
     return f;
@@ -1429,6 +1468,7 @@ bool CalibrationWizard::saveReport(const QString& path, QString* error) {
     }
     std::vector<device::ReportFigure> figures;
     {
+        updateTemperaturePlot();  // drawn only while its page shows: bring it up to date
         QBuffer buffer;
         buffer.open(QIODevice::WriteOnly);
         temperature_plot_->toPixmap(800, 400).save(&buffer, "PNG");
@@ -1467,6 +1507,13 @@ void CalibrationWizard::storeOnDevice() {
         setStatus(kSave, tr("Compute the results first."), true);
         return;
     }
+    // As Use: the module would apply a failed calibration at its next start.
+    if (solution_->verdict == device::Verdict::Fail) {
+        setStatus(kSave, tr("A failed calibration is not stored on the device."), true);
+        return;
+    }
+    if (storing_)
+        return;
     const QByteArray blob = device::deviceBlob(resultFile());
     disconnect(link_, &device::DeviceLink::calibrationProgress, this, nullptr);
     disconnect(link_, &device::DeviceLink::calibrationStored, this, nullptr);
@@ -1477,6 +1524,8 @@ void CalibrationWizard::storeOnDevice() {
     });
     connect(link_, &device::DeviceLink::calibrationStored, this,
             [this, bytes = blob.size()](bool ok, const QString& message) {
+                storing_ = false;
+                updateButtons();
                 if (ok) {
                     saved_.stored = tr("Stored on the device (%1 bytes)").arg(bytes);
                     showSaveRecord();
@@ -1498,6 +1547,8 @@ void CalibrationWizard::storeOnDevice() {
                   true);
         link_->startStreaming();
     } else {
+        storing_ = true;  // until the module answers: Store and the captures wait
+        updateButtons();
         setStatus(kSave, tr("Storing %1 bytes on the device…").arg(blob.size()));
     }
 }

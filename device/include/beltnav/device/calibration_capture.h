@@ -118,6 +118,8 @@ struct CalibrationSolution {
     core::TemperatureFitResult gyro_temperature;
     core::SixPoseResult six_pose;
     core::RateTableResult rate_table;
+    /// The plan step (0-based) of each rate_table.residual_dps: only captured steps are fitted.
+    std::vector<int> rate_steps;
     std::string leave_one_out;  ///< the leave-one-out finding in words
     Verdict verdict = Verdict::Fail;
     std::string verdict_reason;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <QAbstractItemView>
+#include <QDateTime>
 #include <QWidget>
 #include <deque>
 #include <optional>
@@ -142,7 +143,9 @@ class CalibrationWizard : public QWidget {
     void showVerifyStatus(const QString& pose);
     /// " The earlier … capture is kept." when the job that just ended replaced nothing.
     QString keptNote() const;
-    void readRateTable();
+    /// The table into the capture's plan; false (with the row named on the page) when a row
+    /// is not a usable step.
+    bool readRateTable();
     void fillRateTable();
     void sendSim(const device::SimCommandMessage& command);
     void placeForJob(const Job& job);
@@ -159,6 +162,8 @@ class CalibrationWizard : public QWidget {
     std::deque<Job> queue_;
     Job running_;
     std::optional<device::CalibrationSolution> solution_;
+    QDateTime computed_utc_;  ///< when solution_ was computed (whole seconds)
+    bool storing_ = false;    ///< a Store on the device awaits the module's answer
     std::optional<device::DeviceInfo> unit_;
     QWidget* unit_banner_ = nullptr;
     QLabel* unit_label_ = nullptr;
