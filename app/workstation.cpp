@@ -459,8 +459,13 @@ bool Workstation::mayEndRunningWork(const QString& action) {
         window_->setActivity(tr("The link stays as it is: %1.").arg(running.join("; ")));
         return false;
     }
-    if (walk_page_ && !walk_page_->processor()->replaying() && walk_page_->session()->running())
-        walk_page_->stopWalk();
+    if (walk_page_ && !walk_page_->processor()->replaying()) {
+        if (walk_page_->session()->running())
+            walk_page_->stopWalk();  // the walk's own Stop: its figures and announcement
+        // Now, not once the step under way is finished: its end would be the other port's,
+        // and so would what the recording took meanwhile.
+        walk_page_->session()->endNow();
+    }
     if (wizard_ && wizard_->busy())
         wizard_->cancelRun();
     return true;

@@ -60,6 +60,15 @@ void WalkSession::stop() {
     setState(WalkState::kStopped);
 }
 
+void WalkSession::endNow() {
+    finish_timer_->stop();
+    if (running() || processor_->finishing()) {
+        processor_->hold();  // walkEnded: the recording closes
+        setState(WalkState::kStopped);
+    }
+    stopRecording();
+}
+
 void WalkSession::onModuleChanged(std::uint32_t from_serial, std::uint32_t to_serial) {
     if (running() || processor_->finishing()) {
         finish_timer_->stop();

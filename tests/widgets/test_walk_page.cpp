@@ -671,6 +671,45 @@ class TestWalkPage : public QObject {
         QVERIFY(!ws.window()->isVisible());
     }
 
+    // Stop pressed mid-step on a recorded walk leaves the recording open while the step is
+    // finished. Switching port then asks, and Yes ends the walk and closes the file at once:
+    // the step would otherwise be finished, and the file go on, with the other port's samples.
+    void yesToASwitchEndsAFinishingRecording() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        QString error;
+        QVERIFY2(page->runDemo(&error), qPrintable(error));  // the virtual walker walks
+        QVERIFY(page->session()->recording());
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 4, 20000);
+        QVERIFY(QTest::qWaitFor(  // a step under way: its heel strike seen, its end not yet
+            [&] {
+                return !std::isnan(
+                    page->processor()->pipeline().stepDetector().diagnostics().step_start_t_s);
+            },
+            3000));
+        page->stopWalk();
+        QVERIFY(page->processor()->finishing());
+        QVERIFY(page->session()->recording());
+        QString asked;
+        QTimer::singleShot(0, this, [&asked] {
+            auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+            QVERIFY(box);
+            QCOMPARE(box->objectName(), QStringLiteral("confirmEndWork"));
+            asked = box->text();
+            box->button(QMessageBox::Yes)->click();
+        });
+        QTemporaryDir dir;
+        ws.connectTo(dir.filePath(QStringLiteral("no-such-rfcomm")));
+        QVERIFY2(asked.contains(QStringLiteral("being recorded")), qPrintable(asked));
+        QVERIFY(!page->session()->recording());
+        QVERIFY(!page->processor()->finishing());
+        QVERIFY(page->processor()->held());
+    }
+
     // What closing the window would end, it names first: a walk that is not recorded, a
     // calibration capture. Answered No, both go on; with nothing running it closes unasked.
     void closingDuringAWalkOrACaptureAsks() {

@@ -50,6 +50,10 @@ class WalkSession : public QObject {
     /// ends as the walk did; if no sample comes to finish it (the link went down), the hold
     /// comes after finish_timeout_ms of wall time without the open step.
     void stop();
+    /// Ends the walk at once and closes the recording, the step under way dropped (also one
+    /// Stop left finishing): what switching to another port asks for, where that step's end
+    /// would come from another module.
+    void endNow();
     WalkState state() const { return state_; }
     /// A walk is under way: counting down or walking (what Stop can end).
     bool running() const {
