@@ -710,6 +710,34 @@ class TestWalkPage : public QObject {
         QVERIFY(page->processor()->held());
     }
 
+    // The demo's truth runs on the scenario's clock, from Run walk; its steps on the link's,
+    // from the connection. The RMS error against the truth matches each step with where the
+    // simulated walker was at that step (it compared with where the walker was seconds later),
+    // and a walk started after the demo is judged against no truth (it kept the demo's).
+    void theDemosTruthIsTheDemosOnly() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 300, 10000);  // 3 s connected
+        QString error;
+        QVERIFY2(page->runDemo(&error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 12, 30000);
+        QVERIFY(page->truth());
+        QVERIFY(page->processor()->firstSampleTime_s() > 2.5);
+        const double rms_m = page->rmsErrorAgainstTruth();
+        qInfo("demo after %.1f s connected: RMS %.3f m over %llu steps",
+              page->processor()->firstSampleTime_s(), rms_m,
+              static_cast<unsigned long long>(page->processor()->diagnostics().steps));
+        QVERIFY2(rms_m < 1.2, qPrintable(QString::number(rms_m)));  // on the link's time: 3.1 m
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->held(), 6000);
+        page->startWalk();  // a walk of one's own
+        QVERIFY(!page->truth());
+        QVERIFY(!page->floorPlan()->keyEntries().contains(QStringLiteral("true path")));
+        page->stopWalk();
+    }
+
     // What closing the window would end, it names first: a walk that is not recorded, a
     // calibration capture. Answered No, both go on; with nothing running it closes unasked.
     void closingDuringAWalkOrACaptureAsks() {

@@ -486,6 +486,7 @@ void WalkPage::beginWalk() {
         stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
+    setTruth(std::nullopt);  // the demo's walked path is no new walk's (runDemo sets its own)
     announce_stop_ = false;  // the last walk's end is not this one's
     session_->start();       // first: it closes a recording the last walk still finished
     if (record_check_->isChecked())
@@ -838,16 +839,24 @@ bool WalkPage::runDemo(QString* error) {
         return false;
     }
     setTruth(m->scenarioTruth());
+    truth_from_walk_start_ = true;  // scenario time starts with this walk, not the link
     return true;
 }
 
 void WalkPage::setTruth(const std::optional<device::Truth>& truth) {
     truth_ = truth;
+    truth_from_walk_start_ = false;
     floor_plan_->setTruthPath(truth ? truthPolyline(*truth) : std::vector<QPointF>{});
 }
 
 double WalkPage::rmsErrorAgainstTruth() const {
-    return truth_ ? device::rmsPositionError_m(*processor_, *truth_) : core::kNaN;
+    if (!truth_)
+        return core::kNaN;
+    // A recording's truth runs on its device clock, as its replayed steps do; the live demo's
+    // on the scenario's, which starts with the walk while the steps carry the link's time.
+    const double t0_s = processor_->firstSampleTime_s();
+    const double offset_s = truth_from_walk_start_ && std::isfinite(t0_s) ? -t0_s : 0.0;
+    return device::rmsPositionError_m(*processor_, *truth_, offset_s);
 }
 
 bool WalkPage::exportPath(const QString& path, QString* error) const {
