@@ -738,6 +738,33 @@ class TestWalkPage : public QObject {
         page->stopWalk();
     }
 
+    // A recording cut mid-frame (a full card, a crash) replays as far as it goes, and the
+    // end of the replay says the file is damaged: it said "Replay finished" as for a whole one.
+    void aCutRecordingIsSaidToBeCut() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        const QString path = dir_.filePath(QStringLiteral("cut.bnrec"));
+        QString error;
+        QVERIFY2(
+            device::recordScenario(device::straightWalkScenario(10.0, 3), path, nullptr, &error),
+            qPrintable(error));
+        QFile file(path);
+        QVERIFY(file.resize(file.size() - 7));  // the last frame cut short
+        QSignalSpy said(page, &WalkPage::activity);
+        QVERIFY2(page->startReplay(path, 0.0, &error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->session()->state() == device::WalkState::kStopped, 20000);
+        QString finished;
+        for (const auto& args : said)
+            if (args.at(0).toString().startsWith(QStringLiteral("Replay finished")))
+                finished = args.at(0).toString();
+        QVERIFY2(finished.contains(QStringLiteral("of a damaged recording (")) &&
+                     finished.contains(QStringLiteral("cut mid-frame")),
+                 qPrintable(finished));
+        QVERIFY(page->processor()->diagnostics().steps > 5);  // what was there, replayed
+    }
+
     // What closing the window would end, it names first: a walk that is not recorded, a
     // calibration capture. Answered No, both go on; with nothing running it closes unasked.
     void closingDuringAWalkOrACaptureAsks() {

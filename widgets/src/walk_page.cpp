@@ -169,10 +169,17 @@ WalkPage::WalkPage(device::DeviceLink* link, QWidget* parent) : QWidget(parent),
             &ReplayBar::setProgress);
     connect(processor_, &device::LiveProcessor::replayFinished, this, [this] {
         session_->stop();
-        emit activity(tr("Replay finished: %1 steps, %2 m; Stop in the replay bar returns to "
+        // A damaged file replays as far as it can be read, and says so: a recording cut short
+        // (a full card, a crash) would otherwise pass for a whole walk.
+        const device::ReplayTransport* replay = processor_->replayTransport();
+        const QString damage = replay && !replay->readDiagnostics().clean()
+                                   ? tr(", of a damaged recording (%1)").arg(replay->lastError())
+                                   : QString();
+        emit activity(tr("Replay finished: %1 steps, %2 m%3; Stop in the replay bar returns to "
                          "the live link")
                           .arg(processor_->diagnostics().steps)
-                          .arg(processor_->diagnostics().distance_m, 0, 'f', 2));
+                          .arg(processor_->diagnostics().distance_m, 0, 'f', 2)
+                          .arg(damage));
     });
     // While a replay is on screen its Link row is the recording's (updateFigures()).
     // The live row is the link in use, as the Link health box and the status line show it.
