@@ -765,6 +765,46 @@ class TestWalkPage : public QObject {
         QVERIFY(page->processor()->diagnostics().steps > 5);  // what was there, replayed
     }
 
+    // A walker chosen during a walk applies from the next walk on (the pipeline keeps the
+    // model it started with), so the walk's report names the walker and K it was made with;
+    // it named the one chosen since, beside a distance that walker's K did not make.
+    void theReportNamesTheModelTheWalkWasMadeWith() {
+        app::Workstation ws(onTheWalkPage());
+        ws.show();
+        auto* page = ws.window()->findChild<WalkPage*>();
+        QVERIFY(page);
+        QTRY_VERIFY_WITH_TIMEOUT(ws.link()->sampleCount() > 0, 5000);
+        device::WalkerProfile walker;  // not whatever profile an earlier run left current
+        walker.name = QStringLiteral("Walker A");
+        walker.step_length.k = 0.45;
+        page->setProfile(walker);
+        const QString first = walker.name;
+        QString error;
+        QVERIFY2(page->runDemo(&error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().steps >= 4, 20000);
+        const double k_walk = page->processor()->pipeline().settings().step_length.k;
+        QCOMPARE(k_walk, 0.45);
+        device::WalkerProfile other;
+        other.name = QStringLiteral("Walker B");
+        other.step_length.k = 0.62;
+        page->setProfile(other);  // as choosing it in the Walker box does
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->held(), 6000);
+        QCOMPARE(page->processor()->pipeline().settings().step_length.k, k_walk);
+        const QString report = dir_.filePath(QStringLiteral("profile-switch.html"));
+        QVERIFY2(page->exportReport(report, &error), qPrintable(error));
+        QFile f(report);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QString html = QString::fromUtf8(f.readAll());
+        QVERIFY2(html.contains(QStringLiteral("<tr><th>Walker</th><td>%1</td></tr>").arg(first)),
+                 qPrintable(first));
+        QVERIFY2(
+            html.contains(
+                QStringLiteral("<tr><th>Step-length model</th><td>K %1,").arg(k_walk, 0, 'f', 4)),
+            qPrintable(QString::number(k_walk)));
+        page->setProfile(device::WalkerProfile{});  // the stored current walker as it starts
+    }
+
     // What closing the window would end, it names first: a walk that is not recorded, a
     // calibration capture. Answered No, both go on; with nothing running it closes unasked.
     void closingDuringAWalkOrACaptureAsks() {

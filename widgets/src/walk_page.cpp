@@ -493,6 +493,7 @@ void WalkPage::beginWalk() {
         stopReplay();
     applyStart();
     processor_->setStepLength(profile_.effectiveStepLength());
+    walk_walker_ = profile_.name;
     setTruth(std::nullopt);  // the demo's walked path is no new walk's (runDemo sets its own)
     announce_stop_ = false;  // the last walk's end is not this one's
     session_->start();       // first: it closes a recording the last walk still finished
@@ -770,6 +771,7 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
     applyStart();
     processor_->setStepLength(overrides.walker ? overrides.walker->effectiveStepLength()
                                                : profile_.effectiveStepLength());
+    walk_walker_ = overrides.walker ? overrides.walker->name : profile_.name;
     replay_bar_->setSpeed(speed);
     processor_->startReplay(std::move(replay), overrides.calibration);
     session_->start();
@@ -894,7 +896,8 @@ QString WalkPage::calibrationText() const {
 bool WalkPage::exportReport(const QString& path, QString* error) {
     const auto d = processor_->diagnostics();
     device::SessionReport r;
-    r.walker = profile_.name;
+    // Whose model the walk was made with: another walker chosen since applies to the next one.
+    r.walker = walk_walker_.isEmpty() ? profile_.name : walk_walker_;
     r.source = source_;
     r.calibration = calibrationText();
     // When the walk was made: Start walk, or the replayed recording's own start time.
@@ -908,7 +911,7 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
     r.turned_rad = d.turned_rad;
     r.end_x_m = d.x_m;
     r.end_y_m = d.y_m;
-    r.step_length = processor_->settings().pipeline.step_length;
+    r.step_length = processor_->pipeline().settings().step_length;
     r.time_gaps = d.time_gaps;
     r.time_gap_s = d.time_gap_s;
     r.longest_gap_s = d.longest_gap_s;

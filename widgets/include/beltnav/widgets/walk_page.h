@@ -173,6 +173,7 @@ class WalkPage : public QWidget {
     QGroupBox* demo_box_ = nullptr;
     QTimer figures_timer_;
     std::optional<device::Truth> truth_;
+    QString walk_walker_;                 ///< the walker whose model the walk on screen uses
     bool truth_from_walk_start_ = false;  ///< truth time 0 = the walk's first sample (demo)
     device::WalkerProfileList profiles_;
     device::WalkerProfile profile_;
