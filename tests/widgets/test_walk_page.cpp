@@ -805,6 +805,59 @@ class TestWalkPage : public QObject {
         page->setProfile(device::WalkerProfile{});  // the stored current walker as it starts
     }
 
+    // Known distance… pressed during a walk and again after its Stop fits that walk once, with
+    // the steps it has at the end: the walk on screen had grown by then and went into the fit
+    // a second time, as if walked twice.
+    void knownDistanceDuringAWalkCountsItOnce() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        page->setProfile(device::WalkerProfile{});
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        device::Truth truth;
+        QVERIFY(device::loadTruth(device::findExample(device::exampleDirectories(),
+                                                      QStringLiteral("walk-line.truth.json")),
+                                  truth));
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        QString error;
+        QVERIFY2(page->startReplay(line, 4.0, &error), qPrintable(error));
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->pipeline().steps().size() >= 8, 30000);
+        auto* button = page->findChild<QPushButton*>(QStringLiteral("knownDistance"));
+        QVERIFY(button && button->isEnabled());
+        // Answers the dialog with the walk's distance; the walks it fits and their steps.
+        std::vector<std::size_t> fitted_steps;
+        auto answer = [&] {
+            QTimer::singleShot(0, this, [&] {
+                auto* dialog =
+                    qobject_cast<widgets::KnownDistanceDialog*>(QApplication::activeModalWidget());
+                QVERIFY(dialog);
+                dialog->setDistance_m(truth.distance_m);
+                fitted_steps.clear();
+                for (const auto& w : dialog->walks())
+                    fitted_steps.push_back(w.steps.size());
+                dialog->accept();
+            });
+            QTest::mouseClick(button, Qt::LeftButton);
+        };
+        answer();
+        QCOMPARE(fitted_steps.size(), std::size_t{1});
+        const std::size_t steps_mid_walk = fitted_steps.front();
+        QVERIFY(finished.wait(60000));
+        std::vector<core::StepEvent> steps;
+        for (const auto& s : page->processor()->pipeline().steps())
+            steps.push_back(s.event);
+        QVERIFY(steps.size() > steps_mid_walk);
+        answer();
+        QCOMPARE(fitted_steps, std::vector<std::size_t>{steps.size()});
+        // The oracle: the model fitted from that one walk with all its steps.
+        const auto alone = device::fitWalkerProfile(
+            device::WalkerProfile{}, {core::KnownDistanceWalk{steps, truth.distance_m}}, false);
+        QVERIFY(alone);
+        BELTNAV_COMPARE_NEAR(page->profile().step_length.k, alone->step_length.k, 1e-12);
+        page->stopReplay();
+    }
+
     // What closing the window would end, it names first: a walk that is not recorded, a
     // calibration capture. Answered No, both go on; with nothing running it closes unasked.
     void closingDuringAWalkOrACaptureAsks() {

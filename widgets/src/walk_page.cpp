@@ -1049,12 +1049,17 @@ void WalkPage::knownDistance() {
     std::vector<core::StepEvent> steps;
     for (const auto& s : processor_->pipeline().steps())
         steps.push_back(s.event);
-    // The walks fitted so far are this walker's; the walk on screen, if fitted before (the
-    // button pressed twice), is given again with its new distance rather than added twice.
+    // The walks fitted so far are this walker's. The walk on screen, if fitted before (the
+    // button pressed twice, or pressed mid-walk and again after Stop), is given again with its
+    // steps now and its new distance rather than added twice: it is the fitted walk whose steps
+    // all begin the steps on screen.
     std::vector<core::KnownDistanceWalk> earlier = known_walks_[profile_.name];
     std::erase_if(earlier, [&](const core::KnownDistanceWalk& w) {
-        return !steps.empty() && w.steps.size() == steps.size() &&
-               w.steps.front().t_s == steps.front().t_s && w.steps.back().t_s == steps.back().t_s;
+        return !w.steps.empty() && w.steps.size() <= steps.size() &&
+               std::equal(w.steps.begin(), w.steps.end(), steps.begin(),
+                          [](const core::StepEvent& a, const core::StepEvent& b) {
+                              return a.t_s == b.t_s;
+                          });
     });
     KnownDistanceDialog dialog(profile_, steps, earlier, this);
     dialog.setTurned_rad(core::headingSpread_rad(processor_->pipeline().steps()));
