@@ -255,8 +255,8 @@ LiveProcessorDiagnostics LiveProcessor::diagnostics() const {
             d.cadence_spm = 60.0 * periods / span_s;
     }
     d.heading_rad = p.pose().heading_rad;
-    d.turned_rad =
-        p.heading().unwrappedHeading_rad() - settings_.pipeline.heading.initial_heading_rad;
+    // From the start this walk began with (a start set since is the next walk's).
+    d.turned_rad = p.heading().unwrappedHeading_rad() - p.heading().settings().initial_heading_rad;
     d.x_m = p.pose().x_m;
     d.y_m = p.pose().y_m;
     const core::PipelineDiagnostics pd = p.diagnostics();

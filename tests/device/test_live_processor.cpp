@@ -195,7 +195,8 @@ class TestLiveProcessor : public QObject {
     }
 
     // "Turned" counts from the walk's own start heading: a straight walk started at 57°
-    // (the floor plan's start arrow) has turned about 0°, its heading staying near 57°.
+    // (the floor plan's start arrow) has turned about 0°, its heading staying near 57°, also
+    // when a new start is set before the walk ends.
     void turnedCountsFromTheStartHeading() {
         LiveProcessor p;
         p.setStart(0.0, 0.0, 1.0);
@@ -205,6 +206,14 @@ class TestLiveProcessor : public QObject {
         QVERIFY(d.steps > 20);
         BELTNAV_COMPARE_NEAR(d.turned_rad * core::kRadToDeg, 0.0, 3.0);
         BELTNAV_COMPARE_NEAR(d.heading_rad, 1.0, 3.0 / core::kRadToDeg);
+        // A start set during the walk is the next walk's: this one keeps the start it began
+        // with, and so its Turned (it moved by the new start's 40° with no turn walked).
+        p.setStart(0.0, 0.0, 1.7);
+        BELTNAV_COMPARE_NEAR(p.diagnostics().turned_rad, d.turned_rad, 1e-12);
+        BELTNAV_COMPARE_NEAR(p.diagnostics().heading_rad, d.heading_rad, 1e-12);
+        p.reset();
+        BELTNAV_COMPARE_NEAR(p.diagnostics().heading_rad, 1.7, 1e-12);
+        BELTNAV_COMPARE_NEAR(p.diagnostics().turned_rad, 0.0, 1e-12);
     }
 
     // A dropped link leaves a hole in the times the processor is fed: the pipeline's count of
