@@ -805,6 +805,35 @@ class TestWalkPage : public QObject {
         page->setProfile(device::WalkerProfile{});  // the stored current walker as it starts
     }
 
+    // Run walk during a walk is refused as Start walk is: it restarted the demo, resetting the
+    // walk on screen and splitting its recording in two files.
+    void runWalkDuringAWalkIsRefused() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        page->findChild<QCheckBox*>(QStringLiteral("recordWalk"))->setChecked(true);
+        auto* run = page->findChild<QPushButton*>(QStringLiteral("runDemo"));
+        QTRY_VERIFY_WITH_TIMEOUT(run->isEnabled(), 3000);
+        QTest::mouseClick(run, Qt::LeftButton);
+        QVERIFY(page->session()->running());
+        const QString first = page->session()->recordingPath();
+        QVERIFY(!first.isEmpty());
+        QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
+        QVERIFY(!run->isEnabled());
+        QString error;
+        QVERIFY(!page->runDemo(&error));
+        QVERIFY2(error.contains(QStringLiteral("Stop ends it")), qPrintable(error));
+        QCOMPARE(page->session()->recordingPath(), first);
+        QVERIFY(page->processor()->diagnostics().samples > 100);  // not reset
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(!page->session()->recording(), 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(run->isEnabled(), 5000);
+        QVERIFY2(page->runDemo(&error), qPrintable(error));  // a new walk, once that one ended
+        QVERIFY(page->session()->recordingPath() != first);
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(!page->session()->recording(), 5000);
+    }
+
     // Known distance… pressed during a walk and again after its Stop fits that walk once, with
     // the steps it has at the end: the walk on screen had grown by then and went into the fit
     // a second time, as if walked twice.

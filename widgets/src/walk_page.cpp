@@ -220,6 +220,7 @@ QGroupBox* WalkPage::buildSessionBox() {
     connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
         const bool running = session_->running();
         start_button_->setEnabled(!running);
+        demo_button_->setEnabled(!running);  // Run walk starts a walk as Start walk does
         // A replay is stopped in its own bar; this Stop is the live walk's.
         stop_button_->setEnabled(running && !processor_->replaying());
         emit walkControlsChanged(start_button_->isEnabled(), stop_button_->isEnabled());
@@ -815,6 +816,14 @@ bool WalkPage::runDemo(QString* error) {
     if (!virtual_ || !virtual_->module()) {
         if (error)
             *error = tr("The demo needs the virtual module");
+        return false;
+    }
+    if (session_->running()) {
+        // A new walk would reset this one and split its recording in two files.
+        if (error)
+            *error = processor_->replaying()
+                         ? tr("A replay is running: Stop in the replay bar ends it")
+                         : tr("A walk is running: Stop ends it before a new one starts");
         return false;
     }
     device::VirtualModule* m = virtual_->module();
