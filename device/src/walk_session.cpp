@@ -46,6 +46,9 @@ void WalkSession::start() {
     finish_timer_->stop();
     stopRecording();
     processor_->reset();
+    stand_from_s_ = 0.0;
+    gaps_seen_ = 0;
+    gap_s_seen_ = 0.0;
     setState(WalkState::kCountdown);
 }
 
@@ -88,11 +91,22 @@ double WalkSession::elapsed_s() const {
 double WalkSession::countdown_s() const {
     if (state_ != WalkState::kCountdown)
         return 0.0;
-    return std::max(0.0, settings_.stand_s - elapsed_s());
+    return std::max(0.0, settings_.stand_s - (elapsed_s() - stand_from_s_));
 }
 
 void WalkSession::onProcessed() {
-    if (state_ == WalkState::kCountdown && elapsed_s() >= settings_.stand_s)
+    if (state_ != WalkState::kCountdown)
+        return;
+    const LiveProcessorDiagnostics d = processor_->diagnostics();
+    if (d.time_gaps > gaps_seen_) {
+        // A hole in the stand: what was stood before it is gone with the filters' state.
+        const double gap_s = d.time_gap_s - gap_s_seen_;
+        gaps_seen_ = d.time_gaps;
+        gap_s_seen_ = d.time_gap_s;
+        stand_from_s_ = d.elapsed_s;
+        emit standRestarted(gap_s);
+    }
+    if (d.elapsed_s - stand_from_s_ >= settings_.stand_s)
         setState(WalkState::kWalking);
 }
 

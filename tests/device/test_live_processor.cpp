@@ -688,6 +688,37 @@ class TestLiveProcessor : public QObject {
         session.stop();
         QCOMPARE(session.state(), WalkState::kStopped);
     }
+
+    // A hole in the samples during the stand (a dropped link) is no standing: the filters
+    // restart across it, so the 5 s are counted again from the samples' return.
+    void aHoleInTheStandStartsItAgain() {
+        LiveProcessor p;
+        WalkSession session(&p);
+        session.start();
+        ScenarioSimulator sim(straightWalkScenario(10.0, 2));
+        core::RawSample raw;
+        std::vector<LinkSample> batch(1);
+        double walking_at = -1.0;
+        connect(&session, &WalkSession::stateChanged, this, [&](WalkState s) {
+            if (s == WalkState::kWalking)
+                walking_at = p.diagnostics().elapsed_s;
+        });
+        QSignalSpy restarted(&session, &WalkSession::standRestarted);
+        // 1 s of stand, 3 s with no samples, then the stand again.
+        while (sim.next(raw)) {
+            if (raw.t_s >= 1.0 && raw.t_s < 4.0)
+                continue;
+            batch[0].raw = raw;
+            p.processBatch(batch);
+            if (raw.t_s >= 12.0)
+                break;
+        }
+        QCOMPARE(restarted.count(), 1);
+        BELTNAV_COMPARE_NEAR(restarted.at(0).at(0).toDouble(), 3.0, 0.02);
+        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{1});
+        // Walking 5 s after the samples came back at 4 s, not 5 s after the start.
+        BELTNAV_COMPARE_NEAR(walking_at, 9.0, 0.02);
+    }
 };
 
 QTEST_GUILESS_MAIN(TestLiveProcessor)

@@ -25,6 +25,7 @@
 #include <QTimeZone>
 #include <QTimer>
 #include <QToolButton>
+#include <algorithm>
 #include <memory>
 
 #include "beltnav/core/metrics.h"
@@ -806,7 +807,7 @@ class TestWalkPage : public QObject {
     }
 
     // Run walk during a walk is refused as Start walk is: it restarted the demo, resetting the
-    // walk on screen and splitting its recording in two files.
+    // walk on screen and splitting its recording in two files. A replay still gives way to it.
     void runWalkDuringAWalkIsRefused() {
         app::Workstation ws(onTheWalkPage());
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
@@ -830,6 +831,17 @@ class TestWalkPage : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(run->isEnabled(), 5000);
         QVERIFY2(page->runDemo(&error), qPrintable(error));  // a new walk, once that one ended
         QVERIFY(page->session()->recordingPath() != first);
+        page->stopWalk();
+        QTRY_VERIFY_WITH_TIMEOUT(!page->session()->recording(), 5000);
+        // A replay gives way to it (its file is whole): Run walk ends it.
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        QVERIFY2(page->startReplay(line, 1.0, &error), qPrintable(error));
+        QVERIFY(page->session()->running());
+        QVERIFY(run->isEnabled());
+        QTest::mouseClick(run, Qt::LeftButton);
+        QVERIFY(!page->processor()->replaying());
+        QVERIFY(page->session()->running());
         page->stopWalk();
         QTRY_VERIFY_WITH_TIMEOUT(!page->session()->recording(), 5000);
     }
@@ -1297,6 +1309,7 @@ class TestWalkPage : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > 100, 5000);
         QCOMPARE(page->figures()->text(QStringLiteral("gaps")), QStringLiteral("none"));
 
+        QSignalSpy said(page, &WalkPage::activity);
         QElapsedTimer out;
         virtual_transport->dropLink();
         out.start();
@@ -1305,8 +1318,14 @@ class TestWalkPage : public QObject {
         const double out_s = double(out.elapsed()) * 1e-3;
         const std::uint64_t back = page->processor()->diagnostics().samples;
         QTRY_VERIFY_WITH_TIMEOUT(page->processor()->diagnostics().samples > back + 50, 5000);
-        QVERIFY(page->session()->state() == device::WalkState::kCountdown ||
-                page->session()->state() == device::WalkState::kWalking);  // the walk goes on
+        // The drop came during the stand: the walk goes on, its stand counted again from the
+        // samples' return (0.5 s ago), and the operator is told.
+        QCOMPARE(page->session()->state(), device::WalkState::kCountdown);
+        QVERIFY2(page->session()->countdown_s() > 4.0,
+                 qPrintable(QString::number(page->session()->countdown_s())));
+        QVERIFY(std::any_of(said.begin(), said.end(), [](const QList<QVariant>& args) {
+            return args.at(0).toString().contains(QStringLiteral("stand still for 5 s again"));
+        }));
 
         const auto d = page->processor()->diagnostics();
         QCOMPARE(d.time_gaps, std::int64_t{1});

@@ -220,7 +220,8 @@ QGroupBox* WalkPage::buildSessionBox() {
     connect(session_, &device::WalkSession::stateChanged, this, [this](device::WalkState s) {
         const bool running = session_->running();
         start_button_->setEnabled(!running);
-        demo_button_->setEnabled(!running);  // Run walk starts a walk as Start walk does
+        // Run walk starts a walk as Start walk does; a replay gives way to it.
+        demo_button_->setEnabled(!running || processor_->replaying());
         // A replay is stopped in its own bar; this Stop is the live walk's.
         stop_button_->setEnabled(running && !processor_->replaying());
         emit walkControlsChanged(start_button_->isEnabled(), stop_button_->isEnabled());
@@ -228,6 +229,10 @@ QGroupBox* WalkPage::buildSessionBox() {
         // The countdown's "stand still" would otherwise stay on the status line all walk.
         if (s == device::WalkState::kWalking && !processor_->replaying())
             emit activity(tr("Walking: heading aligned; steps and the path follow as you walk"));
+    });
+    connect(session_, &device::WalkSession::standRestarted, this, [this](double gap_s) {
+        emit activity(tr("No samples for %1 s during the stand: stand still for 5 s again")
+                          .arg(gap_s, 0, 'f', 1));
     });
     connect(processor_, &device::LiveProcessor::walkEnded, this, [this] {
         if (announce_stop_)
@@ -818,12 +823,11 @@ bool WalkPage::runDemo(QString* error) {
             *error = tr("The demo needs the virtual module");
         return false;
     }
-    if (session_->running()) {
-        // A new walk would reset this one and split its recording in two files.
+    if (session_->running() && !processor_->replaying()) {
+        // A new walk would reset this one and split its recording in two files. (A replay
+        // gives way: its file is whole, and beginWalk() ends it.)
         if (error)
-            *error = processor_->replaying()
-                         ? tr("A replay is running: Stop in the replay bar ends it")
-                         : tr("A walk is running: Stop ends it before a new one starts");
+            *error = tr("A walk is running: Stop ends it before a new one starts");
         return false;
     }
     device::VirtualModule* m = virtual_->module();

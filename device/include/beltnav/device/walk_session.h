@@ -59,7 +59,10 @@ class WalkSession : public QObject {
     bool running() const {
         return state_ == WalkState::kCountdown || state_ == WalkState::kWalking;
     }
-    /// Seconds of the stand still to go (0 once walking).
+    /// Seconds of the stand still to go (0 once walking). The stand is counted in sample time
+    /// since the last hole in the samples (a dropped link, see LiveProcessorDiagnostics::
+    /// time_gaps): the filters restart across a hole, so a stand broken by one starts again
+    /// once samples come back (standRestarted).
     double countdown_s() const;
     /// Sample time since start() (s).
     double elapsed_s() const;
@@ -83,6 +86,9 @@ class WalkSession : public QObject {
     /// Outside a walk the processor starts afresh on the new module instead, with no signal.
     void walkEndedByModuleChange(std::uint32_t from_serial, std::uint32_t to_serial,
                                  bool recording_closed);
+    /// The samples came back after a hole of `gap_s` (s) during the countdown: the stand
+    /// starts again from their return.
+    void standRestarted(double gap_s);
 
   private:
     void onModuleChanged(std::uint32_t from_serial, std::uint32_t to_serial);
@@ -92,6 +98,10 @@ class WalkSession : public QObject {
     LiveProcessor* processor_;
     WalkSessionSettings settings_;
     WalkState state_ = WalkState::kIdle;
+    /// Sample time since start() (s) at which the stand began: 0, or the end of the last hole.
+    double stand_from_s_ = 0.0;
+    std::int64_t gaps_seen_ = 0;  ///< the processor's time_gaps when the stand began
+    double gap_s_seen_ = 0.0;     ///< and its time_gap_s (s)
     std::unique_ptr<RecordingWriter> writer_;
     DeviceLink* recorded_link_ = nullptr;
     QString recording_path_;
