@@ -158,8 +158,26 @@ void CalibrationCapture::applySampleRate() {
 }
 
 void CalibrationCapture::setRateSteps(const std::vector<RatePlateau>& steps) {
+    // A plateau captured before keeps its capture when the new plan still has it (a step
+    // added, removed or moved); one whose axis, rate or duration changed is to be captured
+    // again. Equal plateaus are matched in their order.
+    std::vector<WindowMean> rates(steps.size());
+    std::vector<bool> taken(rate_steps_.size(), false);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        for (std::size_t j = 0; j < rate_steps_.size(); ++j) {
+            const RatePlateau& a = steps[i];
+            const RatePlateau& b = rate_steps_[j];
+            if (!taken[j] && a.axis == b.axis && a.rate_dps == b.rate_dps &&
+                a.duration_s == b.duration_s) {
+                taken[j] = true;
+                if (j < rates_.size())
+                    rates[i] = rates_[j];
+                break;
+            }
+        }
+    }
     rate_steps_ = steps;
-    rates_.assign(rate_steps_.size(), WindowMean{});
+    rates_ = std::move(rates);
 }
 
 core::PoseEstimate CalibrationCapture::livePose() const {

@@ -97,6 +97,7 @@ class TestCalibrationCapture : public QObject {
   private slots:
     void fullCaptureRecoversTruth();
     void motionIsRefused();
+    void aChangedPlanKeepsTheCapturedPlateaus();
     void aTurnWithoutATiltIsRefusedByTheGyro();
     void aPoseLastsItsTimeAtTheModulesRate();
     void sequenceGapIsRefused();
@@ -238,6 +239,57 @@ void TestCalibrationCapture::aPoseLastsItsTimeAtTheModulesRate() {
     b.capture.startPose(AxisPose::kMinusZ);  // the next one counts at 50 Hz
     QVERIFY(b.runCapture(20.0));
     QCOMPARE(b.capture.poses()[static_cast<int>(AxisPose::kMinusZ)].samples, 150);
+}
+
+// Editing the rate-table plan (Add step, Remove step, a rate typed over) keeps what was
+// captured of the plateaus still in it, each in its new row: Add step used to discard every
+// capture. A plateau whose rate changed is to be captured again. The oracle is the table's
+// rate: each kept mean still reads the rate of the row it is in.
+void TestCalibrationCapture::aChangedPlanKeepsTheCapturedPlateaus() {
+    Bench b;
+    b.module.setPose(device::CalibrationPose::ZUp);
+    const device::RatePlateau up{AxisPose::kPlusZ, 90.0, 2.0};
+    const device::RatePlateau down{AxisPose::kPlusZ, -90.0, 2.0};
+    b.capture.setRateSteps({up, down});
+    b.capture.startRest();  // the bias the rate table's plateaus are solved against
+    QVERIFY2(b.runCapture(20.0), b.capture.message().c_str());
+    for (int i = 0; i < 2; ++i) {
+        b.module.setRateTable(device::CalibrationPose::ZUp, b.capture.rateSteps()[i].rate_dps);
+        b.capture.startRate(i);
+        QVERIFY2(b.runCapture(20.0), b.capture.message().c_str());
+    }
+    b.module.setRateTable(device::CalibrationPose::ZUp, 0.0);
+    const auto rateOf = [&](std::size_t row) {
+        return b.capture.rates()[row].gyro_radps.z() * core::kRadToDeg;
+    };
+    const std::vector<device::WindowMean> captured = b.capture.rates();
+    QVERIFY(captured[0].valid && captured[1].valid);
+    BELTNAV_COMPARE_NEAR(rateOf(0), 90.0, 10.0);  // the unit's scale error: a few %
+    BELTNAV_COMPARE_NEAR(rateOf(1), -90.0, 10.0);
+
+    // Add step: a new plateau first; the two captured ones move down a row with theirs.
+    const device::RatePlateau x{AxisPose::kPlusX, 90.0, 2.0};
+    b.capture.setRateSteps({x, up, down});
+    QCOMPARE(b.capture.rates().size(), std::size_t{3});
+    QVERIFY(!b.capture.rates()[0].valid);
+    QVERIFY(b.capture.rates()[1].valid && b.capture.rates()[2].valid);
+    BELTNAV_COMPARE_NEAR(rateOf(1), 90.0, 10.0);
+    BELTNAV_COMPARE_NEAR(rateOf(2), -90.0, 10.0);
+    QCOMPARE(b.capture.rates()[2].samples, captured[1].samples);
+    // The solution is the one of the two captured plateaus: the new step is not captured.
+    QCOMPARE(b.capture.solve(core::Calibration{}).rate_steps, (std::vector<int>{1, 2}));
+
+    // Remove step (the first of the plan): the rest keep theirs.
+    b.capture.setRateSteps({x, down});
+    QVERIFY(!b.capture.rates()[0].valid);
+    QVERIFY(b.capture.rates()[1].valid);
+    BELTNAV_COMPARE_NEAR(rateOf(1), -90.0, 10.0);
+
+    // A rate typed over: that plateau's capture was at the old rate, so it is gone.
+    device::RatePlateau slower = down;
+    slower.rate_dps = -60.0;
+    b.capture.setRateSteps({x, slower});
+    QVERIFY(!b.capture.rates()[0].valid && !b.capture.rates()[1].valid);
 }
 
 void TestCalibrationCapture::motionIsRefused() {

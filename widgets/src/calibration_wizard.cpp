@@ -1298,15 +1298,7 @@ bool CalibrationWizard::readRateTable() {
         }
         steps.push_back(s);
     }
-    // Keep what was captured when the table did not change.
-    bool same = steps.size() == capture_.rateSteps().size();
-    for (std::size_t i = 0; same && i < steps.size(); ++i) {
-        const auto& a = steps[i];
-        const auto& b = capture_.rateSteps()[i];
-        same = a.axis == b.axis && a.rate_dps == b.rate_dps && a.duration_s == b.duration_s;
-    }
-    if (!same)
-        capture_.setRateSteps(steps);
+    capture_.setRateSteps(steps);  // keeps what was captured of the plateaus still planned
     return true;
 }
 

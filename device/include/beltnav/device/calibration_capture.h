@@ -162,6 +162,8 @@ class CalibrationCapture {
     double sampleRate_hz() const { return settings_.sample_rate_hz; }
 
     // Step contents; each can be redone without touching the others.
+    /// The rate-table plan. A plateau of the plan before (the same axis, rate and duration)
+    /// keeps its capture in its new place; the others have none yet.
     void setRateSteps(const std::vector<RatePlateau>& steps);
     const std::vector<RatePlateau>& rateSteps() const { return rate_steps_; }
     const std::array<WindowMean, core::kAxisPoseCount>& poses() const { return poses_; }
