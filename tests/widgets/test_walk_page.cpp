@@ -547,7 +547,8 @@ class TestWalkPage : public QObject {
 
     // Stop in the replay bar part-way through a replay ends the replay's walk too: it used to
     // go on as a walk on the live link that no one had started, with Start walk and Stop both
-    // greyed out, the rate locked and Quit asking about it.
+    // greyed out, the rate locked and Quit asking about it. Then no walk is on screen: the
+    // Walk box's Elapsed ran on over the live samples, and the report exported them.
     void stoppingAReplayPartWayEndsItsWalk() {
         app::Workstation ws(onTheWalkPage());
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
@@ -570,6 +571,17 @@ class TestWalkPage : public QObject {
         QVERIFY2(ws.runningWork().isEmpty(), qPrintable(ws.runningWork().join("; ")));
         QTest::qWait(300);  // live samples come: no walk counts them
         QCOMPARE(page->session()->state(), device::WalkState::kStopped);
+        // Nor does the Walk box (its Elapsed ran on over the live samples), nor an export.
+        QVERIFY(!page->hasWalk());
+        QVERIFY(page->processor()->diagnostics().elapsed_s > 0.2);
+        QTest::qWait(200);  // the figures' refresh
+        QCOMPARE(page->figures()->text(QStringLiteral("elapsed")), QStringLiteral("00:00.0"));
+        const QString report = dir_.filePath(QStringLiteral("after-replay-stop.html"));
+        QVERIFY(!page->exportReport(report, &error));
+        QVERIFY2(error.startsWith(QStringLiteral("No walk")), qPrintable(error));
+        QVERIFY(!QFileInfo::exists(report));
+        QVERIFY(!page->exportPath(dir_.filePath(QStringLiteral("after-replay-stop.csv")), &error));
+        QVERIFY2(error.startsWith(QStringLiteral("No walk")), qPrintable(error));
     }
 
     // A file that cannot be replayed changes nothing: the live walk goes on recording to its
@@ -1233,6 +1245,41 @@ class TestWalkPage : public QObject {
         QJsonParseError parse{};
         QVERIFY(QJsonDocument::fromJson(plan.readAll(), &parse).isObject());
         QCOMPARE(parse.error, QJsonParseError::NoError);
+    }
+
+    // A replay that comes with no plan is drawn on the operator's plan, not on the plan of the
+    // replay before it (an example's courtyard stayed under the next recording opened).
+    void aSecondReplayDoesNotKeepTheFirstsPlan() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        widgets::PlanAlignment mine;  // the operator's: no plan, a start of their own
+        mine.start_m = QPointF(1.0, 2.0);
+        mine.start_heading_rad = 0.25;
+        page->floorPlan()->setAlignment(mine);
+        widgets::PlanAlignment courtyard;
+        courtyard.image_path = QStringLiteral(":/beltnav/examples/floor-plan-courtyard.svg");
+        courtyard.metres_per_pixel = 32.0 / 2400.0;
+        courtyard.start_m = mine.start_m + QPointF(3.0, -2.0);
+        courtyard.start_heading_rad = mine.start_heading_rad + 0.5;
+        QVERIFY(courtyard.image_path != mine.image_path);
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        WalkPage::ReplayOverrides with_plan;
+        with_plan.plan = courtyard;
+        QString error;
+        QVERIFY2(page->startReplay(line, 1.0, &error, with_plan), qPrintable(error));
+        QCOMPARE(page->floorPlan()->alignment().image_path, courtyard.image_path);
+        QCOMPARE(page->processor()->pipeline().settings().heading.initial_heading_rad,
+                 courtyard.start_heading_rad);
+        QVERIFY2(page->startReplay(line, 1.0, &error), qPrintable(error));
+        QCOMPARE(page->floorPlan()->alignment().image_path, mine.image_path);
+        QCOMPARE(page->floorPlan()->alignment().start_m, mine.start_m);
+        // The walk starts from the operator's start again.
+        QCOMPARE(page->processor()->pipeline().settings().heading.initial_heading_rad,
+                 mine.start_heading_rad);
+        page->stopReplay();
+        QCOMPARE(page->floorPlan()->alignment().image_path, mine.image_path);
     }
 
     // During a replay the Walk box's Link row tells of the recording: the samples its link

@@ -767,6 +767,8 @@ bool WalkPage::startReplay(const QString& path, double speed, QString* error,
         if (!live_plan_)
             live_plan_ = floor_plan_->alignment();
         floor_plan_->setAlignment(*plan);
+    } else {
+        restoreLivePlan();  // not the plan of the replay before, if it came with one
     }
     device::Truth truth;
     const QString truth_path = sidecar(path, QStringLiteral(".truth.json"));
@@ -881,7 +883,21 @@ double WalkPage::rmsErrorAgainstTruth() const {
     return device::rmsPositionError_m(*processor_, *truth_, offset_s);
 }
 
+bool WalkPage::hasWalk() const {
+    return processor_->replaying() || session_->running() || processor_->finishing() ||
+           processor_->held();
+}
+
+QString WalkPage::noWalkText() const {
+    return tr("No walk to export: Start walk, Run walk or open a recording first");
+}
+
 bool WalkPage::exportPath(const QString& path, QString* error) const {
+    if (!hasWalk()) {
+        if (error)
+            *error = noWalkText();
+        return false;
+    }
     // Times from the walk's first sample, as the plots show them.
     const double t0_s = processor_->firstSampleTime_s();
     return device::exportPathCsv(path, processor_->pipeline().steps(), error,
@@ -907,6 +923,11 @@ QString WalkPage::calibrationText() const {
 }
 
 bool WalkPage::exportReport(const QString& path, QString* error) {
+    if (!hasWalk()) {
+        if (error)
+            *error = noWalkText();
+        return false;
+    }
     const auto d = processor_->diagnostics();
     device::SessionReport r;
     // Whose model the walk was made with: another walker chosen since applies to the next one.
@@ -975,10 +996,11 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
 }
 
 void WalkPage::updateFigures() {
-    // No walk yet: the processor runs on the live samples for the plots, but its counts are
-    // not a walk's (the time since the connection, steps taken while calibrating).
-    const bool no_walk = session_->state() == device::WalkState::kIdle && !processor_->replaying();
-    figures_->setFigures(no_walk ? device::LiveProcessorDiagnostics{} : processor_->diagnostics());
+    // No walk (yet, or since a replay's Stop): the processor runs on the live samples for the
+    // plots, but its counts are not a walk's (the time since the connection, steps taken
+    // while calibrating).
+    figures_->setFigures(hasWalk() ? processor_->diagnostics()
+                                   : device::LiveProcessorDiagnostics{});
     figures_->setState(session_->state(), session_->countdown_s(), processor_->replaying());
     if (const device::DeviceLink* replay = processor_->replayLink())
         figures_->setRecordedLink(replay->health());

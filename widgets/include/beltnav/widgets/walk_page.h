@@ -100,10 +100,15 @@ class WalkPage : public QWidget {
     /// RMS position error of the drawn steps against the truth (NaN without one).
     double rmsErrorAgainstTruth() const;
 
+    /// A walk is on screen: one under way, one ended by Stop (its figures kept), or a replay.
+    /// Otherwise (before the first walk, after a replay's Stop) the processor runs on the live
+    /// samples for the plots only, and the Walk box, the path CSV and the report have no walk.
+    bool hasWalk() const;
+    /// The path CSV of the walk on screen; false with `error` when there is none (hasWalk()).
     bool exportPath(const QString& path, QString* error = nullptr) const;
     /// The walk report (HTML) and its three figures beside it (PATH-plan.png, -steps.png,
-    /// -signals.png), each saved whole. False with `error` set when any of them cannot be
-    /// written; the report is then not written either.
+    /// -signals.png), each saved whole. False with `error` set when there is no walk
+    /// (hasWalk()) or any of them cannot be written; the report is then not written either.
     bool exportReport(const QString& path, QString* error = nullptr);
     /// The report's Calibration row: the calibration in effect and where it came from.
     QString calibrationText() const;
@@ -125,6 +130,7 @@ class WalkPage : public QWidget {
     void walkControlsChanged(bool can_start, bool can_stop);
 
   private:
+    QString noWalkText() const;
     /// "Walk stopped: N steps, D m" on the status line.
     void announceStop();
     QGroupBox* buildSessionBox();
