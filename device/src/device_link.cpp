@@ -133,6 +133,10 @@ void DeviceLink::onFrame(const Frame& frame) {
             return;
         case FrameType::DeviceInfo:
             if (auto m = parseMessage(frame)) {
+                // The samples decoded before it go first, so that whoever acts on it (another
+                // module, another rate) does so where it came in the stream, whatever the
+                // size of the chunk it came in.
+                deliverBatch();
                 device_info_ = std::get<DeviceInfo>(*m);
                 if (device_info_->sample_rate_hz > 0)  // a reset is spliced one period on
                     session_clock_.setNominalPeriod(1.0 / device_info_->sample_rate_hz);

@@ -840,6 +840,42 @@ class TestDeviceLink : public QObject {
         QCOMPARE(p.moduleSerial(), second.serial_number);
     }
 
+    // The same swap inside one chunk of bytes (a replay at Max speed reads 2000 frames at a
+    // time): the samples before the new module's DeviceInfo are the first module's walk, the
+    // ones after it are held. They were all delivered after the DeviceInfo, so the walk lost
+    // its last samples at Max speed and kept them at 4×.
+    void aSwapInsideOneChunkEndsTheWalkWhereItIs() {
+        WalkRig rig;
+        auto [t, link, p, session] = rig.parts();
+        DeviceInfo first;
+        first.serial_number = 0x5EB1'7000;
+        first.sample_rate_hz = 100;
+        t.feed(encode(first));
+        session.start();
+        std::uint32_t k = 0;
+        for (; k < 50; ++k)
+            t.feed(encode(sampleAt(k)));
+        QCOMPARE(p.diagnostics().samples, std::uint64_t{50});
+        QSignalSpy ended(&session, &WalkSession::walkEndedByModuleChange);
+        std::vector<std::uint8_t> chunk;
+        auto add = [&](const Message& m) {
+            const auto bytes = encode(m);
+            chunk.insert(chunk.end(), bytes.begin(), bytes.end());
+        };
+        for (; k < 80; ++k)
+            add(sampleAt(k));  // the first module's last 30
+        DeviceInfo second = first;
+        second.serial_number = 0x0BE1'7001;
+        add(second);
+        for (; k < 100; ++k)
+            add(sampleAt(k));  // the second module's first 20
+        t.feed(chunk);
+        QCOMPARE(ended.count(), 1);
+        QCOMPARE(p.diagnostics().samples, std::uint64_t{80});
+        QCOMPARE(p.diagnostics().held_samples, std::uint64_t{20});
+        QCOMPARE(link.sampleCount(), std::size_t{100});  // the link keeps every one
+    }
+
     // Stop in the middle of a recorded walk: the recording takes the samples that finish the
     // step under way, so its replay ends as the live walk did, step for step. With no sample to
     // finish it (the link went down), the walk still ends, after the session's finish timeout.
