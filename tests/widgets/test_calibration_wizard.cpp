@@ -27,6 +27,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <algorithm>
 #include <memory>
 #include <optional>
 
@@ -151,6 +152,7 @@ class TestCalibrationWizard : public QObject {
     void anotherModuleIsNotMixedIn();
     void backAndNextHaveKeys();
     void whatCannotBeDoneIsRefused();
+    void aNewConnectionPausesTheCapture();
 
   private:
     void shot(int step, const QString& name);
@@ -825,6 +827,40 @@ void TestCalibrationWizard::whatCannotBeDoneIsRefused() {
     QTest::qWait(300);  // refresh ticks: a late report of the warm-up would show now
     QVERIFY(wiz_->capture().temperatureSkipped());
     QCOMPARE(wiz_->statusText(CalibrationWizard::kTemperature), QStringLiteral("Skipped."));
+}
+
+// Connect pressed again during a window (the same port, which asks nothing, or another one):
+// the capture pauses as for a lost link and resumes once the module is still again, rather
+// than going on across the change and averaging the knock of a re-seated cable into the pose.
+void TestCalibrationWizard::aNewConnectionPausesTheCapture() {
+    auto reconnect = [this] {
+        auto t = std::make_unique<test::FastVirtualTransport>(kActSpeed);
+        t->module()->setPose(device::CalibrationPose::ZUp);
+        fast_ = t.get();
+        ws_->useTransport(std::move(t));
+    };
+    reconnect();  // the first module again, after the other one of the tests before
+    wiz_->startOver();
+    QTRY_VERIFY_WITH_TIMEOUT(ws_->link()->deviceInfo() && !wiz_->unitMismatch(), 10000);
+    wiz_->showStep(CalibrationWizard::kPoses);
+    QSignalSpy said(wiz_, &CalibrationWizard::activity);
+    wiz_->capturePose(4);  // +Z up
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Capturing &&
+                                 wiz_->capture().capturedSamples() > 20,
+                             20000);
+    reconnect();
+    const int kept = wiz_->capture().capturedSamples();
+    QVERIFY(kept > 20);
+    QVERIFY2(wiz_->capture().state() == CaptureState::Settling ||
+                 wiz_->capture().state() == CaptureState::Paused,
+             device::toString(wiz_->capture().state()));
+    QVERIFY(std::any_of(said.begin(), said.end(), [](const QList<QVariant>& args) {
+        return args.at(0).toString().contains(QStringLiteral("capture paused"));
+    }));
+    fast_->setSpeed(kSpeed);
+    QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
+    QVERIFY(wiz_->capture().poses()[4].valid);
+    QCOMPARE(wiz_->capture().poses()[4].samples, wiz_->capture().requiredSamples());
 }
 
 QTEST_MAIN(TestCalibrationWizard)

@@ -183,6 +183,14 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardSettings& settings, 
 CalibrationWizard::~CalibrationWizard() = default;
 
 void CalibrationWizard::setLink(device::DeviceLink* link, bool is_virtual) {
+    if (link_ && busy()) {
+        // Another connection (Connect again, even on the same port): the samples of the one
+        // before go before the pause, and the capture resumes once the module is still again,
+        // as after a lost link. It would otherwise go on across the change.
+        pump();
+        capture_.linkLost();
+        emit activity(tr("Connection changed: capture paused until the module is still again"));
+    }
     if (link_)
         disconnect(link_, nullptr, this, nullptr);
     link_ = link;
