@@ -281,13 +281,7 @@ void Workstation::populateExampleMenu() {
         }
         QString text = e.title;
         if (e.kind == device::ExampleFile::Kind::FloorPlan) {
-            // "Floor plan courtyard (floor plan)" said it twice.
-            QString name = e.title;
-            if (name.startsWith(QLatin1String("Floor plan "), Qt::CaseInsensitive)) {
-                name.remove(0, 11);
-                name[0] = name[0].toUpper();
-            }
-            text = tr("%1 (floor plan)").arg(name);
+            text = tr("%1 (floor plan)").arg(e.title);
         } else if (device::Truth truth; !e.truth_path.isEmpty() &&
                                         device::loadTruth(e.truth_path, truth) &&
                                         truth.distance_m > 0.0) {

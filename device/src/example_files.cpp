@@ -28,8 +28,12 @@ QStringList buildTreeExampleDirs() {
     return dirs;
 }
 
-QString titleFor(const QString& file_name) {
+QString titleFor(const QString& file_name, ExampleFile::Kind kind) {
     QString base = QFileInfo(file_name).completeBaseName();
+    // A plan's menu entry says it is a plan: "floor-plan-courtyard.svg" is "Courtyard".
+    if (kind == ExampleFile::Kind::FloorPlan &&
+        base.startsWith(QLatin1String("floor-plan-"), Qt::CaseInsensitive) && base.size() > 11)
+        base.remove(0, 11);
     base.replace(QLatin1Char('-'), QLatin1Char(' '));
     if (!base.isEmpty())
         base[0] = base[0].toUpper();
@@ -71,7 +75,7 @@ std::vector<ExampleFile> listExamples(const QStringList& dirs) {
                 ExampleFile e;
                 e.kind = kind;
                 e.path = f.absoluteFilePath();
-                e.title = titleFor(f.fileName());
+                e.title = titleFor(f.fileName(), kind);
                 // Its own folder first, then the others: an example made at build time
                 // (an imported real walk) keeps the committed truth of its source.
                 if (kind == ExampleFile::Kind::Recording) {

@@ -63,12 +63,17 @@ class TestExampleFiles : public QObject {
         touch(b.filePath("walk-b.bnrec"));  // hidden by a's
         touch(b.filePath("walk-a.bnrec"));
         touch(b.filePath("hall.png"));
+        touch(b.filePath("floor-plan-north-wing.png"));
         const auto list = device::listExamples({a.path(), b.path()});
         QCOMPARE(names(list),
-                 (QStringList{"walk-a.bnrec", "walk-b.bnrec", "floor-plan.svg", "hall.png"}));
+                 (QStringList{"walk-a.bnrec", "walk-b.bnrec", "floor-plan-north-wing.png",
+                              "floor-plan.svg", "hall.png"}));
         QCOMPARE(list[1].path, a.filePath("walk-b.bnrec"));
         QCOMPARE(list[1].truth_path, a.filePath("walk-b.truth.json"));
         QCOMPARE(list[1].title, QStringLiteral("Walk b"));
+        // A plan's title says which plan, not that it is one (the menu adds "(floor plan)").
+        QCOMPARE(list[2].title, QStringLiteral("North wing"));
+        QCOMPARE(list[3].title, QStringLiteral("Floor plan"));
         QVERIFY(list[0].truth_path.isEmpty());  // b has no truth for walk-a
         // A truth in another folder is found (a recording made at build time keeps the committed
         // truth of its source); the recording's own folder comes first.

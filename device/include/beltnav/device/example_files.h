@@ -12,8 +12,10 @@ namespace beltnav::device {
 struct ExampleFile {
     enum class Kind { Recording, FloorPlan };
     Kind kind = Kind::Recording;
-    QString path;        ///< absolute path
-    QString title;       ///< for menus: "Walk rectangle" from "walk-rectangle.bnrec"
+    QString path;  ///< absolute path
+    /// For menus: "Walk rectangle" from "walk-rectangle.bnrec"; a plan's without its
+    /// "floor-plan-" prefix ("Courtyard" from "floor-plan-courtyard.svg").
+    QString title;
     QString truth_path;  ///< NAME.truth.json beside a recording; empty when there is none
 };
 
