@@ -12,15 +12,15 @@ FileSaver::FileSaver(QString path) : path_(std::move(path)) {}
 
 FileSaver::~FileSaver() {
     // Without commit() a QSaveFile drops its temporary: the target stays as it was.
-    if (auto* save = dynamic_cast<QSaveFile*>(file_.get()); save && save->isOpen())
-        save->cancelWriting();
+    if (save_ && save_->isOpen())
+        save_->cancelWriting();
 }
 
 bool FileSaver::fail(const QString& why) {
     if (error_.isEmpty())
         error_ = QStringLiteral("cannot write %1: %2").arg(path_, why);
-    if (auto* save = dynamic_cast<QSaveFile*>(file_.get()); save && save->isOpen())
-        save->cancelWriting();
+    if (save_ && save_->isOpen())
+        save_->cancelWriting();
     return false;
 }
 
@@ -35,10 +35,13 @@ bool FileSaver::open() {
     // Buffered, a file smaller than Qt's write buffer is written out only by commit(), and
     // Qt 6.4's commit() does not check that flush: it renamed the first 4096 bytes of a
     // 6000-byte file over the old one and returned true (tests/device/test_save_file).
-    if (in_place_)
+    if (in_place_) {
         file_ = std::make_unique<QFile>(path_);
-    else
-        file_ = std::make_unique<QSaveFile>(path_);
+    } else {
+        auto save = std::make_unique<QSaveFile>(path_);
+        save_ = save.get();
+        file_ = std::move(save);
+    }
     if (!file_->open(QIODevice::WriteOnly | QIODevice::Unbuffered))
         return fail(file_->errorString());
     return true;
@@ -75,9 +78,8 @@ bool FileSaver::commit() {
         file_->close();
         return true;
     }
-    auto* save = static_cast<QSaveFile*>(file_.get());
-    if (!save->commit())
-        return fail(save->errorString());
+    if (!save_->commit())
+        return fail(save_->errorString());
     return true;
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 class QFileDevice;
+class QSaveFile;
 
 namespace beltnav::device {
 
@@ -40,9 +41,10 @@ class FileSaver {
 
     QString path_;
     std::unique_ptr<QFileDevice> file_;
-    bool in_place_ = false;  ///< a special file: written into, not replaced
-    qint64 attempted_ = 0;   ///< bytes handed to write()
-    qint64 written_ = 0;     ///< of them, bytes the file took
+    QSaveFile* save_ = nullptr;  ///< file_, when it replaces its target (not in place)
+    bool in_place_ = false;      ///< a special file: written into, not replaced
+    qint64 attempted_ = 0;       ///< bytes handed to write()
+    qint64 written_ = 0;         ///< of them, bytes the file took
     QString error_;
 };
 
