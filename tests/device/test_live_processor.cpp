@@ -85,6 +85,44 @@ double fittedK(const core::Calibration& calibration) {
     return core::fitK({walk});
 }
 
+/// A walk session on a processor fed a straight walk's samples one at a time, as the link
+/// delivers them live; when the session began walking (the processor's elapsed_s).
+struct StandRig {
+    LiveProcessor p;
+    WalkSession session{&p};
+    ScenarioSimulator sim{straightWalkScenario(10.0, 2)};
+    double walking_at_s = -1.0;
+
+    StandRig() {
+        QObject::connect(&session, &WalkSession::stateChanged, [this](WalkState s) {
+            if (s == WalkState::kWalking)
+                walking_at_s = p.diagnostics().elapsed_s;
+        });
+    }
+    /// Feeds the samples before `t_s` (scenario time).
+    void feedUntil(double t_s) { advance(t_s, true); }
+    /// Drops the samples before `t_s`: a hole in the link.
+    void skipUntil(double t_s) { advance(t_s, false); }
+
+  private:
+    void advance(double t_s, bool feed) {
+        std::vector<LinkSample> batch(1);
+        while (pending_ || sim.next(raw_)) {
+            pending_ = false;
+            if (raw_.t_s >= t_s) {
+                pending_ = true;  // the next call's first sample
+                return;
+            }
+            if (feed) {
+                batch[0].raw = raw_;
+                p.processBatch(batch);
+            }
+        }
+    }
+    core::RawSample raw_;
+    bool pending_ = false;
+};
+
 }  // namespace
 
 class TestLiveProcessor : public QObject {
@@ -660,64 +698,34 @@ class TestLiveProcessor : public QObject {
     }
 
     void sessionCountsDownTheStand() {
-        LiveProcessor p;
-        WalkSession session(&p);
-        QCOMPARE(session.state(), WalkState::kIdle);
-        session.start();
-        QCOMPARE(session.state(), WalkState::kCountdown);
-        ScenarioSimulator sim(straightWalkScenario(10.0, 2));
-        core::RawSample raw;
-        std::vector<LinkSample> batch(1);
-        double walking_at = -1.0;
-        connect(&session, &WalkSession::stateChanged, this, [&](WalkState s) {
-            if (s == WalkState::kWalking)
-                walking_at = p.diagnostics().elapsed_s;
-        });
-        while (sim.next(raw) && raw.t_s < 4.0) {
-            batch[0].raw = raw;
-            p.processBatch(batch);
-        }
-        QCOMPARE(session.state(), WalkState::kCountdown);
-        BELTNAV_COMPARE_NEAR(session.countdown_s(), 1.0, 0.05);
-        while (sim.next(raw) && raw.t_s < 6.0) {
-            batch[0].raw = raw;
-            p.processBatch(batch);
-        }
-        QCOMPARE(session.state(), WalkState::kWalking);
-        BELTNAV_COMPARE_NEAR(walking_at, 5.0, 0.02);
-        session.stop();
-        QCOMPARE(session.state(), WalkState::kStopped);
+        StandRig rig;
+        QCOMPARE(rig.session.state(), WalkState::kIdle);
+        rig.session.start();
+        QCOMPARE(rig.session.state(), WalkState::kCountdown);
+        rig.feedUntil(4.0);
+        QCOMPARE(rig.session.state(), WalkState::kCountdown);
+        BELTNAV_COMPARE_NEAR(rig.session.countdown_s(), 1.0, 0.05);
+        rig.feedUntil(6.0);
+        QCOMPARE(rig.session.state(), WalkState::kWalking);
+        BELTNAV_COMPARE_NEAR(rig.walking_at_s, 5.0, 0.02);
+        rig.session.stop();
+        QCOMPARE(rig.session.state(), WalkState::kStopped);
     }
 
     // A hole in the samples during the stand (a dropped link) is no standing: the filters
     // restart across it, so the 5 s are counted again from the samples' return.
     void aHoleInTheStandStartsItAgain() {
-        LiveProcessor p;
-        WalkSession session(&p);
-        session.start();
-        ScenarioSimulator sim(straightWalkScenario(10.0, 2));
-        core::RawSample raw;
-        std::vector<LinkSample> batch(1);
-        double walking_at = -1.0;
-        connect(&session, &WalkSession::stateChanged, this, [&](WalkState s) {
-            if (s == WalkState::kWalking)
-                walking_at = p.diagnostics().elapsed_s;
-        });
-        QSignalSpy restarted(&session, &WalkSession::standRestarted);
-        // 1 s of stand, 3 s with no samples, then the stand again.
-        while (sim.next(raw)) {
-            if (raw.t_s >= 1.0 && raw.t_s < 4.0)
-                continue;
-            batch[0].raw = raw;
-            p.processBatch(batch);
-            if (raw.t_s >= 12.0)
-                break;
-        }
+        StandRig rig;
+        rig.session.start();
+        QSignalSpy restarted(&rig.session, &WalkSession::standRestarted);
+        rig.feedUntil(1.0);
+        rig.skipUntil(4.0);  // 3 s with no samples
+        rig.feedUntil(12.0);
         QCOMPARE(restarted.count(), 1);
         BELTNAV_COMPARE_NEAR(restarted.at(0).at(0).toDouble(), 3.0, 0.02);
-        QCOMPARE(p.diagnostics().time_gaps, std::int64_t{1});
+        QCOMPARE(rig.p.diagnostics().time_gaps, std::int64_t{1});
         // Walking 5 s after the samples came back at 4 s, not 5 s after the start.
-        BELTNAV_COMPARE_NEAR(walking_at, 9.0, 0.02);
+        BELTNAV_COMPARE_NEAR(rig.walking_at_s, 9.0, 0.02);
     }
 };
 
