@@ -201,6 +201,9 @@ Workstation::~Workstation() {
     // The window goes first: its walk page detaches a running recording from the link (and
     // the members would destroy the link before it).
     window_.reset();
+    // Nothing is told any more: the commands still queued fail as the transport goes, and
+    // what would show it is gone.
+    link_->disconnect(this);
     link_->setTransport(nullptr);
 }
 

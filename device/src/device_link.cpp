@@ -61,9 +61,19 @@ void DeviceLink::setTransport(Transport* transport) {
         flushDecoderTail();
     }
     // Another transport may reach another module (or none): what the last one said of itself
-    // is not shown for it. The next DeviceInfo names it.
-    if (transport != transport_)
+    // is not shown for it, its commands are not sent to it, and its first samples are not
+    // judged by the last one's sequence numbers. The next DeviceInfo names it.
+    if (transport != transport_) {
+        if (device_info_)
+            serial_before_switch_ = device_info_->serial_number;
         device_info_.reset();
+        sequence_unverified_ = true;
+        // A new connection, not a reconnection of the last one.
+        link_was_lost_ = false;
+        restart_timer_.stop();
+        if (!queue_.empty())
+            dropCommands(QStringLiteral("the port changed before the module answered"));
+    }
     if (transport != nullptr && transport != transport_) {
         transport_ = nullptr;  // the base holds no transport's state or reconnections
         connection_base_ = health();
@@ -181,6 +191,13 @@ void DeviceLink::onSample(const SampleFrame& s, std::int64_t now_ns) {
     // stays on the time line as it happened; only a clock that went back is spliced. A sample
     // whose time its sequence number rules out (a damaged frame that passed its CRC) is
     // dropped before it moves the time line; the next one counts it as lost.
+    if (sequence_unverified_) {
+        sequence_unverified_ = false;
+        const bool same_module = device_info_ && device_info_->serial_number != 0 &&
+                                 device_info_->serial_number == serial_before_switch_;
+        if (!same_module)
+            session_clock_.forgetSequence();
+    }
     const std::optional<std::uint32_t> before = session_clock_.lastSequence();
     const std::optional<double> placed = session_clock_.place(s.sequence, s.device_time_us);
     if (!placed)
@@ -450,6 +467,29 @@ void DeviceLink::onTimeout() {
     answered(p.type, false,
              down ? QStringLiteral("no answer after %1 attempts: the link is down").arg(p.attempts)
                   : QStringLiteral("no answer after %1 attempts").arg(p.attempts));
+}
+
+void DeviceLink::dropCommands(const QString& why) {
+    command_timer_.stop();
+    std::deque<Pending> dropped;
+    dropped.swap(queue_);
+    bool blob_told = false;
+    for (const Pending& p : dropped) {
+        if (p.calibration_chunk) {
+            // One message for each blob, not for each of its chunks.
+            if (p.chunk_offset == 0)
+                blob_told = false;
+            if (!blob_told) {
+                blob_told = true;
+                emit calibrationStored(false,
+                                       QStringLiteral("calibration not stored: %1").arg(why));
+            }
+            continue;
+        }
+        if (p.type == static_cast<std::uint8_t>(FrameType::Ping))
+            continue;  // a round-trip probe (or the barrier after a retry): nothing was asked
+        emit commandFailed(p.type, why);
+    }
 }
 
 void DeviceLink::answered(std::uint8_t command, bool ok, const QString& why) {

@@ -6,6 +6,7 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <algorithm>
 #include <tuple>
 
 #include "beltnav/device/device_link.h"
@@ -971,6 +972,9 @@ class TestDeviceLink : public QObject {
         link.setClock([&] { return now_ns; });
         link.setTransport(&a);
         a.open();
+        DeviceInfo module;  // the same module on a and c
+        module.serial_number = 0x5EB1'7000;
+        a.feed(encode(module));
         std::uint32_t k = 0;
         // `n` samples from k on at 100 Hz, one a frame every 10 ms; every 50th is never sent,
         // and the frame after it is damaged when `damage`.
@@ -987,7 +991,7 @@ class TestDeviceLink : public QObject {
         };
         feed(a, 300, true);  // 6 not sent, 5 damaged: 289 frames, 11 lost
         const LinkHealth on_a = link.connectionHealth();
-        QCOMPARE(on_a.frames_ok, std::uint64_t{289});
+        QCOMPARE(on_a.frames_ok, std::uint64_t{1 + 289});  // its DeviceInfo and the samples
         QCOMPARE(on_a.crc_errors, std::uint64_t{5});
         QCOMPARE(on_a.samples_lost, std::uint64_t{10});  // the 6th unsent is the last: no gap yet
         // Over the last second of device time (k 199-298): 96 received, the first at k 201.
@@ -1014,14 +1018,15 @@ class TestDeviceLink : public QObject {
         link.setTransport(nullptr);
         link.setTransport(&c);
         c.open();
-        k += 20;  // 20 samples went while nothing was connected
+        c.feed(encode(module));  // it answers first: the same module, its sequence goes on
+        k += 20;                 // 20 samples went while nothing was connected
         feed(c, 100, false);
         c.lose();
         c.reconnect();
         link.setTransport(&c);  // the same one again: still its own counts, its reconnection once
         feed(c, 100, false);
         h = link.connectionHealth();
-        QCOMPARE(h.frames_ok, std::uint64_t{196});
+        QCOMPARE(h.frames_ok, std::uint64_t{1 + 196});
         QCOMPARE(h.crc_errors, std::uint64_t{0});
         // a's last sample (never sent), the 20, and the four c did not send.
         QCOMPARE(h.samples_lost, std::uint64_t{1 + 20 + 4});
@@ -1029,10 +1034,115 @@ class TestDeviceLink : public QObject {
         QCOMPARE(h.link_losses, std::uint64_t{1});
         BELTNAV_COMPARE_NEAR(h.rate_device_hz, 97.0 / 0.99, 1e-9);  // k 420-519, 98 received
         const LinkHealth all = link.health();
-        QCOMPARE(all.frames_ok, std::uint64_t{289 + 196});
+        QCOMPARE(all.frames_ok, std::uint64_t{290 + 197});
         QCOMPARE(all.crc_errors, std::uint64_t{5});
         QCOMPARE(all.samples_lost, std::uint64_t{10 + 25});
         QCOMPARE(all.reconnects, 1);
+    }
+
+    // Another module on the next port, its sequence and clock far on from the last one's (a
+    // belt that has streamed for an hour): its gapless stream shows no loss and none of its
+    // samples is refused. The last module's sequence numbers counted thousands lost (the
+    // status line went amber) and refused its first samples as implausible. A port whose
+    // samples come before any DeviceInfo is judged the same way: no module is known there.
+    void anotherModuleOnTheNextPortStartsItsOwnSequence() {
+        for (const bool answers_first : {true, false}) {
+            FeedTransport a, b;
+            DeviceLink link;
+            std::int64_t now_ns = 0;
+            link.setClock([&] { return now_ns; });
+            link.setTransport(&a);
+            a.open();
+            DeviceInfo info;
+            info.serial_number = 0x5EB1'7000;
+            a.feed(encode(info));
+            for (std::uint32_t k = 0; k < 1000; ++k, now_ns += 10'000'000)
+                a.feed(encode(sampleAt(k)));
+            link.setTransport(nullptr);
+            link.setTransport(&b);
+            b.open();
+            info.serial_number = 0x0BE1'7001;
+            if (answers_first)
+                b.feed(encode(info));
+            for (std::uint32_t k = 0; k < 300; ++k, now_ns += 10'000'000) {
+                SampleFrame s = sampleAt(k);
+                s.sequence = 360'000 + k;
+                s.device_time_us = 3'600'000'000ull + 10'000ull * k;
+                b.feed(encode(s));
+            }
+            const LinkHealth h = link.connectionHealth();
+            QCOMPARE(h.samples, std::uint64_t{300});
+            QCOMPARE(h.samples_lost, std::uint64_t{0});
+            QCOMPARE(h.sequence_gaps, std::uint64_t{0});
+            QCOMPARE(link.sampleCount(), std::size_t{1300});
+            QCOMPARE(link.health().samples_lost, std::uint64_t{0});
+            // The session time goes on: the new module's samples after the last one's.
+            QVERIFY(link.samples()[1000].raw.t_s > link.samples()[999].raw.t_s);
+        }
+    }
+
+    // A port chosen while the last one was down is a new connection, not that one's
+    // reconnection: no StartStreaming is sent again 1.5 s on, no stream restart counted.
+    // And the commands still queued for the last port's module (a rate asked of it while it
+    // was out of range) fail, naming why, instead of being carried out by the next module.
+    void aNewPortIsANewConnection() {
+        FeedTransport a, b;
+        DeviceLink link;
+        link.setTransport(&a);
+        a.open();
+        link.startStreaming();
+        a.feed(encode(Ack{static_cast<std::uint8_t>(FrameType::StartStreaming), AckStatus::Ok}));
+        for (std::uint32_t k = 0; k < 50; ++k)
+            a.feed(encode(sampleAt(k)));
+        a.lose();              // module A out of range
+        link.stopStreaming();  // the operator had asked A for 200 Hz
+        link.setRate(200);
+        link.startStreaming();
+        QSignalSpy failed(&link, &DeviceLink::commandFailed);
+        link.setTransport(nullptr);  // and switches to B
+        QStringList names;
+        for (const auto& f : failed)
+            names << QLatin1String(frameTypeName(static_cast<std::uint8_t>(f.at(0).toUInt())));
+        QCOMPARE(names.join(u' '), QStringLiteral("StopStreaming SetRate GetInfo StartStreaming"));
+        for (const auto& f : failed)
+            QVERIFY2(f.at(1).toString().contains(QStringLiteral("port changed")),
+                     qPrintable(f.at(1).toString()));
+        QCOMPARE(link.health().commands_pending, 0);
+        link.setTransport(&b);
+        b.open();
+        link.getInfo();
+        link.startStreaming();
+        DeviceInfo info_b;  // B answers both
+        info_b.serial_number = 0x0BE1'7001;
+        b.feed(encode(info_b));
+        b.feed(encode(Ack{static_cast<std::uint8_t>(FrameType::StartStreaming), AckStatus::Ok}));
+        QTest::qWait(2000);  // past restart_stream_after_ms
+        std::vector<std::uint8_t> types;
+        FrameDecoder d([&](const Frame& f) { types.push_back(f.type); });
+        d.feed(reinterpret_cast<const std::uint8_t*>(b.written.constData()),
+               static_cast<std::size_t>(b.written.size()));
+        QVERIFY(std::find(types.begin(), types.end(),
+                          static_cast<std::uint8_t>(FrameType::SetRate)) == types.end());
+        QCOMPARE(std::count(types.begin(), types.end(),
+                            static_cast<std::uint8_t>(FrameType::StartStreaming)),
+                 std::ptrdiff_t{1});  // once: no reconnection's restart
+        QCOMPARE(link.connectionHealth().stream_restarts, std::uint64_t{0});
+    }
+
+    // A calibration being stored when the port changes ends as not stored, once, saying why.
+    void aStoreCutByAPortChangeIsNotStored() {
+        FeedTransport a, b;
+        DeviceLink link;
+        link.setTransport(&a);
+        a.open();
+        QSignalSpy stored(&link, &DeviceLink::calibrationStored);
+        link.storeCalibration(QByteArray(300, 'x'));  // several chunks, none acked
+        link.setTransport(&b);
+        QCOMPARE(stored.count(), 1);
+        QCOMPARE(stored.at(0).at(0).toBool(), false);
+        QVERIFY2(stored.at(0).at(1).toString().contains(QStringLiteral("port changed")),
+                 qPrintable(stored.at(0).at(1).toString()));
+        QCOMPARE(link.health().commands_pending, 0);
     }
 
     void recordsOnlyGoodFrames() {

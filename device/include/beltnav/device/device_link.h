@@ -196,6 +196,9 @@ class DeviceLink : public QObject {
     };
 
     void onBytes(const QByteArray& bytes);
+    /// Fails every command still queued with `why` (another transport: they were meant for
+    /// the module behind the last one). The queue is empty before any signal goes out.
+    void dropCommands(const QString& why);
     void onFrame(const Frame& frame);
     void onSample(const SampleFrame& s, std::int64_t now_ns);
     void onLinkLost(const QString& reason);
@@ -225,6 +228,11 @@ class DeviceLink : public QObject {
     QTimer restart_timer_;           // restart_stream_after_ms after a reconnection
     bool streaming_wanted_ = false;  // startStreaming() since the last stopStreaming()
     bool link_was_lost_ = false;     // the next Open is a reconnection
+    // After another transport is attached, its first sample continues the last sequence (the
+    // samples between counted as lost) only if its DeviceInfo, come first, names the module
+    // of the transport before; else it starts a sequence of its own.
+    bool sequence_unverified_ = false;
+    std::uint32_t serial_before_switch_ = 0;
     std::size_t samples_at_reconnect_ = 0;
     std::uint64_t stream_restarts_ = 0;
 

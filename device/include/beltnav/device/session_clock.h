@@ -45,6 +45,13 @@ class SessionClock {
         return has_sequence_ ? std::optional<std::uint32_t>(last_sequence_) : std::nullopt;
     }
 
+    /// The next sample starts a new sequence (another module, or one not known to be the same,
+    /// on another port): place() neither judges it against the last sequence number nor
+    /// counts a gap from it. The time line goes on as map() places it.
+    void forgetSequence() {
+        has_sequence_ = false;
+        candidates_ = 0;
+    }
     /// Session time of a sample stamped `device_time_us`, in seconds.
     double map(std::uint64_t device_time_us);
 
