@@ -81,7 +81,7 @@ Workstation::Workstation(const Options& options, QObject* parent)
     window_->addDock(connection_panel_, tr("Connection"), QStringLiteral("connectionDock"),
                      Qt::LeftDockWidgetArea);
     connect(connection_panel_, &widgets::ConnectionPanel::connectRequested, this,
-            &Workstation::connectTo);
+            [this](const QString& port) { connectTo(port); });
     connect(connection_panel_, &widgets::ConnectionPanel::disconnectRequested, this,
             &Workstation::disconnectLink);
     connect(connection_panel_, &widgets::ConnectionPanel::refreshRequested, this,
@@ -179,6 +179,7 @@ Workstation::Workstation(const Options& options, QObject* parent)
 
     // Hardware when asked for or remembered and present; otherwise the virtual module.
     QString port;
+    QString missing;  // the remembered port, not present now
     if (!options_.force_virtual) {
         port = options_.port;
         if (port.isEmpty()) {
@@ -186,11 +187,20 @@ Workstation::Workstation(const Options& options, QObject* parent)
             const QString last = QSettings().value(QLatin1String(kLastPortKey)).toString();
             if (device::isListedPort(last, device::availableSerialPorts()))
                 port = last;
+            else
+                missing = last;
         }
     }
-    if (port.isEmpty())
-        port = widgets::ConnectionPanel::virtualPort();
-    connectTo(port);
+    if (port.isEmpty()) {
+        // The virtual module stands in; a remembered port stays remembered for the next start.
+        connectTo(widgets::ConnectionPanel::virtualPort(), false);
+        if (!missing.isEmpty())
+            window_->setActivity(tr("%1 is not present: on the virtual module (Connect when the "
+                                    "module is there)")
+                                     .arg(missing));
+    } else {
+        connectTo(port);
+    }
     if (options_.page == QLatin1String("calibrate") && calibrate_page_ >= 0)
         window_->showPage(calibrate_page_);
     if (options_.welcome && !widgets::WelcomePanel::dontShowAgain())
@@ -393,7 +403,7 @@ void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
     updateLinkStatus();
 }
 
-void Workstation::connectTo(const QString& port) {
+void Workstation::connectTo(const QString& port, bool remember) {
     const QString chosen = port.trimmed();
     const QString target = chosen.isEmpty() ? widgets::ConnectionPanel::virtualPort() : chosen;
     if (target != linked_port_ &&
@@ -405,7 +415,8 @@ void Workstation::connectTo(const QString& port) {
     if (chosen.isEmpty() || chosen == widgets::ConnectionPanel::virtualPort()) {
         useTransport(std::make_unique<device::VirtualTransport>());
         connection_panel_->setSelectedPort(widgets::ConnectionPanel::virtualPort());
-        QSettings().remove(QLatin1String(kLastPortKey));
+        if (remember)
+            QSettings().remove(QLatin1String(kLastPortKey));
         return;
     }
     device::SerialTransportSettings serial;
@@ -414,7 +425,8 @@ void Workstation::connectTo(const QString& port) {
     linked_port_ = chosen;
     connection_panel_->setSelectedPort(chosen);
     updateLinkStatus();
-    QSettings().setValue(QLatin1String(kLastPortKey), chosen);
+    if (remember)
+        QSettings().setValue(QLatin1String(kLastPortKey), chosen);
 }
 
 void Workstation::disconnectLink() {

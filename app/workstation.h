@@ -63,7 +63,7 @@ class Workstation : public QObject {
     /// work runs (runningWork()) asks first, and ends that work when the operator goes on: a
     /// walk must not carry on recording from another module. The same port again (Reconnect)
     /// keeps the walk.
-    void connectTo(const QString& port);
+    void connectTo(const QString& port) { connectTo(port, true); }
     /// Closes the link; asks first while work runs, as connectTo() does.
     void disconnectLink();
     /// Imports a calibration file; on any problem the calibration in effect is kept and
@@ -99,6 +99,10 @@ class Workstation : public QObject {
     void transportChanged(beltnav::device::Transport* transport);
 
   private:
+    /// connectTo(); `remember`: the port is the operator's choice, kept for the next start.
+    /// False for the virtual module standing in at start for a remembered port that is not
+    /// present (an adapter unplugged, rfcomm not bound yet): the next start tries it again.
+    void connectTo(const QString& port, bool remember);
     void updateLinkStatus();
     /// Whether the operator lets `action` ("Disconnecting") end the running work: true at
     /// once when nothing runs; after a Yes the walk is stopped (its recording closed) and a

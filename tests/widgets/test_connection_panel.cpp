@@ -184,9 +184,25 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         QVERIFY(panel->grab().save(test::testOutputDir() +
                                    QStringLiteral("/connection-panel-failed.png")));
     }
-    // The remembered port is not present at the next start: the virtual module is used.
-    app::Workstation again(app::Workstation::Options{});
-    QCOMPARE(again.transport()->kind(), QStringLiteral("virtual"));
+    // The remembered port is not present at the next start: the virtual module stands in,
+    // and says so, but the port stays remembered (it used to be forgotten, so every later
+    // start came up on the virtual module even with the belt there).
+    {
+        app::Workstation again(app::Workstation::Options{});
+        QCOMPARE(again.transport()->kind(), QStringLiteral("virtual"));
+        const auto* activity = again.window()->findChild<QLabel*>(QStringLiteral("activityStatus"));
+        QVERIFY(activity);
+        QVERIFY2(activity->text().startsWith(QStringLiteral("/nonexistent/ttyBELT is not present")),
+                 qPrintable(activity->text()));
+    }
+    QCOMPARE(QSettings().value(QStringLiteral("connection/lastPort")).toString(),
+             QStringLiteral("/nonexistent/ttyBELT"));
+    // The operator's choice of the virtual module is remembered as such.
+    {
+        app::Workstation chosen(app::Workstation::Options{});
+        chosen.connectTo(ConnectionPanel::virtualPort());
+    }
+    QVERIFY(!QSettings().contains(QStringLiteral("connection/lastPort")));
     QSettings().clear();
 }
 
