@@ -3,9 +3,16 @@
 // readyRead with nothing to read (EOF), or by the silence watchdog.
 #include "beltnav/device/serial_transport.h"
 
+#include <QFileInfo>
 #include <algorithm>
 
 namespace beltnav::device {
+
+namespace {
+const QString kNotASerialPort = QStringLiteral(
+    "not a serial port: choose the module's port, such as /dev/rfcomm0, /dev/ttyUSB0 or "
+    "/dev/ttyACM0, or the pty beltnav-sim prints");
+}  // namespace
 
 QString openFailureHint(QSerialPort::SerialPortError error) {
     switch (error) {
@@ -18,6 +25,8 @@ QString openFailureHint(QSerialPort::SerialPortError error) {
                 "serial ports belong to the dialout group: sudo adduser "
                 "$USER dialout, then log in again; or another program has "
                 "the port open");
+        case QSerialPort::UnsupportedOperationError:  // ENOTTY: a file, /dev/null
+            return kNotASerialPort;
         default:
             return {};
     }
@@ -44,6 +53,11 @@ bool SerialTransport::tryOpen(QString* error) {
     ++diag_.open_attempts;
     if (port_.isOpen())
         port_.close();
+    if (QFileInfo(settings_.path).isDir()) {  // QSerialPort says only "Is a directory"
+        if (error)
+            *error = QStringLiteral("%1: is a directory (%2)").arg(settings_.path, kNotASerialPort);
+        return false;
+    }
     port_.setPortName(settings_.path);
     port_.setBaudRate(settings_.baud_rate);
     port_.setDataBits(QSerialPort::Data8);
@@ -131,11 +145,15 @@ void SerialTransport::onError(QSerialPort::SerialPortError error) {
         return;
     if (error == QSerialPort::ResourceError || error == QSerialPort::ReadError) {
         ++diag_.losses_on_error;
-        lose(QStringLiteral("%1: link lost (%2: %3)")
-                 .arg(settings_.path,
-                      error == QSerialPort::ResourceError ? QStringLiteral("resource error")
-                                                          : QStringLiteral("read error"),
-                      port_.errorString()));
+        // A read that ends (the far side of a pty closed, rfcomm released) comes as ReadError
+        // with whatever errno was left from before ("Inappropriate ioctl for device"): it is
+        // said as what it is. A resource error (unplugged) has its own reason.
+        lose(error == QSerialPort::ResourceError
+                 ? QStringLiteral("%1: link lost (resource error: %2)")
+                       .arg(settings_.path, port_.errorString())
+                 : QStringLiteral("%1: link lost (nothing more to read: the module's side "
+                                  "closed the port or the device went away)")
+                       .arg(settings_.path));
         return;
     }
     if (error == QSerialPort::TimeoutError)

@@ -107,6 +107,11 @@ class TestSerialTransport : public QObject {
         QCOMPARE(serial.diagnostics().losses_on_silence, 0);
         QCOMPARE(serial.state(), Transport::State::Reconnecting);
         qInfo("loss reported as: %s", qPrintable(lost[0][0].toString()));
+        // Said as what happened, not with the stale errno Qt's read error carries ("No such
+        // file or directory", "Inappropriate ioctl for device").
+        QCOMPARE(lost[0][0].toString(),
+                 link_path + QStringLiteral(": link lost (nothing more to read: the module's side "
+                                            "closed the port or the device went away)"));
 
         // Retries fail while the symlink points at nothing; then a new module appears there.
         // (The link is pointed away from the old pty: its number is free once the transport
@@ -217,6 +222,28 @@ class TestSerialTransport : public QObject {
         QVERIFY(openFailureHint(QSerialPort::PermissionError)
                     .contains(QStringLiteral("sudo adduser $USER dialout")));
         QVERIFY(openFailureHint(QSerialPort::NoError).isEmpty());
+    }
+
+    // A path that is no serial port (a file, a directory, /dev/null) fails and says so in
+    // words an operator can act on: it read "Inappropriate ioctl for device".
+    void aPathThatIsNoSerialPortSaysSo() {
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("ttyBELT"));
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("hello");
+        }
+        for (const QString& path : {file, dir.path(), QStringLiteral("/dev/null")}) {
+            SerialTransportSettings settings;
+            settings.path = path;
+            SerialTransport serial(settings);
+            serial.open();
+            QCOMPARE(serial.state(), Transport::State::Failed);
+            QVERIFY2(serial.lastError().startsWith(path + QStringLiteral(": ")) &&
+                         serial.lastError().contains(QStringLiteral("not a serial port")),
+                     qPrintable(serial.lastError()));
+        }
     }
 
     void portListIncludesRfcomm() {
