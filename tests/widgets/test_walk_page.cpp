@@ -13,6 +13,7 @@
 #include <QFileInfo>
 #include <QImage>
 #include <QJsonDocument>
+#include <QJsonObject>
 #include <QLabel>
 #include <QMessageBox>
 #include <QPushButton>
@@ -31,6 +32,7 @@
 #include "beltnav/core/metrics.h"
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/example_files.h"
+#include "beltnav/device/json_file.h"
 #include "beltnav/device/live_processor.h"
 #include "beltnav/device/recording.h"
 #include "beltnav/device/replay_transport.h"
@@ -816,6 +818,43 @@ class TestWalkPage : public QObject {
                 QStringLiteral("<tr><th>Step-length model</th><td>K %1,").arg(k_walk, 0, 'f', 4)),
             qPrintable(QString::number(k_walk)));
         page->setProfile(device::WalkerProfile{});  // the stored current walker as it starts
+    }
+
+    // An example replayed with the walker it brings (the operator's is unfitted): the report
+    // names that walker and its K, as the Walker box does during the replay. The oracle is the
+    // example walker file.
+    void anExamplesReportNamesTheWalkerItBrings() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        page->setProfile(device::WalkerProfile{});  // the unfitted Default walker
+        QJsonObject o;
+        device::WalkerProfile brought;
+        QString error;
+        QVERIFY2(
+            device::readJsonObjectFile(device::findExample(device::exampleDirectories(),
+                                                           QStringLiteral("example-walker.json")),
+                                       o, &error) &&
+                device::fromJson(o, brought, &error),
+            qPrintable(error));
+        QVERIFY(brought.name != page->profile().name);
+        QVERIFY(std::abs(brought.step_length.k - page->profile().step_length.k) > 1e-3);
+        const QString line =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        QSignalSpy finished(page->processor(), &device::LiveProcessor::replayFinished);
+        page->replayBar()->setSpeed(0.0);
+        QVERIFY2(ws.openExample(line, &error), qPrintable(error));
+        QVERIFY(finished.wait(30000));
+        const QString report = dir_.filePath(QStringLiteral("example-walker.html"));
+        QVERIFY2(page->exportReport(report, &error), qPrintable(error));
+        QCOMPARE(reportRow(report, QStringLiteral("Walker")), brought.name.toHtmlEscaped());
+        const QString model = reportRow(report, QStringLiteral("Step-length model"));
+        QVERIFY2(model.startsWith(QStringLiteral("K %1,").arg(brought.step_length.k, 0, 'f', 4)),
+                 qPrintable(model));
+        QVERIFY(page->findChild<QLabel*>(QStringLiteral("replayWalker"))
+                    ->text()
+                    .contains(brought.name));
+        page->stopReplay();
     }
 
     // Run walk during a walk is refused as Start walk is: it restarted the demo, resetting the
