@@ -73,13 +73,13 @@ bool SerialTransport::tryOpen(QString* error) {
         return false;
     }
     port_.clearError();
-    got_bytes_ = false;
     return true;
 }
 
 void SerialTransport::open() {
     retry_timer_.stop();
     resetReconnects();
+    got_bytes_ = false;  // a new connection: an idle module is not a lost one
     diag_.current_backoff_ms = 0;
     setState(State::Opening);
     QString error;
@@ -196,6 +196,11 @@ void SerialTransport::onRetry() {
         countReconnect();
         diag_.current_backoff_ms = 0;
         setState(State::Open);
+        // The module spoke on this connection before the loss: a reopened port that stays
+        // silent is still lost (an rfcomm link can come back without its module).
+        if (state() == State::Open && got_bytes_ && streaming_expected_ &&
+            settings_.silence_timeout_ms > 0)
+            silence_timer_.start(settings_.silence_timeout_ms);
         return;
     }
     setLastError(error);

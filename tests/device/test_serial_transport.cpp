@@ -176,6 +176,53 @@ class TestSerialTransport : public QObject {
         ::close(master);
     }
 
+    // A port that comes back without its module (the pty reopens, nothing is written) is lost
+    // again after the timeout and retried, instead of sitting open at 0 Hz. A fresh open() is
+    // a new connection: there an idle module is not a loss until it has spoken.
+    void aReconnectionThatStaysSilentIsLostAgain() {
+        QTemporaryDir dir;
+        const QString link_path = dir.filePath(QStringLiteral("belt0"));
+        QString slave;
+        int master = openMaster(slave);
+        QVERIFY(master >= 0);
+        QVERIFY(pointLink(link_path, slave));
+        SerialTransportSettings settings;
+        settings.path = link_path;
+        settings.silence_timeout_ms = 300;
+        settings.reconnect_initial_ms = 50;
+        settings.reconnect_max_ms = 100;
+        SerialTransport serial(settings);
+        QSignalSpy lost(&serial, &Transport::linkLost);
+        serial.open();
+        stream(master, 0, 5, 1000.0);
+        QTRY_COMPARE_WITH_TIMEOUT(serial.diagnostics().bytes_read > 0, true, 2000);
+        QVERIFY(pointLink(link_path, dir.filePath(QStringLiteral("no-module"))));
+        ::close(master);
+        QTRY_COMPARE_WITH_TIMEOUT(lost.count(), 1, 1000);
+        QCOMPARE(serial.diagnostics().losses_on_error, 1);
+
+        master = openMaster(slave);  // the port is back; the module is not
+        QVERIFY(master >= 0);
+        QVERIFY(pointLink(link_path, slave));
+        QTRY_COMPARE_WITH_TIMEOUT(serial.reconnects(), 1, 2000);
+        QTRY_COMPARE_WITH_TIMEOUT(lost.count(), 2, 2000);
+        QCOMPARE(serial.diagnostics().losses_on_silence, 1);
+        QCOMPARE(lost[1][0].toString(), link_path + QStringLiteral(": no data for 300 ms"));
+        QCOMPARE(serial.state(), Transport::State::Reconnecting);
+
+        // Connect again by request and ask for the stream: silent from the start, it stays
+        // open (as at the first open: an idle module is no lost one).
+        serial.close();
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Open);
+        serial.setStreamingExpected(true);
+        QTest::qWait(600);
+        QCOMPARE(lost.count(), 2);
+        QCOMPARE(serial.state(), Transport::State::Open);
+        serial.close();
+        ::close(master);
+    }
+
     // A module told to stop streaming is silent by request: no loss, no reconnect. Asked to
     // stream again and still silent, it is lost after the timeout.
     void silenceAfterStopStreamingIsNoLoss() {

@@ -17,9 +17,10 @@ struct SerialTransportSettings {
     bool reconnect = true;           ///< retry the same path after a link loss
     int reconnect_initial_ms = 250;  ///< first retry delay after a loss
     int reconnect_max_ms = 4000;     ///< the delay doubles up to this cap
-    /// Fallback loss detection: once bytes have flowed on a connection, this long without
-    /// any is a link loss (a radio link can die without an error), while the module is
-    /// expected to stream (Transport::setStreamingExpected). 0 disables it.
+    /// Fallback loss detection: once bytes have flowed since open(), this long without any
+    /// is a link loss (a radio link can die without an error), while the module is expected
+    /// to stream (Transport::setStreamingExpected); a reconnection is watched from the moment
+    /// it opens, so a port that comes back without its module is retried. 0 disables it.
     int silence_timeout_ms = 2000;
 };
 
@@ -70,7 +71,7 @@ class SerialTransport : public Transport {
     QSerialPort port_;
     QTimer retry_timer_;
     QTimer silence_timer_;
-    bool got_bytes_ = false;  // on the current connection
+    bool got_bytes_ = false;  // since open(): reconnections keep it
     bool streaming_expected_ = true;
 };
 
