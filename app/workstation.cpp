@@ -505,6 +505,9 @@ void Workstation::updateLinkStatus() {
     // Why it is down, while it is: a failed open or the loss a reconnect is retrying.
     using S = device::Transport::State;
     const bool down = h.state == S::Failed || h.state == S::Reconnecting;
+    // As the panel's button: a link that is open, opening or retrying can be ended.
+    window_->actions().disconnect->setEnabled(h.state == S::Open || h.state == S::Opening ||
+                                              h.state == S::Reconnecting);
     connection_panel_->setConnection(description, h.state, linked_port_,
                                      down && transport_ ? transport_->lastError() : QString());
     connection_panel_->setHealth(h);

@@ -101,10 +101,15 @@ void TestMainWindow::actionsHaveShortcuts() {
                             a.disconnect, a.use_virtual, a.quit})
         QVERIFY2(!action->shortcut().isEmpty(), qPrintable(action->objectName()));
     // Disconnect through the menu action closes the link; Use Virtual Module opens it again.
+    QVERIFY(a.disconnect->isEnabled());
     a.disconnect->trigger();
     QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Closed, 2000);
+    // Nothing is left to disconnect: the menu says so as the panel's button does.
+    QVERIFY(!a.disconnect->isEnabled());
+    QVERIFY(!ws.connectionPanel()->disconnectButton()->isEnabled());
     a.use_virtual->trigger();
     QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Open, 2000);
+    QVERIFY(a.disconnect->isEnabled());
 }
 
 void TestMainWindow::keepsWindowState() {

@@ -205,7 +205,8 @@ QGroupBox* WalkPage::buildSessionBox() {
     auto* grid = new QGridLayout(box);
     start_button_ = new QPushButton(tr("Start walk"), box);
     start_button_->setObjectName(QStringLiteral("startWalk"));
-    start_button_->setToolTip(tr("Stand still for 5 s (heading alignment), then walk"));
+    start_button_->setToolTip(tr("Stand still for %1 s (heading alignment), then walk")
+                                  .arg(session_->stand_s(), 0, 'g', 3));
     stop_button_ = new QPushButton(tr("Stop"), box);
     stop_button_->setObjectName(QStringLiteral("stopWalk"));
     stop_button_->setEnabled(false);
@@ -231,8 +232,9 @@ QGroupBox* WalkPage::buildSessionBox() {
             emit activity(tr("Walking: heading aligned; steps and the path follow as you walk"));
     });
     connect(session_, &device::WalkSession::standRestarted, this, [this](double gap_s) {
-        emit activity(tr("No samples for %1 s during the stand: stand still for 5 s again")
-                          .arg(gap_s, 0, 'f', 1));
+        emit activity(tr("No samples for %1 s during the stand: stand still for %2 s again")
+                          .arg(gap_s, 0, 'f', 1)
+                          .arg(session_->stand_s(), 0, 'g', 3));
     });
     connect(processor_, &device::LiveProcessor::walkEnded, this, [this] {
         if (announce_stop_)
@@ -508,7 +510,8 @@ void WalkPage::beginWalk() {
     session_started_ = QDateTime::currentDateTime();
     link_at_start_ = link_ ? std::optional(link_->health()) : std::nullopt;
     link_at_stop_.reset();
-    emit activity(tr("Walk started: stand still for 5 s, then walk"));
+    emit activity(
+        tr("Walk started: stand still for %1 s, then walk").arg(session_->stand_s(), 0, 'g', 3));
 }
 
 void WalkPage::recordLiveWalk() {

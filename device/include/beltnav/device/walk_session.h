@@ -64,6 +64,8 @@ class WalkSession : public QObject {
     /// time_gaps): the filters restart across a hole, so a stand broken by one starts again
     /// once samples come back (standRestarted).
     double countdown_s() const;
+    /// The whole stand (s), as the operator is told to stand (WalkSessionSettings::stand_s).
+    double stand_s() const { return settings_.stand_s; }
     /// Sample time since start() (s).
     double elapsed_s() const;
 
