@@ -406,7 +406,7 @@ void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
 void Workstation::connectTo(const QString& port, bool remember) {
     const QString chosen = port.trimmed();
     const QString target = chosen.isEmpty() ? widgets::ConnectionPanel::virtualPort() : chosen;
-    if (target != linked_port_ &&
+    if (!device::samePort(target, linked_port_) &&
         !mayEndRunningWork(tr("Connecting to %1")
                                .arg(target == widgets::ConnectionPanel::virtualPort()
                                         ? tr("the virtual module")

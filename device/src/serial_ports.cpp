@@ -37,16 +37,29 @@ std::vector<SerialPortEntry> availableSerialPorts(const QString& dev_dir) {
     return out;
 }
 
+namespace {
+// QSerialPort takes a name without a slash as one in /dev.
+QString portPath(const QString& name) {
+    return name.contains(u'/') ? name : QStringLiteral("/dev/") + name;
+}
+}  // namespace
+
 bool isListedPort(const QString& wanted, const std::vector<SerialPortEntry>& ports) {
     if (wanted.isEmpty())
         return false;
-    // QSerialPort takes a name without a slash as one in /dev.
-    const QString path = wanted.contains(u'/') ? wanted : QStringLiteral("/dev/") + wanted;
-    const QString target = QFileInfo(path).canonicalFilePath();  // empty when it is not there
-    return std::any_of(ports.begin(), ports.end(), [&](const SerialPortEntry& e) {
-        return e.path == path ||
-               (!target.isEmpty() && QFileInfo(e.path).canonicalFilePath() == target);
-    });
+    return std::any_of(ports.begin(), ports.end(),
+                       [&](const SerialPortEntry& e) { return samePort(e.path, wanted); });
+}
+
+bool samePort(const QString& a, const QString& b) {
+    if (a.isEmpty() || b.isEmpty())
+        return a == b;  // "" is no port, and not /dev
+    const QString pa = portPath(a);
+    const QString pb = portPath(b);
+    if (pa == pb)
+        return true;
+    const QString ta = QFileInfo(pa).canonicalFilePath();  // empty when it is not there
+    return !ta.isEmpty() && ta == QFileInfo(pb).canonicalFilePath();
 }
 
 }  // namespace beltnav::device

@@ -335,6 +335,16 @@ class TestSerialTransport : public QObject {
         QVERIFY(!isListedPort(QString(), ports));
         QVERIFY(isListedPort(QStringLiteral("ttyUSB0"),
                              {{QStringLiteral("/dev/ttyUSB0"), QString(), true}}));
+
+        // Two names of one device are one port, whichever way round; two devices are two.
+        QVERIFY(samePort(tty, by_id));
+        QVERIFY(samePort(by_id, tty));
+        QVERIFY(!samePort(tty, to_other));
+        QVERIFY(!samePort(by_id, dangling));
+        QVERIFY(samePort(dangling, dangling));  // not there: compared as written
+        QVERIFY(samePort(QStringLiteral("ttyUSB0"), QStringLiteral("/dev/ttyUSB0")));
+        QVERIFY(!samePort(QStringLiteral("ttyUSB0"), QStringLiteral("/dev/ttyUSB1")));
+        QVERIFY(!samePort(QString(), QStringLiteral("/dev")));
     }
 };
 

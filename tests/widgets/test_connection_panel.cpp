@@ -6,6 +6,7 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDateTime>
+#include <QFile>
 #include <QFileInfo>
 #include <QLabel>
 #include <QLineEdit>
@@ -14,6 +15,7 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
+#include <QTemporaryDir>
 #include <QTest>
 #include <QTimeZone>
 #include <QTimer>
@@ -51,6 +53,7 @@ class TestConnectionPanel : public QObject {
     void aRefusedCommandIsAnnounced();
     void theSampleRateIsChosenInTheDock();
     void leavingTheModuleDuringAWalkAsks();
+    void anotherNameOfThePortInUseAsksNothing();
     void anotherModuleOnTheLinkEndsTheWalk();
 };
 
@@ -387,6 +390,51 @@ void TestConnectionPanel::leavingTheModuleDuringAWalkAsks() {
     QCOMPARE(page->session()->state(), device::WalkState::kStopped);
     QVERIFY(ws.transport()->state() != device::Transport::State::Open);
     QVERIFY(ws.runningWork().isEmpty());
+    QSettings().clear();
+}
+
+// A port has several names (/dev/serial/by-id/... and /dev/ttyUSB0, beltnav-sim's --link and
+// its pty): connecting by another name of the port in use is a reconnection, so a running
+// walk is not asked about; a port that is another device is. (The port here is a plain file:
+// it fails to open, which does not matter to the question.)
+void TestConnectionPanel::anotherNameOfThePortInUseAsksNothing() {
+    QSettings().clear();
+    QTemporaryDir dir;
+    const QString tty = dir.filePath(QStringLiteral("ttyUSB7"));
+    const QString other = dir.filePath(QStringLiteral("ttyUSB8"));
+    for (const QString& p : {tty, other}) {
+        QFile f(p);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+    }
+    const QString by_id = dir.filePath(QStringLiteral("usb-FTDI_FT232R-if00-port0"));
+    QVERIFY(QFile::link(tty, by_id));
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    ws.connectTo(tty);
+    widgets::WalkPage* page = ws.walkPage();
+    page->startWalk();
+    QVERIFY(page->session()->running());
+    QStringList asked;
+    QTimer watch;  // any question is answered No, and noted
+    connect(&watch, &QTimer::timeout, this, [&asked] {
+        if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+            asked << box->text();
+            box->button(QMessageBox::No)->click();
+        }
+    });
+    watch.start(20);
+    ws.connectTo(by_id);
+    QVERIFY2(asked.isEmpty(), qPrintable(asked.join(u'|')));
+    QCOMPARE(ws.transport()->description(), by_id);  // reconnected, by the name chosen
+    QVERIFY(page->session()->running());
+    ws.connectTo(other);
+    QCOMPARE(asked.size(), 1);
+    QVERIFY2(asked[0].contains(QStringLiteral("Connecting to %1 ends it").arg(other)),
+             qPrintable(asked[0]));
+    QCOMPARE(ws.transport()->description(), by_id);
+    QVERIFY(page->session()->running());
+    watch.stop();
+    page->stopWalk();
     QSettings().clear();
 }
 

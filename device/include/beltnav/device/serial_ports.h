@@ -22,4 +22,9 @@ std::vector<SerialPortEntry> availableSerialPorts(const QString& dev_dir = QStri
 /// start: a pty or a plain file that happens to exist is never one.
 bool isListedPort(const QString& wanted, const std::vector<SerialPortEntry>& ports);
 
+/// True when two ports as typed name one device: the same path, a bare name and its /dev path,
+/// or two names that resolve to one file (/dev/serial/by-id/... and the /dev/ttyUSB0 it links
+/// to, a symlink beltnav-sim made and its pty). Names of nothing are compared as written.
+bool samePort(const QString& a, const QString& b);
+
 }  // namespace beltnav::device
