@@ -2,7 +2,11 @@
 // udev enumeration skips.
 #include "beltnav/device/serial_ports.h"
 
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+
 #include <QDir>
+#include <QFile>
 #include <QFileInfo>
 #include <QSerialPortInfo>
 #include <algorithm>
@@ -60,6 +64,41 @@ bool samePort(const QString& a, const QString& b) {
         return true;
     const QString ta = QFileInfo(pa).canonicalFilePath();  // empty when it is not there
     return !ta.isEmpty() && ta == QFileInfo(pb).canonicalFilePath();
+}
+
+std::optional<TerminalUser> terminalUser(const QString& path, const QString& proc_dir) {
+    struct stat st {};
+    if (::stat(QFile::encodeName(path).constData(), &st) != 0 || !S_ISCHR(st.st_mode))
+        return std::nullopt;
+    // /proc/PID/stat's tty_nr is the kernel's own device encoding: minor bits 0-7 and 12-19,
+    // major bits 8-19 of the low word.
+    const unsigned maj = major(st.st_rdev);
+    const unsigned min = minor(st.st_rdev);
+    const qint64 tty_nr = (min & 0xffu) | (maj << 8) | (static_cast<qint64>(min & ~0xffu) << 12);
+    if (tty_nr == 0)
+        return std::nullopt;  // what a process without a terminal has
+    std::optional<TerminalUser> first;
+    const QDir proc(proc_dir);
+    for (const QString& name : proc.entryList(QDir::Dirs | QDir::NoDotAndDotDot)) {
+        bool numeric = false;
+        const qint64 pid = name.toLongLong(&numeric);
+        if (!numeric || (first && pid >= first->pid))
+            continue;
+        QFile f(proc.filePath(name + QStringLiteral("/stat")));
+        if (!f.open(QIODevice::ReadOnly))
+            continue;  // the process ended meanwhile
+        // "PID (COMM) STATE PPID PGRP SESSION TTY_NR ...": COMM may hold spaces and ')'.
+        const QByteArray line = f.readLine(4096);
+        const qsizetype open = line.indexOf('(');
+        const qsizetype close = line.lastIndexOf(')');
+        if (open < 0 || close < open)
+            continue;
+        const QList<QByteArray> fields = line.mid(close + 2).split(' ');
+        if (fields.size() < 5 || fields[4].toLongLong() != tty_nr)
+            continue;
+        first = TerminalUser{pid, QString::fromLocal8Bit(line.mid(open + 1, close - open - 1))};
+    }
+    return first;
 }
 
 }  // namespace beltnav::device

@@ -6,12 +6,15 @@
 #include <QFileInfo>
 #include <algorithm>
 
+#include "beltnav/device/serial_ports.h"
+
 namespace beltnav::device {
 
 namespace {
-const QString kNotASerialPort = QStringLiteral(
-    "not a serial port: choose the module's port, such as /dev/rfcomm0, /dev/ttyUSB0 or "
-    "/dev/ttyACM0, or the pty beltnav-sim prints");
+const QString kChooseAPort = QStringLiteral(
+    "choose the module's port, such as /dev/rfcomm0, /dev/ttyUSB0 or /dev/ttyACM0, or the pty "
+    "beltnav-sim prints");
+const QString kNotASerialPort = QStringLiteral("not a serial port: ") + kChooseAPort;
 }  // namespace
 
 QString openFailureHint(QSerialPort::SerialPortError error) {
@@ -56,6 +59,15 @@ bool SerialTransport::tryOpen(QString* error) {
     if (QFileInfo(settings_.path).isDir()) {  // QSerialPort says only "Is a directory"
         if (error)
             *error = QStringLiteral("%1: is a directory (%2)").arg(settings_.path, kNotASerialPort);
+        return false;
+    }
+    // Never a module, and opening it would take another program's keystrokes.
+    if (const auto user = terminalUser(settings_.path)) {
+        if (error)
+            *error = QStringLiteral("%1: is the terminal of process %2 (%3), not a module (%4)")
+                         .arg(settings_.path)
+                         .arg(user->pid)
+                         .arg(user->command, kChooseAPort);
         return false;
     }
     port_.setPortName(settings_.path);

@@ -2,8 +2,11 @@
 // 10 s of 100 Hz samples arrive without a gap, closing the master is a link loss within 1 s,
 // and a new pty behind the same symlink is reconnected to and the stream resumes.
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QSignalSpy>
@@ -64,6 +67,50 @@ void stream(int master, std::uint32_t from, std::uint32_t to, double rate_hz) {
         QVERIFY(::write(master, frame, n) == static_cast<ssize_t>(n));
     }
 }
+
+// A child process in a session of its own whose controlling terminal `slave` is, as a shell's
+// pty is. It lives until end() or the end of the scope, so a failed check leaves no process
+// behind holding the test's output open.
+class HeldTerminal {
+  public:
+    explicit HeldTerminal(const QString& slave) {
+        int ready[2];
+        if (::pipe(ready) != 0)
+            return;
+        const QByteArray path = QFile::encodeName(slave);
+        pid_ = ::fork();
+        if (pid_ == 0) {  // only async-signal-safe calls here
+            ::close(ready[0]);
+            for (int fd = 0; fd <= 2; ++fd)  // not the test's output
+                ::close(fd);
+            ::setsid();
+            const int fd = ::open(path.constData(), O_RDWR);  // no O_NOCTTY: it is the ctty
+            const char ok = fd >= 0 ? 'y' : 'n';
+            (void)!::write(ready[1], &ok, 1);
+            for (;;)
+                ::pause();
+        }
+        ::close(ready[1]);
+        char ok = 'n';
+        if (pid_ > 0 && (::read(ready[0], &ok, 1) != 1 || ok != 'y'))
+            end();
+        ::close(ready[0]);
+    }
+    ~HeldTerminal() { end(); }
+    HeldTerminal(const HeldTerminal&) = delete;
+    HeldTerminal& operator=(const HeldTerminal&) = delete;
+    pid_t pid() const { return pid_; }
+    void end() {
+        if (pid_ > 0) {
+            ::kill(pid_, SIGKILL);
+            ::waitpid(pid_, nullptr, 0);
+        }
+        pid_ = -1;
+    }
+
+  private:
+    pid_t pid_ = -1;
+};
 
 }  // namespace
 
@@ -221,6 +268,95 @@ class TestSerialTransport : public QObject {
         QCOMPARE(serial.state(), Transport::State::Open);
         serial.close();
         ::close(master);
+    }
+
+    // A terminal in use (a shell's pty, a getty's console) is never a module: opening it would
+    // read the other program's keystrokes and write frames into it. A dead simulator's
+    // /dev/pts/N is soon a new terminal's, so this is asked at every open, reconnections too.
+    void aTerminalInUseIsNoModule() {
+        QString terminal;
+        const int terminal_master = openMaster(terminal);
+        QVERIFY(terminal_master >= 0);
+        HeldTerminal held(terminal);
+        const pid_t shell = held.pid();
+        QVERIFY(shell > 0);
+        const auto user = terminalUser(terminal);
+        QVERIFY(user.has_value());
+        QCOMPARE(user->pid, qint64{shell});
+        {
+            SerialTransportSettings settings;
+            settings.path = terminal;
+            SerialTransport serial(settings);
+            serial.open();
+            QCOMPARE(serial.state(), Transport::State::Failed);
+            QVERIFY2(
+                serial.lastError().startsWith(QStringLiteral("%1: is the terminal of process %2 (")
+                                                  .arg(terminal)
+                                                  .arg(shell)) &&
+                    serial.lastError().contains(QStringLiteral("not a module")),
+                qPrintable(serial.lastError()));
+        }
+
+        // The module's pty goes away and its link is pointed at the terminal: the retries
+        // refuse it and keep trying; once it is no terminal, the transport reconnects.
+        QTemporaryDir dir;
+        const QString link_path = dir.filePath(QStringLiteral("belt0"));
+        QString slave;
+        const int master = openMaster(slave);
+        QVERIFY(master >= 0);
+        QVERIFY(!terminalUser(slave).has_value());
+        QVERIFY(pointLink(link_path, slave));
+        SerialTransportSettings settings;
+        settings.path = link_path;
+        settings.reconnect_initial_ms = 50;
+        settings.reconnect_max_ms = 100;
+        SerialTransport serial(settings);
+        serial.open();
+        QCOMPARE(serial.state(), Transport::State::Open);
+        stream(master, 0, 5, 1000.0);
+        QTRY_VERIFY_WITH_TIMEOUT(serial.diagnostics().bytes_read > 0, 2000);
+        QVERIFY(pointLink(link_path, terminal));
+        ::close(master);
+        QTRY_COMPARE_WITH_TIMEOUT(serial.state(), Transport::State::Reconnecting, 1000);
+        const int attempts = serial.diagnostics().open_attempts;
+        QTRY_VERIFY_WITH_TIMEOUT(serial.diagnostics().open_attempts >= attempts + 2, 2000);
+        QCOMPARE(serial.state(), Transport::State::Reconnecting);
+        QVERIFY2(serial.lastError().contains(QStringLiteral("is the terminal of process")),
+                 qPrintable(serial.lastError()));
+        held.end();
+        QVERIFY(!terminalUser(terminal).has_value());
+        QTRY_COMPARE_WITH_TIMEOUT(serial.state(), Transport::State::Open, 2000);
+        QCOMPARE(serial.reconnects(), 1);
+        serial.close();
+        ::close(terminal_master);
+    }
+
+    // The /proc reading: the lowest pid whose tty_nr is the device's, a name with spaces and
+    // ')' kept whole; processes without a terminal (0) or with another one do not count.
+    void terminalUserReadsProc() {
+        QTemporaryDir proc;
+        // /dev/null is character device 1:3, which the kernel writes as tty_nr 259.
+        const auto write = [&](const char* pid, const QByteArray& line) {
+            QVERIFY(QDir(proc.path()).mkpath(QString::fromLatin1(pid)));
+            QFile f(proc.filePath(QString::fromLatin1(pid) + QStringLiteral("/stat")));
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(line);
+        };
+        write("8", "8 (a) b) S 1 8 8 259 8 4194560 0 0\n");
+        write("7", "7 (agetty) S 1 7 7 259 7 4194560 0 0\n");
+        write("3", "3 (kthreadd) S 0 0 0 0 -1 2129984 0 0\n");
+        write("4", "4 (bash) S 1 4 4 34816 4 4194560 0 0\n");
+        write("self", "4 (bash) S 1 4 4 259 4 4194560 0 0\n");
+        const auto user = terminalUser(QStringLiteral("/dev/null"), proc.path());
+        QVERIFY(user.has_value());
+        QCOMPARE(user->pid, qint64{7});
+        QCOMPARE(user->command, QStringLiteral("agetty"));
+        QFile::remove(proc.filePath(QStringLiteral("7/stat")));
+        const auto next = terminalUser(QStringLiteral("/dev/null"), proc.path());
+        QVERIFY(next.has_value());
+        QCOMPARE(next->pid, qint64{8});
+        QCOMPARE(next->command, QStringLiteral("a) b"));
+        QVERIFY(!terminalUser(proc.path(), proc.path()).has_value());  // no character device
     }
 
     // A module told to stop streaming is silent by request: no loss, no reconnect. Asked to

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <QString>
+#include <optional>
 #include <vector>
 
 namespace beltnav::device {
@@ -26,5 +27,18 @@ bool isListedPort(const QString& wanted, const std::vector<SerialPortEntry>& por
 /// or two names that resolve to one file (/dev/serial/by-id/... and the /dev/ttyUSB0 it links
 /// to, a symlink beltnav-sim made and its pty). Names of nothing are compared as written.
 bool samePort(const QString& a, const QString& b);
+
+/// A process whose controlling terminal a port is.
+struct TerminalUser {
+    qint64 pid = 0;
+    QString command;  ///< its name as /proc gives it, e.g. "bash"
+};
+
+/// The first process (lowest pid) whose controlling terminal `path` is, if any: a shell's pty,
+/// a console's getty. Such a terminal is never a module, and opening it would read another
+/// program's keystrokes: a dead simulator's /dev/pts/N is soon a new terminal's. Linux: read
+/// from `proc_dir`/PID/stat (the tty_nr field); nullopt when `path` is no character device.
+std::optional<TerminalUser> terminalUser(const QString& path,
+                                         const QString& proc_dir = QStringLiteral("/proc"));
 
 }  // namespace beltnav::device
