@@ -161,12 +161,19 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     writer.close();
     if (!cancelled && progress && !progress(1.0))
         cancelled = true;
+    // What was written is removed, but only a file of our own: a FIFO or a device node
+    // (/dev/null) is written into, never deleted.
+    const auto discard = [&path] {
+        const QFileInfo info(path);
+        if (info.isFile() && !info.isSymLink())
+            QFile::remove(path);
+    };
     if (cancelled) {
-        QFile::remove(path);
+        discard();
         return failWith(QStringLiteral("cancelled"));
     }
     if (!ok || writer.diagnostics().write_errors > 0) {
-        QFile::remove(path);
+        discard();
         return failWith(QStringLiteral("%1: %2").arg(
             path, write_error.isEmpty() ? QStringLiteral("write error") : write_error));
     }

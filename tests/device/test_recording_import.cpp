@@ -2,6 +2,10 @@
 // datasheet scales, every reading must come back to within half a count, readings beyond the
 // belt's range at its limit (and counted), the header must say what was done; bad input must
 // fail clearly and leave no file.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <QDir>
 #include <QFileInfo>
 #include <QJsonDocument>
@@ -268,6 +272,20 @@ class TestRecordingImport : public QObject {
             QCOMPARE(calls_after, 1);  // it stopped at the first refusal
             QVERIFY(!QFileInfo::exists(out));
         }
+
+        // A cancelled import into a FIFO (or /dev/null) leaves it where it was: it is written
+        // into, and was deleted like a file of our own.
+        const QString fifo = dir.filePath(QStringLiteral("pipe"));
+        QVERIFY(::mkfifo(QFile::encodeName(fifo).constData(), 0600) == 0);
+        const int reader = ::open(QFile::encodeName(fifo).constData(), O_RDONLY | O_NONBLOCK);
+        QVERIFY(reader >= 0);
+        const std::vector<core::ImuSample> samples = motion();
+        QVERIFY(!writeImportedRecording(fifo, samples, {}, nullptr, &err,
+                                        [](double) { return false; }));
+        ::close(reader);
+        QVERIFY2(err.endsWith(QStringLiteral("cancelled")), qPrintable(err));
+        QVERIFY(QFileInfo(fifo).exists());
+        QVERIFY(!QFileInfo(fifo).isFile());
     }
 };
 
