@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
     }
     const bool loop = parser.isSet(loop_opt);
     if (!module.runScenario(id, loop, length, true)) {
-        return fail(QStringLiteral("the scenario cannot be run"));
+        return fail(QStringLiteral("the scenario cannot be run: %1").arg(module.scenarioError()));
     }
     const QString truth_path = parser.value(truth_opt);
     auto writeTruth = [&] {

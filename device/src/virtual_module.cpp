@@ -456,7 +456,9 @@ void VirtualModule::setLoadedScenario(const Scenario& scenario) {
 }
 
 bool VirtualModule::runScenario(SimScenario id, bool loop, double size, bool wait_for_stream) {
+    scenario_error_.clear();
     if (id == SimScenario::Loaded && !loaded_) {
+        scenario_error_ = QStringLiteral("no scenario is loaded");
         return false;
     }
     Scenario s = id == SimScenario::Loaded ? *loaded_ : presetScenario(id, size, settings_.seed);
@@ -468,9 +470,15 @@ bool VirtualModule::runScenario(SimScenario id, bool loop, double size, bool wai
     if (id != SimScenario::Loaded && id != SimScenario::Warmup) {
         s.temperature = temperature_;  // shifted to the scenario's time origin at its start
     }
+    // Checked before it is built: a walk of 1e12 m would not fit in memory.
+    if (QString why = validateScenario(s); !why.isEmpty()) {
+        scenario_error_ = std::move(why);
+        return false;
+    }
     try {
         simulator_ = std::make_unique<ScenarioSimulator>(s);
-    } catch (const std::invalid_argument&) {
+    } catch (const std::exception& e) {
+        scenario_error_ = QString::fromStdString(e.what());
         return false;
     }
     scenario_ = std::move(s);

@@ -529,6 +529,24 @@ class TestVirtualModule : public QObject {
         QCOMPARE(m.diagnostics().mode, MotionMode::Scenario);
     }
 
+    // A scenario too large to run is refused with its reason, before it is built (a walk of
+    // 1e12 m used to abort beltnav-sim with std::length_error); what ran before goes on.
+    void aScenarioTooLargeIsRefusedWithItsReason() {
+        VirtualModule m(quietSettings(33));
+        QVERIFY(m.runScenario(SimScenario::Still, false, 2.0));
+        QVERIFY(m.scenarioError().isEmpty());
+        for (const double size : {1e12, 1e9}) {
+            QVERIFY(!m.runScenario(SimScenario::WalkLine, false, size));
+            QVERIFY2(m.scenarioError().contains(QStringLiteral("at most 24 h")),
+                     qPrintable(m.scenarioError()));
+        }
+        QCOMPARE(m.scenarioTruth()->duration_s, 2.0);
+        QVERIFY(!m.runScenario(SimScenario::Loaded));
+        QCOMPARE(m.scenarioError(), QStringLiteral("no scenario is loaded"));
+        QVERIFY(m.runScenario(SimScenario::WalkLine, false, 10.0));
+        QVERIFY(m.scenarioError().isEmpty());
+    }
+
     void warmupFollowsTheTemperatureProfile() {
         VirtualModule m(quietSettings(41));
         m.receive(simCommandFrame(SimStartWarmup{20.0, 40.0, 100.0}));

@@ -113,9 +113,12 @@ class VirtualModule {
     void setRateTable(CalibrationPose pose, double rate_dps);
     /// Runs a preset now (or, when `wait_for_stream`, from the next StartStreaming so the
     /// stream and the scenario share time 0). Loaded runs the scenario of setLoadedScenario();
-    /// false when there is none.
+    /// false when there is none, or when the scenario cannot be run (validateScenario: a
+    /// `size` that makes it longer than a day, say), with the reason in scenarioError().
     bool runScenario(SimScenario id, bool loop = false, double size = 0.0,
                      bool wait_for_stream = false);
+    /// Why the last runScenario() refused (empty after one that ran).
+    const QString& scenarioError() const { return scenario_error_; }
     /// The scenario SimScenario::Loaded refers to (e.g. from a file). Its rate, seed and unit
     /// are replaced by the module's when it runs; its temperature profile is kept.
     void setLoadedScenario(const Scenario& scenario);
@@ -190,6 +193,7 @@ class VirtualModule {
     Scenario scenario_;  // prepared, with the module's rate, seed and unit
     std::unique_ptr<ScenarioSimulator> simulator_;
     bool scenario_waiting_ = false;
+    QString scenario_error_;
     bool scenario_loop_ = false;
     double scenario_start_s_ = 0.0;
     std::uint32_t scenario_samples_ = 0;
