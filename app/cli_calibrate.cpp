@@ -110,7 +110,7 @@ Session readSession(const QString& path) {
     device::RecordingReader reader;
     QString err;
     if (!reader.open(path, &err))
-        throw CliError(kExitInput, QStringLiteral("%1: %2").arg(path, err).toStdString());
+        throw CliError(kExitInput, aboutFile(path, err).toStdString());
     s.header = reader.header();
     device::RecordedFrame frame;
     device::SessionClock clock(nominalPeriod_s(s.header));

@@ -145,7 +145,8 @@ device::CalibrationFile loadCalibration(const QString& path) {
     QString err;
     const auto file = device::readCalibrationFile(path, &err);
     if (!file)
-        fail(kExitInput, QStringLiteral("calibration %1: %2").arg(path, err));
+        fail(kExitInput, err.contains(path) ? QStringLiteral("calibration: %1").arg(err)
+                                            : QStringLiteral("calibration %1: %2").arg(path, err));
     return *file;
 }
 
@@ -162,7 +163,7 @@ InputInfo forEachSample(const QString& path,
         device::RecordingReader reader;
         QString err;
         if (!reader.open(path, &err))
-            fail(kExitInput, QStringLiteral("%1: %2").arg(path, err));
+            fail(kExitInput, aboutFile(path, err));
         info.sample_rate_hz = reader.header().sample_rate_hz;
         device::CalibrationFile cal;
         info.calibration_source = QStringLiteral("none (datasheet scales)");
@@ -301,8 +302,9 @@ core::StepLengthSettings loadProfile(const QString& path) {
             warn(QStringLiteral("%1: %2").arg(path, err));
         if (list->profiles.empty())
             fail(kExitInput, QStringLiteral("%1: the profile list is empty").arg(path));
-        // No current walker: only a list of one says whose it is.
-        if (!p && list->current.isEmpty() && list->profiles.size() == 1)
+        // No current walker: only a list of one says whose it is (one readable among several
+        // written is not one: which was meant is not known).
+        if (!p && list->current.isEmpty() && list->profiles.size() == 1 && list->unreadable.empty())
             p = &list->profiles.front();
         if (!p) {
             QStringList names;
@@ -379,7 +381,24 @@ void checkOutputs(const Args& args, const QStringList& outputs, const QStringLis
 
 PartFile::PartFile(const QString& target) : target_(target) {
     const QFileInfo info(target);
-    path_ = info.exists() && !info.isFile() ? target : target + QStringLiteral(".part");
+    if (target == QLatin1String("-") || (info.exists() && !info.isFile())) {
+        path_ = target;
+        return;
+    }
+    // Through a symlink: the part goes beside the file it names, and replaces that.
+    if (info.isSymLink()) {
+        const QString real = info.exists() ? info.canonicalFilePath() : info.symLinkTarget();
+        if (!real.isEmpty())
+            rename_to_ = real;
+    }
+    path_ = (rename_to_.isEmpty() ? target : rename_to_) + QStringLiteral(".part");
+}
+
+QString PartFile::explain(const QString& why) const {
+    QString said = why;
+    if (path_ != target_)
+        said.replace(path_, target_);
+    return aboutFile(target_, said);
 }
 
 PartFile::~PartFile() {
@@ -392,8 +411,8 @@ void PartFile::commit() {
     if (path_ == target_)
         return;
     // rename(2) replaces the target in one step; QFile::rename would refuse an existing one.
-    if (std::rename(QFile::encodeName(path_).constData(), QFile::encodeName(target_).constData()) !=
-        0) {
+    const QString to = rename_to_.isEmpty() ? target_ : rename_to_;
+    if (std::rename(QFile::encodeName(path_).constData(), QFile::encodeName(to).constData()) != 0) {
         const QString why = QString::fromLocal8Bit(std::strerror(errno));
         QFile::remove(path_);
         fail(kExitInput, QStringLiteral("cannot write %1: %2").arg(target_, why));
@@ -416,6 +435,20 @@ void saveBytes(const QByteArray& bytes, const QString& path) {
     QString error;
     if (!device::saveFile(path, bytes, &error))
         fail(kExitInput, error);
+}
+
+void saveJson(const QJsonObject& object, const PartFile& part) {
+    saveBytes(QJsonDocument(object).toJson(QJsonDocument::Indented), part);
+}
+
+void saveBytes(const QByteArray& bytes, const PartFile& part) {
+    if (part.path() == QLatin1String("-")) {
+        saveBytes(bytes, part.path());
+        return;
+    }
+    QString error;
+    if (!device::saveFile(part.path(), bytes, &error))
+        fail(kExitInput, part.explain(error));
 }
 
 core::PipelineSettings pipelineSettings(const Args& args) {

@@ -112,28 +112,38 @@ core::StepLengthSettings loadProfile(const QString& path);
 /// written or replaced anything. "-" and special files such as /dev/null are not compared.
 void checkOutputs(const Args& args, const QStringList& outputs,
                   const QStringList& input_options = {});
-/// A file output too large for saveBytes() (a recording), written beside its target and
-/// renamed over it by commit(), so a command that fails or is interrupted before then leaves
-/// an existing file as it was. The part file is removed unless committed. A special file (a
-/// FIFO, /dev/null) is written in place.
+/// An output written beside its target and renamed over it by commit(), so a command that
+/// fails or is interrupted before then leaves an existing file as it was. A command with
+/// several outputs writes them all before it commits any, so a failed one has replaced none.
+/// The part file is removed unless committed. A special file (a FIFO, /dev/null) and "-"
+/// (standard output) are written in place. A symlink is written through: its target is
+/// replaced, as a plain write to it would.
 class PartFile {
   public:
     explicit PartFile(const QString& target);
     ~PartFile();
     PartFile(const PartFile&) = delete;
     PartFile& operator=(const PartFile&) = delete;
-    /// Where to write: "TARGET.part", or the target itself when it is a special file.
+    /// Where to write: "TARGET.part", or the target itself when it is a special file or "-".
     const QString& path() const { return path_; }
+    /// The output as the operator named it.
+    const QString& target() const { return target_; }
+    /// A writer's error about path() said of the target ("TARGET.part" is no name of theirs).
+    QString explain(const QString& why) const;
     /// Renames the part file over the target; throws CliError (kExitInput) when it cannot.
     void commit();
 
   private:
     QString target_;
     QString path_;
+    QString rename_to_;  // the file a symlink target_ names; empty: target_ itself
     bool committed_ = false;
 };
 void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
 void saveBytes(const QByteArray& bytes, const QString& path);   ///< "-" is stdout
+/// Writes the output to `part.path()` (stdout for "-"), to be committed with the others.
+void saveJson(const QJsonObject& object, const PartFile& part);
+void saveBytes(const QByteArray& bytes, const PartFile& part);
 QJsonObject loadJson(const QString& path);
 
 /// The pipeline settings of --mount / --k / --profile.

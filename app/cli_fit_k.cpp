@@ -121,6 +121,7 @@ int runFitK(const QStringList& argv) {
         out[QStringLiteral("amplitude_spread")] = exponent_fit->amplitude_spread;
         out[QStringLiteral("rms_relative_error")] = exponent_fit->rms_relative_error;
     }
+    std::optional<PartFile> profile_part;  // written with the result before either commits
     if (const auto p = args.value(QStringLiteral("profile-out"))) {
         // The workstation's walker-profile format (device/walker_profile.h).
         device::WalkerProfile profile;
@@ -133,9 +134,14 @@ int runFitK(const QStringList& argv) {
             kind += QStringLiteral(", exponent %1 fitted").arg(fit.settings.exponent);
         profile.fit_note =
             QStringLiteral("beltnav-cli fit-k on %1 walk(s)%2").arg(walks.size()).arg(kind);
-        saveJson(device::toJson(profile), *p);
+        profile_part.emplace(*p);
+        saveJson(device::toJson(profile), *profile_part);
     }
-    saveJson(out, args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    PartFile result(args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    saveJson(out, result);
+    if (profile_part)
+        profile_part->commit();
+    result.commit();
     return 0;
 }
 

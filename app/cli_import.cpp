@@ -62,7 +62,6 @@ int runImport(const QStringList& argv) {
         throw CliError(kExitInterrupted, "interrupted; " + out->toStdString() + " was not written");
     if (!ok)
         throw CliError(kExitInput, error.toStdString());
-    recording.commit();
 
     QJsonObject o{
         {QStringLiteral("input"), in},
@@ -76,8 +75,14 @@ int runImport(const QStringList& argv) {
         {QStringLiteral("max_gyro_quantisation_error_radps"), rep.max_gyro_error_radps},
         {QStringLiteral("temperature_column"), has_temperature}};
     const auto json = args.value(QStringLiteral("json"));
-    if (json)
-        saveJson(o, *json);
+    std::optional<PartFile> report;  // written before either is committed
+    if (json) {
+        report.emplace(*json);
+        saveJson(o, *report);
+    }
+    recording.commit();
+    if (report)
+        report->commit();
     if (rep.clipped_accel + rep.clipped_gyro > 0)
         warn(QStringLiteral("%1 accelerometer and %2 gyro readings were beyond the belt "
                             "module's range (±16 g, ±2000 °/s) and were clipped")

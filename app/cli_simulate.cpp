@@ -131,27 +131,37 @@ int runSimulate(const QStringList& argv) {
     writer.close();
     if (writer.diagnostics().write_errors > 0)
         fail(kExitInput, QStringLiteral("%1: write errors").arg(*out));
-    recording.commit();
 
+    // Every output is written before any is committed: a failed one replaces nothing.
+    std::optional<PartFile> csv_part;
+    std::optional<PartFile> truth_part;
+    std::optional<PartFile> calibration_part;
     if (samples_csv) {
+        csv_part.emplace(*samples_csv);
         std::string e;
-        if (!device::exportSamplesCsv(samples_csv->toStdString(), kept, {}, &e))
-            fail(kExitInput, aboutFile(*samples_csv, QString::fromStdString(e)));
+        if (!device::exportSamplesCsv(csv_part->path().toStdString(), kept, {}, &e))
+            fail(kExitInput, csv_part->explain(QString::fromStdString(e)));
     }
     if (const auto t = args.value(QStringLiteral("truth"))) {
-        if (!device::saveTruth(sim->truth(), *t, &err))
-            fail(kExitInput, aboutFile(*t, err));
+        truth_part.emplace(*t);
+        if (!device::saveTruth(sim->truth(), truth_part->path(), &err))
+            fail(kExitInput, truth_part->explain(err));
     }
     if (const auto c = args.value(QStringLiteral("calibration-out"))) {
+        calibration_part.emplace(*c);
         device::CalibrationFile file;
         file.calibration = device::toCoreCalibration(sim->unitErrors());
         // Not computed at any time: the file says so (null) and stays the same on every run.
         file.operator_name = QStringLiteral("simulator truth");
         // The unit's own temperature model, not "bias only": what a warm-up would measure.
         file.quality.temperature_calibrated = true;
-        if (!device::writeCalibrationFile(*c, file, &err))
-            fail(kExitInput, aboutFile(*c, err));
+        if (!device::writeCalibrationFile(calibration_part->path(), file, &err))
+            fail(kExitInput, calibration_part->explain(err));
     }
+    recording.commit();
+    for (std::optional<PartFile>* part : {&csv_part, &truth_part, &calibration_part})
+        if (*part)
+            (*part)->commit();
     return 0;
 }
 

@@ -98,7 +98,7 @@ QJsonObject diagnosticsJson(const TrackRun& run) {
     };
 }
 
-void writeCsv(const TrackRun& run, const QString& path) {
+void writeCsv(const TrackRun& run, const PartFile& part) {
     QByteArray bytes;
     QTextStream out(&bytes);
     out << "index,t_s,period_s,length_m,heading_rad,x_m,y_m,a_max_mps2,a_min_mps2\n";
@@ -118,7 +118,7 @@ void writeCsv(const TrackRun& run, const QString& path) {
         number(s.event.a_min_mps2) << '\n';
     }
     out.flush();
-    saveBytes(bytes, path);
+    saveBytes(bytes, part);
 }
 
 }  // namespace
@@ -224,10 +224,17 @@ int runTrack(const QStringList& argv) {
     if (const auto c = args.value(QStringLiteral("calibration")))
         cal = loadCalibration(*c);
     const TrackRun run = trackInput(args.positional().front(), cal, settings);
-    if (const auto csv = args.value(QStringLiteral("csv")))
+    // Both written before either is committed: a failed one replaces neither.
+    std::optional<PartFile> csv;
+    if (const auto path = args.value(QStringLiteral("csv"))) {
+        csv.emplace(*path);
         writeCsv(run, *csv);
-    saveBytes(trackJsonText(run, !args.flag(QStringLiteral("no-steps"))),
-              args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    }
+    PartFile json(args.value(QStringLiteral("json")).value_or(QStringLiteral("-")));
+    saveBytes(trackJsonText(run, !args.flag(QStringLiteral("no-steps"))), json);
+    if (csv)
+        csv->commit();
+    json.commit();
     return 0;
 }
 

@@ -166,6 +166,7 @@ class TestCli : public QObject {
     void badInputsFailClearly_data();
     void badInputsFailClearly();
     void outputsGoWhereTheyAreSent();
+    void aDamagedInputIsNamedOnce();
     void aFullDiskFailsEveryOutput_data();
     void aFullDiskFailsEveryOutput();
     void moduleResetIsSpliced();
@@ -481,6 +482,13 @@ void TestCli::misleadingProfilesAreRefused() {
                                   R"({"name": "Carl", "k": 0.44}]})");
     QCOMPARE(unnamed.code, 1);
     QVERIFY2(unnamed.err.contains("no current walker"), unnamed.err.constData());
+    // One readable among two written is no list of one: Bob's unreadable K does not make
+    // the list Anna's (it tracked with her K and a warning).
+    const Run one_left = trackWith(R"({"profiles": [{"name": "Anna", "k": 0.4},)"
+                                   R"({"name": "Bob", "k": -1}]})");
+    QCOMPARE(one_left.code, 1);
+    QVERIFY2(one_left.err.contains("no current walker"), one_left.err.constData());
+    QVERIFY(one_left.out.isEmpty());
     const Run one = trackWith(R"({"profiles": [{"name": "Carl", "k": 0.44}]})");
     QVERIFY2(one.code == 0, one.err.constData());
     QCOMPARE(json(one.out)
@@ -1133,6 +1141,78 @@ void TestCli::outputsGoWhereTheyAreSent() {
     QVERIFY(kept.open(QIODevice::ReadOnly));
     QVERIFY(kept.readAll() == before);
     QVERIFY(!QFileInfo::exists(walk + QStringLiteral(".part")));
+    // A JSON result that fails the same way is named as the operator named it, not by the
+    // part file it was written to first.
+    const QString result = path("limited.json");
+    limited.setArguments({QStringLiteral("-c"),
+                          QStringLiteral("ulimit -f 1; trap '' XFSZ; exec \"$0\" \"$@\""),
+                          QStringLiteral(BELTNAV_CLI), QStringLiteral("track"), walk,
+                          QStringLiteral("--json"), result});
+    limited.start();
+    QVERIFY(limited.waitForFinished(60000));
+    QCOMPARE(limited.exitCode(), 1);
+    const QByteArray said = limited.readAllStandardError();
+    QVERIFY2(said.contains(QFile::encodeName(result) + ": ") && !said.contains(".part"),
+             said.constData());
+    QVERIFY(!QFileInfo::exists(result));
+    QVERIFY(!QFileInfo::exists(result + QStringLiteral(".part")));
+
+    // An output named through a symlink is written through it, recording and JSON alike: the
+    // link stays a link and the file it names is the new one (the recording replaced the link
+    // with a plain file and left its target as it was).
+    const QString real = path("real-walk.bnrec");
+    const QString link = path("walk-link.bnrec");
+    {
+        QFile old(real);
+        QVERIFY(old.open(QIODevice::WriteOnly));
+        old.write("an older walk");
+    }
+    QVERIFY(QFile::link(real, link));
+    const QString real_truth = path("real-walk.truth.json");
+    const QString truth_link = path("walk-link.truth.json");
+    QVERIFY(QFile::link(real_truth, truth_link));  // dangling until written
+    const Run through = cli({QStringLiteral("simulate"), QStringLiteral("line"),
+                             QStringLiteral("--out"), link, QStringLiteral("--truth"), truth_link});
+    QVERIFY2(through.code == 0, through.err.constData());
+    for (const QString& l : {link, truth_link})
+        QVERIFY2(QFileInfo(l).isSymLink(), qPrintable(l));
+    QFile now_real(real);
+    QVERIFY(now_real.open(QIODevice::ReadOnly));
+    QVERIFY(now_real.read(8) ==
+            QByteArray(reinterpret_cast<const char*>(device::kRecordingMagic), 8));
+    QVERIFY(QFileInfo(real_truth).isFile());
+    QVERIFY(!QFileInfo::exists(link + QStringLiteral(".part")));
+    QVERIFY(!QFileInfo::exists(real + QStringLiteral(".part")));
+}
+
+// A recording cut inside its header, or a calibration file that is not there: the one line
+// names the file once ("x.bnrec: x.bnrec: truncated header" before), for track and calibrate.
+void TestCli::aDamagedInputIsNamedOnce() {
+    const QString walk = path("named-once.bnrec");
+    const Run sim =
+        cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"), walk});
+    QVERIFY2(sim.code == 0, sim.err.constData());
+    const QString cut = path("cut-header.bnrec");
+    {
+        QFile in(walk);
+        QFile out(cut);
+        QVERIFY(in.open(QIODevice::ReadOnly) && out.open(QIODevice::WriteOnly));
+        out.write(in.read(100));
+    }
+    for (const QString& command : {QStringLiteral("track"), QStringLiteral("calibrate")}) {
+        QStringList args{command, cut};
+        if (command == QLatin1String("calibrate"))
+            args << QStringLiteral("--out") << path("never.json");
+        const Run r = cli(args);
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("truncated header") && r.err.count("cut-header.bnrec") == 1,
+                 r.err.constData());
+    }
+    const QString missing = path("nothere.json");
+    const Run r = cli({QStringLiteral("track"), walk, QStringLiteral("--calibration"), missing});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.startsWith("beltnav-cli track: calibration") && r.err.count("nothere.json") == 1,
+             r.err.constData());
 }
 
 // Every file output given /dev/full (a disk with no room left) fails the command with status 1
@@ -1154,6 +1234,14 @@ void TestCli::aFullDiskFailsEveryOutput_data() {
     for (const char* option : {"--json", "--csv"})
         QTest::newRow(qPrintable(QStringLiteral("track ") + QLatin1String(option)))
             << QStringList{QStringLiteral("track"), walk, QLatin1String(option), full};
+    QTest::newRow("track --csv, then --json")
+        << QStringList{QStringLiteral("track"),  walk, QStringLiteral("--csv"), fresh,
+                       QStringLiteral("--json"), full};
+    QTest::newRow("fit-k --profile-out, then --json")
+        << QStringList{QStringLiteral("fit-k"),         QStringLiteral("--distance"),
+                       QStringLiteral("14.7"),          walk,
+                       QStringLiteral("--profile-out"), fresh,
+                       QStringLiteral("--json"),        full};
     for (const char* option : {"--json", "--profile-out"})
         QTest::newRow(qPrintable(QStringLiteral("fit-k ") + QLatin1String(option)))
             << QStringList{QStringLiteral("fit-k"), QStringLiteral("--distance"),
@@ -1200,8 +1288,20 @@ void TestCli::aFullDiskFailsEveryOutput() {
     args.replaceInStrings(QStringLiteral("@CSV@"), csv);
     args.replaceInStrings(QStringLiteral("@RESULT@"), result);
     args.replaceInStrings(QStringLiteral("@POSES@"), poses);
-    args.replaceInStrings(QStringLiteral("@FRESH@"), path("full-disk-fresh.bnrec"));
+    // An output the command would write beside the full one: it fails as a whole, so the
+    // file there before is kept as it was (it was replaced when its output came first).
+    const QString fresh = path("full-disk-fresh.bnrec");
+    {
+        QFile f(fresh);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("kept");
+    }
+    args.replaceInStrings(QStringLiteral("@FRESH@"), fresh);
     const Run r = cli(args);
+    QFile kept(fresh);
+    QVERIFY(kept.open(QIODevice::ReadOnly));
+    QCOMPARE(kept.readAll(), QByteArray("kept"));
+    QVERIFY(!QFileInfo::exists(fresh + QStringLiteral(".part")));
     QCOMPARE(r.code, 1);
     QVERIFY2(r.err.startsWith("beltnav-cli " + args.front().toUtf8() + ": "), r.err.constData());
     QVERIFY2(r.err.contains("No space left on device"), r.err.constData());
