@@ -35,6 +35,14 @@ enum class MatchRule {
 };
 
 std::vector<ResultStep> readResult(const QJsonObject& o, const QString& path) {
+    // A truth has steps too: given as the result, it scored itself perfect.
+    if (const QString format = o.value(QStringLiteral("format")).toString();
+        format != QLatin1String("beltnav-track"))
+        fail(kExitInput,
+             QStringLiteral("%1: not a track result (its \"format\" is %2, not \"beltnav-track\"; "
+                            "beltnav-cli track --json writes one)")
+                 .arg(path, format.isEmpty() ? QStringLiteral("missing")
+                                             : QLatin1Char('"') + format + QLatin1Char('"')));
     const QJsonValue steps = o.value(QStringLiteral("steps"));
     if (!steps.isArray())
         fail(kExitInput,
@@ -311,6 +319,10 @@ int runEvaluate(const QStringList& argv) {
     const QString tpath = args.positional()[1];
     const std::vector<ResultStep> est = readResult(loadJson(rpath), rpath);
     const QJsonObject t = loadJson(tpath);
+    if (t.value(QStringLiteral("format")).toString() == QLatin1String("beltnav-track"))
+        fail(kExitInput, QStringLiteral("%1: a track result, not a truth (the truth is a "
+                                        "simulator's --truth file or a mobgap .truth.json)")
+                             .arg(tpath));
     QJsonObject out;
     if (t.contains(QStringLiteral("walking_bouts"))) {
         if (const QString why = mobgapProblem(t); !why.isEmpty())

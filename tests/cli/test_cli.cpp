@@ -682,7 +682,8 @@ void TestCli::evaluateRulesAndTurns() {
                                  {"heading_unwrapped_rad", unwrapped[i]},
                                  {"x_m", 0.0},
                                  {"y_m", 0.0}});
-    saveJsonForTest(QJsonObject{{"steps", steps}}, path("rules.result.json"));
+    saveJsonForTest(QJsonObject{{"format", "beltnav-track"}, {"steps", steps}},
+                    path("rules.result.json"));
     // One bout, contacts at 1.0, 2.0 and 3.0 s.
     const QJsonObject bout{{"start_s", 1.0},
                            {"end_s", 3.0},
@@ -723,6 +724,22 @@ void TestCli::evaluateRulesAndTurns() {
              QStringLiteral("--rule"), QStringLiteral("strict")});
     QCOMPARE(bad.code, 2);
     QVERIFY(bad.err.contains("--rule"));
+    // The files the wrong way round, or a truth as both: refused, each with what it is. A
+    // truth given as the result scored precision and recall 1.
+    saveJsonForTest(QJsonObject{{"steps", steps}}, path("rules.unmarked.json"));
+    const struct {
+        const char* result;
+        const char* truth;
+        const char* said;
+    } swapped[] = {{"rules.truth.json", "rules.result.json", "not a track result"},
+                   {"rules.truth.json", "rules.truth.json", "not a track result"},
+                   {"rules.unmarked.json", "rules.truth.json", "is missing, not \"beltnav-track\""},
+                   {"rules.result.json", "rules.result.json", "a track result, not a truth"}};
+    for (const auto& c : swapped) {
+        const Run r = cli({QStringLiteral("evaluate"), path(c.result), path(c.truth)});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains(c.said) && r.out.isEmpty(), r.err.constData());
+    }
 
     // The totals' mean offset is that of every matched pair: greedy ±0.6 s pairs 1.0/1.2,
     // 2.0/1.45 and 3.0/3.0, so (0.2 − 0.55 + 0) / 3.
