@@ -2,6 +2,7 @@
 // recording, so the workstation replays it and every tool reads it like a belt session.
 #include <QFileInfo>
 #include <QJsonObject>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -33,11 +34,17 @@ int runImport(const QStringList& argv) {
     device::ImuImportSettings settings;
     settings.temperature_degc =
         args.number(QStringLiteral("temperature"), settings.temperature_degc);
-    // The ITG3200's operating range; beyond it the register would clip without a word.
-    if (!(settings.temperature_degc >= -40.0 && settings.temperature_degc <= 85.0))
+    // The ITG3200's operating range (-40 to 85 degC) as far as its temperature register holds
+    // it: below about -34.9 degC TEMP_OUT is at its limit, and a colder value would be stored
+    // as that without a word.
+    const double coldest_degc = std::max(-40.0, settings.scales.temperatureDegc(-32768));
+    if (!(settings.temperature_degc >= coldest_degc && settings.temperature_degc <= 85.0))
         throw CliError(kExitUsage,
-                       "--temperature must lie in the gyroscope's operating range, "
-                       "-40 to 85 degC");
+                       QStringLiteral("--temperature must lie in %1 to 85 degC: the gyroscope's "
+                                      "operating range, as far as its temperature register "
+                                      "holds it")
+                           .arg(coldest_degc, 0, 'f', 1)
+                           .toStdString());
     settings.software = QStringLiteral("beltnav-cli %1").arg(QStringLiteral(BELTNAV_VERSION));
     device::ImuImportReport rep;
     QString error;

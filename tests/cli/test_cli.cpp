@@ -963,6 +963,17 @@ void TestCli::badInputsFailClearly_data() {
         << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"), QStringLiteral("@OUT@")}
         << 1 << "garbage.bin";
+    // The register holds down to about -34.9 degC: -36 was stored as that without a word.
+    QTest::newRow("import too cold")
+        << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"),         QStringLiteral("@OUT@"),
+                       QStringLiteral("--temperature"), QStringLiteral("-36")}
+        << 2 << "--temperature must lie in -34.9 to 85 degC";
+    QTest::newRow("import cold, in range")
+        << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"),         QStringLiteral("@OUT@"),
+                       QStringLiteral("--temperature"), QStringLiteral("-34.8")}
+        << 1 << "garbage.bin";
     QTest::newRow("output over the input")
         << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"), QStringLiteral("@GARBAGE@")}
