@@ -75,6 +75,7 @@ int runImport(const QStringList& argv) {
         {QStringLiteral("out"), *out},  // named as its option, as calibrate does
         {QStringLiteral("samples"), static_cast<qint64>(rep.samples)},
         {QStringLiteral("duration_s"), rep.duration_s},
+        {QStringLiteral("first_t_s"), rep.first_t_s},
         {QStringLiteral("sample_rate_hz"), rep.sample_rate_hz},
         {QStringLiteral("clipped_accel_readings"), static_cast<qint64>(rep.clipped_accel)},
         {QStringLiteral("clipped_gyro_readings"), static_cast<qint64>(rep.clipped_gyro)},
@@ -90,6 +91,13 @@ int runImport(const QStringList& argv) {
     recording.commit();
     if (report)
         report->commit();
+    // A recording's time line starts at its first sample, as a live session's does.
+    if (rep.first_t_s != 0.0)
+        warn(QStringLiteral("%1: its times start at %2 s and the recording's at 0: what track "
+                            "or a replay finds in it is %2 s earlier than in the CSV (subtract "
+                            "%2 s from its reference times)")
+                 .arg(in)
+                 .arg(rep.first_t_s, 0, 'g', 12));
     if (rep.clipped_accel + rep.clipped_gyro > 0)
         warn(QStringLiteral("%1 accelerometer and %2 gyro readings were beyond the belt "
                             "module's range (±16 g, ±2000 °/s) and were clipped")

@@ -76,6 +76,7 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     ImuImportReport rep;
     rep.samples = samples.size();
     rep.duration_s = samples.back().t_s - samples.front().t_s;
+    rep.first_t_s = samples.front().t_s;
     rep.sample_rate_hz = medianSampleRate_hz(samples);
 
     RecordingHeader header;

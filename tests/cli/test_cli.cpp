@@ -159,6 +159,7 @@ class TestCli : public QObject {
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
     void importStopsOnCtrlC();
+    void anImportedWalkStartsAtZero();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
     void calibrationSession();
@@ -663,6 +664,43 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
     // bout): at most 2 % unpaired, and 95 % of the paired steps as long to 5 mm.
     QVERIFY(m.true_positives >= 0.98 * double(std::max(ta.size(), tb.size())));
     QVERIFY(same_length >= 0.95 * m.true_positives);
+}
+
+// A CSV whose times start at 100 s: its recording's time line starts at 0, as a live one's
+// does, so the steps tracked in it are 100 s earlier than in the CSV. The import says so and
+// reports the offset (the docs promised the CSV's times, and the reference went unmatched).
+void TestCli::anImportedWalkStartsAtZero() {
+    QFile in(test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    const QString shifted = path("shifted.csv");
+    {
+        QFile out(shifted);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(in.readLine());  // the header
+        while (!in.atEnd()) {
+            const QByteArray line = in.readLine();
+            const qsizetype comma = line.indexOf(',');
+            out.write(QByteArray::number(line.left(comma).toDouble() + 100.0, 'f', 2) +
+                      line.mid(comma));
+        }
+    }
+    const QString rec = path("shifted.bnrec");
+    const Run imported = cli({QStringLiteral("import"), shifted, QStringLiteral("--out"), rec,
+                              QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(imported.code == 0, imported.err.constData());
+    BELTNAV_COMPARE_NEAR(json(imported.out).value(QStringLiteral("first_t_s")).toDouble(), 100.0,
+                         1e-9);
+    QVERIFY2(imported.err.contains("its times start at 100 s and the recording's at 0"),
+             imported.err.constData());
+    const auto firstStep = [this](const QString& input) {
+        const Run r = cli({QStringLiteral("track"), input});
+        const QJsonArray steps = json(r.out).value(QStringLiteral("steps")).toArray();
+        return steps.isEmpty() ? core::kNaN : steps.first().toObject().value("t_s").toDouble();
+    };
+    const double from_csv = firstStep(shifted);
+    const double from_recording = firstStep(rec);
+    qInfo("first step: %.3f s in the CSV, %.3f s in its recording", from_csv, from_recording);
+    BELTNAV_COMPARE_NEAR(from_csv - from_recording, 100.0, 0.015);
 }
 
 // evaluate on a hand-made result and mobgap reference where the two pairing rules differ

@@ -31,6 +31,9 @@ struct ImuImportReport {
     std::size_t samples = 0;
     double duration_s = 0.0;
     double sample_rate_hz = 0.0;  ///< median rate of the sample times, 0 if fewer than 2
+    /// The source's first sample time (s). A recording's time line starts at its first sample,
+    /// so what a replay or `track` finds in it is this much earlier than in the source.
+    double first_t_s = 0.0;
     /// Axis readings beyond the belt's range, written at its limit.
     std::size_t clipped_accel = 0;
     std::size_t clipped_gyro = 0;
