@@ -6,6 +6,7 @@
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -131,6 +132,38 @@ void warnReading(const QString& path, const device::SessionClock& clock,
                  .arg(clock.implausible()));
 }
 
+namespace {
+// The module's rate from the device times of a recording's first samples: the median of the
+// time per sequence step over up to 512 consecutive pairs one to ten steps apart (a lost
+// sample or two does not move it). 0 when there are not enough.
+double measuredSampleRate_hz(const QString& path) {
+    device::RecordingReader reader;
+    if (!reader.open(path))
+        return 0.0;
+    device::RecordedFrame frame;
+    std::vector<double> periods_s;
+    std::optional<device::SampleFrame> last;
+    while (periods_s.size() < 512 && reader.next(frame)) {
+        if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
+            continue;
+        const auto s = device::parseSample(frame.frame());
+        if (!s)
+            continue;
+        if (last && s->sequence > last->sequence && s->sequence - last->sequence <= 10 &&
+            s->device_time_us > last->device_time_us)
+            periods_s.push_back(1e-6 *
+                                static_cast<double>(s->device_time_us - last->device_time_us) /
+                                static_cast<double>(s->sequence - last->sequence));
+        last = s;
+    }
+    if (periods_s.size() < 8)
+        return 0.0;
+    const auto mid = periods_s.begin() + static_cast<std::ptrdiff_t>(periods_s.size() / 2);
+    std::nth_element(periods_s.begin(), mid, periods_s.end());
+    return *mid > 0.0 ? 1.0 / *mid : 0.0;
+}
+}  // namespace
+
 bool isRecording(const QString& path) {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
@@ -165,6 +198,26 @@ InputInfo forEachSample(const QString& path,
         if (!reader.open(path, &err))
             fail(kExitInput, aboutFile(path, err));
         info.sample_rate_hz = reader.header().sample_rate_hz;
+        info.sample_rate_source = QStringLiteral("header");
+        double period_s = nominalPeriod_s(reader.header());
+        if (!(std::isfinite(info.sample_rate_hz) && info.sample_rate_hz > 0.0)) {
+            // "Unknown" in the header: the detector's window is 0.1 s at the module's rate,
+            // so a guess of 100 Hz would count a 200 Hz walk's steps wrong.
+            info.sample_rate_hz = measuredSampleRate_hz(path);
+            if (info.sample_rate_hz > 0.0) {
+                info.sample_rate_source = QStringLiteral("measured");
+                period_s = 1.0 / info.sample_rate_hz;
+                warn(QStringLiteral("%1: the header gives no sample rate; %2 Hz from the "
+                                    "device times")
+                         .arg(QFileInfo(path).fileName())
+                         .arg(info.sample_rate_hz, 0, 'f', 1));
+            } else {
+                info.sample_rate_source = QStringLiteral("none");
+                warn(QStringLiteral("%1: neither the header nor the samples give a sample "
+                                    "rate; 100 Hz assumed")
+                         .arg(QFileInfo(path).fileName()));
+            }
+        }
         device::CalibrationFile cal;
         info.calibration_source = QStringLiteral("none (datasheet scales)");
         if (calibration) {
@@ -181,7 +234,7 @@ InputInfo forEachSample(const QString& path,
         }
         info.calibration_description = device::describeCalibration(cal);
         device::RecordedFrame frame;
-        device::SessionClock clock(nominalPeriod_s(reader.header()));
+        device::SessionClock clock(period_s);
         core::RawSample raw;
         if (begin)
             begin(info);
@@ -238,6 +291,7 @@ InputInfo forEachSample(const QString& path,
                                            ? device::describeCalibration(*calibration)
                                            : QStringLiteral("none: the CSV is in SI units already");
         info.sample_rate_hz = device::medianSampleRate_hz(samples);
+        info.sample_rate_source = QStringLiteral("sample times");
         QJsonArray ignored;
         for (const auto& c : report.ignored_columns)
             ignored.append(QString::fromStdString(c));

@@ -54,6 +54,9 @@ struct InputInfo {
     QString path;
     QString format;  ///< "beltnav-recording" or "csv"
     double sample_rate_hz = 0.0;
+    /// Where the rate comes from: "header", "measured" (a recording whose header gives none:
+    /// from the device times of its first samples) or "sample times" (a CSV's median).
+    QString sample_rate_source;
     QString calibration_source;  ///< "file", "recording-header", "none (datasheet scales)"
     /// device::describeCalibration() of the calibration applied (module, made when and by whom).
     QString calibration_description;

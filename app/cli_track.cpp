@@ -146,6 +146,7 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
         {QStringLiteral("format"), run.input.format},
         {QStringLiteral("samples"), static_cast<double>(run.input.samples)},
         {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
+        {QStringLiteral("sample_rate_source"), run.input.sample_rate_source},
         {QStringLiteral("calibration"), run.input.calibration_source},
         {QStringLiteral("calibration_description"), run.input.calibration_description},
         {QStringLiteral("reader"), run.input.reader}};

@@ -420,6 +420,58 @@ void TestCli::aKFittedAtOneRateHoldsAtAnother() {
         QCOMPARE(res.value(QStringLiteral("steps")).toArray().size(),
                  static_cast<qsizetype>(truth.steps.size()));
         BELTNAV_COMPARE_NEAR(distance, truth.distance_m, 0.02 * truth.distance_m);
+
+        // The same recording with its header's rate 0 ("unknown"): the rate is measured from
+        // the device times, and the walk is tracked as with the header (it was tracked at
+        // 100 Hz: 22 steps for 21 at 200 Hz).
+        const QString unknown = dir_.filePath(name + QStringLiteral("-rate0.bnrec"));
+        {
+            device::RecordingReader reader;
+            QVERIFY(reader.open(dir_.filePath(name + QStringLiteral(".bnrec"))));
+            device::RecordingHeader header = reader.header();
+            header.sample_rate_hz = 0;
+            device::RecordingWriter writer;
+            QVERIFY(writer.open(unknown, header));
+            device::RecordedFrame frame;
+            while (reader.next(frame))
+                QVERIFY(writer.appendFrame(frame.bytes));
+            writer.close();
+        }
+        const Run measured = cli({QStringLiteral("track"), unknown, QStringLiteral("--calibration"),
+                                  dir_.filePath(name + QStringLiteral(".cal.json")),
+                                  QStringLiteral("--profile"), path("rate_walker.json")});
+        QVERIFY2(measured.code == 0, measured.err.constData());
+        QVERIFY2(measured.err.contains("the header gives no sample rate; ") &&
+                     measured.err.contains("Hz from the device times"),
+                 measured.err.constData());
+        const QJsonObject m = json(measured.out);
+        // The simulated module's clock and jitter: within 0.5 % of its nominal rate.
+        const double measured_hz = m.value(QStringLiteral("settings"))
+                                       .toObject()
+                                       .value(QStringLiteral("step_detector"))
+                                       .toObject()
+                                       .value(QStringLiteral("sample_rate_hz"))
+                                       .toDouble();
+        qInfo("header rate 0: %.2f Hz measured, %d steps, %.3f m", measured_hz,
+              int(m.value(QStringLiteral("steps")).toArray().size()),
+              m.value(QStringLiteral("distance_m")).toDouble());
+        BELTNAV_COMPARE_NEAR(measured_hz, double(rate), 0.005 * rate);
+        QCOMPARE(m.value(QStringLiteral("input"))
+                     .toObject()
+                     .value(QStringLiteral("sample_rate_source"))
+                     .toString(),
+                 QStringLiteral("measured"));
+        QCOMPARE(m.value(QStringLiteral("settings"))
+                     .toObject()
+                     .value(QStringLiteral("step_detector"))
+                     .toObject()
+                     .value(QStringLiteral("moving_average_samples"))
+                     .toInt(),
+                 window);
+        QCOMPARE(m.value(QStringLiteral("steps")).toArray().size(),
+                 res.value(QStringLiteral("steps")).toArray().size());
+        BELTNAV_COMPARE_NEAR(m.value(QStringLiteral("distance_m")).toDouble(), distance,
+                             0.002 * distance);
     }
 }
 
