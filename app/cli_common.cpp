@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 
@@ -471,6 +472,31 @@ void PartFile::commit() {
         QFile::remove(path_);
         fail(kExitInput, QStringLiteral("cannot write %1: %2").arg(target_, why));
     }
+}
+
+namespace {
+volatile std::sig_atomic_t g_stop_requested = 0;
+extern "C" void onStopRequest(int) {
+    g_stop_requested = 1;
+}
+}  // namespace
+
+StopSignals::StopSignals() {
+    struct sigaction stop {};
+    stop.sa_handler = onStopRequest;
+    sigemptyset(&stop.sa_mask);
+    g_stop_requested = 0;
+    sigaction(SIGINT, &stop, &old_int_);
+    sigaction(SIGTERM, &stop, &old_term_);
+}
+
+StopSignals::~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+}
+
+bool StopSignals::requested() {
+    return g_stop_requested != 0;
 }
 
 void saveJson(const QJsonObject& object, const QString& path) {

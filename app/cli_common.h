@@ -2,6 +2,8 @@
 // IMU CSV as calibrated samples, the walker profile, and JSON output helpers.
 #pragma once
 
+#include <signal.h>
+
 #include <QJsonObject>
 #include <QString>
 #include <QStringList>
@@ -142,6 +144,22 @@ class PartFile {
     QString rename_to_;  // the file a symlink target_ names; empty: target_ itself
     bool committed_ = false;
 };
+/// While one lives, Ctrl-C and SIGTERM only set a flag that the command polls, so it can stop
+/// and remove its part files (an interrupted command replaces nothing and leaves nothing);
+/// the previous handlers come back when it ends.
+class StopSignals {
+  public:
+    StopSignals();
+    ~StopSignals();
+    StopSignals(const StopSignals&) = delete;
+    StopSignals& operator=(const StopSignals&) = delete;
+    static bool requested();
+
+  private:
+    struct sigaction old_int_ {};
+    struct sigaction old_term_ {};
+};
+
 void saveJson(const QJsonObject& object, const QString& path);  ///< "-" is stdout
 void saveBytes(const QByteArray& bytes, const QString& path);   ///< "-" is stdout
 /// Writes the output to `part.path()` (stdout for "-"), to be committed with the others.

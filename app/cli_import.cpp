@@ -13,13 +13,6 @@
 
 namespace beltnav::cli {
 
-namespace {
-volatile std::sig_atomic_t g_stop_requested = 0;
-void onStopSignal(int) {
-    g_stop_requested = 1;
-}
-}  // namespace
-
 int runImport(const QStringList& argv) {
     const Args args(
         argv, {QStringLiteral("out"), QStringLiteral("temperature"), QStringLiteral("json")}, {});
@@ -51,21 +44,14 @@ int runImport(const QStringList& argv) {
     bool has_temperature = false;
     // Ctrl-C or SIGTERM stops the import at its next progress call (every 8192 lines or
     // samples), and the partial recording is removed instead of being left truncated.
-    struct sigaction stop {};
-    struct sigaction old_int {};
-    struct sigaction old_term {};
-    stop.sa_handler = onStopSignal;
-    sigemptyset(&stop.sa_mask);
-    g_stop_requested = 0;
-    sigaction(SIGINT, &stop, &old_int);
-    sigaction(SIGTERM, &stop, &old_term);
+    std::optional<StopSignals> stop(std::in_place);
     PartFile recording(*out);  // an existing file stays until the new one is whole
     const bool ok =
         device::importCsvAsRecording(in, recording.path(), settings, &rep, &error, &has_temperature,
-                                     [](double) { return g_stop_requested == 0; });
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
-    if (!ok && g_stop_requested != 0)
+                                     [](double) { return !StopSignals::requested(); });
+    const bool interrupted = StopSignals::requested();
+    stop.reset();
+    if (!ok && interrupted)
         throw CliError(kExitInterrupted, "interrupted; " + out->toStdString() + " was not written");
     if (!ok)
         throw CliError(kExitInput, error.toStdString());

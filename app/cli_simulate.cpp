@@ -114,7 +114,11 @@ int runSimulate(const QStringList& argv) {
     device::SampleFrame frame;
     const auto samples_csv = args.value(QStringLiteral("samples-csv"));
     std::vector<core::RawSample> kept;  // only for --samples-csv
+    const StopSignals stop;             // Ctrl-C: the part file is removed, the old target kept
     while (sim->next(raw)) {
+        if (StopSignals::requested())
+            throw CliError(kExitInterrupted,
+                           "interrupted; " + out->toStdString() + " was not written");
         if (samples_csv)
             kept.push_back(raw);
         // Device time is the scenario time, so the recording's times equal the truth's.

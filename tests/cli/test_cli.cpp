@@ -159,6 +159,7 @@ class TestCli : public QObject {
     void realCsvWalk();
     void importedRealWalkTracksLikeItsCsv();
     void importStopsOnCtrlC();
+    void simulateStopsOnCtrlC();
     void anImportedWalkStartsAtZero();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
@@ -716,6 +717,40 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
     // bout): at most 2 % unpaired, and 95 % of the paired steps as long to 5 mm.
     QVERIFY(m.true_positives >= 0.98 * double(std::max(ta.size(), tb.size())));
     QVERIFY(same_length >= 0.95 * m.true_positives);
+}
+
+// Ctrl-C during a long simulate: exit 130, the recording already there kept, and no part
+// file left (a 10 MB TARGET.part stayed behind). A 20 km walk at 10 kHz takes minutes, so
+// the signal comes while it is written, once the part file has grown past 1 MB.
+void TestCli::simulateStopsOnCtrlC() {
+    const QString scenario = path("long-walk.json");
+    saveJsonForTest(QJsonObject{{"kind", "walk"},
+                                {"rate_hz", 10000},
+                                {"path_m", QJsonArray{QJsonArray{0, 0}, QJsonArray{20000, 0}}}},
+                    scenario);
+    const QString out = path("long-walk.bnrec");
+    {
+        QFile old(out);
+        QVERIFY(old.open(QIODevice::WriteOnly));
+        old.write("an earlier walk");
+    }
+    QProcess p;
+    p.start(QStringLiteral(BELTNAV_CLI),
+            {QStringLiteral("simulate"), scenario, QStringLiteral("--out"), out});
+    QVERIFY(p.waitForStarted());
+    const QString part = out + QStringLiteral(".part");
+    QTRY_VERIFY_WITH_TIMEOUT(
+        QFileInfo(part).size() > 1'000'000 || p.state() == QProcess::NotRunning, 60000);
+    QVERIFY2(p.state() == QProcess::Running, p.readAllStandardError().constData());
+    ::kill(static_cast<pid_t>(p.processId()), SIGINT);
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(p.exitCode(), 130);
+    QVERIFY2(p.readAllStandardError().contains("interrupted"), "no word of the interruption");
+    QVERIFY(!QFileInfo::exists(part));
+    QFile kept(out);
+    QVERIFY(kept.open(QIODevice::ReadOnly));
+    QCOMPARE(kept.readAll(), QByteArray("an earlier walk"));
 }
 
 // A CSV whose times start at 100 s: its recording's time line starts at 0, as a live one's
