@@ -85,10 +85,14 @@ int runImport(const QStringList& argv) {
                  .arg(in)
                  .arg(rep.first_t_s, 0, 'g', 12));
     if (rep.clipped_accel + rep.clipped_gyro > 0)
-        warn(QStringLiteral("%1 accelerometer and %2 gyro readings were beyond the belt "
-                            "module's range (±16 g, ±2000 °/s) and were clipped")
+        warn(QStringLiteral("%1 accelerometer and %2 gyro readings were beyond what the belt "
+                            "module's registers hold (±%3 g, ±%4 °/s) and were clipped")
                  .arg(rep.clipped_accel)
-                 .arg(rep.clipped_gyro));
+                 .arg(rep.clipped_gyro)
+                 .arg(settings.accel_limit_lsb * settings.scales.accel_mps2_per_lsb /
+                          core::kStandardGravity_mps2,
+                      0, 'f', 1)
+                 .arg(settings.gyro_limit_lsb / settings.scales.gyro_lsb_per_dps, 0, 'f', 0));
     if (json != QLatin1String("-"))  // the report alone on stdout when it goes there
         std::printf("%s: %zu samples, %.1f s at %.1f Hz -> %s\n", qPrintable(in), rep.samples,
                     rep.duration_s, rep.sample_rate_hz, qPrintable(*out));

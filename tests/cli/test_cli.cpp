@@ -161,6 +161,7 @@ class TestCli : public QObject {
     void importStopsOnCtrlC();
     void simulateStopsOnCtrlC();
     void anImportedWalkStartsAtZero();
+    void importSaysWhereItClipped();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
     void calibrationSession();
@@ -751,6 +752,31 @@ void TestCli::simulateStopsOnCtrlC() {
     QFile kept(out);
     QVERIFY(kept.open(QIODevice::ReadOnly));
     QCOMPARE(kept.readAll(), QByteArray("an earlier walk"));
+}
+
+// Readings beyond the registers are clipped and the warning gives the registers' limits:
+// ±16.4 g (13 bits at 4 mg) and ±2279 °/s (16 bits at 14.375 LSB per °/s). It said ±2000 °/s,
+// the datasheet's range, while 2000-2279 °/s went through unclipped and unreported.
+void TestCli::importSaysWhereItClipped() {
+    const QString csv = path("spin.csv");
+    {
+        QFile f(csv);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_radps,gyr_y_radps,gyr_z_radps\n");
+        for (int i = 0; i < 100; ++i) {
+            // 2200 °/s (under the register's limit) for the first half, 2300 °/s after.
+            const double w = (i < 50 ? 2200.0 : 2300.0) * std::numbers::pi / 180.0;
+            f.write(QByteArray::number(0.01 * i, 'f', 2) + ",0,0,9.81,0,0," +
+                    QByteArray::number(w, 'f', 6) + "\n");
+        }
+    }
+    const Run r = cli({QStringLiteral("import"), csv, QStringLiteral("--out"), path("spin.bnrec"),
+                       QStringLiteral("--json"), QStringLiteral("-")});
+    QVERIFY2(r.code == 0, r.err.constData());
+    QCOMPARE(json(r.out).value(QStringLiteral("clipped_gyro_readings")).toInt(), 50);
+    QVERIFY2(r.err.contains("0 accelerometer and 50 gyro readings were beyond what the belt "
+                            "module's registers hold (±16.4 g, ±2279 °/s)"),
+             r.err.constData());
 }
 
 // A CSV whose times start at 100 s: its recording's time line starts at 0, as a live one's
