@@ -209,9 +209,15 @@ int main(int argc, char** argv) {
             settings.errors = s.errors;
         }
         settings.unit_errors = s.unit_errors;
-        const auto file_rate = static_cast<std::uint16_t>(s.rate_hz);
-        if (!parser.isSet(rate_opt) && (file_rate == 50 || file_rate == 100 || file_rate == 200)) {
-            settings.rate_hz = file_rate;
+        // The module streams at 50, 100 or 200 Hz: a file's other rate is not taken silently.
+        if (!parser.isSet(rate_opt)) {
+            if (s.rate_hz != 50 && s.rate_hz != 100 && s.rate_hz != 200) {
+                return fail(QStringLiteral("%1: rate_hz %2 is no rate of the belt module (50, 100 "
+                                           "or 200 Hz); give --rate")
+                                .arg(parser.value(file_opt))
+                                .arg(s.rate_hz));
+            }
+            settings.rate_hz = static_cast<std::uint16_t>(s.rate_hz);
         }
         loaded = std::move(s);
         id = SimScenario::Loaded;

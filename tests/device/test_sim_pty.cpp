@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <QElapsedTimer>
+#include <QFile>
 #include <QFileInfo>
 #include <QProcess>
 #include <QSignalSpy>
@@ -138,6 +139,28 @@ class TestSimPty : public QObject {
         p.start(kSimPath, {QStringLiteral("--rate"), QStringLiteral("75")});
         QVERIFY(p.waitForFinished(5000));
         QCOMPARE(p.exitCode(), 2);
+        // A walk too long to run (it aborted with std::length_error), and a scenario file at a
+        // rate the module has not (it streamed at 100 Hz without a word): refused, with why.
+        p.start(kSimPath, {QStringLiteral("--scenario"), QStringLiteral("walk-line"),
+                           QStringLiteral("--length"), QStringLiteral("1e12")});
+        QVERIFY(p.waitForFinished(5000));
+        QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+        QCOMPARE(p.exitCode(), 2);
+        QVERIFY2(p.readAllStandardError().contains("the scenario cannot be run: the scenario would "
+                                                   "run"),
+                 "no reason given");
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("walk-1khz.json"));
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(R"({"kind": "walk", "rate_hz": 1000, "path_m": [[0, 0], [10, 0]]})");
+        }
+        p.start(kSimPath, {QStringLiteral("--scenario-file"), file});
+        QVERIFY(p.waitForFinished(5000));
+        QCOMPARE(p.exitCode(), 2);
+        const QByteArray said = p.readAllStandardError();
+        QVERIFY2(said.contains("rate_hz 1000 is no rate of the belt module"), said.constData());
     }
 
     void streamsTenSecondsWithoutGaps() {
