@@ -196,6 +196,11 @@ int main(int argc, char** argv) {
     SimScenario id = SimScenario::Still;
     std::optional<Scenario> loaded;
     if (parser.isSet(file_opt)) {
+        if (parser.isSet(length_opt)) {
+            return fail(
+                QStringLiteral("--length is for a named scenario; a scenario file gives "
+                               "its own path and durations"));
+        }
         Scenario s;
         QString error;
         if (!loadScenario(parser.value(file_opt), s, &error)) {
@@ -209,6 +214,9 @@ int main(int argc, char** argv) {
             settings.errors = s.errors;
         }
         settings.unit_errors = s.unit_errors;
+        // The file's sample loss is the module's link fault here (the simulator's own loss would
+        // be reset by the module, which withholds samples as a lossy link does).
+        settings.sample_loss_probability = s.errors.sample_loss_probability;
         // The module streams at 50, 100 or 200 Hz: a file's other rate is not taken silently.
         if (!parser.isSet(rate_opt)) {
             if (s.rate_hz != 50 && s.rate_hz != 100 && s.rate_hz != 200) {

@@ -161,6 +161,44 @@ class TestSimPty : public QObject {
         QCOMPARE(p.exitCode(), 2);
         const QByteArray said = p.readAllStandardError();
         QVERIFY2(said.contains("rate_hz 1000 is no rate of the belt module"), said.constData());
+        // --length would be ignored by a file's walk: refused rather than dropped.
+        p.start(kSimPath, {QStringLiteral("--scenario-file"), file, QStringLiteral("--rate"),
+                           QStringLiteral("100"), QStringLiteral("--length"), QStringLiteral("5")});
+        QVERIFY(p.waitForFinished(5000));
+        QCOMPARE(p.exitCode(), 2);
+        QVERIFY(p.readAllStandardError().contains("--length is for a named scenario"));
+    }
+
+    // A scenario file's sample loss reaches the link: samples are withheld, their sequence
+    // numbers used up, about as often as the file says (it used to stream every sample).
+    void aScenarioFilesSampleLossReachesTheLink() {
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("lossy.json"));
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(R"({"kind": "walk", "rate_hz": 100, "path_m": [[0, 0], [10, 0]],
+                        "errors": {"preset": "typical", "sample_loss_probability": 0.25}})");
+        }
+        QString pty;
+        auto sim = startSim({QStringLiteral("--scenario-file"), file}, &pty);
+        QVERIFY(sim);
+        QVERIFY2(pty.startsWith(QStringLiteral("/dev/")), qPrintable(pty));
+        PosixHost host;
+        QVERIFY(host.open(pty));
+        QVERIFY(host.send(StartStreaming{}));
+        host.readUntil([&] { return !host.samples.empty() && host.samples.back().sequence >= 400; },
+                       20000);
+        stopSim(*sim);
+        QVERIFY(!host.samples.empty());
+        const double instants = host.samples.back().sequence + 1.0;
+        const double lost = 1.0 - static_cast<double>(host.samples.size()) / instants;
+        qInfo("%.0f sample instants, %.1f %% lost", instants, 100.0 * lost);
+        QVERIFY(instants >= 400.0);
+        // 0.25 over >= 400 independent draws: the standard deviation is 0.022.
+        QVERIFY2(lost > 0.17 && lost < 0.33, qPrintable(QString::number(lost)));
+        QVERIFY(host.decoder.diagnostics().sequence_gaps > 0);
+        QCOMPARE(host.decoder.diagnostics().crc_errors, 0u);
     }
 
     void streamsTenSecondsWithoutGaps() {
