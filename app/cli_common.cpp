@@ -34,7 +34,11 @@ namespace {
 Args::Args(const QStringList& args, const QStringList& value_options, const QStringList& flags) {
     for (qsizetype i = 0; i < args.size(); ++i) {
         const QString& a = args[i];
-        if (!a.startsWith(QLatin1String("--")) || a == QLatin1String("--")) {
+        if (a == QLatin1String("--")) {  // the end of the options: a file may be named "--x"
+            positional_ << args.mid(i + 1);
+            break;
+        }
+        if (!a.startsWith(QLatin1String("--"))) {
             positional_ << a;
             continue;
         }

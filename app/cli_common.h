@@ -37,7 +37,7 @@ inline constexpr int kExitInterrupted = 130;
 class Args {
   public:
     /// `value_options` take a value, `flags` do not; anything else starting with "--" is an
-    /// error. "--name=value" is accepted too.
+    /// error. "--name=value" is accepted too; "--" ends the options (what follows is positional).
     Args(const QStringList& args, const QStringList& value_options, const QStringList& flags);
     std::optional<QString> value(const QString& name) const;
     QStringList values(const QString& name) const;  ///< every occurrence, in order

@@ -169,6 +169,7 @@ class TestCli : public QObject {
     void badInputsFailClearly_data();
     void badInputsFailClearly();
     void outputsGoWhereTheyAreSent();
+    void aDoubleDashEndsTheOptions();
     void aDamagedInputIsNamedOnce();
     void aFullDiskFailsEveryOutput_data();
     void aFullDiskFailsEveryOutput();
@@ -1366,6 +1367,39 @@ void TestCli::outputsGoWhereTheyAreSent() {
 
 // A recording cut inside its header, or a calibration file that is not there: the one line
 // names the file once ("x.bnrec: x.bnrec: truncated header" before), for track and calibrate.
+// A file named like an option is reached after "--" (it used to be taken as an unknown option, and
+// "--" itself as a file).
+void TestCli::aDoubleDashEndsTheOptions() {
+    QTemporaryDir here;
+    QProcess p;
+    p.setWorkingDirectory(here.path());
+    p.start(QStringLiteral(BELTNAV_CLI),
+            {QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"),
+             QStringLiteral("--walk.bnrec"), QStringLiteral("--truth"), QStringLiteral("t.json")});
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(p.exitCode(), 0);
+    QVERIFY(QFileInfo::exists(here.filePath(QStringLiteral("--walk.bnrec"))));
+
+    p.start(QStringLiteral(BELTNAV_CLI),
+            {QStringLiteral("track"), QStringLiteral("--json"), QStringLiteral("-"),
+             QStringLiteral("--"), QStringLiteral("--walk.bnrec")});
+    QVERIFY(p.waitForFinished(60000));
+    const QByteArray err = p.readAllStandardError();
+    QVERIFY2(p.exitCode() == 0, err.constData());
+    const QJsonArray steps =
+        json(p.readAllStandardOutput()).value(QStringLiteral("steps")).toArray();
+    QVERIFY(!steps.isEmpty());
+    QCOMPARE(steps.size(), jsonFile(here.filePath(QStringLiteral("t.json")))
+                               .value(QStringLiteral("steps"))
+                               .toArray()
+                               .size());
+    // Without "--" the name is an option, and unknown.
+    p.start(QStringLiteral(BELTNAV_CLI), {QStringLiteral("track"), QStringLiteral("--walk.bnrec")});
+    QVERIFY(p.waitForFinished(60000));
+    QCOMPARE(p.exitCode(), 2);
+    QVERIFY(p.readAllStandardError().contains("unknown option --walk.bnrec"));
+}
+
 void TestCli::aDamagedInputIsNamedOnce() {
     const QString walk = path("named-once.bnrec");
     const Run sim =
