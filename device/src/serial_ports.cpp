@@ -68,7 +68,7 @@ bool samePort(const QString& a, const QString& b) {
 
 std::optional<TerminalUser> terminalUser(const QString& path, const QString& proc_dir) {
     struct stat st {};
-    if (::stat(QFile::encodeName(path).constData(), &st) != 0 || !S_ISCHR(st.st_mode))
+    if (::stat(QFile::encodeName(portPath(path)).constData(), &st) != 0 || !S_ISCHR(st.st_mode))
         return std::nullopt;
     // /proc/PID/stat's tty_nr is the kernel's own device encoding: minor bits 0-7 and 12-19,
     // major bits 8-19 of the low word.

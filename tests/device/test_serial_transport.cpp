@@ -351,6 +351,10 @@ class TestSerialTransport : public QObject {
         QVERIFY(user.has_value());
         QCOMPARE(user->pid, qint64{7});
         QCOMPARE(user->command, QStringLiteral("agetty"));
+        // A bare name is the port in /dev, as QSerialPort opens it.
+        const auto bare = terminalUser(QStringLiteral("null"), proc.path());
+        QVERIFY(bare.has_value());
+        QCOMPARE(bare->pid, qint64{7});
         QFile::remove(proc.filePath(QStringLiteral("7/stat")));
         const auto next = terminalUser(QStringLiteral("/dev/null"), proc.path());
         QVERIFY(next.has_value());

@@ -38,6 +38,7 @@ struct TerminalUser {
 /// a console's getty. Such a terminal is never a module, and opening it would read another
 /// program's keystrokes: a dead simulator's /dev/pts/N is soon a new terminal's. Linux: read
 /// from `proc_dir`/PID/stat (the tty_nr field); nullopt when `path` is no character device.
+/// A bare name is one in /dev, as for QSerialPort ("tty1" is /dev/tty1).
 std::optional<TerminalUser> terminalUser(const QString& path,
                                          const QString& proc_dir = QStringLiteral("/proc"));
 
