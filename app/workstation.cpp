@@ -11,6 +11,7 @@
 #include <QMenu>
 #include <QMessageBox>
 #include <QPixmap>
+#include <QScopedValueRollback>
 #include <QSettings>
 #include <QTabWidget>
 #include <QUrl>
@@ -126,7 +127,8 @@ Workstation::Workstation(const Options& options, QObject* parent)
                 requested_rate_hz_.reset();
             // A port that did not open has said so in the Connection box; that its commands
             // went unanswered says nothing more (and would blame a module that is not there).
-            if (!transport_ || transport_->state() != device::Transport::State::Open)
+            if (leaving_port_ || !transport_ ||
+                transport_->state() != device::Transport::State::Open)
                 return;
             window_->setActivity(tr("The module did not take %1: %2.")
                                      .arg(QLatin1String(device::frameTypeName(command)), reason));
@@ -385,7 +387,10 @@ void Workstation::openUserGuide() {
 }
 
 void Workstation::useTransport(std::unique_ptr<device::Transport> transport) {
-    link_->setTransport(nullptr);
+    {
+        const QScopedValueRollback leaving(leaving_port_, true);
+        link_->setTransport(nullptr);
+    }
     transport_ = std::move(transport);
     // The port it is on: connectTo() names a serial path after this.
     linked_port_ = transport_->kind() == QLatin1String("virtual")

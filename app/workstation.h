@@ -135,6 +135,9 @@ class Workstation : public QObject {
     widgets::WelcomePanel* welcome_ = nullptr;
     QStringList example_dirs_;
     std::optional<std::uint16_t> requested_rate_hz_;  ///< asked for, not yet confirmed
+    /// While useTransport() detaches the last port: what its module had not answered fails
+    /// then, and is no news (the operator left it).
+    bool leaving_port_ = false;
 };
 
 }  // namespace beltnav::app

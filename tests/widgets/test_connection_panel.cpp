@@ -150,6 +150,9 @@ void TestConnectionPanel::badPathFailsAndIsRemembered() {
         QCOMPARE(capture->text(), QStringLiteral("Capture remaining poses"));
         QCOMPARE(verify->text(), QStringLiteral("Verify all poses"));
         panel->setSelectedPort(QStringLiteral("/nonexistent/ttyBELT"));
+        // A command the virtual module has not answered yet when the operator leaves it (as
+        // StartStreaming was on a slow machine): its failure is no news about any module.
+        ws.link()->getInfo();
         QTest::mouseClick(panel->connectButton(), Qt::LeftButton);
         QCOMPARE(ws.transport()->kind(), QStringLiteral("serial"));
         QTRY_COMPARE_WITH_TIMEOUT(ws.transport()->state(), device::Transport::State::Failed, 3000);
