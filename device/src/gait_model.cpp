@@ -59,6 +59,15 @@ double evalPoly(const double c[6], double x, int derivative) {
 
 }  // namespace
 
+double loadingDipDepth_m(double speed_mps) {
+    constexpr double kDepth_m = 0.0055;
+    constexpr double kFullBelow_mps = 0.5;
+    constexpr double kGoneAbove_mps = 1.3;
+    const double x =
+        std::clamp((speed_mps - kFullBelow_mps) / (kGoneAbove_mps - kFullBelow_mps), 0.0, 1.0);
+    return kDepth_m * (1.0 - smooth(x));
+}
+
 void quinticHermite(double p0, double v0, double a0, double p1, double v1, double a1,
                     double duration, double c[6]) {
     // In normalised time x = t/duration; c holds the coefficients in x.
@@ -84,6 +93,14 @@ GaitModel::GaitModel(const WalkerSettings& walker, const std::vector<Vec2>& path
     if (!(walker.transition_fraction > 0.0 && walker.transition_fraction <= 0.8)) {
         throw std::invalid_argument("walker: transition_fraction must be in (0, 0.8]");
     }
+    if (!(walker.loading_dip_m < 0.05) ||
+        !(walker.loading_dip_width_s >= 0.01 && walker.loading_dip_width_s <= 0.2) ||
+        !(std::abs(walker.loading_dip_delay_s) <= 0.2)) {
+        throw std::invalid_argument(
+            "walker: loading dip below 5 cm, its width 0.01-0.2 s and its delay within 0.2 s");
+    }
+    diagnostics_.loading_dip_m =
+        walker.loading_dip_m < 0.0 ? loadingDipDepth_m(v) : walker.loading_dip_m;
     const double natural_step =
         walker.step_length_m > 0.0
             ? walker.step_length_m
@@ -397,9 +414,36 @@ GaitModel::Jet GaitModel::envelope(double t) const {
     return {1.0, 0.0, 0.0};
 }
 
+GaitModel::Jet GaitModel::loadingDip(double t) const {
+    // z = −d·Σ_k exp(−x²/2), x = (t − t_k − delay)/σ over the heel strikes k = 1..n; beyond 8σ
+    // a term is below 1e-14 of the depth and is left out.
+    Jet out;
+    const double d = diagnostics_.loading_dip_m;
+    if (d == 0.0) {
+        return out;
+    }
+    const double sigma = walker_.loading_dip_width_s;
+    const double centre = t - walker_.loading_dip_delay_s;
+    const std::size_t last = t_.size() - 2;  // heel strikes are t_[1] .. t_[n]
+    auto it = std::lower_bound(t_.begin() + 1, t_.begin() + static_cast<long>(last) + 1,
+                               centre - 8.0 * sigma);
+    for (; it != t_.begin() + static_cast<long>(last) + 1 && *it < centre + 8.0 * sigma; ++it) {
+        const double x = (centre - *it) / sigma;
+        const double g = std::exp(-0.5 * x * x);
+        out.v -= d * g;
+        out.d += d * x * g / sigma;
+        out.dd -= d * (x * x - 1.0) * g / (sigma * sigma);
+    }
+    return out;
+}
+
 BodyState GaitModel::at(double t_s) const {
     const WalkerSettings& w = walker_;
-    const Sagittal sg = sagittal(t_s);
+    Sagittal sg = sagittal(t_s);
+    const Jet dip = loadingDip(t_s);
+    sg.z.v += dip.v;
+    sg.z.d += dip.d;
+    sg.z.dd += dip.dd;
     const Jet phi = gaitPhase(t_s);
     const Jet env = envelope(t_s);
 

@@ -229,6 +229,9 @@ constexpr WalkerField kWalkerFields[] = {
     {"step_width_m", &WalkerSettings::step_width_m},
     {"turn_steps", &WalkerSettings::turn_steps},
     {"max_turn_rate_dps", &WalkerSettings::max_turn_rate_dps},
+    {"loading_dip_m", &WalkerSettings::loading_dip_m},
+    {"loading_dip_width_s", &WalkerSettings::loading_dip_width_s},
+    {"loading_dip_delay_s", &WalkerSettings::loading_dip_delay_s},
 };
 
 const char* kindName(ScenarioKind kind) {
@@ -598,6 +601,13 @@ QString validateScenario(const Scenario& s) {
                 return QStringLiteral("walker.leg_length_m must be above 0.3 and below 2 m");
             if (!(s.walker.transition_fraction > 0.0 && s.walker.transition_fraction <= 0.8))
                 return QStringLiteral("walker.transition_fraction must be in (0, 0.8]");
+            if (!(s.walker.loading_dip_m < 0.05))
+                return QStringLiteral(
+                    "walker.loading_dip_m must be below 0.05 m (negative: the speed law)");
+            if (!(s.walker.loading_dip_width_s >= 0.01 && s.walker.loading_dip_width_s <= 0.2))
+                return QStringLiteral("walker.loading_dip_width_s must be 0.01-0.2 s");
+            if (!(std::abs(s.walker.loading_dip_delay_s) <= 0.2))
+                return QStringLiteral("walker.loading_dip_delay_s must be within 0.2 s");
             double length_m = 0.0;
             for (std::size_t i = 1; i < s.path_m.size(); ++i)
                 length_m += (s.path_m[i] - s.path_m[i - 1]).norm();

@@ -27,6 +27,7 @@
 #include "beltnav/device/frame_decoder.h"
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/scenario.h"
 #include "beltnav/device/truth.h"
 #include "beltnav/device/virtual_module.h"
 #include "test_support.h"
@@ -921,34 +922,62 @@ void TestCli::evaluateRulesAndTurns() {
     }
 }
 
-// fit-k --fit-exponent on the simulator's slow and brisk 14.7 m walks. Its walkers are
-// inverted pendulums, not Weinberg's formula, so finding Weinberg's empirical 1/4 there (to
-// a few hundredths) is a check of the fit against the literature; both walks must then come
-// out at their length. One pace alone cannot tell p: K only, with a warning.
+// fit-k --fit-exponent on the simulator's slow and brisk 14.7 m walks. With the loading dip
+// off its walkers are pure inverted pendulums, not Weinberg's formula, so finding Weinberg's
+// empirical 1/4 there (to a few hundredths) is a check of the fit against the literature. The
+// default walker's dip (fitted to the real walks' slow-gait amplitude) raises the 0.7 m/s
+// walk's a3D swing from about 2.1 to 3.5 m/s² and leaves the 1.5 m/s one alone, so the same
+// lengths then need a steeper p, as on the real walks, where slow steps are short for their
+// swing. Either way both walks must come out at their length. One pace alone cannot tell p: K
+// only, with a warning.
 void TestCli::fitExponentFromTwoPaces() {
-    for (const char* v : {"0.7", "1.5"}) {
-        const Run r = cli({QStringLiteral("simulate"), QStringLiteral("line"),
-                           QStringLiteral("--seed"), QStringLiteral("3"), QStringLiteral("--speed"),
-                           QLatin1String(v), QStringLiteral("--errors"), QStringLiteral("perfect"),
-                           QStringLiteral("--out"), path(v) + QStringLiteral(".bnrec")});
-        QVERIFY2(r.code == 0, r.err.constData());
+    auto fitTwo = [&](bool dip) {
+        QStringList walks;
+        for (const double v : {0.7, 1.5}) {
+            device::Scenario sc = device::straightWalkScenario(14.7, 3);
+            sc.walker.speed_mps = v;
+            if (!dip)
+                sc.walker.loading_dip_m = 0.0;
+            const QString name = QStringLiteral("%1-%2").arg(v).arg(dip ? "dip" : "pendulum");
+            QString error;
+            if (!device::saveScenario(sc, path(qPrintable(name)) + QStringLiteral(".json"), &error))
+                return QJsonObject{{"error", error}};
+            const Run r =
+                cli({QStringLiteral("simulate"), path(qPrintable(name)) + QStringLiteral(".json"),
+                     QStringLiteral("--errors"), QStringLiteral("perfect"), QStringLiteral("--out"),
+                     path(qPrintable(name)) + QStringLiteral(".bnrec")});
+            if (r.code != 0)
+                return QJsonObject{{"error", QString::fromUtf8(r.err)}};
+            walks << path(qPrintable(name)) + QStringLiteral(".bnrec");
+        }
+        const Run two = cli(QStringList{QStringLiteral("fit-k"), QStringLiteral("--distance"),
+                                        QStringLiteral("14.7")}
+                            << walks << QStringLiteral("--fit-exponent"));
+        if (two.code != 0)
+            return QJsonObject{{"error", QString::fromUtf8(two.err)}};
+        const QJsonObject f = json(two.out);
+        qInfo("fit-exponent on two paces (%s): p %.2f, K %.4f, amplitude spread %.2f, rms %.4f",
+              dip ? "default walker" : "no loading dip", f.value("exponent").toDouble(),
+              f.value("k").toDouble(), f.value("amplitude_spread").toDouble(),
+              f.value("rms_relative_error").toDouble());
+        return f;
+    };
+    const QJsonObject pendulum = fitTwo(false);
+    const QJsonObject walker = fitTwo(true);
+    for (const QJsonObject& f : {pendulum, walker}) {
+        QVERIFY2(!f.contains("error"), qPrintable(f.value("error").toString()));
+        QVERIFY(f.value("exponent_fitted").toBool());
+        for (const auto& w : f.value("walks").toArray())
+            BELTNAV_COMPARE_NEAR(w.toObject().value("fitted_distance_m").toDouble(), 14.7,
+                                 0.005 * 14.7);
     }
-    const Run two = cli({QStringLiteral("fit-k"), QStringLiteral("--distance"),
-                         QStringLiteral("14.7"), path("0.7") + QStringLiteral(".bnrec"),
-                         path("1.5") + QStringLiteral(".bnrec"), QStringLiteral("--fit-exponent")});
-    QVERIFY2(two.code == 0, two.err.constData());
-    const QJsonObject f = json(two.out);
-    qInfo("fit-exponent on two paces: p %.2f, K %.4f, amplitude spread %.2f, rms %.4f",
-          f.value("exponent").toDouble(), f.value("k").toDouble(),
-          f.value("amplitude_spread").toDouble(), f.value("rms_relative_error").toDouble());
-    QVERIFY(f.value("exponent_fitted").toBool());
-    QVERIFY(std::abs(f.value("exponent").toDouble() - 0.25) <= 0.05);
-    for (const auto& w : f.value("walks").toArray())
-        BELTNAV_COMPARE_NEAR(w.toObject().value("fitted_distance_m").toDouble(), 14.7,
-                             0.005 * 14.7);
+    QVERIFY(std::abs(pendulum.value("exponent").toDouble() - 0.25) <= 0.05);
+    QVERIFY(walker.value("amplitude_spread").toDouble() <
+            pendulum.value("amplitude_spread").toDouble());
+    QVERIFY(walker.value("exponent").toDouble() > pendulum.value("exponent").toDouble() + 0.05);
     const Run one =
         cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
-             path("1.5") + QStringLiteral(".bnrec"), QStringLiteral("--fit-exponent")});
+             path("1.5-pendulum") + QStringLiteral(".bnrec"), QStringLiteral("--fit-exponent")});
     QVERIFY2(one.code == 0, one.err.constData());
     QVERIFY(!json(one.out).value("exponent_fitted").toBool());
     BELTNAV_COMPARE_NEAR(json(one.out).value("exponent").toDouble(), 0.25, 0.0);

@@ -1,7 +1,9 @@
 // Tests of the simulator's walking model: step schedule, pendulum geometry, kinematic
-// consistency (finite differences as the oracle), path closure, corner heading, asymmetry.
+// consistency (finite differences as the oracle), path closure, corner heading, asymmetry, the
+// loading dip (closed form) and the step amplitude against the real walks.
 #include <Eigen/Geometry>
 #include <QTest>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -36,6 +38,50 @@ Mat3 integrateRates(const GaitModel& gait, double t0, double t1, double rate_hz)
         }
     }
     return q.normalized().toRotationMatrix();
+}
+
+// The step detector's view of a step's size: |a| smoothed by a 0.1 s trailing moving average
+// (100 Hz samples), its peak-to-peak between two consecutive heel strikes; the median over the
+// steps. `a3d` holds the unsmoothed norms at times t0 + i/100 s.
+void addStepSwings(const std::vector<double>& a3d, double t0, const std::vector<double>& strikes_s,
+                   std::vector<double>& swings) {
+    std::vector<double> smooth(a3d.size());
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a3d.size(); ++i) {
+        sum += a3d[i] - (i >= 10 ? a3d[i - 10] : 0.0);
+        smooth[i] = sum / static_cast<double>(std::min<std::size_t>(i + 1, 10));
+    }
+    for (std::size_t k = 1; k < strikes_s.size(); ++k) {
+        const auto i0 = static_cast<long>(std::lround((strikes_s[k - 1] - t0) * 100.0));
+        const auto i1 = static_cast<long>(std::lround((strikes_s[k] - t0) * 100.0));
+        if (i0 < 0 || i1 >= static_cast<long>(smooth.size()) || i1 - i0 < 3)
+            continue;
+        const auto [lo, hi] = std::minmax_element(smooth.begin() + i0, smooth.begin() + i1 + 1);
+        swings.push_back(*hi - *lo);
+    }
+}
+
+double median(std::vector<double> v) {
+    if (v.empty())
+        return std::nan("");
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+// The same figure for the model's walker on a straight 14.7 m line, perfect sensor at the
+// pelvis centre (specific force a + g·ẑ).
+void addSimulatedSwings(double speed_mps, std::vector<double>& swings) {
+    WalkerSettings w;
+    w.speed_mps = speed_mps;
+    const GaitModel gait(w, {Vec2(0, 0), Vec2(14.7, 0)}, 1.0);
+    std::vector<double> a3d;
+    for (int i = 0; i * 0.01 < gait.end_s() + 1.0; ++i)
+        a3d.push_back(
+            (gait.at(i * 0.01).acceleration_mps2 + Vec3(0, 0, core::kStandardGravity_mps2)).norm());
+    std::vector<double> strikes;
+    for (const TrueStep& s : gait.steps())
+        strikes.push_back(s.t_s);
+    addStepSwings(a3d, 0.0, strikes, swings);
 }
 
 }  // namespace
@@ -133,10 +179,17 @@ class TestGaitModel : public QObject {
         BELTNAV_COMPARE_NEAR(gait.at(gait.end_s() + 1.0).position_m.x(), 20.0, 1e-9);
     }
 
+    void kinematicsAreConsistentWithFiniteDifferences_data() {
+        QTest::addColumn<double>("speed_mps");
+        QTest::newRow("1.3 m/s") << 1.3;
+        QTest::newRow("0.4 m/s, loading dip") << 0.4;
+    }
     void kinematicsAreConsistentWithFiniteDifferences() {
         // Oracle: central differences of the position, velocity, attitude and rate.
+        QFETCH(double, speed_mps);
         WalkerSettings w;
         w.step_asymmetry = 0.1;
+        w.speed_mps = speed_mps;
         const GaitModel gait(w, {Vec2(0, 0), Vec2(6, 0), Vec2(6, 5), Vec2(1, 8)}, 1.0);
         const double hstep = 1e-5;
         double worst_v = 0, worst_a = 0, worst_w = 0, worst_al = 0;
@@ -192,6 +245,87 @@ class TestGaitModel : public QObject {
         // Plausible waist vertical accelerations for normal walking: a few m/s² each way.
         QVERIFY(peak_up > 2.0 && peak_up < 12.0);
         QVERIFY(peak_down < -1.0 && peak_down > -6.0);
+    }
+
+    void loadingDipIsAGaussianUnderThePendulum() {
+        // Oracle: the closed form. With the dip the pelvis height differs from the dip-free
+        // walker's by −d·Σ exp(−x²/2), x = (t − t_k − delay)/σ, over the true heel strikes; the
+        // horizontal motion and the attitude do not change.
+        WalkerSettings w;
+        w.speed_mps = 0.4;
+        WalkerSettings flat = w;
+        flat.loading_dip_m = 0.0;
+        const std::vector<Vec2> path = {Vec2(0, 0), Vec2(5, 0), Vec2(5, 3)};
+        const GaitModel gait(w, path, 1.0), pendulum(flat, path, 1.0);
+        const double d = gait.diagnostics().loading_dip_m;
+        const double sigma = w.loading_dip_width_s;
+        BELTNAV_COMPARE_NEAR(d, 0.0055, 1e-15);  // the law's full depth below 0.5 m/s
+        QCOMPARE(pendulum.diagnostics().loading_dip_m, 0.0);
+        QCOMPARE(gait.steps().size(), pendulum.steps().size());
+        double worst_z = 0.0, worst_az = 0.0, worst_xy = 0.0;
+        for (double t = 0.0; t < gait.end_s() + 1.0; t += 0.0031) {
+            double z = 0.0, az = 0.0;
+            for (const TrueStep& s : gait.steps()) {
+                const double x = (t - s.t_s - w.loading_dip_delay_s) / sigma;
+                z -= d * std::exp(-0.5 * x * x);
+                az -= d * (x * x - 1.0) * std::exp(-0.5 * x * x) / (sigma * sigma);
+            }
+            const BodyState a = gait.at(t), b = pendulum.at(t);
+            worst_z = std::max(worst_z, std::abs(a.position_m.z() - b.position_m.z() - z));
+            worst_az = std::max(worst_az,
+                                std::abs(a.acceleration_mps2.z() - b.acceleration_mps2.z() - az));
+            worst_xy = std::max(worst_xy, (a.position_m.head<2>() - b.position_m.head<2>()).norm() +
+                                              (a.world_from_body - b.world_from_body).norm());
+        }
+        qInfo("dip %.4f m: z off the closed form by %.1e m, a_z by %.1e m/s2; x, y, R by %.1e", d,
+              worst_z, worst_az, worst_xy);
+        QVERIFY(worst_z < 1e-12);
+        QVERIFY(worst_az < 1e-9);
+        QCOMPARE(worst_xy, 0.0);
+        // The law: full below 0.5 m/s, half way at 0.9, none from 1.3 (the default 1.3 m/s walker
+        // is the pendulum alone).
+        BELTNAV_COMPARE_NEAR(loadingDipDepth_m(0.2), 0.0055, 1e-15);
+        BELTNAV_COMPARE_NEAR(loadingDipDepth_m(0.9), 0.5 * 0.0055, 1e-15);
+        QCOMPARE(loadingDipDepth_m(1.3), 0.0);
+        QCOMPARE(GaitModel(WalkerSettings{}, path, 0.0).diagnostics().loading_dip_m, 0.0);
+    }
+
+    void slowGaitAmplitudeMatchesTheRealWalks() {
+        // Oracle: the real lower-back walks of ../shared/data/mobgap-lowerback. The detector sees
+        // a step as the swing of the smoothed |a|; slow walkers (below 0.45 m/s) swing about
+        // 2.5 m/s² per step, and the pendulum alone gave a fifth of that (0.4 m/s² at 0.3 m/s).
+        // The simulated 0.3 and 0.4 m/s walkers must swing like the slow real bouts, the 1.0 m/s
+        // one like the 0.9-1.1 m/s real bouts, each within a third.
+        std::vector<double> real_slow, real_brisk;
+        for (const QString& f : test::mobgapRecordings()) {
+            test::RealWalk walk;
+            QString err;
+            QVERIFY2(test::loadRealWalk(f, walk, &err), qPrintable(err));
+            QVERIFY(std::abs(walk.rate_hz - 100.0) < 1e-9);
+            std::vector<double> a3d;
+            for (const auto& smp : walk.samples)
+                a3d.push_back(smp.accel_mps2.norm());
+            for (const test::RealBout& b : walk.bouts) {
+                if (b.speed_mps < 0.45)
+                    addStepSwings(a3d, walk.samples.front().t_s, b.initial_contacts_s, real_slow);
+                else if (b.speed_mps >= 0.9 && b.speed_mps < 1.1)
+                    addStepSwings(a3d, walk.samples.front().t_s, b.initial_contacts_s, real_brisk);
+            }
+        }
+        QVERIFY(real_slow.size() > 30 && real_brisk.size() > 30);
+        std::vector<double> sim_slow, sim_brisk;
+        addSimulatedSwings(0.3, sim_slow);
+        addSimulatedSwings(0.4, sim_slow);
+        addSimulatedSwings(1.0, sim_brisk);
+        const double slow = median(sim_slow) / median(real_slow);
+        const double brisk = median(sim_brisk) / median(real_brisk);
+        qInfo(
+            "median step swing of |a|: real slow %.2f (%zu steps), simulated 0.3-0.4 m/s %.2f; "
+            "real 0.9-1.1 m/s %.2f (%zu), simulated 1.0 m/s %.2f m/s2",
+            median(real_slow), real_slow.size(), median(sim_slow), median(real_brisk),
+            real_brisk.size(), median(sim_brisk));
+        QVERIFY(slow > 0.75 && slow < 1.33);
+        QVERIFY(brisk > 0.75 && brisk < 1.33);
     }
 
     void rectangleClosesAndStaysOnThePolyline() {
@@ -267,6 +401,14 @@ class TestGaitModel : public QObject {
         w.leg_length_m = 0.0;
         QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
                                  GaitModel(w, {Vec2(0, 0), Vec2(5, 0)}, 0.0));
+        for (const auto& [depth, width] :
+             {std::pair{0.06, 0.04}, std::pair{std::nan(""), 0.04}, std::pair{0.005, 0.0}}) {
+            WalkerSettings dip;
+            dip.loading_dip_m = depth;
+            dip.loading_dip_width_s = width;
+            QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                                     GaitModel(dip, {Vec2(0, 0), Vec2(5, 0)}, 0.0));
+        }
     }
 };
 

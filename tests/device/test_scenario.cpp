@@ -237,7 +237,9 @@ class TestScenario : public QObject {
             // walker stands).
             QCOMPARE(d.detected, d.true_steps);
         };
-        for (const double speed : {0.9, 1.3, 1.7}) {
+        // 0.3 and 0.5 m/s: the slow walks whose steps the loading dip makes visible (before it,
+        // none of the 0.3 m/s steps stood out of the floors).
+        for (const double speed : {0.3, 0.5, 0.9, 1.3, 1.7}) {
             Scenario s = straightWalkScenario(14.7);
             s.errors = SensorErrorSettings::perfect();
             s.walker.speed_mps = speed;
@@ -252,6 +254,7 @@ class TestScenario : public QObject {
         s.walker.leg_length_m = 1.02;
         s.walker.step_asymmetry = 0.05;
         s.walker.first_step_right = false;
+        s.walker.loading_dip_m = 0.003;
         s.errors.sample_loss_probability = 0.002;
         s.mount_offset_m = Vec3(-0.1, 0.12, 0.0);
         s.body_from_sensor = poseWithAxisUp(1, -1);
@@ -264,6 +267,7 @@ class TestScenario : public QObject {
         QCOMPARE(back.seed, s.seed);
         QCOMPARE(back.walker.leg_length_m, 1.02);
         QCOMPARE(back.walker.first_step_right, false);
+        QCOMPARE(back.walker.loading_dip_m, 0.003);
         QCOMPARE(back.errors.sample_loss_probability, 0.002);
         QCOMPARE(back.path_m.size(), s.path_m.size());
         QVERIFY((back.body_from_sensor - s.body_from_sensor).norm() < 1e-15);
@@ -304,6 +308,9 @@ class TestScenario : public QObject {
               std::pair{R"({"kind":"walk","path_m":[["a","b"],[10,0]]})", "numbers"},
               std::pair{R"({"kind":"walk","errors":{"sample_loss_probability":1}})",
                         "sample_loss_probability"},
+              std::pair{R"({"kind":"walk","walker":{"loading_dip_m":0.2}})", "loading_dip_m"},
+              std::pair{R"({"kind":"walk","walker":{"loading_dip_width_s":0}})",
+                        "loading_dip_width_s"},
               std::pair{R"({"kind":"walk","seed":-1})", "seed"},
               std::pair{R"({"kind":"walk","seed":1.5})", "seed"},
               std::pair{R"({"kind":"poses","poses":[{"up":"+z","duration_s":1e308}]})",

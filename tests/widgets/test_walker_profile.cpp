@@ -173,8 +173,9 @@ class TestWalkerProfile : public QObject {
 
     // Walk ▸ Known distance… twice, as an operator calibrates a walker at two paces: a slow
     // 14.7 m walk fits K, then a brisk one with "Fit the exponent p too". The simulator's
-    // pendulum walkers give Weinberg's 1/4 (as `fit-k --fit-exponent` finds, test cli), and
-    // the fitted profile must walk both distances to 1 %.
+    // pendulum walkers (loading dip off) give Weinberg's 1/4 (as `fit-k --fit-exponent` finds,
+    // test cli, which also fits the default walker), and the fitted profile must walk both
+    // distances to 1 %.
     void knownDistanceFitsTheExponentFromTwoPaces() {
         auto* page = ws_->walkPage();
         device::WalkerProfile start;
@@ -186,6 +187,7 @@ class TestWalkerProfile : public QObject {
         for (const double speed : {0.7, 1.5}) {
             device::Scenario sc = device::straightWalkScenario(14.7, 3);
             sc.walker.speed_mps = speed;
+            sc.walker.loading_dip_m = 0.0;
             device::Truth truth;
             QVERIFY(replayScenario(
                 page, sc, dir.filePath(QStringLiteral("walk-%1.bnrec").arg(speed)), &truth));

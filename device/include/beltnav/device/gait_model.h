@@ -36,7 +36,21 @@ struct WalkerSettings {
     bool first_step_right = true;            ///< the right foot makes the initiation step
     double turn_steps = 2.0;                 ///< a corner's heading change spans this many steps
     double max_turn_rate_dps = 150.0;        ///< and is lengthened to keep the peak yaw rate below
+    /// Loading response: after each heel strike the stance knee flexes and extends again, so
+    /// the pelvis dips by this depth along a Gaussian of width σ = `loading_dip_width_s`
+    /// centred `loading_dip_delay_s` after the strike. Its second derivative is the heel-strike
+    /// transient of waist acceleration (a peak of depth/σ²) that the pendulum's smooth
+    /// transition lacks, and which dominates slow walking. Negative selects the speed law fitted
+    /// to the real walks (`loadingDipDepth_m`, docs/simulator.md); 0 turns the dip off.
+    double loading_dip_m = -1.0;
+    double loading_dip_width_s = 0.04;
+    double loading_dip_delay_s = 0.04;
 };
+
+/// The loading dip's depth for a walker at `speed_mps` when `loading_dip_m` is negative:
+/// 5.5 mm up to 0.5 m/s, fading (smootherstep) to 0 at 1.3 m/s, where the pendulum's own
+/// double-support acceleration is as large as a brisk walker's (docs/simulator.md).
+double loadingDipDepth_m(double speed_mps);
 
 /// Numbers derived from the settings, for the UI and the docs.
 struct GaitDiagnostics {
@@ -45,6 +59,7 @@ struct GaitDiagnostics {
     double step_frequency_hz = 0.0;
     double vertical_excursion_m = 0.0;  ///< compass-gait h = L − √(L² − (SL/2)²)
     double pendulum_kappa = 0.0;        ///< speed-profile factor from energy exchange
+    double loading_dip_m = 0.0;         ///< depth of the loading-response dip in use
     double distance_m = 0.0;            ///< walked along the corner-rounded path
     int step_count = 0;
     int corner_count = 0;
@@ -109,6 +124,7 @@ class GaitModel {
     Sagittal sagittal(double t) const;
     Jet gaitPhase(double t) const;
     Jet envelope(double t) const;
+    Jet loadingDip(double t) const;
 
     WalkerSettings walker_;
     GaitDiagnostics diagnostics_;
