@@ -926,7 +926,7 @@ void TestCli::evaluateRulesAndTurns() {
 // off its walkers are pure inverted pendulums, not Weinberg's formula, so finding Weinberg's
 // empirical 1/4 there (to a few hundredths) is a check of the fit against the literature. The
 // default walker's dip (fitted to the real walks' slow-gait amplitude) raises the 0.7 m/s
-// walk's a3D swing from about 2.1 to 3.5 m/s² and leaves the 1.5 m/s one alone, so the same
+// walk's a3D swing from about 2.1 to 3.7 m/s² and leaves the 1.5 m/s one alone, so the same
 // lengths then need a steeper p, as on the real walks, where slow steps are short for their
 // swing. Either way both walks must come out at their length. One pace alone cannot tell p: K
 // only, with a warning.
