@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Median a3D peak-to-peak per step, real walks against the virtual walker (decisions.md,
-session 21). a3D is smoothed by a 0.1 s moving average, as the step detector does; a step is
-the span between two consecutive reference (or true) initial contacts.
+sessions 21 and 22; the loading dip of docs/simulator.md is fitted to these figures). a3D is
+smoothed by a 0.1 s moving average, as the step detector does; a step is the span between two
+consecutive reference (or true) initial contacts.
 
 usage: tools/gait_amplitude.py BELTNAV_CLI [DATA_DIR]
   BELTNAV_CLI  the built beltnav-cli (simulates the line walk at each speed)

@@ -561,8 +561,10 @@ int main(int argc, char** argv) {
     line(
         "**Virtual walkers** are the simulator's inverted-pendulum gait (docs/simulator.md): "
         "step length from leg length and speed by a walk-ratio law, pelvic sway, roll, yaw and "
-        "tilt, the sensor 8 cm behind the pelvis centre (plus the lateral offset of Table 4), "
-        "a typical low-cost unit drawn from the seed (scale ±3 %, misalignment ±1.5°, gyro bias "
+        "tilt, a loading dip after each heel strike below 1.3 m/s (its depth fitted to the real "
+        "walks' slow-gait a3D swing), the sensor 8 cm behind the pelvis centre (plus the lateral "
+        "offset of Table 4), a typical low-cost unit drawn from the seed (scale ±3 %, "
+        "misalignment ±1.5°, gyro bias "
         "1-3 °/s, datasheet noise, 0.2 ms jitter). Each unit's samples are calibrated with its "
         "true calibration (a perfect calibration session), so the tables measure the PDR "
         "algorithms, not the calibration. The pipeline runs with its defaults (auto mounting, "
