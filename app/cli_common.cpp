@@ -17,6 +17,7 @@
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/csv_io.h"
 #include "beltnav/device/recording.h"
+#include "beltnav/device/recording_import.h"
 #include "beltnav/device/save_file.h"
 #include "beltnav/device/session_clock.h"
 #include "beltnav/device/walker_profile.h"
@@ -228,6 +229,11 @@ InputInfo forEachSample(const QString& path,
         if (calibration) {
             cal = *calibration;
             info.calibration_source = QStringLiteral("file");
+            if (device::isImportedFromSi(reader.header()))
+                warn(QStringLiteral("%1 was imported from SI samples, which are calibrated "
+                                    "already: --calibration corrects them a second time (leave "
+                                    "it out to track the samples as they are)")
+                         .arg(QFileInfo(path).fileName()));
         } else if (!reader.header().calibration.isEmpty()) {
             const QByteArray json = QJsonDocument(reader.header().calibration).toJson();
             const auto file = device::parseCalibrationFile(json, &err);

@@ -18,6 +18,11 @@ namespace beltnav::device {
 
 namespace {
 
+// The header note's words that mark an imported recording (isImportedFromSi).
+constexpr const char* kImportedNote =
+    "SI samples quantised with the belt module's datasheet scales; the source data are "
+    "already calibrated, so the calibration in effect is the identity";
+
 /// Device time is a 64-bit count of µs; 1e12 s (some 31,700 years, so Unix times fit) keeps
 /// t·1e6 far inside it.
 constexpr double kMaxTime_s = 1e12;
@@ -38,6 +43,11 @@ bool finite(const core::ImuSample& s) {
 }
 
 }  // namespace
+
+bool isImportedFromSi(const RecordingHeader& header) {
+    return header.notes.startsWith(QLatin1String("imported from ")) &&
+           header.notes.endsWith(QLatin1String(kImportedNote));
+}
 
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report,
@@ -85,11 +95,9 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     // than 1970, which the walk report showed as the walk's start. Imports stay deterministic.
     header.sample_rate_hz = std::round(rep.sample_rate_hz * 1000.0) / 1000.0;
     header.notes =
-        QStringLiteral(
-            "imported from %1: SI samples quantised with the belt module's datasheet "
-            "scales; the source data are already calibrated, so the calibration "
-            "in effect is the identity")
-            .arg(settings.source.isEmpty() ? QStringLiteral("SI samples") : settings.source);
+        QStringLiteral("imported from %1: %2")
+            .arg(settings.source.isEmpty() ? QStringLiteral("SI samples") : settings.source,
+                 QLatin1String(kImportedNote));
     CalibrationFile identity;
     identity.created_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
     identity.quality.reason = QStringLiteral("imported SI samples: no calibration applies");

@@ -720,6 +720,27 @@ void TestCli::importedRealWalkTracksLikeItsCsv() {
     // bout): at most 2 % unpaired, and 95 % of the paired steps as long to 5 mm.
     QVERIFY(m.true_positives >= 0.98 * double(std::max(ta.size(), tb.size())));
     QVERIFY(same_length >= 0.95 * m.true_positives);
+
+    // A calibration file on top of the import corrects the calibrated samples a second time:
+    // track does what it is told and says so; without one, and on a CSV, nothing is said.
+    QVERIFY2(!b.err.contains("calibrated already"), b.err.constData());
+    const QString cal = test::testDataDir() + QStringLiteral("/calibration/good.json");
+    const Run twice =
+        cli({QStringLiteral("track"), path("imported.bnrec"), QStringLiteral("--calibration"), cal,
+             QStringLiteral("--json"), path("twice.json")});
+    QVERIFY2(twice.code == 0, twice.err.constData());
+    QVERIFY2(twice.err.contains("imported.bnrec was imported from SI samples, which are "
+                                "calibrated already: --calibration corrects them a second time"),
+             twice.err.constData());
+    QCOMPARE(jsonFile(path("twice.json"))
+                 .value(QStringLiteral("input"))
+                 .toObject()
+                 .value(QStringLiteral("calibration")),
+             QJsonValue(QStringLiteral("file")));
+    const Run csv_cal = cli({QStringLiteral("track"), csv, QStringLiteral("--calibration"), cal,
+                             QStringLiteral("--json"), path("csv-cal.json")});
+    QVERIFY2(csv_cal.code == 0, csv_cal.err.constData());
+    QVERIFY2(!csv_cal.err.contains("calibrated already"), csv_cal.err.constData());
 }
 
 // Ctrl-C during a long simulate: exit 130, the recording already there kept, and no part

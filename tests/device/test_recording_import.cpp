@@ -88,6 +88,12 @@ class TestRecordingImport : public QObject {
         const auto cal = parseCalibrationFile(QJsonDocument(header.calibration).toJson(), &perr);
         QVERIFY2(cal, qPrintable(perr));
         QVERIFY(cal->calibration == core::Calibration{});
+        // And it says it is an import, which a recording of the module does not.
+        QVERIFY(isImportedFromSi(header));
+        RecordingHeader module_header;
+        module_header.notes = QStringLiteral("imported from the hallway, by hand");
+        QVERIFY(!isImportedFromSi(module_header));
+        QVERIFY(!isImportedFromSi(RecordingHeader{}));
 
         const core::SensorScales sc;
         const double half_a = 0.5 * 0.004 * 9.80665;

@@ -12,6 +12,7 @@
 #include "beltnav/core/sensor_model.h"
 #include "beltnav/core/types.h"
 #include "beltnav/device/csv_io.h"
+#include "beltnav/device/recording.h"
 
 namespace beltnav::device {
 
@@ -51,6 +52,11 @@ struct ImuImportReport {
 bool writeImportedRecording(const QString& path, std::span<const core::ImuSample> samples,
                             const ImuImportSettings& settings, ImuImportReport* report = nullptr,
                             QString* error = nullptr, const ProgressCallback& progress = {});
+
+/// True when `header` is one writeImportedRecording() wrote (its notes say so): the samples are
+/// SI readings already calibrated at their source, so a calibration file applied on top of
+/// them calibrates them twice.
+bool isImportedFromSi(const RecordingHeader& header);
 
 /// Reads an IMU CSV (device::importImuCsv: SI, units in the column names) and writes it as a
 /// recording with writeImportedRecording(). False with a message naming the file for an
