@@ -322,14 +322,24 @@ InputInfo forEachSample(const QString& path,
     return info;
 }
 
+QJsonArray gainTableToJson(const std::vector<core::GainPoint>& table) {
+    QJsonArray out;
+    for (const core::GainPoint& g : table)
+        out.append(QJsonArray{g.frequency_hz, g.k});
+    return out;
+}
+
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s) {
-    return QJsonObject{{QStringLiteral("k"), s.k},
-                       {QStringLiteral("exponent"), s.exponent},
-                       {QStringLiteral("k_per_hz"), s.k_per_hz},
-                       {QStringLiteral("reference_frequency_hz"), s.reference_frequency_hz},
-                       {QStringLiteral("min_frequency_hz"), s.min_frequency_hz},
-                       {QStringLiteral("max_frequency_hz"), s.max_frequency_hz},
-                       {QStringLiteral("walk_end_fraction"), s.walk_end_fraction}};
+    QJsonObject o{{QStringLiteral("k"), s.k},
+                  {QStringLiteral("exponent"), s.exponent},
+                  {QStringLiteral("k_per_hz"), s.k_per_hz},
+                  {QStringLiteral("reference_frequency_hz"), s.reference_frequency_hz},
+                  {QStringLiteral("min_frequency_hz"), s.min_frequency_hz},
+                  {QStringLiteral("max_frequency_hz"), s.max_frequency_hz},
+                  {QStringLiteral("walk_end_fraction"), s.walk_end_fraction}};
+    if (!s.k_table.empty())
+        o[QStringLiteral("k_table")] = gainTableToJson(s.k_table);
+    return o;
 }
 
 QJsonObject loadJson(const QString& path) {

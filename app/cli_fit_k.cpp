@@ -77,6 +77,7 @@ int runFitK(const QStringList& argv) {
         fit.settings = base;
         fit.settings.k = core::fitK(walks, base);
         fit.settings.k_per_hz = 0.0;
+        fit.settings.k_table.clear();
         fit.walks_used = static_cast<int>(walks.size());
     } else {
         fit = core::fitStepLength(walks, base);
@@ -116,6 +117,8 @@ int runFitK(const QStringList& argv) {
                     {QStringLiteral("adaptive"), fit.adaptive},
                     {QStringLiteral("fixed_k"), core::fitK(walks, base)},
                     {QStringLiteral("walks"), walk_json}};
+    if (fit.tabulated)
+        out[QStringLiteral("k_table")] = gainTableToJson(fit.settings.k_table);
     if (exponent_fit) {
         out[QStringLiteral("exponent_fitted")] = exponent_fit->fitted;
         out[QStringLiteral("amplitude_spread")] = exponent_fit->amplitude_spread;
@@ -128,8 +131,10 @@ int runFitK(const QStringList& argv) {
         profile.name = args.value(QStringLiteral("name")).value_or(QStringLiteral("fit-k walker"));
         profile.speed_adaptive = fit.adaptive;
         profile.step_length = fit.settings;
-        QString kind =
-            fit.adaptive ? QStringLiteral(", speed-adaptive K(f)") : QStringLiteral(", fixed K");
+        QString kind = fit.tabulated ? QStringLiteral(", speed-adaptive K(f) through %1 paces")
+                                           .arg(fit.settings.k_table.size())
+                       : fit.adaptive ? QStringLiteral(", speed-adaptive K(f)")
+                                      : QStringLiteral(", fixed K");
         if (exponent_fit && exponent_fit->fitted)
             kind += QStringLiteral(", exponent %1 fitted").arg(fit.settings.exponent);
         profile.fit_note =

@@ -1,6 +1,7 @@
 // Weinberg step length with speed-adaptive K, and its least-squares fits (see step_length.h).
 #include "beltnav/core/step_length.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,10 +29,38 @@ double effectiveFrequency(const StepLengthSettings& s, double step_period_s) {
     return f;
 }
 
+// The weights of a table's points at f: K(f) = Σ_j weight_j·K_j (two neighbours on the line
+// between them, or the end point beyond the table). Shared by the model and the table fit.
+template <typename F>
+void tableWeights(const std::vector<GainPoint>& table, double f, F add) {
+    if (!(f > table.front().frequency_hz)) {  // NaN included
+        add(std::size_t{0}, 1.0);
+        return;
+    }
+    if (f >= table.back().frequency_hz) {
+        add(table.size() - 1, 1.0);
+        return;
+    }
+    const auto it =
+        std::upper_bound(table.begin(), table.end(), f,
+                         [](double x, const GainPoint& p) { return x < p.frequency_hz; });
+    const auto j = static_cast<std::size_t>(it - table.begin());  // table[j-1] <= f < table[j]
+    const double u =
+        (f - table[j - 1].frequency_hz) / (table[j].frequency_hz - table[j - 1].frequency_hz);
+    add(j - 1, 1.0 - u);
+    add(j, u);
+}
+
 }  // namespace
 
 double StepLengthModel::gain(double step_period_s) const {
     const double f = effectiveFrequency(settings_, step_period_s);
+    if (settings_.k_table.size() >= 2) {
+        double k = 0.0;
+        tableWeights(settings_.k_table, f,
+                     [&](std::size_t j, double w) { k += w * settings_.k_table[j].k; });
+        return std::max(0.0, k);
+    }
     return std::max(0.0, settings_.k + settings_.k_per_hz * (f - settings_.reference_frequency_hz));
 }
 
@@ -95,13 +124,85 @@ double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSetting
     return ss > 0.0 ? sd / ss : kNaN;
 }
 
+namespace {
+
+// The tabulated K(f) through three or more paces (fitStepLength()), replacing `fit`'s line
+// when it can be fitted. `walk_paces` holds each walk's mean in-range step frequency with the
+// sums it came from.
+template <typename Pace>
+void fitTable(const std::vector<KnownDistanceWalk>& walks,
+              std::vector<std::pair<double, Pace>> walk_paces, double min_spacing_hz,
+              StepLengthFit& fit) {
+    std::sort(walk_paces.begin(), walk_paces.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<GainPoint> table;
+    double group_sum = 0.0, group_steps = 0.0, previous = 0.0;
+    for (std::size_t i = 0; i < walk_paces.size(); ++i) {
+        if (i > 0 && walk_paces[i].first - previous >= min_spacing_hz) {
+            table.push_back({group_sum / group_steps, 0.0});
+            group_sum = group_steps = 0.0;
+        }
+        group_sum += walk_paces[i].second.frequency_sum;
+        group_steps += walk_paces[i].second.steps;
+        previous = walk_paces[i].first;
+    }
+    if (group_steps > 0.0)
+        table.push_back({group_sum / group_steps, 0.0});
+    if (table.size() < 3)
+        return;
+
+    // Predicted distance of walk w: Σ_j K_j·M_wj, M_wj = Σ_i e_i·r_i·weight_j(f_i).
+    StepLengthSettings model = fit.settings;
+    model.k_table = table;
+    const StepLengthModel unit(model);
+    const auto n = static_cast<Eigen::Index>(walks.size());
+    const auto m = static_cast<Eigen::Index>(table.size());
+    Eigen::MatrixXd design = Eigen::MatrixXd::Zero(n, m);
+    Eigen::VectorXd distance(n);
+    for (Eigen::Index w = 0; w < n; ++w) {
+        const KnownDistanceWalk& walk = walks[static_cast<std::size_t>(w)];
+        distance(w) = walk.distance_m;
+        for (std::size_t i = 0; i < walk.steps.size(); ++i) {
+            const double period = periodInWalk(walk, i);
+            const double r = unit.amplitudeTerm(walk.steps[i]) *
+                             unit.endFactor(walk.steps[i], std::isnan(period));
+            tableWeights(table, effectiveFrequency(model, period),
+                         [&](std::size_t j, double weight) {
+                             design(w, static_cast<Eigen::Index>(j)) += weight * r;
+                         });
+        }
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+    if (qr.rank() < m)
+        return;
+    const Eigen::VectorXd k = qr.solve(distance);
+    for (Eigen::Index j = 0; j < m; ++j) {
+        if (!(std::isfinite(k(j)) && k(j) > 0.0))
+            return;
+        table[static_cast<std::size_t>(j)].k = k(j);
+    }
+    fit.settings.k_table = table;
+    fit.settings.k_per_hz = 0.0;
+    fit.settings.k = StepLengthModel(fit.settings).gain(kNaN);  // K at the reference frequency
+    fit.tabulated = true;
+    fit.rms_residual_m = std::sqrt((design * k - distance).squaredNorm() / static_cast<double>(n));
+}
+
+}  // namespace
+
 StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
                             const StepLengthSettings& base, double min_frequency_spread_hz) {
     StepLengthFit fit;
     fit.settings = base;
     fit.settings.k_per_hz = 0.0;
+    fit.settings.k_table.clear();
 
     // Reference frequency: step-weighted mean of the in-range step frequencies.
+    struct Pace {
+        double frequency_sum = 0.0;
+        double steps = 0.0;
+    };
+    std::vector<std::pair<double, Pace>> walk_paces;  // (mean frequency, its sums) per walk
     double f_sum = 0.0;
     double f_count = 0.0;
     double walk_f_min = 0.0;
@@ -125,6 +226,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         f_sum += wf;
         f_count += wn;
         const double mean = wf / wn;
+        walk_paces.push_back({mean, Pace{wf, wn}});
         walk_f_min = first_walk ? mean : std::min(walk_f_min, mean);
         walk_f_max = first_walk ? mean : std::max(walk_f_max, mean);
         first_walk = false;
@@ -179,6 +281,8 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         sq += e * e;
     }
     fit.rms_residual_m = walks.empty() ? kNaN : std::sqrt(sq / static_cast<double>(walks.size()));
+    if (fit.adaptive)
+        fitTable(walks, walk_paces, min_frequency_spread_hz, fit);
     return fit;
 }
 
@@ -217,6 +321,7 @@ ExponentFit fitExponent(const std::vector<KnownDistanceWalk>& walks, const StepL
     ExponentFit fit;
     fit.settings = base;
     fit.settings.k_per_hz = 0.0;
+    fit.settings.k_table.clear();
     // A grid that is empty or reaches p <= 0 (where (a_max − a_min)^p no longer grows with the
     // amplitude) fits nothing, as no walks would.
     if (!(std::isfinite(p_min) && std::isfinite(p_max) && p_min > 0.0 && p_max >= p_min)) {

@@ -1,6 +1,7 @@
 // Path CSV and session report HTML.
 #include "beltnav/device/path_export.h"
 
+#include <QStringList>
 #include <cmath>
 
 #include "beltnav/device/save_file.h"
@@ -72,10 +73,19 @@ QString sessionReportHtml(const SessionReport& r) {
                  signedFixed(r.turned_rad * core::kRadToDeg, 1) + QStringLiteral(" °"));
     h += row(QStringLiteral("End position"),
              QStringLiteral("x %1 m, y %2 m").arg(fixed(r.end_x_m, 2), fixed(r.end_y_m, 2)));
-    h += row(QStringLiteral("Step-length model"),
-             QStringLiteral("K %1, p %2, dK/df %3 per Hz")
-                 .arg(fixed(r.step_length.k, 4), fixed(r.step_length.exponent, 3),
-                      fixed(r.step_length.k_per_hz, 4)));
+    if (r.step_length.k_table.size() >= 2) {
+        QStringList points;
+        for (const core::GainPoint& g : r.step_length.k_table)
+            points << QStringLiteral("%1 at %2 Hz").arg(fixed(g.k, 4), fixed(g.frequency_hz, 2));
+        h += row(QStringLiteral("Step-length model"),
+                 QStringLiteral("p %1, K(f) through %2")
+                     .arg(fixed(r.step_length.exponent, 3), points.join(QStringLiteral(", "))));
+    } else {
+        h += row(QStringLiteral("Step-length model"),
+                 QStringLiteral("K %1, p %2, dK/df %3 per Hz")
+                     .arg(fixed(r.step_length.k, 4), fixed(r.step_length.exponent, 3),
+                          fixed(r.step_length.k_per_hz, 4)));
+    }
     h += row(QStringLiteral("Gaps in the samples"),
              r.time_gaps == 0
                  ? QStringLiteral("none longer than %1 s").arg(r.gap_threshold_s)

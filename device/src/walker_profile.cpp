@@ -14,8 +14,10 @@ namespace beltnav::device {
 
 core::StepLengthSettings WalkerProfile::effectiveStepLength() const {
     core::StepLengthSettings s = step_length;
-    if (!speed_adaptive)
+    if (!speed_adaptive) {
         s.k_per_hz = 0.0;
+        s.k_table.clear();
+    }
     return s;
 }
 
@@ -27,6 +29,13 @@ QJsonObject toJson(const WalkerProfile& p) {
     o["exponent"] = p.step_length.exponent;
     o["k_per_hz"] = p.step_length.k_per_hz;
     o["reference_frequency_hz"] = p.step_length.reference_frequency_hz;
+    if (!p.step_length.k_table.empty()) {
+        // K(f) through the calibration paces, [step frequency (Hz), K] each.
+        QJsonArray table;
+        for (const core::GainPoint& g : p.step_length.k_table)
+            table.append(QJsonArray{g.frequency_hz, g.k});
+        o["k_table"] = table;
+    }
     // K was fitted with this walk-end factor; a profile read back must use the same one.
     o["walk_end_fraction"] = p.step_length.walk_end_fraction;
     o["leg_length_m"] = p.leg_length_m;
@@ -47,6 +56,18 @@ QString validate(const WalkerProfile& p) {
     if (!(p.step_length.reference_frequency_hz > 0.0 &&
           p.step_length.reference_frequency_hz <= 10.0))
         return QStringLiteral("the reference step frequency must be in (0, 10] Hz");
+    const auto& table = p.step_length.k_table;
+    if (table.size() == 1)
+        return QStringLiteral("k_table needs two or more points");
+    for (std::size_t i = 0; i < table.size(); ++i) {
+        if (!(table[i].frequency_hz > 0.0 && table[i].frequency_hz <= 10.0))
+            return QStringLiteral("k_table's step frequencies must be in (0, 10] Hz");
+        if (i > 0 && !(table[i].frequency_hz > table[i - 1].frequency_hz))
+            return QStringLiteral("k_table's step frequencies must rise");
+        if (!(table[i].k > 0.0 && table[i].k <= kMaxStepLengthK))
+            return QStringLiteral("k_table's K must be positive and at most %1")
+                .arg(kMaxStepLengthK);
+    }
     if (!(p.step_length.walk_end_fraction > 0.0) || !(p.step_length.walk_end_fraction <= 1.5))
         return QStringLiteral("the walk-end fraction must be in (0, 1.5]");
     if (!(p.leg_length_m > 0.0 && p.leg_length_m <= 3.0))
@@ -125,6 +146,17 @@ bool fromJson(const QJsonObject& o, WalkerProfile& out, QString* error) {
           std::pair{"leg_length_m", &p.leg_length_m}}) {
         if (!number(key, *field))
             return fail(QStringLiteral("\"%1\" is not a number").arg(QLatin1String(key)));
+    }
+    if (o.contains("k_table")) {
+        const QJsonValue table = o.value("k_table");
+        if (!table.isArray())
+            return fail(QStringLiteral("\"k_table\" is not a list of [frequency, K] pairs"));
+        for (const QJsonValue& v : table.toArray()) {
+            const QJsonArray pair = v.toArray();
+            if (!v.isArray() || pair.size() != 2 || !pair[0].isDouble() || !pair[1].isDouble())
+                return fail(QStringLiteral("\"k_table\" is not a list of [frequency, K] pairs"));
+            p.step_length.k_table.push_back({pair[0].toDouble(), pair[1].toDouble()});
+        }
     }
     if (const QString why = validate(p); !why.isEmpty())
         return fail(why);
@@ -226,8 +258,12 @@ std::optional<WalkerProfile> fitUnchecked(const WalkerProfile& base,
             return std::nullopt;
         p.step_length = fit.settings;
         p.speed_adaptive = fit.adaptive;
+        const QString model =
+            fit.tabulated ? QStringLiteral("K(f) through %1 paces").arg(fit.settings.k_table.size())
+            : fit.adaptive ? QStringLiteral("K(f)")
+                           : QStringLiteral("K");
         p.fit_note = QStringLiteral("%1 fitted on %2 walk(s), RMS %3 m")
-                         .arg(fit.adaptive ? QStringLiteral("K(f)") : QStringLiteral("K"))
+                         .arg(model)
                          .arg(fit.walks_used)
                          .arg(fit.rms_residual_m, 0, 'f', 2);
         return p;
@@ -237,6 +273,7 @@ std::optional<WalkerProfile> fitUnchecked(const WalkerProfile& base,
         return std::nullopt;
     p.step_length.k = k;
     p.step_length.k_per_hz = 0.0;
+    p.step_length.k_table.clear();
     p.speed_adaptive = false;
     // Residual of the fitted model on the walks, for the note.
     const core::StepLengthModel model(p.step_length);

@@ -165,6 +165,7 @@ class TestCli : public QObject {
     void importSaysWhereItClipped();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
+    void fitKThroughThreePaces();
     void calibrationSession();
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
@@ -1005,6 +1006,60 @@ void TestCli::fitExponentFromTwoPaces() {
     QVERIFY2(one.err.startsWith("beltnav-cli fit-k: the walks' step amplitudes") &&
                  one.err.contains("too alike to tell the exponent"),
              one.err.constData());
+}
+
+// fit-k on walks at three paces: K(f) becomes the table through them (core::fitStepLength),
+// written to the profile, and the same walker's other walks at those paces (seed 2; the
+// oracle is the simulator's 14.7 m line) come out within 1 %. The straight line K(f) erred
+// 5 % at 1.3 m/s on these walkers (docs/accuracy.md, Speed).
+void TestCli::fitKThroughThreePaces() {
+    auto simulate = [&](const char* v, const char* seed) {
+        const QString out = path(qPrintable(QStringLiteral("pace-%1-%2.bnrec").arg(v, seed)));
+        const Run r = cli({QStringLiteral("simulate"), QStringLiteral("line"),
+                           QStringLiteral("--speed"), QLatin1String(v), QStringLiteral("--seed"),
+                           QLatin1String(seed), QStringLiteral("--out"), out});
+        return r.code == 0 ? out : QString();
+    };
+    QStringList calibration, later;
+    for (const char* v : {"0.5", "1.3", "1.8"}) {
+        calibration << simulate(v, "1");
+        later << simulate(v, "2");
+    }
+    QVERIFY(!calibration.contains(QString()) && !later.contains(QString()));
+    const Run fit = cli(
+        QStringList{QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7")}
+        << calibration << QStringLiteral("--profile-out") << path("paces.json"));
+    QVERIFY2(fit.code == 0, fit.err.constData());
+    const QJsonObject f = json(fit.out);
+    QVERIFY(f.value("adaptive").toBool());
+    const QJsonArray table = f.value("k_table").toArray();
+    QCOMPARE(table.size(), 3);
+    for (qsizetype j = 1; j < table.size(); ++j)
+        QVERIFY(table[j].toArray()[0].toDouble() > table[j - 1].toArray()[0].toDouble() + 0.2);
+    for (const auto& w : f.value("walks").toArray())
+        BELTNAV_COMPARE_NEAR(w.toObject().value("fitted_distance_m").toDouble(), 14.7, 1e-6);
+    const QJsonObject profile = jsonFile(path("paces.json"));
+    QCOMPARE(profile.value("k_table").toArray(), table);
+    QVERIFY2(profile.value("fit_note").toString().contains("through 3 paces"),
+             qPrintable(profile.value("fit_note").toString()));
+    for (const QString& walk : later) {
+        const Run t = cli({QStringLiteral("track"), walk, QStringLiteral("--profile"),
+                           path("paces.json"), QStringLiteral("--json"), path("paced.json")});
+        QVERIFY2(t.code == 0, t.err.constData());
+        const QJsonObject r = jsonFile(path("paced.json"));
+        const double d = r.value("distance_m").toDouble();
+        qInfo("%s with K(f) through 3 paces: %.3f m (%+.1f %%)",
+              qPrintable(QFileInfo(walk).fileName()), d, 100.0 * (d - 14.7) / 14.7);
+        BELTNAV_COMPARE_NEAR(d, 14.7, 0.01 * 14.7);
+        QCOMPARE(r.value("settings").toObject().value("step_length").toObject().value("k_table"),
+                 QJsonValue(table));
+    }
+    // Two paces: the straight line, no table.
+    const Run two = cli({QStringLiteral("fit-k"), QStringLiteral("--distance"),
+                         QStringLiteral("14.7"), calibration[0], calibration[2]});
+    QVERIFY2(two.code == 0, two.err.constData());
+    QVERIFY(json(two.out).value("adaptive").toBool());
+    QVERIFY(!json(two.out).contains("k_table"));
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold

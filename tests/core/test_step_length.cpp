@@ -1,6 +1,8 @@
 // Weinberg step length and its fits, against closed forms and synthetic walks with known K.
 #include <QtTest>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "beltnav/core/step_length.h"
@@ -46,6 +48,9 @@ class TestStepLength : public QObject {
     void fitKClosedForm();
     void fitKRecoversTrueK();
     void adaptiveFitRecoversSlope();
+    void tableThroughThreePaces();
+    void tableFollowsACurvedK();
+    void tableFallsBackToTheLine();
     void oneSpeedFallsBackToFixedK();
     void exponentFitRecoversTrueExponent();
 };
@@ -92,6 +97,19 @@ void TestStepLength::gainRules() {
     QCOMPARE(m.gain(0.1), 0.5);         // 10 Hz
     s.k_per_hz = -10.0;
     QCOMPARE(core::StepLengthModel(s).gain(1.0 / 3.0), 0.0);  // never negative
+
+    // A table: the line between the two points around f, the end points' K beyond them; the
+    // reference frequency for a step without a usable period; k and k_per_hz unused.
+    s.k_table = {{1.0, 0.30}, {1.6, 0.42}, {2.2, 0.45}};
+    const core::StepLengthModel t(s);
+    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 1.3), 0.30 + 0.5 * (0.42 - 0.30), 1e-12);
+    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 2.0), 0.42 + (0.4 / 0.6) * (0.45 - 0.42), 1e-12);
+    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 1.6), 0.42, 1e-12);
+    QCOMPARE(t.gain(1.0 / 0.8), 0.30);  // below the table
+    QCOMPARE(t.gain(1.0 / 3.0), 0.45);  // above it
+    BELTNAV_COMPARE_NEAR(t.gain(core::kNaN), 0.42 + (0.2 / 0.6) * (0.45 - 0.42), 1e-12);  // 1.8 Hz
+    s.k_table.resize(1);  // one point is no table: the line again
+    QCOMPARE(core::StepLengthModel(s).gain(1.0 / 3.0), 0.0);
 }
 
 void TestStepLength::fitKClosedForm() {
@@ -146,8 +164,9 @@ void TestStepLength::adaptiveFitRecoversSlope() {
     const double slope = -0.1;
     std::vector<core::KnownDistanceWalk> walks;
     unsigned seed = 10;
-    for (const double f : {1.0, 1.8, 2.3})
-        for (int rep = 0; rep < 2; ++rep)
+    // Two paces: the line (three make a table, tableThroughThreePaces).
+    for (const double f : {1.0, 2.3})
+        for (int rep = 0; rep < 3; ++rep)
             walks.push_back(walkAt(f, 21, k18, slope, seed++));
     // Each walk's first step has no period, so the model gives it K(f_ref), not the K the
     // walk was made with: replace it by a zero-range step, which has no length either way.
@@ -158,9 +177,11 @@ void TestStepLength::adaptiveFitRecoversSlope() {
     }
     const core::StepLengthFit fit = core::fitStepLength(walks);
     QVERIFY(fit.adaptive);
+    QVERIFY(!fit.tabulated);
+    QVERIFY(fit.settings.k_table.empty());
     QCOMPARE(fit.walks_used, 6);
     const double f_ref = fit.settings.reference_frequency_hz;
-    BELTNAV_COMPARE_NEAR(f_ref, (1.0 + 1.8 + 2.3) / 3.0, 1e-9);
+    BELTNAV_COMPARE_NEAR(f_ref, (1.0 + 2.3) / 2.0, 1e-9);
     BELTNAV_COMPARE_NEAR(fit.settings.k_per_hz, slope, 1e-9);
     BELTNAV_COMPARE_NEAR(fit.settings.k, k18 + slope * (f_ref - 1.8), 1e-9);
     BELTNAV_COMPARE_NEAR(fit.rms_residual_m, 0.0, 1e-9);
@@ -174,6 +195,92 @@ void TestStepLength::adaptiveFitRecoversSlope() {
         sq += std::pow(k_fixed * s - w.distance_m, 2);
     }
     QVERIFY(std::sqrt(sq / 6.0) > 0.1);
+}
+
+namespace {
+// Walks of 21 steps at each pace whose distances follow K(f) (p = 1/4); the first step is
+// made zero-range, as the model gives it K at the reference frequency.
+std::vector<core::KnownDistanceWalk> walksWithGain(const std::vector<double>& paces_hz,
+                                                   const std::function<double(double)>& k_of_f) {
+    std::vector<core::KnownDistanceWalk> walks;
+    unsigned seed = 40;
+    for (const double f : paces_hz) {
+        std::mt19937 rng(seed++);
+        std::uniform_real_distribution<double> range(1.5, 6.0);
+        core::KnownDistanceWalk w;
+        w.steps.push_back(step(0.0, 0.0));
+        for (int i = 1; i < 21; ++i) {
+            const double r = range(rng);
+            w.steps.push_back(step(i / f, r));
+            w.distance_m += k_of_f(f) * std::pow(r, 0.25);
+        }
+        walks.push_back(w);
+    }
+    return walks;
+}
+}  // namespace
+
+void TestStepLength::tableThroughThreePaces() {
+    // The line of adaptiveFitRecoversSlope at three paces, two walks each: the table holds K
+    // at each pace exactly, and between the paces the line it was made with.
+    auto line = [](double f) { return 0.47 - 0.1 * (f - 1.8); };
+    std::vector<core::KnownDistanceWalk> walks = walksWithGain({1.0, 1.8, 2.3}, line);
+    const auto more = walksWithGain({1.0, 1.8, 2.3}, line);
+    walks.insert(walks.end(), more.begin(), more.end());
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(fit.adaptive && fit.tabulated);
+    const auto& table = fit.settings.k_table;
+    QCOMPARE(table.size(), std::size_t(3));
+    for (std::size_t j = 0; j < 3; ++j) {
+        BELTNAV_COMPARE_NEAR(table[j].frequency_hz, (std::array{1.0, 1.8, 2.3})[j], 1e-9);
+        BELTNAV_COMPARE_NEAR(table[j].k, line(table[j].frequency_hz), 1e-9);
+    }
+    BELTNAV_COMPARE_NEAR(fit.rms_residual_m, 0.0, 1e-9);
+    const core::StepLengthModel m(fit.settings);
+    BELTNAV_COMPARE_NEAR(m.gain(1.0 / 1.4), line(1.4), 1e-9);
+    BELTNAV_COMPARE_NEAR(m.gain(1.0 / 2.0), line(2.0), 1e-9);
+    // Beyond the paces it keeps the end's K, where the line would go on.
+    BELTNAV_COMPARE_NEAR(m.gain(1.0 / 2.8), line(2.3), 1e-9);
+    // The K shown for the table is its K at the reference frequency.
+    BELTNAV_COMPARE_NEAR(fit.settings.k, m.gain(core::kNaN), 1e-12);
+    // Walks less than 0.2 Hz apart are one pace, at their steps' mean frequency.
+    const core::StepLengthFit two = core::fitStepLength(walksWithGain({1.0, 1.1, 2.3}, line));
+    QVERIFY(two.adaptive && !two.tabulated);
+}
+
+void TestStepLength::tableFollowsACurvedK() {
+    // A K that rises steeply below normal pace and levels off (the shape the simulator's
+    // walkers need, docs/accuracy.md): the table through four paces meets each, and between
+    // them errs less than half as much as the line through the end paces.
+    auto curved = [](double f) { return 0.46 - 0.12 * std::exp(-3.0 * (f - 1.1)); };
+    const auto walks = walksWithGain({1.1, 1.6, 1.9, 2.2}, curved);
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(fit.tabulated);
+    BELTNAV_COMPARE_NEAR(fit.rms_residual_m, 0.0, 1e-9);
+    const core::StepLengthFit line =
+        core::fitStepLength({walks[0], walks[3]}, core::StepLengthSettings{});
+    QVERIFY(line.adaptive && !line.tabulated);
+    const core::StepLengthModel table_model(fit.settings), line_model(line.settings);
+    double worst_table = 0.0, worst_line = 0.0;
+    for (double f = 1.1; f <= 2.2; f += 0.05) {
+        worst_table = std::max(worst_table, std::abs(table_model.gain(1.0 / f) / curved(f) - 1));
+        worst_line = std::max(worst_line, std::abs(line_model.gain(1.0 / f) / curved(f) - 1));
+    }
+    qInfo("curved K over 1.1-2.2 Hz: table within %.1f %%, line through the ends within %.1f %%",
+          100 * worst_table, 100 * worst_line);
+    QVERIFY(worst_table < 0.5 * worst_line);
+}
+
+void TestStepLength::tableFallsBackToTheLine() {
+    // A middle walk whose distance no positive K gives (a distance mistyped): no table, the
+    // line as before.
+    auto line = [](double f) { return 0.47 - 0.1 * (f - 1.8); };
+    auto walks = walksWithGain({1.0, 1.8, 2.3}, line);
+    walks[1].distance_m = -5.0;
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(fit.adaptive);
+    QVERIFY(!fit.tabulated);
+    QVERIFY(fit.settings.k_table.empty());
 }
 
 // Walks of different gaits whose distances follow SL = K·(a_max − a_min)^p with p = 0.75:

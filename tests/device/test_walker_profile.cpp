@@ -87,6 +87,32 @@ class TestWalkerProfile : public QObject {
             QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
         }
         QVERIFY2(fromJson(toJson(p), back, &error), qPrintable(error));  // p itself is fine
+        // A tabulated K(f): read back point for point; refused when it is not one.
+        p.step_length.k_table = {{1.15, 0.32}, {1.83, 0.44}, {2.17, 0.44}};
+        QVERIFY2(fromJson(toJson(p), back, &error), qPrintable(error));
+        QCOMPARE(back.step_length.k_table.size(), std::size_t(3));
+        QCOMPARE(back.step_length.k_table[1].frequency_hz, 1.83);
+        QCOMPARE(back.step_length.k_table[2].k, 0.44);
+        QCOMPARE(back.effectiveStepLength().k_table.size(), std::size_t(3));
+        back.speed_adaptive = false;
+        QVERIFY(back.effectiveStepLength().k_table.empty());
+        for (const auto& [table, says] :
+             {std::pair{QJsonValue(QJsonArray{QJsonArray{1.0, 0.4}}), "two or more"},
+              std::pair{QJsonValue(QJsonArray{QJsonArray{1.8, 0.4}, QJsonArray{1.2, 0.4}}), "rise"},
+              std::pair{QJsonValue(QJsonArray{QJsonArray{1.2, 0.4}, QJsonArray{1.8, -0.4}}),
+                        "positive"},
+              std::pair{QJsonValue(QJsonArray{QJsonArray{0.0, 0.4}, QJsonArray{1.8, 0.4}}),
+                        "(0, 10] Hz"},
+              std::pair{QJsonValue(QJsonArray{QJsonArray{1.2, 0.4}, QJsonArray{1.8}}), "pairs"},
+              std::pair{QJsonValue(QJsonArray{QJsonArray{1.2, "x"}, QJsonArray{1.8, 0.4}}),
+                        "pairs"},
+              std::pair{QJsonValue(3.0), "pairs"}}) {
+            QJsonObject o = toJson(p);
+            o[QStringLiteral("k_table")] = table;
+            QVERIFY2(!fromJson(o, back, &error), says);
+            QVERIFY2(error.contains(QLatin1String(says)), qPrintable(error));
+        }
+        p.step_length.k_table.clear();
         // A profile written before the factor existed reads with the default.
         QVERIFY(fromJson(QJsonObject{{"k", 0.5}}, back, &error));
         QCOMPARE(back.step_length.walk_end_fraction, core::StepLengthSettings{}.walk_end_fraction);
@@ -245,6 +271,16 @@ class TestWalkerProfile : public QObject {
             const double truth = k + slope * (f - f_ref);
             BELTNAV_COMPARE_NEAR(fitted.gain(1.0 / f), truth, 1e-9);  // exact data
         }
+        // Three paces make a table through them, and the note says so.
+        QCOMPARE(p->step_length.k_table.size(), std::size_t(3));
+        QVERIFY2(p->fit_note.contains("through 3 paces"), qPrintable(p->fit_note));
+        // Refitted as a fixed K from that profile, no table is left behind.
+        const auto fixed = fitWalkerProfile(*p, walks, false);
+        QVERIFY(fixed);
+        QVERIFY(fixed->step_length.k_table.empty());
+        const auto exponent = fitWalkerProfile(*p, walks, false, true);
+        QVERIFY(exponent);
+        QVERIFY(exponent->step_length.k_table.empty());
         // One speed only: the fit falls back to a fixed K.
         const auto one = fitWalkerProfile(WalkerProfile{}, {walks[1], walks[1]}, true);
         QVERIFY(one);

@@ -90,6 +90,57 @@ class TestWalkerProfile : public QObject {
     }
     void cleanup() { ws_.reset(); }
 
+    // A walker fitted at three paces holds a K(f) table: the dialog shows it and, while the
+    // model is speed-adaptive, does not offer K and dK/df, which the table replaces; OK keeps
+    // it. Fixed K makes K editable again.
+    void tabulatedProfileShowsItsTable() {
+        auto* page = ws_->walkPage();
+        device::WalkerProfile start;
+        start.name = QStringLiteral("Three paces");
+        start.speed_adaptive = true;
+        start.step_length.k_table = {{1.151, 0.3236}, {1.831, 0.4416}, {2.169, 0.4403}};
+        page->setProfile(start);
+        bool checked = false;
+        QTimer::singleShot(0, this, [&] {
+            auto* dialog =
+                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+            QVERIFY(dialog);
+            auto* table = dialog->findChild<QLabel*>("profileKTable");
+            auto* k = dialog->findChild<QDoubleSpinBox*>("profileK");
+            auto* slope = dialog->findChild<QDoubleSpinBox*>("profileSlope");
+            auto* model = dialog->findChild<QComboBox*>("profileModel");
+            QVERIFY(table && k && slope && model);
+            QVERIFY2(table->text().startsWith(
+                         QStringLiteral("0.3236 at 1.15 Hz, 0.4416 at 1.83 Hz, 0.4403 at 2.17 Hz")),
+                     qPrintable(table->text()));
+            QVERIFY(table->isEnabled() && !k->isEnabled() && !slope->isEnabled());
+            dialog->grab().save(test::testOutputDir() + "/walker_profile_table.png");
+            model->setCurrentIndex(0);
+            QVERIFY(!table->isEnabled() && k->isEnabled() && !slope->isEnabled());
+            model->setCurrentIndex(1);
+            dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+            checked = true;
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        QVERIFY(checked);
+        QCOMPARE(page->profile().step_length.k_table.size(), std::size_t(3));
+        QCOMPARE(page->profile().step_length.k_table[1].k, 0.4416);
+        QVERIFY(page->profile().speed_adaptive);
+
+        // A walker without one has no such row.
+        page->setProfile(device::WalkerProfile{});
+        bool plain = false;
+        QTimer::singleShot(0, this, [&] {
+            auto* dialog = QApplication::activeModalWidget();
+            QVERIFY(dialog);
+            QVERIFY(!dialog->findChild<QLabel*>("profileKTable"));
+            dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Cancel)->click();
+            plain = true;
+        });
+        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        QVERIFY(plain);
+    }
+
     void editedExponentDrivesTheNextWalk() {
         auto* page = ws_->walkPage();
         QVERIFY(page);

@@ -7,6 +7,8 @@
 #include <QFormLayout>
 #include <QLabel>
 #include <QLineEdit>
+#include <QLocale>
+#include <QStringList>
 #include <QVBoxLayout>
 #include <cmath>
 
@@ -59,11 +61,27 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     leg_->setValue(profile.leg_length_m);
     note_ = new QLabel(profile.fit_note.isEmpty() ? tr("Not fitted yet") : profile.fit_note, this);
     note_->setWordWrap(true);
+    if (profile.step_length.k_table.size() >= 2) {
+        QStringList points;
+        for (const core::GainPoint& g : profile.step_length.k_table)
+            points << tr("%1 at %2 Hz")
+                          .arg(QLocale().toString(g.k, 'f', 4),
+                               QLocale().toString(g.frequency_hz, 'f', 2));
+        table_ = new QLabel(
+            tr("%1 (K at each calibration pace, a straight line between them; K and dK/df "
+               "are not used)")
+                .arg(points.join(QStringLiteral(", "))),
+            this);
+        table_->setObjectName(QStringLiteral("profileKTable"));
+        table_->setWordWrap(true);
+    }
     form->addRow(tr("Name"), name_);
     form->addRow(tr("Model"), model_);
     form->addRow(tr("K"), k_);
     form->addRow(tr("Exponent p"), exponent_);
     form->addRow(tr("dK/df"), slope_);
+    if (table_)
+        form->addRow(tr("K(f)"), table_);
     form->addRow(tr("Reference step frequency"), f_ref_);
     form->addRow(tr("Leg length"), leg_);
     form->addRow(tr("Fit"), note_);
@@ -79,8 +97,12 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
 
 void WalkerProfileDialog::updateEnabled() {
     const bool adaptive = model_->currentIndex() == 1;
-    slope_->setEnabled(adaptive);
+    // With a table, the speed-adaptive model is the table: K and the slope are the line's.
+    k_->setEnabled(!(adaptive && table_));
+    slope_->setEnabled(adaptive && !table_);
     f_ref_->setEnabled(adaptive);
+    if (table_)
+        table_->setEnabled(adaptive);
 }
 
 device::WalkerProfile WalkerProfileDialog::profile() const {

@@ -8,6 +8,12 @@
 
 namespace beltnav::core {
 
+/// One point of a tabulated K(f) (StepLengthSettings::k_table).
+struct GainPoint {
+    double frequency_hz = 0.0;  ///< step frequency (Hz)
+    double k = 0.0;             ///< K there (m per (m/s²)^p)
+};
+
 /// Weinberg step-length model with an optional linear dependence of K on step frequency:
 /// SL = K(f)·(a_max − a_min)^p, K(f) = k + k_per_hz·(f − reference_frequency_hz).
 struct StepLengthSettings {
@@ -35,6 +41,12 @@ struct StepLengthSettings {
     /// walk absorbs that per-walk excess and every longer walk comes out short
     /// (docs/accuracy.md, Table 5). 1 = the paper's model, every step alike.
     double walk_end_fraction = 0.8;
+    /// Tabulated K(f), as fitStepLength() fits it from walks at three or more paces: with two
+    /// or more points (frequencies strictly ascending), K(f) follows the straight line between
+    /// the two points around f and keeps the first or last point's K beyond them; k and
+    /// k_per_hz are then not used (reference_frequency_hz still stands in for a step without
+    /// a usable period, as above). Empty (the default): the linear K(f) above.
+    std::vector<GainPoint> k_table;
 };
 
 class StepLengthModel {
@@ -79,17 +91,28 @@ double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent = 0.25)
 
 /// Result of fitStepLength().
 struct StepLengthFit {
-    StepLengthSettings settings;   ///< fitted model (k, k_per_hz, reference_frequency_hz)
-    bool adaptive = false;         ///< false: fell back to fixed K (k_per_hz = 0)
+    /// Fitted model: k, k_per_hz and reference_frequency_hz, or k_table (k then holds K at
+    /// the reference frequency, for display).
+    StepLengthSettings settings;
+    bool adaptive = false;         ///< false: fell back to fixed K (k_per_hz = 0, no table)
+    bool tabulated = false;        ///< K(f) is the table through the walks' paces
     double rms_residual_m = kNaN;  ///< RMS over walks of predicted − true distance
     int walks_used = 0;
 };
 
-/// Fits K(f) = k + k_per_hz·(f − f_ref) by linear least squares on the walks' distances
-/// (each step's f from its period within the walk, as length_m() sees it at run time).
-/// f_ref is set to the step-weighted mean frequency of the walks, which decorrelates k from
-/// k_per_hz. If the walks' mean frequencies span less than `min_frequency_spread_hz` (one
-/// speed only) the slope is not identifiable and a fixed K is fitted instead.
+/// Fits a speed-adaptive K(f) by linear least squares on the walks' distances (each step's f
+/// from its period within the walk, as length_m() sees it at run time). f_ref is set to the
+/// step-weighted mean frequency of the walks.
+/// - Walks at three or more paces (their mean step frequencies grouped: walks less than
+///   `min_frequency_spread_hz` apart share a pace, at their steps' mean frequency): K(f) is
+///   the table through the paces (k_table), K at each pace fitted. A straight line cannot
+///   follow a K that rises steeply below normal pace and levels off above it
+///   (docs/accuracy.md, Speed). If the table's least squares is singular or gives a K that is
+///   not positive, the line is fitted instead.
+/// - Two paces: the line K(f) = k + k_per_hz·(f − f_ref) (f_ref decorrelates k from
+///   k_per_hz).
+/// - One pace (the walks' mean frequencies span less than `min_frequency_spread_hz`): the
+///   slope is not identifiable and a fixed K is fitted.
 /// `base` supplies the exponent and the frequency limits.
 StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
                             const StepLengthSettings& base = {},

@@ -30,6 +30,7 @@ class WalkerProfileDialog : public QDialog {
     QDoubleSpinBox* f_ref_ = nullptr;
     QDoubleSpinBox* leg_ = nullptr;
     QLabel* note_ = nullptr;
+    QLabel* table_ = nullptr;  ///< the tabulated K(f), when the profile has one
 };
 
 }  // namespace beltnav::widgets
