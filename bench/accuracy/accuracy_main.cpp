@@ -59,6 +59,17 @@ std::string fmt(const char* f, ...) {
     return out;
 }
 
+// A speed-adaptive K(f) as the tables state it: the line, or the table through the paces.
+std::string adaptiveText(const core::StepLengthSettings& s) {
+    if (s.k_table.size() < 2)
+        return fmt("= %.4f %+.4f·(f − %.2f Hz)", s.k, s.k_per_hz, s.reference_frequency_hz);
+    std::string out = "through the paces (K at f):";
+    for (std::size_t j = 0; j < s.k_table.size(); ++j)
+        out +=
+            fmt("%s %.4f at %.2f Hz", j == 0 ? "" : ",", s.k_table[j].k, s.k_table[j].frequency_hz);
+    return out;
+}
+
 struct Sim {
     std::vector<core::ImuSample> samples;  // calibrated with the unit's true calibration
     device::Truth truth;
@@ -680,10 +691,9 @@ int main(int argc, char** argv) {
             "race walk). Left/right: the module 15 cm off the spine on the belt. Two "
             "step-length models, both calibrated once on centre-mount walks of this walker "
             "(own seeds): **K at normal** = %.4f, fitted on one normal-speed walk (the paper's "
-            "procedure, K = 0.473); **speed-adaptive** K(f) = %.4f %+.4f·(f − %.2f Hz), fitted "
-            "on three calibration walks, one at each speed (`fit-k` with the three walks).",
-            speeds[0], speeds[1], speeds[2], k_normal.k, adaptive.k, adaptive.k_per_hz,
-            adaptive.reference_frequency_hz));
+            "procedure, K = 0.473); **speed-adaptive** K(f) %s, fitted on three calibration "
+            "walks, one at each speed (`fit-k` with the three walks).",
+            speeds[0], speeds[1], speeds[2], k_normal.k, adaptiveText(adaptive).c_str()));
     line("");
     line(
         "| mount | speed | true steps | steps (mean) | exact | mean SL (m) | distance (m) | error "
@@ -870,6 +880,7 @@ int main(int argc, char** argv) {
     core::StepMatchResult all, slow, brisk, plain, mobilised;
     Stats err_fixed[3], err_adapt[3];  // all, slow, brisk
     Stats turn_err;
+    int tabulated_folds = 0;
     for (std::size_t i = 0; i < real.size(); ++i) {
         std::vector<core::KnownDistanceWalk> others;
         for (std::size_t j = 0; j < real.size(); ++j) {
@@ -882,7 +893,9 @@ int main(int argc, char** argv) {
         sl.k = core::fitK(others);
         HeadingTrace heading;
         const auto steps = track(real[i].samples, sl, {}, &heading);
-        const core::StepLengthSettings asl = core::fitStepLength(others, base).settings;
+        const core::StepLengthFit afit = core::fitStepLength(others, base);
+        const core::StepLengthSettings asl = afit.settings;
+        tabulated_folds += afit.tabulated ? 1 : 0;
         const auto asteps = track(real[i].samples, asl);
         for (std::size_t bi = 0; bi < real[i].bouts.size(); ++bi) {
             const Bout& b = real[i].bouts[bi];
@@ -955,6 +968,12 @@ int main(int argc, char** argv) {
             "%d | %d | %d | %.3f | %.3f | | |",
             mobilised.reference, mobilised.detected, mobilised.true_positives, mobilised.precision,
             mobilised.recall));
+    line("");
+    line(fmt(
+        "Adaptive K(f) of each fold: the table through the bouts' paces in %d of %zu folds, "
+        "the line in the others (fewer than three paces 0.2 Hz apart, or a pace whose K came out "
+        "not positive).",
+        tabulated_folds, real.size()));
     line("");
     if (!turn_err.v.empty())
         line(
