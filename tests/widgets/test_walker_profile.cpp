@@ -20,6 +20,7 @@
 #include <QTest>
 #include <QTimer>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "beltnav/device/live_processor.h"
@@ -100,10 +101,7 @@ class TestWalkerProfile : public QObject {
         start.speed_adaptive = true;
         start.step_length.k_table = {{1.151, 0.3236}, {1.831, 0.4416}, {2.169, 0.4403}};
         page->setProfile(start);
-        bool checked = false;
-        QTimer::singleShot(0, this, [&] {
-            auto* dialog =
-                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+        QVERIFY(editProfile([](widgets::WalkerProfileDialog* dialog) {
             QVERIFY(dialog);
             auto* table = dialog->findChild<QLabel*>("profileKTable");
             auto* k = dialog->findChild<QDoubleSpinBox*>("profileK");
@@ -119,26 +117,18 @@ class TestWalkerProfile : public QObject {
             QVERIFY(!table->isEnabled() && k->isEnabled() && !slope->isEnabled());
             model->setCurrentIndex(1);
             dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
-            checked = true;
-        });
-        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
-        QVERIFY(checked);
+        }));
         QCOMPARE(page->profile().step_length.k_table.size(), std::size_t(3));
         QCOMPARE(page->profile().step_length.k_table[1].k, 0.4416);
         QVERIFY(page->profile().speed_adaptive);
 
         // A walker without one has no such row.
         page->setProfile(device::WalkerProfile{});
-        bool plain = false;
-        QTimer::singleShot(0, this, [&] {
-            auto* dialog = QApplication::activeModalWidget();
+        QVERIFY(editProfile([](widgets::WalkerProfileDialog* dialog) {
             QVERIFY(dialog);
             QVERIFY(!dialog->findChild<QLabel*>("profileKTable"));
             dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Cancel)->click();
-            plain = true;
-        });
-        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
-        QVERIFY(plain);
+        }));
     }
 
     void editedExponentDrivesTheNextWalk() {
@@ -148,10 +138,7 @@ class TestWalkerProfile : public QObject {
         start.name = QStringLiteral("Tester");
         page->setProfile(start);
 
-        bool checked = false;
-        QTimer::singleShot(0, this, [&] {
-            auto* dialog =
-                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+        QVERIFY(editProfile([&](widgets::WalkerProfileDialog* dialog) {
             QVERIFY(dialog);
             auto* k = dialog->findChild<QDoubleSpinBox*>("profileK");
             auto* p = dialog->findChild<QDoubleSpinBox*>("profileExponent");
@@ -167,10 +154,7 @@ class TestWalkerProfile : public QObject {
             QTest::keyClicks(name, QStringLiteral("Shuffler"));
             dialog->grab().save(test::testOutputDir() + "/walker_profile_dialog.png");
             dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
-            checked = true;
-        });
-        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
-        QVERIFY(checked);
+        }));
         QCOMPARE(page->profile().name, QStringLiteral("Shuffler"));
         BELTNAV_COMPARE_NEAR(page->profile().step_length.k, 0.31, 1e-9);
         BELTNAV_COMPARE_NEAR(page->profile().step_length.exponent, 1.4, 1e-9);
@@ -185,13 +169,10 @@ class TestWalkerProfile : public QObject {
         fitted.step_length.k = 0.123456789;
         fitted.step_length.exponent = 1.18347;
         page->setProfile(fitted);
-        QTimer::singleShot(0, this, [] {
-            auto* dialog =
-                qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget());
+        QVERIFY(editProfile([](widgets::WalkerProfileDialog* dialog) {
             QVERIFY(dialog);
             dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
-        });
-        QTest::mouseClick(page->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        }));
         QCOMPARE(page->profile().step_length.k, 0.123456789);
         QCOMPARE(page->profile().step_length.exponent, 1.18347);
         fitted.step_length.k = 0.31;  // back to the edited values the walk below checks
@@ -495,6 +476,19 @@ class TestWalkerProfile : public QObject {
     }
 
   private:
+    /// Opens Walker ▸ Edit… on the walk page and hands the modal dialog to `handle`, which
+    /// closes it; true when it ran.
+    bool editProfile(std::function<void(widgets::WalkerProfileDialog*)> handle) {
+        // Shared, not on this stack: if no dialog opens, the timer fires after we return.
+        auto ran = std::make_shared<bool>(false);
+        QTimer::singleShot(0, this, [ran, handle = std::move(handle)] {
+            handle(qobject_cast<widgets::WalkerProfileDialog*>(QApplication::activeModalWidget()));
+            *ran = true;
+        });
+        QTest::mouseClick(ws_->walkPage()->findChild<QPushButton*>("editProfile"), Qt::LeftButton);
+        return *ran;
+    }
+
     std::unique_ptr<app::Workstation> ws_;
 };
 
