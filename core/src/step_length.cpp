@@ -126,28 +126,31 @@ double fitK(const std::vector<KnownDistanceWalk>& walks, const StepLengthSetting
 
 namespace {
 
+// A walk's pace: the sum of its in-range step frequencies and their count.
+struct WalkPace {
+    double frequency_sum_hz = 0.0;
+    double steps = 0.0;
+    double mean_hz() const { return frequency_sum_hz / steps; }
+};
+
 // The tabulated K(f) through three or more paces (fitStepLength()), replacing `fit`'s line
-// when it can be fitted. `walk_paces` holds each walk's mean in-range step frequency with the
-// sums it came from.
-template <typename Pace>
-void fitTable(const std::vector<KnownDistanceWalk>& walks,
-              std::vector<std::pair<double, Pace>> walk_paces, double min_spacing_hz,
-              StepLengthFit& fit) {
-    std::sort(walk_paces.begin(), walk_paces.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
+// when it can be fitted.
+void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace> paces,
+              double min_spacing_hz, StepLengthFit& fit) {
+    std::sort(paces.begin(), paces.end(),
+              [](const WalkPace& a, const WalkPace& b) { return a.mean_hz() < b.mean_hz(); });
     std::vector<GainPoint> table;
-    double group_sum = 0.0, group_steps = 0.0, previous = 0.0;
-    for (std::size_t i = 0; i < walk_paces.size(); ++i) {
-        if (i > 0 && walk_paces[i].first - previous >= min_spacing_hz) {
-            table.push_back({group_sum / group_steps, 0.0});
-            group_sum = group_steps = 0.0;
+    WalkPace group;
+    for (std::size_t i = 0; i < paces.size(); ++i) {
+        if (i > 0 && paces[i].mean_hz() - paces[i - 1].mean_hz() >= min_spacing_hz) {
+            table.push_back({group.mean_hz(), 0.0});
+            group = {};
         }
-        group_sum += walk_paces[i].second.frequency_sum;
-        group_steps += walk_paces[i].second.steps;
-        previous = walk_paces[i].first;
+        group.frequency_sum_hz += paces[i].frequency_sum_hz;
+        group.steps += paces[i].steps;
     }
-    if (group_steps > 0.0)
-        table.push_back({group_sum / group_steps, 0.0});
+    if (group.steps > 0.0)
+        table.push_back({group.mean_hz(), 0.0});
     if (table.size() < 3)
         return;
 
@@ -198,11 +201,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
     fit.settings.k_table.clear();
 
     // Reference frequency: step-weighted mean of the in-range step frequencies.
-    struct Pace {
-        double frequency_sum = 0.0;
-        double steps = 0.0;
-    };
-    std::vector<std::pair<double, Pace>> walk_paces;  // (mean frequency, its sums) per walk
+    std::vector<WalkPace> walk_paces;
     double f_sum = 0.0;
     double f_count = 0.0;
     double walk_f_min = 0.0;
@@ -226,7 +225,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
         f_sum += wf;
         f_count += wn;
         const double mean = wf / wn;
-        walk_paces.push_back({mean, Pace{wf, wn}});
+        walk_paces.push_back({wf, wn});
         walk_f_min = first_walk ? mean : std::min(walk_f_min, mean);
         walk_f_max = first_walk ? mean : std::max(walk_f_max, mean);
         first_walk = false;
