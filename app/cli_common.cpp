@@ -322,13 +322,6 @@ InputInfo forEachSample(const QString& path,
     return info;
 }
 
-QJsonArray gainTableToJson(const std::vector<core::GainPoint>& table) {
-    QJsonArray out;
-    for (const core::GainPoint& g : table)
-        out.append(QJsonArray{g.frequency_hz, g.k});
-    return out;
-}
-
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s) {
     QJsonObject o{{QStringLiteral("k"), s.k},
                   {QStringLiteral("exponent"), s.exponent},
@@ -338,7 +331,7 @@ QJsonObject stepLengthToJson(const core::StepLengthSettings& s) {
                   {QStringLiteral("max_frequency_hz"), s.max_frequency_hz},
                   {QStringLiteral("walk_end_fraction"), s.walk_end_fraction}};
     if (!s.k_table.empty())
-        o[QStringLiteral("k_table")] = gainTableToJson(s.k_table);
+        o[QStringLiteral("k_table")] = device::gainTableToJson(s.k_table);
     return o;
 }
 

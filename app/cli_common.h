@@ -4,7 +4,6 @@
 
 #include <signal.h>
 
-#include <QJsonArray>
 #include <QJsonObject>
 #include <QString>
 #include <QStringList>
@@ -110,8 +109,6 @@ core::PipelineSettings forSampleRate(core::PipelineSettings settings, double sam
 device::CalibrationFile loadCalibration(const QString& path);
 
 /// Walker profile: {"format": "beltnav-walker-profile", "step_length": {...}}.
-/// A tabulated K(f) as JSON: [[step frequency (Hz), K], ...], as walker profiles hold it.
-QJsonArray gainTableToJson(const std::vector<core::GainPoint>& table);
 QJsonObject stepLengthToJson(const core::StepLengthSettings& s);
 core::StepLengthSettings loadProfile(const QString& path);
 /// Before any work: refuses (kExitUsage) an output option among `outputs` that names one of

@@ -118,7 +118,7 @@ int runFitK(const QStringList& argv) {
                     {QStringLiteral("fixed_k"), core::fitK(walks, base)},
                     {QStringLiteral("walks"), walk_json}};
     if (fit.tabulated)
-        out[QStringLiteral("k_table")] = gainTableToJson(fit.settings.k_table);
+        out[QStringLiteral("k_table")] = device::gainTableToJson(fit.settings.k_table);
     if (exponent_fit) {
         out[QStringLiteral("exponent_fitted")] = exponent_fit->fitted;
         out[QStringLiteral("amplitude_spread")] = exponent_fit->amplitude_spread;

@@ -21,6 +21,13 @@ core::StepLengthSettings WalkerProfile::effectiveStepLength() const {
     return s;
 }
 
+QJsonArray gainTableToJson(const std::vector<core::GainPoint>& table) {
+    QJsonArray out;
+    for (const core::GainPoint& g : table)
+        out.append(QJsonArray{g.frequency_hz, g.k});
+    return out;
+}
+
 QJsonObject toJson(const WalkerProfile& p) {
     QJsonObject o;
     o["name"] = p.name;
@@ -29,13 +36,8 @@ QJsonObject toJson(const WalkerProfile& p) {
     o["exponent"] = p.step_length.exponent;
     o["k_per_hz"] = p.step_length.k_per_hz;
     o["reference_frequency_hz"] = p.step_length.reference_frequency_hz;
-    if (!p.step_length.k_table.empty()) {
-        // K(f) through the calibration paces, [step frequency (Hz), K] each.
-        QJsonArray table;
-        for (const core::GainPoint& g : p.step_length.k_table)
-            table.append(QJsonArray{g.frequency_hz, g.k});
-        o["k_table"] = table;
-    }
+    if (!p.step_length.k_table.empty())
+        o["k_table"] = gainTableToJson(p.step_length.k_table);  // K(f) through the paces
     // K was fitted with this walk-end factor; a profile read back must use the same one.
     o["walk_end_fraction"] = p.step_length.walk_end_fraction;
     o["leg_length_m"] = p.leg_length_m;

@@ -2,6 +2,7 @@
 // K(f)), kept as a JSON file, and the fit of a profile from walks of known distance.
 #pragma once
 
+#include <QJsonArray>
 #include <QJsonObject>
 #include <QString>
 #include <optional>
@@ -28,11 +29,15 @@ struct WalkerProfile {
     /// How the model was obtained, for people ("fitted on 2 walks, RMS 0.31 m").
     QString fit_note;
 
-    /// The step-length settings the pipeline uses (k_per_hz = 0 unless speed adaptive).
+    /// The step-length settings the pipeline uses (k_per_hz = 0 and no k_table unless speed
+    /// adaptive).
     core::StepLengthSettings effectiveStepLength() const;
 };
 
 QJsonObject toJson(const WalkerProfile& profile);
+/// A tabulated K(f) (StepLengthSettings::k_table) as profiles hold it: [[step frequency (Hz),
+/// K], ...]. Also what `beltnav-cli` prints.
+QJsonArray gainTableToJson(const std::vector<core::GainPoint>& table);
 /// Empty when `profile` may be saved and used; else why not (K or |k_per_hz| beyond
 /// kMaxStepLengthK, p outside [0.05, 2], a reference frequency, walk-end fraction or leg
 /// length out of range).
