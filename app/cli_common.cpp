@@ -192,7 +192,8 @@ device::CalibrationFile loadCalibration(const QString& path) {
 InputInfo forEachSample(const QString& path,
                         const std::optional<device::CalibrationFile>& calibration,
                         const std::function<void(const core::ImuSample&)>& sink,
-                        const std::function<void(const InputInfo&)>& begin) {
+                        const std::function<void(const InputInfo&)>& begin,
+                        const std::function<void(double rate_hz)>& rate_changed) {
     InputInfo info;
     info.path = path;
     if (!QFile::exists(path))
@@ -249,7 +250,23 @@ InputInfo forEachSample(const QString& path,
         core::RawSample raw;
         if (begin)
             begin(info);
+        double rate_hz = info.sample_rate_hz;  // in effect now
         while (reader.next(frame)) {
+            if (frame.type == static_cast<std::uint8_t>(device::FrameType::DeviceInfo)) {
+                // The module's word on its rate, where it came in the stream: a SetRate between
+                // two streams of one recording is answered with one. The detector's window and
+                // the clock's splice step follow it, as in the workstation's replay.
+                const auto m = device::parseMessage(frame.frame());
+                const auto* d = m ? std::get_if<device::DeviceInfo>(&*m) : nullptr;
+                if (d && d->sample_rate_hz > 0 && d->sample_rate_hz != rate_hz) {
+                    rate_hz = d->sample_rate_hz;
+                    clock.setNominalPeriod(1.0 / rate_hz);
+                    info.rate_changes.push_back({info.samples > 0 ? raw.t_s : 0.0, rate_hz});
+                    if (rate_changed)
+                        rate_changed(rate_hz);
+                }
+                continue;
+            }
             if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
                 continue;
             const auto s = device::parseSample(frame.frame());

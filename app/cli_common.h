@@ -64,6 +64,14 @@ struct InputInfo {
     QString calibration_description;
     std::int64_t samples = 0;
     QJsonObject reader;  ///< reader diagnostics (frames, CRC errors, ignored columns)
+    /// A recording's module set to another rate part way (a SetRate between two streams, which
+    /// the module answers with a DeviceInfo): the rate from `t_s` on, the time of the last
+    /// sample before the DeviceInfo (0 before the first).
+    struct RateChange {
+        double t_s = 0.0;
+        double sample_rate_hz = 0.0;
+    };
+    std::vector<RateChange> rate_changes;
 };
 
 /// True when the file starts with the beltnav recording magic.
@@ -94,12 +102,15 @@ void warnReading(const QString& path, const device::SessionClock& clock,
 /// `calibration` replaces the recording header's calibration; for a CSV (already SI) it is applied
 /// only when given. `begin`, when given, is called once before the first sample with what is
 /// known of the input by then: its format and its sample rate (a recording's header; a CSV's
-/// median interval), which sizes the step detector's moving average. Throws CliError on a bad
-/// input.
+/// median interval), which sizes the step detector's moving average. `rate_changed`, when
+/// given, is called with the new rate where a recording's DeviceInfo names another rate than
+/// the one in effect, before the samples that follow it (InputInfo::rate_changes lists them).
+/// Throws CliError on a bad input.
 InputInfo forEachSample(const QString& path,
                         const std::optional<device::CalibrationFile>& calibration,
                         const std::function<void(const core::ImuSample&)>& sink,
-                        const std::function<void(const InputInfo&)>& begin = {});
+                        const std::function<void(const InputInfo&)>& begin = {},
+                        const std::function<void(double rate_hz)>& rate_changed = {});
 
 /// `settings` for an input of `sample_rate_hz` (the step detector's moving average is a time);
 /// a rate that is not finite or not positive (a header without one) keeps the default.

@@ -22,9 +22,8 @@ TrackRun trackInput(const QString& path, const std::optional<device::Calibration
     std::optional<core::Pipeline> built;
     run.input = forEachSample(
         path, calibration, [&](const core::ImuSample& s) { built->update(s); },
-        [&](const InputInfo& info) {
-            built.emplace(forSampleRate(settings, info.sample_rate_hz));
-        });
+        [&](const InputInfo& info) { built.emplace(forSampleRate(settings, info.sample_rate_hz)); },
+        [&](double rate_hz) { built->setSampleRate(rate_hz); });
     if (!built)
         built.emplace(settings);
     const core::Pipeline& pipeline = *built;
@@ -141,12 +140,17 @@ QJsonObject trackJson(const TrackRun& run, bool with_steps) {
     }
     const double fx = run.steps.empty() ? 0.0 : run.steps.back().x_m;
     const double fy = run.steps.empty() ? 0.0 : run.steps.back().y_m;
+    QJsonArray rate_changes;
+    for (const auto& c : run.input.rate_changes)
+        rate_changes.append(QJsonObject{{QStringLiteral("t_s"), c.t_s},
+                                        {QStringLiteral("sample_rate_hz"), c.sample_rate_hz}});
     QJsonObject input{
         {QStringLiteral("path"), run.input.path},
         {QStringLiteral("format"), run.input.format},
         {QStringLiteral("samples"), static_cast<double>(run.input.samples)},
         {QStringLiteral("sample_rate_hz"), run.input.sample_rate_hz},
         {QStringLiteral("sample_rate_source"), run.input.sample_rate_source},
+        {QStringLiteral("sample_rate_changes"), rate_changes},
         {QStringLiteral("calibration"), run.input.calibration_source},
         {QStringLiteral("calibration_description"), run.input.calibration_description},
         {QStringLiteral("reader"), run.input.reader}};

@@ -176,6 +176,7 @@ class TestCli : public QObject {
     void aFullDiskFailsEveryOutput_data();
     void aFullDiskFailsEveryOutput();
     void moduleResetIsSpliced();
+    void aRateChangeInARecordingIsFollowed();
     void aDamagedTimeIsSkipped();
     void repeatedCsvTimesAreSkipped();
     void timeGapsAreReported();
@@ -1705,6 +1706,111 @@ void TestCli::moduleResetIsSpliced() {
     }
     BELTNAV_COMPARE_NEAR(jb.value(QStringLiteral("distance_m")).toDouble(),
                          ja.value(QStringLiteral("distance_m")).toDouble(), 1e-6);
+}
+
+// A recording whose module was set from 100 to 50 Hz between two walks (StopStreaming, SetRate,
+// GetInfo, StartStreaming: the DeviceInfo that answers is recorded where it came). track follows
+// the DeviceInfo: the second walk's steps are those of the same 50 Hz walk tracked alone, the
+// oracle, and the change is listed in the input. Counted at the header's 100 Hz the 50 Hz
+// walk's moving average is 0.2 s long, and its steps come out several percent short.
+void TestCli::aRateChangeInARecordingIsFollowed() {
+    auto simulate = [this](const QString& rate) {
+        const QString name = QStringLiteral("setrate") + rate;
+        return cli({QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--seed"),
+                    QStringLiteral("2"), QStringLiteral("--rate"), rate, QStringLiteral("--out"),
+                    dir_.filePath(name + QStringLiteral(".bnrec")),
+                    QStringLiteral("--calibration-out"),
+                    dir_.filePath(name + QStringLiteral(".cal.json"))});
+    };
+    for (const char* rate : {"100", "50"}) {
+        const Run r = simulate(QLatin1String(rate));
+        QVERIFY2(r.code == 0, r.err.constData());
+    }
+    QString err;
+    device::RecordingReader fast, slow;
+    QVERIFY2(fast.open(path("setrate100.bnrec"), &err), qPrintable(err));
+    QVERIFY2(slow.open(path("setrate50.bnrec"), &err), qPrintable(err));
+    QCOMPARE(fast.header().sample_rate_hz, 100.0);
+    QCOMPARE(slow.header().sample_rate_hz, 50.0);
+
+    const QString joined = path("setrate-joined.bnrec");
+    device::RecordingWriter writer({.sync_to_disk = false});
+    QVERIFY2(writer.open(joined, fast.header(), &err), qPrintable(err));
+    std::uint32_t next_sequence = 0;
+    std::uint64_t next_us = 0;
+    double last_fast_s = 0.0;
+    std::optional<std::uint64_t> first_us;
+    for (const auto& f : fast.readAll()) {
+        QVERIFY(writer.appendFrame(f.bytes));
+        if (const auto s = f.type == static_cast<std::uint8_t>(device::FrameType::Sample)
+                               ? device::parseSample(f.frame())
+                               : std::nullopt) {
+            if (!first_us)
+                first_us = s->device_time_us;
+            last_fast_s = static_cast<double>(s->device_time_us - *first_us) * 1e-6;
+            next_sequence = s->sequence + 1;
+            next_us = s->device_time_us + 20'000;  // one period at the new rate
+        }
+    }
+    device::DeviceInfo info;  // the module's answer to the GetInfo after SetRate 50
+    info.sample_rate_hz = 50;
+    QVERIFY(writer.appendMessage(info));
+    std::optional<device::SampleFrame> first_slow;
+    for (const auto& f : slow.readAll()) {
+        auto s = f.type == static_cast<std::uint8_t>(device::FrameType::Sample)
+                     ? device::parseSample(f.frame())
+                     : std::nullopt;
+        if (!s)
+            continue;
+        if (!first_slow)
+            first_slow = s;
+        s->sequence = next_sequence + (s->sequence - first_slow->sequence);
+        s->device_time_us = next_us + (s->device_time_us - first_slow->device_time_us);
+        QVERIFY(writer.appendMessage(*s));
+    }
+    writer.close();
+    QVERIFY(last_fast_s > 10.0);
+
+    auto track = [this](const QString& input) {
+        return cli({QStringLiteral("track"), input, QStringLiteral("--calibration"),
+                    path("setrate100.cal.json"), QStringLiteral("--json"), QStringLiteral("-")});
+    };
+    const Run alone = track(path("setrate50.bnrec"));
+    const Run both = track(joined);
+    QVERIFY2(alone.code == 0, alone.err.constData());
+    QVERIFY2(both.code == 0, both.err.constData());
+    const QJsonObject ja = json(alone.out), jb = json(both.out);
+    const QJsonArray changes = jb.value(QStringLiteral("input"))
+                                   .toObject()
+                                   .value(QStringLiteral("sample_rate_changes"))
+                                   .toArray();
+    QCOMPARE(changes.size(), 1);
+    BELTNAV_COMPARE_NEAR(changes[0].toObject().value(QStringLiteral("t_s")).toDouble(), last_fast_s,
+                         1e-6);
+    QCOMPARE(changes[0].toObject().value(QStringLiteral("sample_rate_hz")).toDouble(), 50.0);
+    QVERIFY(ja.value(QStringLiteral("input"))
+                .toObject()
+                .value(QStringLiteral("sample_rate_changes"))
+                .toArray()
+                .isEmpty());
+
+    const QJsonArray slow_steps = ja.value(QStringLiteral("steps")).toArray();
+    double slow_m = 0.0;
+    for (const auto& s : slow_steps)
+        slow_m += s.toObject().value(QStringLiteral("length_m")).toDouble();
+    QVERIFY(slow_steps.size() > 10);
+    int after = 0;
+    double after_m = 0.0;
+    for (const auto& s : jb.value(QStringLiteral("steps")).toArray()) {
+        if (s.toObject().value(QStringLiteral("t_s")).toDouble() <= last_fast_s)
+            continue;
+        ++after;
+        after_m += s.toObject().value(QStringLiteral("length_m")).toDouble();
+    }
+    QCOMPARE(after, static_cast<int>(slow_steps.size()));
+    QVERIFY2(
+        std::abs(after_m - slow_m) < 0.005 * slow_m,
+        qPrintable(QStringLiteral("%1 m after the change, %2 m alone").arg(after_m).arg(slow_m)));
 }
 
 // One sample of a walk recorded with a time its sequence number rules out (a damaged frame
