@@ -29,10 +29,11 @@ double effectiveFrequency(const StepLengthSettings& s, double step_period_s) {
     return f;
 }
 
-// The weights of a table's points at f: K(f) = Σ_j weight_j·K_j (two neighbours on the line
-// between them, or the end point beyond the table). Shared by the model and the table fit.
+// The weights of a table's points at f on the straight line between its neighbours (the end
+// point beyond the table): K(f) = Σ_j weight_j·K_j. Linear in the K_j, it gives the table fit
+// its first estimate.
 template <typename F>
-void tableWeights(const std::vector<GainPoint>& table, double f, F add) {
+void lineWeights(const std::vector<GainPoint>& table, double f, F add) {
     if (!(f > table.front().frequency_hz)) {  // NaN included
         add(std::size_t{0}, 1.0);
         return;
@@ -51,16 +52,67 @@ void tableWeights(const std::vector<GainPoint>& table, double f, F add) {
     add(j, u);
 }
 
+double sign(double x) {
+    return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+
+// Slope at an end of a monotone piecewise-cubic interpolant (Fritsch-Carlson, as MATLAB's
+// pchip): the three-point estimate from the end interval (h0, d0) and the next (h1, d1),
+// limited so that the end interval stays monotone.
+double endSlope(double h0, double h1, double d0, double d1) {
+    const double m = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+    if (sign(m) != sign(d0))
+        return 0.0;
+    if (sign(d0) != sign(d1) && std::abs(m) > 3.0 * std::abs(d0))
+        return 3.0 * d0;
+    return m;
+}
+
+// K(f) through the table: the monotone piecewise cubic (Fritsch-Carlson) through its points,
+// the end points' K beyond them. Between two points it stays between their K (it overshoots
+// nowhere), it is a straight line where the points are, and it follows a K that rises steeply
+// and then levels off where the straight line between two paces cuts the corner.
+double tableGain(const std::vector<GainPoint>& table, double f) {
+    if (!(f > table.front().frequency_hz))  // NaN included
+        return table.front().k;
+    if (f >= table.back().frequency_hz)
+        return table.back().k;
+    const std::size_t n = table.size();
+    const auto it =
+        std::upper_bound(table.begin(), table.end(), f,
+                         [](double x, const GainPoint& p) { return x < p.frequency_hz; });
+    const auto j = static_cast<std::size_t>(it - table.begin()) - 1;  // in [x_j, x_j+1)
+    auto h = [&](std::size_t i) { return table[i + 1].frequency_hz - table[i].frequency_hz; };
+    auto d = [&](std::size_t i) { return (table[i + 1].k - table[i].k) / h(i); };
+    // The slope at point i: the interval's at the ends of a two-point table, the limited
+    // three-point estimate at the ends of a longer one, and inside it the weighted harmonic
+    // mean of the secants on either side (0 where they differ in sign: a local extremum).
+    auto slope = [&](std::size_t i) {
+        if (n == 2)
+            return d(0);
+        if (i == 0)
+            return endSlope(h(0), h(1), d(0), d(1));
+        if (i == n - 1)
+            return endSlope(h(n - 2), h(n - 3), d(n - 2), d(n - 3));
+        const double d0 = d(i - 1), d1 = d(i);
+        if (sign(d0) * sign(d1) <= 0.0)
+            return 0.0;
+        const double w0 = 2.0 * h(i) + h(i - 1), w1 = h(i) + 2.0 * h(i - 1);
+        return (w0 + w1) / (w0 / d0 + w1 / d1);
+    };
+    const double hj = h(j);
+    const double t = (f - table[j].frequency_hz) / hj;
+    const double t2 = t * t, t3 = t2 * t;
+    return (2.0 * t3 - 3.0 * t2 + 1.0) * table[j].k + (t3 - 2.0 * t2 + t) * hj * slope(j) +
+           (-2.0 * t3 + 3.0 * t2) * table[j + 1].k + (t3 - t2) * hj * slope(j + 1);
+}
+
 }  // namespace
 
 double StepLengthModel::gain(double step_period_s) const {
     const double f = effectiveFrequency(settings_, step_period_s);
-    if (settings_.k_table.size() >= 2) {
-        double k = 0.0;
-        tableWeights(settings_.k_table, f,
-                     [&](std::size_t j, double w) { k += w * settings_.k_table[j].k; });
-        return std::max(0.0, k);
-    }
+    if (settings_.k_table.size() >= 2)
+        return std::max(0.0, tableGain(settings_.k_table, f));
     return std::max(0.0, settings_.k + settings_.k_per_hz * (f - settings_.reference_frequency_hz));
 }
 
@@ -154,41 +206,99 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
     if (table.size() < 3)
         return;
 
-    // Predicted distance of walk w: Σ_j K_j·M_wj, M_wj = Σ_i e_i·r_i·weight_j(f_i).
+    // Each walk's steps as (frequency K(f) sees, e_i·r_i): walk w's predicted distance is
+    // Σ_i e_i·r_i·K(f_i).
     StepLengthSettings model = fit.settings;
     model.k_table = table;
     const StepLengthModel unit(model);
+    std::vector<std::vector<std::pair<double, double>>> terms(walks.size());
     const auto n = static_cast<Eigen::Index>(walks.size());
     const auto m = static_cast<Eigen::Index>(table.size());
-    Eigen::MatrixXd design = Eigen::MatrixXd::Zero(n, m);
     Eigen::VectorXd distance(n);
-    for (Eigen::Index w = 0; w < n; ++w) {
-        const KnownDistanceWalk& walk = walks[static_cast<std::size_t>(w)];
-        distance(w) = walk.distance_m;
+    for (std::size_t w = 0; w < walks.size(); ++w) {
+        const KnownDistanceWalk& walk = walks[w];
+        distance(static_cast<Eigen::Index>(w)) = walk.distance_m;
         for (std::size_t i = 0; i < walk.steps.size(); ++i) {
             const double period = periodInWalk(walk, i);
-            const double r = unit.amplitudeTerm(walk.steps[i]) *
-                             unit.endFactor(walk.steps[i], std::isnan(period));
-            tableWeights(table, effectiveFrequency(model, period),
-                         [&](std::size_t j, double weight) {
-                             design(w, static_cast<Eigen::Index>(j)) += weight * r;
-                         });
+            terms[w].emplace_back(effectiveFrequency(model, period),
+                                  unit.amplitudeTerm(walk.steps[i]) *
+                                      unit.endFactor(walk.steps[i], std::isnan(period)));
         }
     }
+    auto predict = [&](const std::vector<GainPoint>& t) {
+        Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+        for (std::size_t w = 0; w < terms.size(); ++w)
+            for (const auto& [f, c] : terms[w])
+                out(static_cast<Eigen::Index>(w)) += c * tableGain(t, f);
+        return out;
+    };
+
+    // First estimate: the straight lines between the paces, linear in the K_j, so one least
+    // squares: distance_w = Σ_j K_j·M_wj with M_wj = Σ_i e_i·r_i·weight_j(f_i).
+    Eigen::MatrixXd design = Eigen::MatrixXd::Zero(n, m);
+    for (std::size_t w = 0; w < terms.size(); ++w)
+        for (const auto& [f, c] : terms[w])
+            lineWeights(table, f, [&](std::size_t j, double weight) {
+                design(static_cast<Eigen::Index>(w), static_cast<Eigen::Index>(j)) += weight * c;
+            });
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
     if (qr.rank() < m)
         return;
-    const Eigen::VectorXd k = qr.solve(distance);
-    for (Eigen::Index j = 0; j < m; ++j) {
-        if (!(std::isfinite(k(j)) && k(j) > 0.0))
-            return;
-        table[static_cast<std::size_t>(j)].k = k(j);
+    Eigen::VectorXd k = qr.solve(distance);
+    auto usable = [&](const Eigen::VectorXd& x) {
+        for (Eigen::Index j = 0; j < m; ++j)
+            if (!(std::isfinite(x(j)) && x(j) > 0.0))
+                return false;
+        return true;
+    };
+    if (!usable(k))
+        return;
+    auto withK = [&](const Eigen::VectorXd& x) {
+        std::vector<GainPoint> t = table;
+        for (Eigen::Index j = 0; j < m; ++j)
+            t[static_cast<std::size_t>(j)].k = x(j);
+        return t;
+    };
+
+    // Then Gauss-Newton on the monotone cubic the model follows between the paces. It is not
+    // linear in the K_j (its slopes are not), but a walk at one pace depends almost only on
+    // that pace's K, so a few steps from the lines' estimate converge. Each step is taken only if
+    // it lowers the squared residual (halved up to 20 times otherwise).
+    double cost = (predict(withK(k)) - distance).squaredNorm();
+    for (int iteration = 0; iteration < 30; ++iteration) {
+        const Eigen::VectorXd residual = predict(withK(k)) - distance;
+        Eigen::MatrixXd jacobian(n, m);
+        for (Eigen::Index j = 0; j < m; ++j) {  // central differences
+            const double delta = 1e-6 * k(j);
+            Eigen::VectorXd up = k, down = k;
+            up(j) += delta;
+            down(j) -= delta;
+            jacobian.col(j) = (predict(withK(up)) - predict(withK(down))) / (2.0 * delta);
+        }
+        const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> step_qr(jacobian);
+        if (step_qr.rank() < m)
+            break;
+        Eigen::VectorXd step = -step_qr.solve(residual);
+        double taken = 0.0;  // the length of the step taken; 0 when none lowered the cost
+        for (int halving = 0; halving < 20 && taken == 0.0; ++halving) {
+            const Eigen::VectorXd next = k + step;
+            const double next_cost =
+                usable(next) ? (predict(withK(next)) - distance).squaredNorm() : cost;
+            if (next_cost < cost) {
+                k = next;
+                cost = next_cost;
+                taken = step.norm();
+            }
+            step *= 0.5;
+        }
+        if (taken <= 1e-12 * k.norm())
+            break;
     }
-    fit.settings.k_table = table;
+    fit.settings.k_table = withK(k);
     fit.settings.k_per_hz = 0.0;
     fit.settings.k = StepLengthModel(fit.settings).gain(kNaN);  // K at the reference frequency
     fit.tabulated = true;
-    fit.rms_residual_m = std::sqrt((design * k - distance).squaredNorm() / static_cast<double>(n));
+    fit.rms_residual_m = std::sqrt(cost / static_cast<double>(n));
 }
 
 }  // namespace

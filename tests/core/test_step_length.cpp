@@ -1,5 +1,7 @@
 // Weinberg step length and its fits, against closed forms and synthetic walks with known K.
+#include <Eigen/Dense>
 #include <QtTest>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -50,6 +52,8 @@ class TestStepLength : public QObject {
     void adaptiveFitRecoversSlope();
     void tableThroughThreePaces();
     void tableFollowsACurvedK();
+    void tableBetweenThreePaces();
+    void tableFitIsTheCubics();
     void tableFallsBackToTheLine();
     void oneSpeedFallsBackToFixedK();
     void exponentFitRecoversTrueExponent();
@@ -98,16 +102,40 @@ void TestStepLength::gainRules() {
     s.k_per_hz = -10.0;
     QCOMPARE(core::StepLengthModel(s).gain(1.0 / 3.0), 0.0);  // never negative
 
-    // A table: the line between the two points around f, the end points' K beyond them; the
+    // A table: the monotone cubic through its points, the end points' K beyond them; the
     // reference frequency for a step without a usable period; k and k_per_hz unused.
+    // By hand (Fritsch-Carlson): spacing h = 0.6 Hz, secants 0.2 and 0.05 per Hz; slope at
+    // 1.6 Hz the harmonic mean 2 / (1/0.2 + 1/0.05) = 0.08, at 1.0 Hz the three-point
+    // (3·0.2 − 0.05) / 2 = 0.275, at 2.2 Hz (3·0.05 − 0.2) / 2 < 0, of the wrong sign, so 0.
+    // The cubic Hermite basis at t = 1/2 is (1/2, 1/8, 1/2, −1/8), at t = 2/3 (7, 2, 20, −4)/27
+    // and at t = 1/3 (20, 4, 7, −2)/27.
     s.k_table = {{1.0, 0.30}, {1.6, 0.42}, {2.2, 0.45}};
     const core::StepLengthModel t(s);
-    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 1.3), 0.30 + 0.5 * (0.42 - 0.30), 1e-12);
-    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 2.0), 0.42 + (0.4 / 0.6) * (0.45 - 0.42), 1e-12);
+    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 1.3), 0.30 / 2 + 0.6 * 0.275 / 8 + 0.42 / 2 - 0.6 * 0.08 / 8,
+                         1e-12);
+    BELTNAV_COMPARE_NEAR(t.gain(1.0 / 2.0), (7 * 0.42 + 2 * 0.6 * 0.08 + 20 * 0.45) / 27, 1e-12);
     BELTNAV_COMPARE_NEAR(t.gain(1.0 / 1.6), 0.42, 1e-12);
     QCOMPARE(t.gain(1.0 / 0.8), 0.30);  // below the table
     QCOMPARE(t.gain(1.0 / 3.0), 0.45);  // above it
-    BELTNAV_COMPARE_NEAR(t.gain(core::kNaN), 0.42 + (0.2 / 0.6) * (0.45 - 0.42), 1e-12);  // 1.8 Hz
+    BELTNAV_COMPARE_NEAR(t.gain(core::kNaN), (20 * 0.42 + 4 * 0.6 * 0.08 + 7 * 0.45) / 27,
+                         1e-12);  // 1.8 Hz
+    // It overshoots nowhere: between two points K stays between theirs, and it rises with f
+    // as the points do.
+    double before = 0.0;
+    for (double f = 1.0; f <= 2.2; f += 0.01) {
+        const double k = t.gain(1.0 / f);
+        QVERIFY2(k >= before && k >= 0.30 && k <= 0.45, qPrintable(QString::number(f)));
+        before = k;
+    }
+    // Where K turns (a pace that needs less than both neighbours), the cubic has its minimum
+    // at that point and goes no lower.
+    s.k_table = {{1.0, 0.40}, {1.6, 0.36}, {2.2, 0.44}};
+    const core::StepLengthModel dip(s);
+    for (double f = 1.0; f <= 2.2; f += 0.01)
+        QVERIFY2(dip.gain(1.0 / f) >= 0.36 - 1e-15, qPrintable(QString::number(f)));
+    // Two points: the straight line.
+    s.k_table = {{1.0, 0.30}, {2.0, 0.50}};
+    BELTNAV_COMPARE_NEAR(core::StepLengthModel(s).gain(1.0 / 1.25), 0.35, 1e-12);
     s.k_table.resize(1);  // one point is no table: the line again
     QCOMPARE(core::StepLengthModel(s).gain(1.0 / 3.0), 0.0);
 }
@@ -269,6 +297,111 @@ void TestStepLength::tableFollowsACurvedK() {
     qInfo("curved K over 1.1-2.2 Hz: table within %.1f %%, line through the ends within %.1f %%",
           100 * worst_table, 100 * worst_line);
     QVERIFY(worst_table < 0.5 * worst_line);
+}
+
+void TestStepLength::tableBetweenThreePaces() {
+    // The three calibration paces of docs/accuracy.md (0.5, 1.3 and 1.8 m/s on the simulator's
+    // walkers), and a K that rises steeply to normal pace and levels off after it: between the
+    // paces the cubic errs less than straight lines between the same points, on average less
+    // than half as much. (Its worst, 4.4 % against 8.4 %, is just above the slowest pace, where
+    // this K is steepest.)
+    auto curved = [](double f) { return 0.45 - 0.12 * std::exp(-4.0 * (f - 1.14)); };
+    const core::StepLengthFit fit = core::fitStepLength(walksWithGain({1.14, 1.81, 2.15}, curved));
+    QVERIFY(fit.tabulated);
+    const auto& p = fit.settings.k_table;
+    QCOMPARE(p.size(), std::size_t(3));
+    const core::StepLengthModel model(fit.settings);
+    double worst_cubic = 0.0, worst_lines = 0.0, sum_cubic = 0.0, sum_lines = 0.0;
+    for (double f = 1.14; f <= 2.15; f += 0.01) {
+        const std::size_t j = f < p[1].frequency_hz ? 0 : 1;
+        const double u = (f - p[j].frequency_hz) / (p[j + 1].frequency_hz - p[j].frequency_hz);
+        const double lines = p[j].k + u * (p[j + 1].k - p[j].k);
+        const double cubic_error = std::abs(model.gain(1.0 / f) / curved(f) - 1);
+        const double lines_error = std::abs(lines / curved(f) - 1);
+        worst_cubic = std::max(worst_cubic, cubic_error);
+        worst_lines = std::max(worst_lines, lines_error);
+        sum_cubic += cubic_error;
+        sum_lines += lines_error;
+    }
+    qInfo(
+        "three paces, K over 1.14-2.15 Hz: cubic within %.1f %% (sum %.2f), lines within "
+        "%.1f %% (sum %.2f)",
+        100 * worst_cubic, sum_cubic, 100 * worst_lines, sum_lines);
+    QVERIFY(worst_cubic < worst_lines);
+    QVERIFY(sum_cubic < 0.5 * sum_lines);
+}
+
+void TestStepLength::tableFitIsTheCubics() {
+    // Walks whose steps spread ±20 % around their pace, two at each of three paces, with
+    // distances from the cubic through a known table at the paces' mean step frequencies
+    // (where the fit puts its points): the fit gives that table back, and every distance. The
+    // lines' least squares alone (the fit's first estimate) does not: the steps off the pace
+    // see another K on the lines than on the cubic.
+    const std::array paces_hz{1.2, 1.8, 2.2};
+    const std::array k_true{0.33, 0.44, 0.45};
+    std::vector<std::vector<double>> frequencies(6);
+    std::array<double, 3> sum_hz{}, count{};
+    for (int w = 0; w < 6; ++w) {
+        const auto j = static_cast<std::size_t>(w % 3);
+        for (int i = 1; i < 25; ++i) {
+            frequencies[static_cast<std::size_t>(w)].push_back(paces_hz[j] *
+                                                               (1.0 + 0.2 * std::sin(1.7 * i + w)));
+            sum_hz[j] += frequencies[static_cast<std::size_t>(w)].back();
+            count[j] += 1.0;
+        }
+    }
+    core::StepLengthSettings model;
+    for (std::size_t j = 0; j < 3; ++j)
+        model.k_table.push_back({sum_hz[j] / count[j], k_true[j]});
+    const core::StepLengthModel cubic(model);
+    std::vector<core::KnownDistanceWalk> walks;
+    for (int w = 0; w < 6; ++w) {
+        core::KnownDistanceWalk walk;
+        walk.steps.push_back(step(0.0, 0.0));
+        double t = 0.0;
+        int i = 0;
+        for (const double f : frequencies[static_cast<std::size_t>(w)]) {
+            t += 1.0 / f;
+            const double r = 2.0 + 3.0 * std::abs(std::cos(0.9 * ++i + w));
+            walk.steps.push_back(step(t, r));
+            walk.distance_m += cubic.gain(1.0 / f) * std::pow(r, 0.25);
+        }
+        walks.push_back(walk);
+    }
+    const core::StepLengthFit fit = core::fitStepLength(walks);
+    QVERIFY(fit.tabulated);
+    QCOMPARE(fit.settings.k_table.size(), std::size_t(3));
+    for (std::size_t j = 0; j < 3; ++j) {
+        BELTNAV_COMPARE_NEAR(fit.settings.k_table[j].frequency_hz, model.k_table[j].frequency_hz,
+                             1e-12);
+        BELTNAV_COMPARE_NEAR(fit.settings.k_table[j].k, k_true[j], 1e-9);
+    }
+    BELTNAV_COMPARE_NEAR(fit.rms_residual_m, 0.0, 1e-9);
+    // The first estimate alone is off: K on the lines between the same points, fitted to the
+    // same distances, leaves a residual.
+    Eigen::MatrixXd design = Eigen::MatrixXd::Zero(6, 3);
+    Eigen::VectorXd distance(6);
+    const auto& p = model.k_table;
+    for (int w = 0; w < 6; ++w) {
+        distance(w) = walks[static_cast<std::size_t>(w)].distance_m;
+        for (std::size_t i = 1; i < walks[static_cast<std::size_t>(w)].steps.size(); ++i) {
+            const auto& st = walks[static_cast<std::size_t>(w)].steps;
+            const double f = 1.0 / (st[i].t_s - st[i - 1].t_s);
+            const double r = std::pow(st[i].a_max_mps2 - st[i].a_min_mps2, 0.25);
+            const double fc = std::clamp(f, p.front().frequency_hz, p.back().frequency_hz);
+            const int j = fc < p[1].frequency_hz ? 0 : 1;
+            const double u = (fc - p[static_cast<std::size_t>(j)].frequency_hz) /
+                             (p[static_cast<std::size_t>(j) + 1].frequency_hz -
+                              p[static_cast<std::size_t>(j)].frequency_hz);
+            design(w, j) += (1.0 - u) * r;
+            design(w, j + 1) += u * r;
+        }
+    }
+    const Eigen::VectorXd k_lines = design.colPivHouseholderQr().solve(distance);
+    const double rms_lines = std::sqrt((design * k_lines - distance).squaredNorm() / 6.0);
+    qInfo("cubic fit rms %.2g m; the lines' first estimate: rms %.2g m, K %.4f %.4f %.4f",
+          fit.rms_residual_m, rms_lines, k_lines(0), k_lines(1), k_lines(2));
+    QVERIFY(rms_lines > 1e-4);
 }
 
 void TestStepLength::tableFallsBackToTheLine() {

@@ -42,8 +42,10 @@ struct StepLengthSettings {
     /// (docs/accuracy.md, Table 5). 1 = the paper's model, every step alike.
     double walk_end_fraction = 0.8;
     /// Tabulated K(f), as fitStepLength() fits it from walks at three or more paces: with two
-    /// or more points (frequencies strictly ascending), K(f) follows the straight line between
-    /// the two points around f and keeps the first or last point's K beyond them; k and
+    /// or more points (frequencies strictly ascending), K(f) follows the monotone piecewise
+    /// cubic through them (Fritsch-Carlson, MATLAB's pchip: between two points it stays
+    /// between their K, through points on a line it is that line; two points give the
+    /// straight line) and keeps the first or last point's K beyond them; k and
     /// k_per_hz are then not used (reference_frequency_hz still stands in for a step without
     /// a usable period, as above). Empty (the default): the linear K(f) above.
     std::vector<GainPoint> k_table;
@@ -105,7 +107,8 @@ struct StepLengthFit {
 /// step-weighted mean frequency of the walks.
 /// - Walks at three or more paces (their mean step frequencies grouped: walks less than
 ///   `min_frequency_spread_hz` apart share a pace, at their steps' mean frequency): K(f) is
-///   the table through the paces (k_table), K at each pace fitted. A straight line cannot
+///   the table through the paces (k_table), K at each pace fitted (least squares with the
+///   straight lines between the paces, then Gauss-Newton on the cubic). A straight line cannot
 ///   follow a K that rises steeply below normal pace and levels off above it
 ///   (docs/accuracy.md, Speed). If the table's least squares is singular or gives a K that is
 ///   not positive, the line is fitted instead.
