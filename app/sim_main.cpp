@@ -21,6 +21,7 @@
 
 #include "beltnav/device/scenario.h"
 #include "beltnav/device/sim_commands.h"
+#include "beltnav/device/transmit_queue.h"
 #include "beltnav/device/truth.h"
 #include "beltnav/device/virtual_module.h"
 
@@ -286,11 +287,9 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(settings.seed), settings.rate_hz,
                  qPrintable(errors), loop ? ", looping" : "");
 
-    // The pending bytes a slow reader has not taken yet; beyond a UART-like limit they are
-    // dropped, as a real module's transmit buffer would overflow.
-    constexpr std::size_t kPendingLimit = 64 * 1024;
-    std::vector<std::uint8_t> pending;
-    pending.reserve(kPendingLimit);
+    // The bytes a slow reader has not taken yet; beyond a UART-like limit a module's output is
+    // dropped frame-whole, as a real module's transmit buffer would overflow.
+    TransmitQueue queue(64 * 1024);
     std::uint64_t dropped_while_away = 0;
     std::uint64_t runs_seen = 0;
     std::uint64_t ends_seen = 0;
@@ -302,19 +301,17 @@ int main(int argc, char** argv) {
         module.advance(monotonic_s() - t0);
         const std::vector<std::uint8_t>& out = module.output();
         if (connected) {
-            const std::size_t room = kPendingLimit - std::min(kPendingLimit, pending.size());
-            pending.insert(pending.end(), out.begin(),
-                           out.begin() + static_cast<std::ptrdiff_t>(std::min(room, out.size())));
+            queue.offer(out);  // whole frames, or none
         } else {
             dropped_while_away += out.size();
         }
         module.clearOutput();
-        while (!pending.empty()) {
-            const ssize_t n = ::write(pty.master, pending.data(), pending.size());
+        while (!queue.pending().empty()) {
+            const ssize_t n = ::write(pty.master, queue.pending().data(), queue.pending().size());
             if (n <= 0) {
                 break;  // EAGAIN: the reader is behind; EIO: it went away
             }
-            pending.erase(pending.begin(), pending.begin() + n);
+            queue.consume(static_cast<std::size_t>(n));
         }
 
         const VirtualModuleDiagnostics& d = module.diagnostics();
@@ -344,7 +341,7 @@ int main(int argc, char** argv) {
         const bool hup = (p.revents & POLLHUP) != 0;
         if (hup != !connected) {
             connected = !hup;
-            pending.clear();
+            queue.clear();
             std::fprintf(stderr, "beltnav-sim: host %s\n", connected ? "connected" : "away");
         }
         if ((p.revents & POLLIN) != 0) {
@@ -364,9 +361,12 @@ int main(int argc, char** argv) {
     const VirtualModuleDiagnostics& d = module.diagnostics();
     std::fprintf(stderr,
                  "beltnav-sim: stopped after %.1f s: %llu samples sent, %llu commands, %llu "
-                 "bytes dropped while no host was connected\n",
+                 "bytes dropped while no host was connected, %llu bytes (%llu chunks of whole "
+                 "frames) dropped while the host read too slowly\n",
                  d.t_s, static_cast<unsigned long long>(d.samples_sent),
                  static_cast<unsigned long long>(d.commands),
-                 static_cast<unsigned long long>(dropped_while_away));
+                 static_cast<unsigned long long>(dropped_while_away),
+                 static_cast<unsigned long long>(queue.droppedBytes()),
+                 static_cast<unsigned long long>(queue.droppedChunks()));
     return 0;
 }

@@ -9,6 +9,7 @@
 #include "beltnav/device/frame_decoder.h"
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/sim_commands.h"
+#include "beltnav/device/transmit_queue.h"
 #include "beltnav/device/virtual_module.h"
 #include "test_support.h"
 
@@ -135,6 +136,67 @@ class TestVirtualModule : public QObject {
     Q_OBJECT
 
   private slots:
+    // beltnav-sim's pty to a host that reads more slowly than the module sends: the queue
+    // under its limit drops the module's output in whole frames, so the host decodes every
+    // frame that reaches it, and the frames lost are exactly the sequence numbers missing.
+    // Taking the part of a chunk that fits (as the simulator did) cut a frame at the limit.
+    void aFullTransmitQueueDropsWholeFrames() {
+        VirtualModule m(quietSettings(7));
+        m.receive(frameOf(StartStreaming{}));
+        TransmitQueue queue(300);
+        std::vector<std::uint32_t> sequences;
+        FrameDecoder decoder([&](const Frame& f) {
+            if (const auto s = parseSample(f))
+                sequences.push_back(s->sequence);
+        });
+        std::uint64_t offered = 0;
+        for (int i = 1; i <= 400; ++i) {  // 4 s in 10 ms host steps, 400 samples
+            m.advance(0.01 * i);
+            offered += m.output().size();
+            queue.offer(m.output());
+            m.clearOutput();
+            // The host takes 17 bytes a step: a sample frame is longer, so the queue fills.
+            const std::size_t n = std::min<std::size_t>(17, queue.pending().size());
+            decoder.feed(queue.pending().data(), n);
+            queue.consume(n);
+            QVERIFY(queue.pending().size() <= queue.limitBytes());
+        }
+        const std::size_t left = queue.pending().size();
+        decoder.feed(queue.pending().data(), left);
+        queue.consume(left);
+        QVERIFY(queue.pending().empty());
+        const FrameDecoderDiagnostics& d = decoder.diagnostics();
+        QVERIFY(queue.droppedChunks() > 100);
+        QCOMPARE(d.bytes_received + queue.droppedBytes(), offered);
+        QCOMPARE(d.crc_errors, std::uint64_t{0});
+        QCOMPARE(d.bytes_skipped, std::uint64_t{0});
+        QCOMPARE(decoder.bufferedBytes(), std::size_t{0});
+        // Every sample the module sent either arrived or went in a dropped chunk.
+        const std::uint64_t sent = m.diagnostics().samples_sent;
+        QCOMPARE(sequences.size() + d.samples_lost, sent);
+        QVERIFY(d.samples_lost > 0);
+        qInfo("%zu samples arrived, %llu dropped in %llu chunks", sequences.size(),
+              static_cast<unsigned long long>(d.samples_lost),
+              static_cast<unsigned long long>(queue.droppedChunks()));
+    }
+
+    void aChunkLongerThanTheLimitIsNeverQueued() {
+        TransmitQueue queue(8);
+        const std::vector<std::uint8_t> five(5, 0xAA), nine(9, 0xBB);
+        QVERIFY(queue.offer(five));
+        QVERIFY(!queue.offer(five));  // 10 > 8: dropped whole, nothing of it queued
+        QCOMPARE(queue.pending().size(), std::size_t{5});
+        QVERIFY(!queue.offer(nine));
+        queue.consume(100);  // more than waits: all of it
+        QVERIFY(queue.pending().empty());
+        QVERIFY(!queue.offer(nine));
+        QVERIFY(queue.offer(std::vector<std::uint8_t>(8, 0xCC)));
+        QCOMPARE(queue.droppedChunks(), std::uint64_t{3});
+        QCOMPARE(queue.droppedBytes(), std::uint64_t{23});
+        queue.clear();
+        QVERIFY(queue.pending().empty());
+    }
+
     void announcesItselfAtPowerUp() {
         VirtualModuleSettings s;
         s.serial_number = 0x12345678;
