@@ -751,6 +751,47 @@ int main(int argc, char** argv) {
             t4_adapt_pct_slow_fast.maxAbs(), t4_adapt_pct_slow_fast.meanAbs()));
     line("");
 
+    // ---- Between the calibration paces ----------------------------------------------------
+    // The same walker and both models at paces no calibration walk had: what a walker who
+    // calibrated at three paces gets at the others.
+    line("### Between the calibration paces");
+    line("");
+    line(
+        "The walker of Table 4, centre mount, at speeds between the three calibration walks', "
+        "ten 14.7 m trials each (own seeds), with the same two models. The speed-adaptive K(f) "
+        "is the monotone cubic through its three paces (`core::StepLengthSettings::k_table`); "
+        "it meets the paces exactly and interpolates between them.");
+    line("");
+    line("| speed (m/s) | steps/s | K at normal: error % | speed-adaptive: error % |");
+    line("|---|---|---|---|");
+    Stats between_fixed, between_adaptive;
+    const double between[6] = {0.6, 0.7, 0.85, 1.0, 1.15, 1.5};
+    for (int v = 0; v < 6; ++v) {
+        Stats fixed_pct, adaptive_pct, cadence;
+        for (int t = 0; t < 10; ++t) {
+            const Sim s = simulate(
+                walk(leg, between[v], 0.0, static_cast<std::uint64_t>(3500 + 10 * v + t), kLine));
+            const auto a = track(s.samples, k_normal);
+            const auto b = track(s.samples, adaptive);
+            const Score sa = score(a, s.truth);
+            fixed_pct.add(100.0 * (sa.distance_m - s.truth.distance_m) / s.truth.distance_m);
+            adaptive_pct.add(100.0 * (distanceOf(b) - s.truth.distance_m) / s.truth.distance_m);
+            if (a.size() >= 2)
+                cadence.add(static_cast<double>(a.size() - 1) /
+                            (a.back().event.t_s - a.front().event.t_s));
+        }
+        between_fixed.add(fixed_pct.mean());
+        between_adaptive.add(adaptive_pct.mean());
+        line(fmt("| %.2f | %.2f | %+.1f | %+.1f |", between[v], cadence.mean(), fixed_pct.mean(),
+                 adaptive_pct.mean()));
+    }
+    line("");
+    line(
+        fmt("Mean |error| over these paces: K at normal %.1f %%, speed-adaptive %.1f %% (worst "
+            "%.1f %%).",
+            between_fixed.meanAbs(), between_adaptive.meanAbs(), between_adaptive.maxAbs()));
+    line("");
+
     // ---- Table 5 ---------------------------------------------------------------------------
     line("## Table 5: the 25.2 m × 7 m rectangle, ten trials");
     line("");
