@@ -11,6 +11,7 @@
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QFileInfo>
+#include <QImage>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QLabel>
@@ -204,6 +205,9 @@ void TestCalibrationWizard::temperatureStep() {
     QVERIFY(stop->isEnabled());
     QTest::qWait(2000);
     shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature-running"));
+    // The operator looks at the next page while the warm-up runs on. Its plot is drawn only
+    // while its own page shows, so it now lags the capture; saveStep's report must not.
+    wiz_->showStep(CalibrationWizard::kPoses);
     QTRY_VERIFY_WITH_TIMEOUT(wiz_->capture().state() == CaptureState::Done, kTimeoutMs);
     QVERIFY(start->isEnabled());
     QVERIFY(!stop->isEnabled());
@@ -211,7 +215,10 @@ void TestCalibrationWizard::temperatureStep() {
           wiz_->capture().temperatureBlocks().size());
     QVERIFY(wiz_->capture().temperatureSpanEnough());
     QVERIFY(wiz_->capture().temperatureSpan_degc() > 10.0);
-    shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature"));
+    auto* plot = wiz_->findChild<QCustomPlot*>(QStringLiteral("temperaturePlot"));
+    QVERIFY(plot);
+    QVERIFY(static_cast<std::size_t>(plot->graph(0)->dataCount()) <
+            wiz_->capture().temperatureBlocks().size());
 }
 
 void TestCalibrationWizard::posesStep() {
@@ -525,10 +532,35 @@ void TestCalibrationWizard::saveStep() {
     QCOMPARE(back->quality.verdict, QStringLiteral("pass"));
     const QString pdf = test::testOutputDir() + QStringLiteral("/calibration-report.pdf");
     const QString html = test::testOutputDir() + QStringLiteral("/calibration-report.html");
+    // The warm-up plot has not been shown since the warm-up's first seconds (temperatureStep):
+    // the report draws it whole, every block of the warm-up and the fitted curves.
+    auto* plot = wiz_->findChild<QCustomPlot*>(QStringLiteral("temperaturePlot"));
+    QVERIFY(plot);
+    const auto blocks = static_cast<int>(wiz_->capture().temperatureBlocks().size());
+    QVERIFY(plot->graph(0)->dataCount() < blocks);
     QVERIFY2(wiz_->saveReport(pdf, &error), qPrintable(error));
     QVERIFY2(wiz_->saveReport(html, &error), qPrintable(error));
     QVERIFY(QFileInfo(pdf).size() > 10000);  // holds the plot
     QVERIFY(QFileInfo(html).size() > 10000);
+    for (int axis = 0; axis < 3; ++axis) {
+        QCOMPARE(plot->graph(axis)->dataCount(), blocks);
+        QCOMPARE(plot->graph(3 + axis)->dataCount(), 41);  // the fit, over the range
+    }
+    {
+        QFile f(html);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QRegularExpressionMatch m =
+            QRegularExpression(QStringLiteral("data:image/png;base64,([A-Za-z0-9+/=]+)"))
+                .match(QString::fromUtf8(f.readAll()));
+        QVERIFY(m.hasMatch());
+        QImage figure;
+        QVERIFY(figure.loadFromData(QByteArray::fromBase64(m.captured(1).toLatin1()), "PNG"));
+        // The figure is the whole plot as drawn now, pixel for pixel.
+        QCOMPARE(figure.convertToFormat(QImage::Format_ARGB32),
+                 plot->toPixmap(800, 400).toImage().convertToFormat(QImage::Format_ARGB32));
+    }
+    shot(CalibrationWizard::kTemperature, QStringLiteral("calibration-1-temperature"));
+    wiz_->showStep(CalibrationWizard::kSave);
     // A whole PDF, and a disk that fills while the next one is saved keeps it: the printer
     // wrote into the file as it went, and a truncated PDF was reported saved.
     const auto read_bytes = [](const QString& file) {
