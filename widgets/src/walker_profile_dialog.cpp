@@ -68,8 +68,8 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
                           .arg(QLocale().toString(g.k, 'f', 4),
                                QLocale().toString(g.frequency_hz, 'f', 2));
         table_ = new QLabel(
-            tr("%1 (K at each calibration pace, a smooth monotone curve between them; K and "
-               "dK/df are not used)")
+            tr("%1 (K at each calibration pace, and between two paces a smooth curve that "
+               "stays between their K; K and dK/df are not used)")
                 .arg(points.join(QStringLiteral(", "))),
             this);
         table_->setObjectName(QStringLiteral("profileKTable"));
