@@ -50,13 +50,13 @@ int runFitK(const QStringList& argv) {
         w.max_step_period_s = settings.max_step_period_s;
         for (const auto& s : run.steps)
             w.steps.push_back(s.event);
-        double duration = run.steps.back().event.t_s - run.steps.front().event.t_s;
+        // The pace the fit groups walks by (a pause's interval left out), 0 when none.
+        const double pace_hz = core::walkStepFrequency_hz(w, settings.step_length);
         walk_json.append(QJsonObject{
             {QStringLiteral("path"), inputs[i]},
             {QStringLiteral("distance_m"), dist},
             {QStringLiteral("steps"), static_cast<int>(run.steps.size())},
-            {QStringLiteral("step_frequency_hz"),
-             run.steps.size() > 1 ? static_cast<double>(run.steps.size() - 1) / duration : 0.0}});
+            {QStringLiteral("step_frequency_hz"), std::isfinite(pace_hz) ? pace_hz : 0.0}});
         walks.push_back(std::move(w));
     }
     core::StepLengthSettings base = settings.step_length;
@@ -98,16 +98,12 @@ int runFitK(const QStringList& argv) {
                                                .arg(QFileInfo(inputs[i]).fileName(), problem)
                                                .toStdString());
     }
-    // Per-walk predicted distance with the fitted model.
+    // Per-walk distance with the fitted model, as track gives it.
     const core::StepLengthModel model(fit.settings);
     for (qsizetype i = 0; i < walk_json.size(); ++i) {
-        const auto& w = walks[static_cast<std::size_t>(i)];
-        double sum = 0.0;
-        for (std::size_t j = 0; j < w.steps.size(); ++j)
-            sum += model.walkStepLength_m(
-                w.steps[j], j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s, j == 0);
         QJsonObject o = walk_json[i].toObject();
-        o[QStringLiteral("fitted_distance_m")] = sum;
+        o[QStringLiteral("fitted_distance_m")] =
+            core::walkDistance_m(walks[static_cast<std::size_t>(i)], model);
         walk_json[i] = o;
     }
     QJsonObject out{{QStringLiteral("k"), fit.settings.k},

@@ -143,7 +143,39 @@ bool firstOfWalk(const KnownDistanceWalk& w, std::size_t i) {
     return std::isnan(periodInWalk(w, i));
 }
 
+// The sum and the count of a walk's in-range step frequencies (walkStepFrequency_hz()).
+std::pair<double, double> inRangeFrequencies(const KnownDistanceWalk& w,
+                                             const StepLengthSettings& s) {
+    double sum_hz = 0.0;
+    double count = 0.0;
+    for (std::size_t i = 1; i < w.steps.size(); ++i) {
+        const double period = w.steps[i].t_s - w.steps[i - 1].t_s;
+        if (!(period > 0.0))
+            continue;
+        const double f = 1.0 / period;
+        if (f < s.min_frequency_hz || f > s.max_frequency_hz)
+            continue;
+        sum_hz += f;
+        count += 1.0;
+    }
+    return {sum_hz, count};
+}
+
 }  // namespace
+
+double walkDistance_m(const KnownDistanceWalk& walk, const StepLengthModel& model) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < walk.steps.size(); ++i) {
+        const double period = periodInWalk(walk, i);
+        sum += model.walkStepLength_m(walk.steps[i], period, std::isnan(period));
+    }
+    return sum;
+}
+
+double walkStepFrequency_hz(const KnownDistanceWalk& walk, const StepLengthSettings& settings) {
+    const auto [sum_hz, count] = inRangeFrequencies(walk, settings);
+    return count > 0.0 ? sum_hz / count : kNaN;
+}
 
 double fitK(const std::vector<KnownDistanceWalk>& walks, double exponent) {
     StepLengthSettings s;
@@ -263,13 +295,15 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
     // Then Gauss-Newton on the monotone cubic the model follows between the paces. It is not
     // linear in the K_j (its slopes are not), but a walk at one pace depends almost only on
     // that pace's K, so a few steps from the lines' estimate converge. Each step is taken only if
-    // it lowers the squared residual (halved up to 20 times otherwise).
+    // it lowers the squared residual (halved up to 20 times otherwise). Unconstrained: a table
+    // whose best K is not positive somewhere (a mistyped distance) is refused below, as the
+    // lines' is above, rather than kept with a K crept to the bound.
     double cost = (predict(withK(k)) - distance).squaredNorm();
     for (int iteration = 0; iteration < 30; ++iteration) {
         const Eigen::VectorXd residual = predict(withK(k)) - distance;
         Eigen::MatrixXd jacobian(n, m);
         for (Eigen::Index j = 0; j < m; ++j) {  // central differences
-            const double delta = 1e-6 * k(j);
+            const double delta = 1e-6 * std::max(std::abs(k(j)), 1e-3);
             Eigen::VectorXd up = k, down = k;
             up(j) += delta;
             down(j) -= delta;
@@ -283,7 +317,7 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
         for (int halving = 0; halving < 20 && taken == 0.0; ++halving) {
             const Eigen::VectorXd next = k + step;
             const double next_cost =
-                usable(next) ? (predict(withK(next)) - distance).squaredNorm() : cost;
+                next.allFinite() ? (predict(withK(next)) - distance).squaredNorm() : cost;
             if (next_cost < cost) {
                 k = next;
                 cost = next_cost;
@@ -294,6 +328,8 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
         if (taken <= 1e-12 * k.norm())
             break;
     }
+    if (!usable(k))
+        return;
     fit.settings.k_table = withK(k);
     fit.settings.k_per_hz = 0.0;
     fit.settings.k = StepLengthModel(fit.settings).gain(kNaN);  // K at the reference frequency
@@ -318,18 +354,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
     double walk_f_max = 0.0;
     bool first_walk = true;
     for (const auto& w : walks) {
-        double wf = 0.0;
-        double wn = 0.0;
-        for (std::size_t i = 1; i < w.steps.size(); ++i) {
-            const double period = w.steps[i].t_s - w.steps[i - 1].t_s;
-            if (!(period > 0.0))
-                continue;
-            const double f = 1.0 / period;
-            if (f < base.min_frequency_hz || f > base.max_frequency_hz)
-                continue;
-            wf += f;
-            wn += 1.0;
-        }
+        const auto [wf, wn] = inRangeFrequencies(w, base);
         if (wn == 0.0)
             continue;
         f_sum += wf;

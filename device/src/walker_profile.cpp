@@ -281,10 +281,7 @@ std::optional<WalkerProfile> fitUnchecked(const WalkerProfile& base,
     const core::StepLengthModel model(p.step_length);
     double sq = 0.0;
     for (const auto& w : walks) {
-        double d = 0.0;
-        for (std::size_t j = 0; j < w.steps.size(); ++j)
-            d += model.walkStepLength_m(
-                w.steps[j], j == 0 ? core::kNaN : w.steps[j].t_s - w.steps[j - 1].t_s, j == 0);
+        const double d = core::walkDistance_m(w, model);
         sq += (d - w.distance_m) * (d - w.distance_m);
     }
     p.fit_note = QStringLiteral("K fitted on %1 walk(s), RMS %2 m")

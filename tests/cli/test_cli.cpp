@@ -166,6 +166,7 @@ class TestCli : public QObject {
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
     void fitKThroughThreePaces();
+    void fitKSaysWhatTrackGives();
     void calibrationSession();
     void calibrationSessionWithRateTable();
     void badInputsFailClearly_data();
@@ -1061,6 +1062,77 @@ void TestCli::fitKThroughThreePaces() {
     QVERIFY2(two.code == 0, two.err.constData());
     QVERIFY(json(two.out).value("adaptive").toBool());
     QVERIFY(!json(two.out).contains("k_table"));
+}
+
+// A calibration walk with a 10 s stop in the middle (one recording holding the same 1.3 m/s
+// walk twice): the pipeline begins a walk again after the stop, and so must fit-k's report of
+// it. Each walk's fitted_distance_m is what track then gives it with the profile, to the
+// micrometre, and its step_frequency_hz is its pace, which the stop does not halve. (The
+// report counted only the first step as a walk's start and the stop in the cadence: 0.3 %
+// long, and a pace of 1.2 Hz that the fit itself did not use.)
+void TestCli::fitKSaysWhatTrackGives() {
+    QStringList walks;
+    for (const char* v : {"0.5", "1.3", "1.8"}) {
+        const QString out = path(qPrintable(QStringLiteral("stop-%1.bnrec").arg(v)));
+        const Run r = cli({QStringLiteral("simulate"), QStringLiteral("line"),
+                           QStringLiteral("--speed"), QLatin1String(v), QStringLiteral("--seed"),
+                           QStringLiteral("3"), QStringLiteral("--out"), out});
+        QVERIFY2(r.code == 0, r.err.constData());
+        walks << out;
+    }
+    QString err;
+    device::RecordingReader reader;
+    QVERIFY2(reader.open(walks[1], &err), qPrintable(err));
+    const std::vector<device::RecordedFrame> frames = reader.readAll();
+    std::vector<device::SampleFrame> samples;
+    for (const auto& f : frames)
+        if (f.type == static_cast<std::uint8_t>(device::FrameType::Sample))
+            if (const auto s = device::parseSample(f.frame()))
+                samples.push_back(*s);
+    QVERIFY(samples.size() > 1000);
+    const QString twice = path("stop-twice.bnrec");
+    device::RecordingWriter writer({.sync_to_disk = false});
+    QVERIFY2(writer.open(twice, reader.header(), &err), qPrintable(err));
+    const std::uint64_t shift_us =
+        samples.back().device_time_us - samples.front().device_time_us + 10'000'000;
+    const auto shift_seq = static_cast<std::uint32_t>(samples.size() + 1000);  // 10 s at 100 Hz
+    for (int copy = 0; copy < 2; ++copy)
+        for (device::SampleFrame s : samples) {
+            s.device_time_us += copy * shift_us;
+            s.sequence += static_cast<std::uint32_t>(copy) * shift_seq;
+            QVERIFY(writer.appendMessage(s));
+        }
+    writer.close();
+
+    const Run fit =
+        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"),
+             QStringLiteral("--distance"), QStringLiteral("29.4"), QStringLiteral("--distance"),
+             QStringLiteral("14.7"), walks[0], twice, walks[2], QStringLiteral("--profile-out"),
+             path("stop-walker.json")});
+    QVERIFY2(fit.code == 0, fit.err.constData());
+    const QJsonArray reported = json(fit.out).value("walks").toArray();
+    QCOMPARE(reported.size(), 3);
+    const QStringList inputs{walks[0], twice, walks[2]};
+    std::vector<double> pace_hz;
+    for (qsizetype i = 0; i < 3; ++i) {
+        const Run t =
+            cli({QStringLiteral("track"), inputs[i], QStringLiteral("--profile"),
+                 path("stop-walker.json"), QStringLiteral("--json"), QStringLiteral("-")});
+        QVERIFY2(t.code == 0, t.err.constData());
+        const QJsonObject w = reported[i].toObject();
+        BELTNAV_COMPARE_NEAR(w.value("fitted_distance_m").toDouble(),
+                             json(t.out).value("distance_m").toDouble(), 1e-6);
+        pace_hz.push_back(w.value("step_frequency_hz").toDouble());
+    }
+    // The walk once, alone: the same pace as twice with a stop between.
+    const Run once = cli(
+        {QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("14.7"), walks[1]});
+    QVERIFY2(once.code == 0, once.err.constData());
+    const double once_hz =
+        json(once.out).value("walks").toArray()[0].toObject().value("step_frequency_hz").toDouble();
+    QVERIFY(once_hz > 1.5);
+    BELTNAV_COMPARE_NEAR(pace_hz[1], once_hz, 0.01);
+    QVERIFY(pace_hz[0] < pace_hz[1] && pace_hz[1] < pace_hz[2]);
 }
 
 // Six still poses of a simulated unit with typical errors: the calibration file must hold

@@ -54,6 +54,7 @@ class TestStepLength : public QObject {
     void tableFollowsACurvedK();
     void tableBetweenThreePaces();
     void tableFitIsTheCubics();
+    void aTableNeedingANonPositiveKIsRefused();
     void tableFallsBackToTheLine();
     void oneSpeedFallsBackToFixedK();
     void exponentFitRecoversTrueExponent();
@@ -402,6 +403,53 @@ void TestStepLength::tableFitIsTheCubics() {
     qInfo("cubic fit rms %.2g m; the lines' first estimate: rms %.2g m, K %.4f %.4f %.4f",
           fit.rms_residual_m, rms_lines, k_lines(0), k_lines(1), k_lines(2));
     QVERIFY(rms_lines > 1e-4);
+}
+
+void TestStepLength::aTableNeedingANonPositiveKIsRefused() {
+    // One walk at each of three paces, steps spread ±20 % around the pace: three distances,
+    // three K, so a table with every K positive meets each distance exactly. Each walk's
+    // distance in turn typed ever smaller (a slip of the keyboard): while the cubic's K stays
+    // positive the table is kept and exact; once it would need a K of 0 or less, the fit is
+    // the line instead. A table whose K crept to the bound (kept positive by the search, as
+    // it once was, and so no longer exact: 2 mm RMS with the slow walk's 2.9 m) is neither.
+    const std::array paces_hz{1.2, 1.8, 2.05};
+    std::vector<core::KnownDistanceWalk> walks;
+    for (int w = 0; w < 3; ++w) {
+        core::KnownDistanceWalk walk;
+        walk.steps.push_back(step(0.0, 0.0));
+        double t = 0.0;
+        for (int i = 1; i < 25; ++i) {
+            t +=
+                1.0 / (paces_hz[static_cast<std::size_t>(w)] * (1.0 + 0.2 * std::sin(1.7 * i + w)));
+            walk.steps.push_back(step(t, 2.0 + 3.0 * std::abs(std::cos(0.9 * i + w))));
+        }
+        walk.distance_m = 10.0;
+        walks.push_back(walk);
+    }
+    int kept = 0, refused = 0;
+    for (std::size_t typo = 0; typo < 3; ++typo) {
+        for (double typed_m = 10.0; typed_m > 0.2; typed_m *= 0.98) {
+            for (std::size_t w = 0; w < 3; ++w)
+                walks[w].distance_m = w == typo ? typed_m : 10.0;
+            const core::StepLengthFit fit = core::fitStepLength(walks);
+            QVERIFY(fit.adaptive);
+            if (fit.tabulated) {
+                ++kept;
+                for (const auto& g : fit.settings.k_table)
+                    QVERIFY(g.k > 0.0);
+                QVERIFY2(fit.rms_residual_m < 1e-9,
+                         qPrintable(QStringLiteral("walk %1, %2 m typed: rms %3 m")
+                                        .arg(typo)
+                                        .arg(typed_m)
+                                        .arg(fit.rms_residual_m)));
+            } else {
+                ++refused;
+                QVERIFY(fit.settings.k_table.empty());
+            }
+        }
+    }
+    qInfo("%d fits kept the table, %d fell back to the line", kept, refused);
+    QVERIFY(kept > 0 && refused > 0);
 }
 
 void TestStepLength::tableFallsBackToTheLine() {

@@ -46,8 +46,10 @@ struct StepLengthSettings {
     /// cubic through them (Fritsch-Carlson, MATLAB's pchip: between two points it stays
     /// between their K, through points on a line it is that line; two points give the
     /// straight line) and keeps the first or last point's K beyond them; k and
-    /// k_per_hz are then not used (reference_frequency_hz still stands in for a step without
-    /// a usable period, as above). Empty (the default): the linear K(f) above.
+    /// k_per_hz are then not used. reference_frequency_hz still stands in for a step without
+    /// a usable period or outside min/max_frequency_hz, as above, so a point beyond those
+    /// limits is never reached (a fitted table's points are paces within them). Empty (the
+    /// default): the linear K(f) above.
     std::vector<GainPoint> k_table;
 };
 
@@ -82,6 +84,16 @@ struct KnownDistanceWalk {
     /// factor, in the fit as at run time.
     double max_step_period_s = 2.0;
 };
+
+/// The distance (m) the pipeline gives `walk` with `model`: the sum of its steps'
+/// walkStepLength_m(), each with its period within the walk (none for the first step, nor for
+/// one more than walk.max_step_period_s after the step before: a pause begins a walk again).
+/// What every fit below minimises against.
+double walkDistance_m(const KnownDistanceWalk& walk, const StepLengthModel& model);
+/// The walk's pace: the mean frequency (Hz) of its steps, 1 / the time since the step before,
+/// over the steps whose frequency lies within settings' min/max_frequency_hz (a pause lies
+/// outside them). fitStepLength() groups walks into paces by it. NaN when no step has one.
+double walkStepFrequency_hz(const KnownDistanceWalk& walk, const StepLengthSettings& settings);
 
 /// Fixed-K least squares over walks: minimises Σ_w (K·Σ_i e_i·r_i − D_w)² with
 /// r_i = (a_max − a_min)^p and e_i the walk-end factor (walk_end_fraction for a walk's first
