@@ -250,21 +250,32 @@ InputInfo forEachSample(const QString& path,
         core::RawSample raw;
         if (begin)
             begin(info);
-        double rate_hz = info.sample_rate_hz;  // in effect now
+        double rate_hz = info.sample_rate_hz;  // in effect now (0: none known)
+        // A measured or assumed rate is an estimate until the module names one.
+        bool estimated = info.sample_rate_source != QLatin1String("header");
         while (reader.next(frame)) {
             if (frame.type == static_cast<std::uint8_t>(device::FrameType::DeviceInfo)) {
                 // The module's word on its rate, where it came in the stream: a SetRate between
                 // two streams of one recording is answered with one. The detector's window and
-                // the clock's splice step follow it, as in the workstation's replay.
+                // the clock's splice step follow it, as in the workstation's replay. Where the
+                // rate was an estimate, the first one only makes it known (a change only if it
+                // is more than 1 % from the measured rate).
                 const auto m = device::parseMessage(frame.frame());
                 const auto* d = m ? std::get_if<device::DeviceInfo>(&*m) : nullptr;
                 if (d && d->sample_rate_hz > 0 && d->sample_rate_hz != rate_hz) {
+                    const double before_hz = rate_hz;
                     rate_hz = d->sample_rate_hz;
                     clock.setNominalPeriod(1.0 / rate_hz);
-                    info.rate_changes.push_back({info.samples > 0 ? raw.t_s : 0.0, rate_hz});
+                    const bool changed =
+                        !estimated ||
+                        (before_hz > 0.0 && std::abs(rate_hz - before_hz) > 0.01 * rate_hz);
+                    if (changed)
+                        info.rate_changes.push_back({info.samples > 0 ? raw.t_s : 0.0, rate_hz});
                     if (rate_changed)
                         rate_changed(rate_hz);
                 }
+                if (d && d->sample_rate_hz > 0)
+                    estimated = false;
                 continue;
             }
             if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))

@@ -61,11 +61,14 @@ void LiveProcessor::setStepLength(const core::StepLengthSettings& step_length) {
 }
 
 double LiveProcessor::sampleRate_hz() const {
+    // The module's last word on its rate: the live link's DeviceInfo, or during a replay the
+    // last one in the recording (a rate change recorded where it came); until one, the
+    // recording's header.
     double rate_hz = 0.0;
-    if (replay_)
-        rate_hz = replay_->header().sample_rate_hz;
-    else if (link_ && link_->deviceInfo())
+    if (link_ && link_->deviceInfo())
         rate_hz = link_->deviceInfo()->sample_rate_hz;
+    if (!(rate_hz > 0.0) && replay_)
+        rate_hz = replay_->header().sample_rate_hz;
     if (std::isfinite(rate_hz) && rate_hz > 0.0)
         return rate_hz;
     return settings_.pipeline.step_detector.sample_rate_hz;

@@ -1812,7 +1812,8 @@ void TestCli::aRateChangeInARecordingIsFollowed() {
     std::uint64_t next_us = 0;
     double last_fast_s = 0.0;
     std::optional<std::uint64_t> first_us;
-    for (const auto& f : fast.readAll()) {
+    const std::vector<device::RecordedFrame> fast_frames = fast.readAll();
+    for (const auto& f : fast_frames) {
         QVERIFY(writer.appendFrame(f.bytes));
         if (const auto s = f.type == static_cast<std::uint8_t>(device::FrameType::Sample)
                                ? device::parseSample(f.frame())
@@ -1865,6 +1866,25 @@ void TestCli::aRateChangeInARecordingIsFollowed() {
                 .value(QStringLiteral("sample_rate_changes"))
                 .toArray()
                 .isEmpty());
+
+    // A header that gives no rate (a recording begun before the module's DeviceInfo came):
+    // the DeviceInfo then read makes the measured rate known, and is no change.
+    device::RecordingHeader unknown = fast.header();
+    unknown.sample_rate_hz = 0.0;
+    const QString late = path("setrate-late-info.bnrec");
+    device::RecordingWriter late_writer({.sync_to_disk = false});
+    QVERIFY2(late_writer.open(late, unknown, &err), qPrintable(err));
+    device::DeviceInfo at_100;
+    at_100.sample_rate_hz = 100;
+    QVERIFY(late_writer.appendMessage(at_100));
+    for (const auto& f : fast_frames)
+        QVERIFY(late_writer.appendFrame(f.bytes));
+    late_writer.close();
+    const Run known = track(late);
+    QVERIFY2(known.code == 0, known.err.constData());
+    const QJsonObject jk = json(known.out).value(QStringLiteral("input")).toObject();
+    QCOMPARE(jk.value(QStringLiteral("sample_rate_source")).toString(), QStringLiteral("measured"));
+    QVERIFY(jk.value(QStringLiteral("sample_rate_changes")).toArray().isEmpty());
 
     const QJsonArray slow_steps = ja.value(QStringLiteral("steps")).toArray();
     double slow_m = 0.0;

@@ -630,6 +630,77 @@ class TestLiveProcessor : public QObject {
         BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
     }
 
+    // The walk of aRateChangeInTheMiddleOfAWalkKeepsIt, recorded: 200 Hz, then the module's
+    // DeviceInfo at 50 Hz (a reconnect to a module another tool set), then 50 Hz. The replay
+    // follows the DeviceInfo in the file as the live pipeline follows the link's: the truth's
+    // steps, their lengths in the true ratio across the switch, the detector at 50 Hz at the
+    // end. It kept the header's 200 Hz, and lost a step after the switch.
+    void aReplayFollowsTheRecordedRate() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("switch.bnrec");
+        Scenario scenario = straightWalkScenario(20.0, 3);
+        scenario.rate_hz = 200.0;
+        ScenarioSimulator sim(scenario);
+        const Truth truth = sim.truth();
+        const double switch_t_s = truth.steps[truth.steps.size() / 2].t_s - 0.25;
+        RecordingWriter writer({.sync_to_disk = false});
+        RecordingHeader header;
+        header.sample_rate_hz = 200.0;
+        QString error;
+        QVERIFY2(writer.open(path, header, &error), qPrintable(error));
+        core::RawSample raw;
+        std::uint32_t sequence = 0;
+        bool switched = false;
+        for (int i = 0; sim.next(raw); ++i) {
+            if (raw.t_s >= switch_t_s && !switched) {
+                DeviceInfo info;
+                info.sample_rate_hz = 50;
+                QVERIFY(writer.appendMessage(info));
+                switched = true;
+            }
+            if (switched && i % 4 != 0)
+                continue;
+            SampleFrame f;
+            f.sequence = sequence++;
+            f.device_time_us =
+                static_cast<std::uint64_t>(std::llround(std::max(0.0, raw.t_s) * 1e6));
+            for (int a = 0; a < 3; ++a) {
+                f.accel_lsb[a] = raw.accel_lsb[a];
+                f.gyro_lsb[a] = raw.gyro_lsb[a];
+            }
+            f.temperature_lsb = raw.temperature_lsb;
+            QVERIFY(writer.appendMessage(f));
+        }
+        writer.close();
+        QVERIFY(switched);
+
+        LiveProcessor p;
+        p.setCalibration(toCoreCalibration(truth.calibration));
+        QSignalSpy finished(&p, &LiveProcessor::replayFinished);
+        QVERIFY2(p.startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(finished.wait(20000));
+        QCOMPARE(p.diagnostics().sample_rate_hz, 50.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 5);
+        const auto& steps = p.pipeline().steps();
+        QCOMPARE(steps.size(), truth.steps.size());
+        auto meanLength = [&](bool after, bool estimated) {
+            double sum = 0.0;
+            int n = 0;
+            for (std::size_t i = 2; i + 2 < steps.size(); ++i) {
+                if ((truth.steps[i].t_s > switch_t_s) != after)
+                    continue;
+                sum += estimated ? steps[i].length_m : truth.steps[i].length_m;
+                ++n;
+            }
+            return sum / n;
+        };
+        const double estimated_ratio = meanLength(true, true) / meanLength(false, true);
+        const double true_ratio = meanLength(true, false) / meanLength(false, false);
+        qInfo("replay, step length after / before the switch: estimated %.4f, true %.4f",
+              estimated_ratio, true_ratio);
+        BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
+    }
+
     // Stop ends the walk, and the walker may go on walking (back to the desk): nothing of it
     // joins the walk. The step under way at Stop still does, finished by the next rise or by
     // the end-of-walk timeout, so the walk holds exactly the true heel strikes before Stop,

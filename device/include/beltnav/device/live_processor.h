@@ -181,11 +181,12 @@ class LiveProcessor : public QObject {
     /// A new walk: fresh pipeline, empty rings. The pipeline's step detector is set to the
     /// source's rate (sampleRate_hz()).
     void reset();
-    /// The rate the samples come at (Hz): a replay's header, else the attached link's
-    /// DeviceInfo, else the settings' step-detector rate (100 Hz by default). When the live
-    /// link's DeviceInfo names another rate than the pipeline's (a module set to 200 Hz), the
-    /// pipeline takes it (core::Pipeline::setSampleRate) and the walk goes on: its samples,
-    /// steps and path are kept.
+    /// The rate the samples come at (Hz): the last DeviceInfo's (the live link's, or during a
+    /// replay the last one read from the recording), else a replay's header, else the
+    /// settings' step-detector rate (100 Hz by default). When a DeviceInfo names another rate
+    /// than the pipeline's (a module set to 200 Hz, live or recorded), the pipeline takes it
+    /// (core::Pipeline::setSampleRate) and the walk goes on: its samples, steps and path are
+    /// kept.
     double sampleRate_hz() const;
 
     /// Ends the walk (Stop): the step open at the last sample (its heel strike before now) is
