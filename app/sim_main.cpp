@@ -4,6 +4,7 @@
 // keeps serving across the far side closing and reopening, and exits cleanly on SIGINT/SIGTERM.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <QCommandLineParser>
 #include <QCoreApplication>
 #include <QFile>
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -121,6 +123,22 @@ void unlinkIfOurs(const std::string& target, const QString& link) {
     if (n > 0 && std::string(buf, static_cast<std::size_t>(n)) == target) {
         ::unlink(path.constData());
     }
+}
+
+// Empties the pty of what was written to it and not read (the bytes that were in it): the
+// slave is opened a moment for that, as only its side can discard its input.
+std::size_t flushPty(const std::string& slave_path) {
+    const int fd = ::open(slave_path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd < 0) {
+        return 0;
+    }
+    int waiting = 0;
+    if (::ioctl(fd, FIONREAD, &waiting) != 0) {
+        waiting = 0;
+    }
+    tcflush(fd, TCIFLUSH);
+    ::close(fd);
+    return waiting > 0 ? static_cast<std::size_t>(waiting) : 0;
 }
 
 }  // namespace
@@ -298,14 +316,20 @@ int main(int argc, char** argv) {
     std::uint8_t in[512];
 
     while (g_stop == 0) {
-        module.advance(monotonic_s() - t0);
-        const std::vector<std::uint8_t>& out = module.output();
-        if (connected) {
-            queue.offer(out);  // whole frames, or none
-        } else {
-            dropped_while_away += out.size();
-        }
-        module.clearOutput();
+        // In slices of at most 10 ms, each offered on its own: after a stall (the process
+        // stopped, a loaded machine) the queue takes the frames that fit and drops the rest,
+        // rather than one chunk of the whole stall that fits nowhere.
+        const double now_s = monotonic_s() - t0;
+        do {
+            module.advance(std::min(now_s, module.time_s() + 0.01));
+            const std::vector<std::uint8_t>& out = module.output();
+            if (connected) {
+                queue.offer(out);  // whole frames, or none
+            } else {
+                dropped_while_away += out.size();
+            }
+            module.clearOutput();
+        } while (module.time_s() < now_s);
         while (!queue.pending().empty()) {
             const ssize_t n = ::write(pty.master, queue.pending().data(), queue.pending().size());
             if (n <= 0) {
@@ -341,6 +365,12 @@ int main(int argc, char** argv) {
         const bool hup = (p.revents & POLLHUP) != 0;
         if (hup != !connected) {
             connected = !hup;
+            if (!connected) {
+                // What the host that left did not read is not the next host's: neither the
+                // frames still queued nor those in the pty (with the head of a frame whose
+                // tail was queued, which would reach the next host cut).
+                dropped_while_away += queue.pending().size() + flushPty(pty.slave_path);
+            }
             queue.clear();
             std::fprintf(stderr, "beltnav-sim: host %s\n", connected ? "connected" : "away");
         }
@@ -360,9 +390,9 @@ int main(int argc, char** argv) {
     }
     const VirtualModuleDiagnostics& d = module.diagnostics();
     std::fprintf(stderr,
-                 "beltnav-sim: stopped after %.1f s: %llu samples sent, %llu commands, %llu "
-                 "bytes dropped while no host was connected, %llu bytes (%llu chunks of whole "
-                 "frames) dropped while the host read too slowly\n",
+                 "beltnav-sim: stopped after %.1f s: %llu samples streamed, %llu commands, %llu "
+                 "bytes not read because no host was connected or one left, %llu bytes (%llu "
+                 "chunks of whole frames) dropped while the host read too slowly\n",
                  d.t_s, static_cast<unsigned long long>(d.samples_sent),
                  static_cast<unsigned long long>(d.commands),
                  static_cast<unsigned long long>(dropped_while_away),

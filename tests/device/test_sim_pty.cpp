@@ -261,6 +261,46 @@ class TestSimPty : public QObject {
         BELTNAV_COMPARE_NEAR(mean.z(), beltnav::core::kStandardGravity_mps2, 0.01);
     }
 
+    // A host that stops reading and then goes away (a program killed mid-stream): what it did
+    // not read stays neither queued nor in the pty. The next host's stream starts on a frame
+    // and goes on without a gap; it used to get seconds-old samples first, the first of them
+    // possibly cut, then a jump in the sequence.
+    void aHostThatLeftLeavesNothingForTheNext() {
+        QString pty;
+        auto sim = startSim({QStringLiteral("--scenario"), QStringLiteral("still"),
+                             QStringLiteral("--rate"), QStringLiteral("200")},
+                            &pty);
+        QVERIFY(sim);
+        {
+            PosixHost first;
+            QVERIFY(first.open(pty));
+            QVERIFY(first.send(StartStreaming{}));
+            first.readUntil([&] { return first.samples.size() >= 20; }, 5000);
+            QVERIFY(first.samples.size() >= 20);
+            QTest::qWait(3000);  // reads nothing more: about 20 kB wait in the pty and queue
+        }
+        QTest::qWait(200);  // the simulator sees the hang-up
+        PosixHost next;
+        QVERIFY(next.open(pty));
+        QElapsedTimer opened;
+        opened.start();
+        next.readUntil([&] { return next.samples.size() >= 200; }, 10000);
+        const double reading_s = static_cast<double>(opened.elapsed()) * 1e-3;
+        stopSim(*sim);
+        QVERIFY(next.samples.size() >= 200);
+        const FrameDecoderDiagnostics& d = next.decoder.diagnostics();
+        QCOMPARE(d.bytes_skipped, std::uint64_t{0});
+        QCOMPARE(d.crc_errors, std::uint64_t{0});
+        QCOMPARE(d.sequence_gaps, std::uint64_t{0});
+        // Fresh: the samples read span no more device time than the reading took.
+        const double span_s = static_cast<double>(next.samples.back().device_time_us -
+                                                  next.samples.front().device_time_us) *
+                              1e-6;
+        qInfo("next host: %zu samples over %.2f s of device time in %.2f s of reading",
+              next.samples.size(), span_s, reading_s);
+        QVERIFY(span_s <= reading_s + 0.1);
+    }
+
     void serialTransportSeesLossAndResumes() {
         QTemporaryDir dir;
         const QString link = dir.filePath(QStringLiteral("belt"));
