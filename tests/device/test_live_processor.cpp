@@ -40,6 +40,26 @@ Truth runDirect(LiveProcessor& p, const Scenario& scenario) {
     return sim.truth();
 }
 
+/// The mean step length after `switch_t_s` over the mean before it, estimated and true, over
+/// the steady steps (not the walk's first and last two); `steps` are matched to the truth's
+/// one for one.
+std::pair<double, double> lengthRatiosAcross(const std::vector<beltnav::core::PdrStep>& steps,
+                                             const Truth& truth, double switch_t_s) {
+    auto meanLength = [&](bool after, bool estimated) {
+        double sum = 0.0;
+        int n = 0;
+        for (std::size_t i = 2; i + 2 < steps.size(); ++i) {
+            if ((truth.steps[i].t_s > switch_t_s) != after)
+                continue;
+            sum += estimated ? steps[i].length_m : truth.steps[i].length_m;
+            ++n;
+        }
+        return sum / n;
+    };
+    return {meanLength(true, true) / meanLength(false, true),
+            meanLength(true, false) / meanLength(false, false)};
+}
+
 /// Body position of the truth trajectory at `t_s` (linear between its points).
 Eigen::Vector2d truthAt(const Truth& truth, double t_s) {
     const auto& tr = truth.trajectory;
@@ -610,21 +630,8 @@ class TestLiveProcessor : public QObject {
         const auto& steps = p.pipeline().steps();
         QCOMPARE(steps.size(), truth.steps.size());
 
-        // Steady steps (not the walk's first and last two) before and after the switch: the
-        // estimated lengths keep the true ratio.
-        auto meanLength = [&](bool after, bool estimated) {
-            double sum = 0.0;
-            int n = 0;
-            for (std::size_t i = 2; i + 2 < steps.size(); ++i) {
-                if ((truth.steps[i].t_s > switch_t_s) != after)
-                    continue;
-                sum += estimated ? steps[i].length_m : truth.steps[i].length_m;
-                ++n;
-            }
-            return sum / n;
-        };
-        const double estimated_ratio = meanLength(true, true) / meanLength(false, true);
-        const double true_ratio = meanLength(true, false) / meanLength(false, false);
+        // Steady steps before and after the switch: the estimated lengths keep the true ratio.
+        const auto [estimated_ratio, true_ratio] = lengthRatiosAcross(steps, truth, switch_t_s);
         qInfo("step length after / before the switch: estimated %.4f, true %.4f", estimated_ratio,
               true_ratio);
         BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
@@ -683,19 +690,7 @@ class TestLiveProcessor : public QObject {
         QCOMPARE(p.diagnostics().moving_average_samples, 5);
         const auto& steps = p.pipeline().steps();
         QCOMPARE(steps.size(), truth.steps.size());
-        auto meanLength = [&](bool after, bool estimated) {
-            double sum = 0.0;
-            int n = 0;
-            for (std::size_t i = 2; i + 2 < steps.size(); ++i) {
-                if ((truth.steps[i].t_s > switch_t_s) != after)
-                    continue;
-                sum += estimated ? steps[i].length_m : truth.steps[i].length_m;
-                ++n;
-            }
-            return sum / n;
-        };
-        const double estimated_ratio = meanLength(true, true) / meanLength(false, true);
-        const double true_ratio = meanLength(true, false) / meanLength(false, false);
+        const auto [estimated_ratio, true_ratio] = lengthRatiosAcross(steps, truth, switch_t_s);
         qInfo("replay, step length after / before the switch: estimated %.4f, true %.4f",
               estimated_ratio, true_ratio);
         BELTNAV_COMPARE_NEAR(estimated_ratio, true_ratio, 0.01);
