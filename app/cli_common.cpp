@@ -138,38 +138,6 @@ void warnReading(const QString& path, const device::SessionClock& clock,
                  .arg(clock.implausible()));
 }
 
-namespace {
-// The module's rate from the device times of a recording's first samples: the median of the
-// time per sequence step over up to 512 consecutive pairs one to ten steps apart (a lost
-// sample or two does not move it). 0 when there are not enough.
-double measuredSampleRate_hz(const QString& path) {
-    device::RecordingReader reader;
-    if (!reader.open(path))
-        return 0.0;
-    device::RecordedFrame frame;
-    std::vector<double> periods_s;
-    std::optional<device::SampleFrame> last;
-    while (periods_s.size() < 512 && reader.next(frame)) {
-        if (frame.type != static_cast<std::uint8_t>(device::FrameType::Sample))
-            continue;
-        const auto s = device::parseSample(frame.frame());
-        if (!s)
-            continue;
-        if (last && s->sequence > last->sequence && s->sequence - last->sequence <= 10 &&
-            s->device_time_us > last->device_time_us)
-            periods_s.push_back(1e-6 *
-                                static_cast<double>(s->device_time_us - last->device_time_us) /
-                                static_cast<double>(s->sequence - last->sequence));
-        last = s;
-    }
-    if (periods_s.size() < 8)
-        return 0.0;
-    const auto mid = periods_s.begin() + static_cast<std::ptrdiff_t>(periods_s.size() / 2);
-    std::nth_element(periods_s.begin(), mid, periods_s.end());
-    return *mid > 0.0 ? 1.0 / *mid : 0.0;
-}
-}  // namespace
-
 bool isRecording(const QString& path) {
     QFile f(path);
     if (!f.open(QIODevice::ReadOnly))
@@ -210,7 +178,7 @@ InputInfo forEachSample(const QString& path,
         if (!(std::isfinite(info.sample_rate_hz) && info.sample_rate_hz > 0.0)) {
             // "Unknown" in the header: the detector's window is 0.1 s at the module's rate,
             // so a guess of 100 Hz would count a 200 Hz walk's steps wrong.
-            info.sample_rate_hz = measuredSampleRate_hz(path);
+            info.sample_rate_hz = device::measuredSampleRate_hz(path);
             if (info.sample_rate_hz > 0.0) {
                 info.sample_rate_source = QStringLiteral("measured");
                 period_s = 1.0 / info.sample_rate_hz;

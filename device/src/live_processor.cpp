@@ -68,7 +68,7 @@ double LiveProcessor::sampleRate_hz() const {
     if (link_ && link_->deviceInfo())
         rate_hz = link_->deviceInfo()->sample_rate_hz;
     if (!(rate_hz > 0.0) && replay_)
-        rate_hz = replay_->header().sample_rate_hz;
+        rate_hz = replay_->sampleRate_hz();  // the header's, or measured where it has none
     if (std::isfinite(rate_hz) && rate_hz > 0.0)
         return rate_hz;
     return settings_.pipeline.step_detector.sample_rate_hz;

@@ -6,6 +6,7 @@
 
 #include <QJsonDocument>
 #include <QJsonValue>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -443,6 +444,33 @@ std::vector<SampleFrame> sampleFrames(const std::vector<RecordedFrame>& frames) 
             out.push_back(*s);
     }
     return out;
+}
+
+double measuredSampleRate_hz(const QString& path) {
+    RecordingReader reader;
+    if (!reader.open(path))
+        return 0.0;
+    RecordedFrame frame;
+    std::vector<double> periods_s;
+    std::optional<SampleFrame> last;
+    while (periods_s.size() < 512 && reader.next(frame)) {
+        if (frame.type != static_cast<std::uint8_t>(FrameType::Sample))
+            continue;
+        const auto s = parseSample(frame.frame());
+        if (!s)
+            continue;
+        if (last && s->sequence > last->sequence && s->sequence - last->sequence <= 10 &&
+            s->device_time_us > last->device_time_us)
+            periods_s.push_back(1e-6 *
+                                static_cast<double>(s->device_time_us - last->device_time_us) /
+                                static_cast<double>(s->sequence - last->sequence));
+        last = s;
+    }
+    if (periods_s.size() < 8)
+        return 0.0;
+    const auto mid = periods_s.begin() + static_cast<std::ptrdiff_t>(periods_s.size() / 2);
+    std::nth_element(periods_s.begin(), mid, periods_s.end());
+    return *mid > 0.0 ? 1.0 / *mid : 0.0;
 }
 
 }  // namespace beltnav::device

@@ -6,6 +6,7 @@
 #include <QFileInfo>
 #include <QMetaObject>
 #include <algorithm>
+#include <cmath>
 
 namespace beltnav::device {
 
@@ -107,6 +108,9 @@ void ReplayTransport::open() {
     if (!rewind(&error))  // the header, and the first frame
         return fail(error);
     header_ = reader_->header();
+    sample_rate_hz_ = std::isfinite(header_.sample_rate_hz) && header_.sample_rate_hz > 0.0
+                          ? header_.sample_rate_hz
+                          : measuredSampleRate_hz(settings_.path);
     has_frames_ = has_ahead_;
     if (!has_frames_)
         return fail(QStringLiteral("%1 holds no frames").arg(description()));

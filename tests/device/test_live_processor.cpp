@@ -543,6 +543,36 @@ class TestLiveProcessor : public QObject {
         QCOMPARE(p.diagnostics().moving_average_samples, 10);
     }
 
+    // A recording whose header gives no rate (begun before the module's DeviceInfo came) and
+    // that holds no DeviceInfo: the replay counts at the rate of its device times, as
+    // beltnav-cli track does (device::measuredSampleRate_hz), not at the default 100 Hz.
+    void aReplayWithoutARateMeasuresIt() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("unknown-rate.bnrec");
+        RecordingWriter writer({.sync_to_disk = false});
+        RecordingHeader header;  // sample_rate_hz 0: unknown
+        QString error;
+        QVERIFY2(writer.open(path, header, &error), qPrintable(error));
+        for (std::uint32_t k = 0; k < 400; ++k) {
+            SampleFrame f;
+            f.sequence = k;
+            f.device_time_us = 1'000'000ull + 5'000ull * k;  // 200 Hz
+            f.accel_lsb[2] = 256;
+            QVERIFY(writer.appendMessage(f));
+        }
+        writer.close();
+        QCOMPARE(measuredSampleRate_hz(path), 200.0);
+
+        LiveProcessor p;
+        QSignalSpy finished(&p, &LiveProcessor::replayFinished);
+        QVERIFY2(p.startReplay(path, 0.0, &error), qPrintable(error));
+        QVERIFY(p.replayTransport());
+        QCOMPARE(p.replayTransport()->sampleRate_hz(), 200.0);
+        QCOMPARE(p.sampleRate_hz(), 200.0);
+        QCOMPARE(p.diagnostics().moving_average_samples, 20);
+        QVERIFY(finished.wait(20000));
+    }
+
     // The live pipeline follows the module's rate (its DeviceInfo is the oracle): set to
     // 200 Hz before the walk, the pipeline takes a 20-sample average without a restart; once
     // the walk has steps, a DeviceInfo with another rate keeps them, and the pipeline counts at

@@ -182,7 +182,8 @@ class LiveProcessor : public QObject {
     /// source's rate (sampleRate_hz()).
     void reset();
     /// The rate the samples come at (Hz): the last DeviceInfo's (the live link's, or during a
-    /// replay the last one read from the recording), else a replay's header, else the
+    /// replay the last one read from the recording), else a replay's rate (its header's, or
+    /// measured from its device times where the header gives none), else the
     /// settings' step-detector rate (100 Hz by default). When a DeviceInfo names another rate
     /// than the pipeline's (a module set to 200 Hz, live or recorded), the pipeline takes it
     /// (core::Pipeline::setSampleRate) and the walk goes on: its samples, steps and path are

@@ -171,4 +171,11 @@ class RecordingReader {
 /// The Sample frames of a list of recorded frames, decoded.
 std::vector<SampleFrame> sampleFrames(const std::vector<RecordedFrame>& frames);
 
+/// The module's rate (Hz) from the device times of a recording's first samples, for a header
+/// that gives none: the median time per sequence step over up to 512 consecutive pairs one to
+/// ten steps apart (a lost sample or two does not move it). 0 when there are not enough, or
+/// the file cannot be read. Every reader of such a file (beltnav-cli, the replay) counts the
+/// detector's window at this rate.
+double measuredSampleRate_hz(const QString& path);
+
 }  // namespace beltnav::device

@@ -72,6 +72,10 @@ class ReplayTransport : public Transport {
     bool hasFrames() const { return has_frames_; }
     std::size_t framesSent() const { return next_; }
     const RecordingHeader& header() const { return header_; }
+    /// The recording's rate (Hz): its header's, or where the header gives none the rate
+    /// measured from its first samples' device times (measuredSampleRate_hz()); 0 when
+    /// neither is known. Known at open().
+    double sampleRate_hz() const { return sample_rate_hz_; }
     const RecordingReadDiagnostics& readDiagnostics() const { return read_diag_; }
 
   signals:
@@ -111,6 +115,7 @@ class ReplayTransport : public Transport {
 
     ReplaySettings settings_;
     RecordingHeader header_;
+    double sample_rate_hz_ = 0.0;
     RecordingReadDiagnostics read_diag_;
     std::size_t frame_count_ = 0;
     double duration_s_ = 0.0;
