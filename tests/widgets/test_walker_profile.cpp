@@ -112,6 +112,17 @@ class TestWalkerProfile : public QObject {
                          QStringLiteral("0.3236 at 1.15 Hz, 0.4416 at 1.83 Hz, 0.4403 at 2.17 Hz")),
                      qPrintable(table->text()));
             QVERIFY(table->isEnabled() && !k->isEnabled() && !slope->isEnabled());
+            // K shows the table's K at the reference frequency, and follows it: at a pace of
+            // the table, that pace's K.
+            auto* f_ref = dialog->findChild<QDoubleSpinBox*>("profileReferenceCadence");
+            QVERIFY(f_ref);
+            QCOMPARE(f_ref->value(), 1.80);
+            QVERIFY2(k->value() > 0.4403 && k->value() < 0.4416, qPrintable(k->text()));
+            f_ref->setValue(2.17);
+            QCOMPARE(k->value(), 0.4403);
+            f_ref->setValue(1.15);
+            QCOMPARE(k->value(), 0.3236);
+            f_ref->setValue(1.80);
             dialog->grab().save(test::testOutputDir() + "/walker_profile_table.png");
             model->setCurrentIndex(0);
             QVERIFY(!table->isEnabled() && k->isEnabled() && !slope->isEnabled());

@@ -12,6 +12,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "beltnav/core/step_length.h"
 #include "beltnav/device/walker_profile.h"
 
 namespace beltnav::widgets {
@@ -92,6 +93,17 @@ WalkerProfileDialog::WalkerProfileDialog(const device::WalkerProfile& profile, Q
     layout->addWidget(buttons);
     connect(model_, qOverload<int>(&QComboBox::currentIndexChanged), this,
             [this](int) { updateEnabled(); });
+    if (table_) {
+        // With a table, K is shown as what it is: the table's K at the reference frequency
+        // (the K a step without a usable period gets), as fit-k writes it.
+        const auto showTableK = [this] {
+            core::StepLengthSettings s = base_.step_length;
+            s.reference_frequency_hz = f_ref_->value();
+            k_->setValue(core::StepLengthModel(s).gain(core::kNaN));
+        };
+        connect(f_ref_, qOverload<double>(&QDoubleSpinBox::valueChanged), this, showTableK);
+        showTableK();
+    }
     updateEnabled();
 }
 
