@@ -70,8 +70,8 @@ double endSlope(double h0, double h1, double d0, double d1) {
 
 // K(f) through the table: the monotone piecewise cubic (Fritsch-Carlson) through its points,
 // the end points' K beyond them. Between two points it stays between their K (it overshoots
-// nowhere), it is a straight line where the points are, and it follows a K that rises steeply
-// and then levels off where the straight line between two paces cuts the corner.
+// nowhere), where the points lie on a line it is that line, and it follows a K that rises
+// steeply and then levels off where the straight line between two paces cuts the corner.
 double tableGain(const std::vector<GainPoint>& table, double f) {
     if (!(f > table.front().frequency_hz))  // NaN included
         return table.front().k;
@@ -298,9 +298,9 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
     // it lowers the squared residual (halved up to 20 times otherwise). Unconstrained: a table
     // whose best K is not positive somewhere (a mistyped distance) is refused below, as the
     // lines' is above, rather than kept with a K crept to the bound.
-    double cost = (predict(withK(k)) - distance).squaredNorm();
+    Eigen::VectorXd residual = predict(withK(k)) - distance;
+    double cost = residual.squaredNorm();
     for (int iteration = 0; iteration < 30; ++iteration) {
-        const Eigen::VectorXd residual = predict(withK(k)) - distance;
         Eigen::MatrixXd jacobian(n, m);
         for (Eigen::Index j = 0; j < m; ++j) {  // central differences
             const double delta = 1e-6 * std::max(std::abs(k(j)), 1e-3);
@@ -316,10 +316,15 @@ void fitTable(const std::vector<KnownDistanceWalk>& walks, std::vector<WalkPace>
         double taken = 0.0;  // the length of the step taken; 0 when none lowered the cost
         for (int halving = 0; halving < 20 && taken == 0.0; ++halving) {
             const Eigen::VectorXd next = k + step;
-            const double next_cost =
-                next.allFinite() ? (predict(withK(next)) - distance).squaredNorm() : cost;
+            if (!next.allFinite()) {
+                step *= 0.5;
+                continue;
+            }
+            const Eigen::VectorXd next_residual = predict(withK(next)) - distance;
+            const double next_cost = next_residual.squaredNorm();
             if (next_cost < cost) {
                 k = next;
+                residual = next_residual;
                 cost = next_cost;
                 taken = step.norm();
             }
