@@ -31,12 +31,15 @@ TrackRun trackInput(const QString& path, const std::optional<device::Calibration
     run.diagnostics = pipeline.diagnostics();
     // The pipeline skips what it cannot use; say so, as warnReading() does for the file.
     const auto& d = run.diagnostics;
-    if (d.non_finite_samples > 0 || d.out_of_order_samples > 0)
-        warn(QStringLiteral("%1: %2 sample(s) skipped: %3 not finite, %4 with a time not after "
-                            "the one before")
+    if (d.non_finite_samples > 0 || d.implausible_samples > 0 || d.out_of_order_samples > 0)
+        warn(QStringLiteral("%1: %2 sample(s) skipped: %3 not finite, %4 beyond %5 m/s² or %6 "
+                            "rad/s, %7 with a time not after the one before")
                  .arg(QFileInfo(path).fileName())
-                 .arg(d.non_finite_samples + d.out_of_order_samples)
+                 .arg(d.non_finite_samples + d.implausible_samples + d.out_of_order_samples)
                  .arg(d.non_finite_samples)
+                 .arg(d.implausible_samples)
+                 .arg(settings.max_accel_mps2)
+                 .arg(settings.max_rate_radps)
                  .arg(d.out_of_order_samples));
     if (d.time_gaps > 0)
         warn(QStringLiteral("%1: %2 gap(s) in the samples longer than %3 s (%4 s in all, the "
@@ -74,6 +77,7 @@ QJsonObject diagnosticsJson(const TrackRun& run) {
         {QStringLiteral("skipped_samples"),
          QJsonObject{
              {QStringLiteral("non_finite"), static_cast<double>(d.non_finite_samples)},
+             {QStringLiteral("implausible"), static_cast<double>(d.implausible_samples)},
              {QStringLiteral("out_of_order"), static_cast<double>(d.out_of_order_samples)}}},
         {QStringLiteral("time_gaps"),
          QJsonObject{{QStringLiteral("count"), static_cast<double>(d.time_gaps)},

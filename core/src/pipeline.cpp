@@ -64,6 +64,7 @@ void Pipeline::reset() {
     new_steps_begin_ = 0;
     samples_ = 0;
     non_finite_ = 0;
+    implausible_ = 0;
     out_of_order_ = 0;
     time_gaps_ = 0;
     time_gap_s_ = 0.0;
@@ -105,6 +106,11 @@ int Pipeline::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro_radps)
     // be NaN for the rest of the walk. A sample that is not finite is counted and skipped.
     if (!(std::isfinite(t_s) && accel_mps2.allFinite() && gyro_radps.allFinite())) {
         ++non_finite_;
+        return 0;
+    }
+    if (accel_mps2.cwiseAbs().maxCoeff() > settings_.max_accel_mps2 ||
+        gyro_radps.cwiseAbs().maxCoeff() > settings_.max_rate_radps) {
+        ++implausible_;
         return 0;
     }
     // A repeated or backward time would give the filters a time step of zero or less (the step
@@ -235,6 +241,7 @@ PipelineDiagnostics Pipeline::diagnostics() const {
     PipelineDiagnostics d;
     d.samples = samples_;
     d.non_finite_samples = non_finite_;
+    d.implausible_samples = implausible_;
     d.out_of_order_samples = out_of_order_;
     d.time_gaps = time_gaps_;
     d.time_gap_s = time_gap_s_;

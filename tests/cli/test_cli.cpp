@@ -180,6 +180,7 @@ class TestCli : public QObject {
     void aRateChangeInARecordingIsFollowed();
     void aDamagedTimeIsSkipped();
     void repeatedCsvTimesAreSkipped();
+    void garbledCsvReadingIsSkipped();
     void timeGapsAreReported();
 
   private:
@@ -1995,6 +1996,44 @@ void TestCli::repeatedCsvTimesAreSkipped() {
     const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
     QVERIFY(sa.size() >= 8);
     QCOMPARE(sb, sa);
+}
+
+// A CSV line garbled into a finite but impossible reading (1e20 m/s² in the middle of the
+// walk): track skips it, says so on stderr and in the JSON, and finds the steps of the
+// untouched file, the oracle. Before, the step detector stayed silent for 40 s after it.
+void TestCli::garbledCsvReadingIsSkipped() {
+    QFile in(test::mobgapDir() + QStringLiteral("/HA001_Test5_Trial1.csv"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    QList<QByteArray> lines = in.readAll().split('\n');
+    QVERIFY(lines.size() > 1200);
+    QList<QByteArray> fields = lines[1000].split(',');
+    QCOMPARE(fields.size(), 7);
+    fields[1] = "1e20";
+    lines[1000] = fields.join(',');
+    const QString damaged = writeLines("garbled.csv", lines);
+    QVERIFY(!damaged.isEmpty());
+    const Run a = trackJson(in.fileName());
+    const Run b = trackJson(damaged);
+    QVERIFY2(a.code == 0 && b.code == 0, b.err.constData());
+    QVERIFY2(b.err.startsWith("beltnav-cli track: garbled.csv: 1 sample(s) skipped: 0 not "
+                              "finite, 1 beyond 1000 m/s² or 100 rad/s"),
+             b.err.constData());
+    const QJsonObject jb = json(b.out);
+    const QJsonObject skipped = jb.value(QStringLiteral("diagnostics"))
+                                    .toObject()
+                                    .value(QStringLiteral("skipped_samples"))
+                                    .toObject();
+    QCOMPARE(skipped.value(QStringLiteral("implausible")).toInt(), 1);
+    QCOMPARE(skipped.value(QStringLiteral("non_finite")).toInt(), 0);
+    const QJsonArray sa = json(a.out).value(QStringLiteral("steps")).toArray();
+    const QJsonArray sb = jb.value(QStringLiteral("steps")).toArray();
+    QVERIFY(sa.size() >= 8);
+    QCOMPARE(sb.size(), sa.size());
+    for (qsizetype i = 0; i < sa.size(); ++i) {
+        const double ta = sa[i].toObject().value(QStringLiteral("t_s")).toDouble();
+        const double tb = sb[i].toObject().value(QStringLiteral("t_s")).toDouble();
+        QVERIFY2(std::abs(ta - tb) < 0.02, qPrintable(QString::number(i)));
+    }
 }
 
 // A CSV with 1.2 s of the walk missing (lines 700-819: 6.99-8.18 s), as a dropped link leaves

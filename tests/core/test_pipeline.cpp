@@ -2,6 +2,7 @@
 // the real mobgap recordings.
 #include <Eigen/Geometry>
 #include <QtTest>
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -486,6 +487,44 @@ class TestPipeline : public QObject {
         QVERIFY(std::isfinite(p.pose().heading_rad));
         QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{3});
         QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
+    }
+
+    // A finite reading far beyond any belt-worn sensor's (a garbled line of an imported file)
+    // did the same harm: 1e300 m/s² overflowed |a|² and set the gravity level to NaN for
+    // good, 1e20 m/s² silenced the step detector for 40 s, and a rate of 1e300 rad/s left a
+    // heading no later increment could move. Skipped, the run equals, bit for bit, the run on
+    // the samples without them, while a reading just inside the bounds is used.
+    void implausibleSamplesAreSkipped() {
+        const SyntheticWalk walk;
+        const auto samples = walk.samples();
+        const PipelineSettings settings = settingsFor(walk);
+        std::vector<ImuSample> damaged = samples;
+        std::vector<ImuSample> without;
+        const std::size_t bad[] = {150, samples.size() / 2, samples.size() / 2 + 37};
+        damaged[bad[0]].accel_mps2.z() = 1e200;  // in the initial stand
+        damaged[bad[1]].accel_mps2.x() = -1e20;
+        damaged[bad[2]].gyro_radps.y() = 1e300;
+        for (std::size_t i = 0; i < samples.size(); ++i)
+            if (i != bad[0] && i != bad[1] && i != bad[2])
+                without.push_back(samples[i]);
+        Pipeline p(settings);
+        QVERIFY(sameRunAs(p, damaged, runPipeline(settings, without)));
+        QCOMPARE(p.diagnostics().implausible_samples, std::int64_t{3});
+        QCOMPARE(p.diagnostics().non_finite_samples, std::int64_t{0});
+        QCOMPARE(p.diagnostics().samples, static_cast<std::int64_t>(damaged.size()));
+
+        // At the bounds a reading is still a reading.
+        Pipeline edge(settings);
+        edge.update(0.0, Vec3(settings.max_accel_mps2, 0.0, 0.0),
+                    Vec3(0.0, 0.0, -settings.max_rate_radps));
+        QCOMPARE(edge.diagnostics().implausible_samples, std::int64_t{0});
+        edge.update(0.01, Vec3(0.0, std::nextafter(settings.max_accel_mps2, 2e3), 0.0),
+                    Vec3::Zero());
+        edge.update(0.02, Vec3::Zero(),
+                    Vec3(std::nextafter(-settings.max_rate_radps, -2e2), 0.0, 0.0));
+        QCOMPARE(edge.diagnostics().implausible_samples, std::int64_t{2});
+        edge.reset();
+        QCOMPARE(edge.diagnostics().implausible_samples, std::int64_t{0});
     }
 
     // A repeated time stamp (a logger writing one line twice) or one that goes back (a spliced

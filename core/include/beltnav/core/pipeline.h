@@ -69,6 +69,14 @@ struct PipelineSettings {
     /// delay, (StepDetectorSettings::movingAverageSamples() − 1)/2. At most
     /// kMaxHeadingDelaySamples.
     int heading_delay_samples = -1;
+    /// Largest believable reading, per axis: accelerometer (m/s²) and gyro (rad/s). A sample
+    /// beyond either is skipped like a non-finite one (a garbled line of an imported file):
+    /// one reading of 1e20 m/s² left the step detector silent for 40 s, and one of 1e300
+    /// overflowed |a|² and set the gravity level to NaN for good. Defaults 1000 m/s² (about
+    /// 100 g; the ADXL345 reads up to 16 g) and 100 rad/s (5700 °/s; the ITG3200 2000 °/s),
+    /// far beyond what a belt-worn sensor reads, so no real sample is lost.
+    double max_accel_mps2 = 1000.0;
+    double max_rate_radps = 100.0;
 };
 
 inline constexpr int kMaxHeadingDelaySamples = 63;
@@ -106,6 +114,8 @@ struct Pose {
 struct PipelineDiagnostics {
     std::int64_t samples = 0;             ///< samples passed to update()
     std::int64_t non_finite_samples = 0;  ///< of those, skipped: a time or reading not finite
+    /// Of those, skipped: a reading beyond max_accel_mps2 or max_rate_radps.
+    std::int64_t implausible_samples = 0;
     /// Of those, skipped: a time not after the previous sample's (a repeated or backward time
     /// stamp). Every filter integrates over the time step; a step of zero or less has no meaning.
     std::int64_t out_of_order_samples = 0;
@@ -178,6 +188,7 @@ class Pipeline {
     Pose pose_;
     std::int64_t samples_ = 0;
     std::int64_t non_finite_ = 0;
+    std::int64_t implausible_ = 0;
     std::int64_t out_of_order_ = 0;
     std::int64_t time_gaps_ = 0;
     double time_gap_s_ = 0.0;
