@@ -372,7 +372,12 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
     }
     if (f_count > 0.0)
         fit.settings.reference_frequency_hz = f_sum / f_count;
-    const bool adaptive = f_count > 0.0 && walk_f_max - walk_f_min >= min_frequency_spread_hz;
+    // Paces less than a millihertz apart are one pace whatever the caller allows: the slope's
+    // term would be rounding noise, fitted into an absurd K(f), and a table would hold two
+    // points at one frequency.
+    constexpr double kSmallestSpread_hz = 1e-3;
+    const double spread_hz = std::max(min_frequency_spread_hz, kSmallestSpread_hz);
+    const bool adaptive = f_count > 0.0 && walk_f_max - walk_f_min >= spread_hz;
 
     // Predicted distance of walk w: k·A_w + k_per_hz·B_w with A_w = Σ r_i and
     // B_w = Σ (f_i − f_ref)·r_i; solve the 2×2 (or 1×1) normal equations.
@@ -421,7 +426,7 @@ StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
     }
     fit.rms_residual_m = walks.empty() ? kNaN : std::sqrt(sq / static_cast<double>(walks.size()));
     if (fit.adaptive)
-        fitTable(walks, walk_paces, min_frequency_spread_hz, fit);
+        fitTable(walks, walk_paces, spread_hz, fit);
     return fit;
 }
 

@@ -524,6 +524,29 @@ void TestStepLength::oneSpeedFallsBackToFixedK() {
     QCOMPARE(fit.settings.k_per_hz, 0.0);
     BELTNAV_COMPARE_NEAR(fit.settings.k, core::fitK(walks), 1e-12);
     BELTNAV_COMPARE_NEAR(fit.settings.k, 0.5, 1e-12);
+
+    // Walks at one exact pace have no slope to find, even when the caller allows any spread
+    // (min_frequency_spread_hz = 0): the frequency term is then rounding noise, and fitting it
+    // gave K(1.2 Hz) = 7.8e11 and K(2.4 Hz) = 0. A fixed K it is.
+    const std::vector<core::KnownDistanceWalk> one_pace{walkAt(1.8, 20, 0.48, 0.0, 3),
+                                                        walkAt(1.8, 20, 0.50, 0.0, 4),
+                                                        walkAt(1.8, 20, 0.52, 0.0, 5)};
+    const core::StepLengthFit any = core::fitStepLength(one_pace, core::StepLengthSettings{}, 0.0);
+    QVERIFY(!any.adaptive && !any.tabulated);
+    QCOMPARE(any.settings.k_per_hz, 0.0);
+    BELTNAV_COMPARE_NEAR(any.settings.k, core::fitK(one_pace), 1e-12);
+    const core::StepLengthModel model(any.settings);
+    BELTNAV_COMPARE_NEAR(model.gain(1.2), model.gain(2.4), 1e-12);
+
+    // Nor do two walks at one pace make two points of a table (a division by a zero spacing).
+    const std::vector<core::KnownDistanceWalk> four{
+        walkAt(1.6, 20, 0.5, 0.0, 6), walkAt(1.8, 20, 0.5, 0.0, 7), walkAt(1.8, 20, 0.5, 0.0, 8),
+        walkAt(2.0, 20, 0.5, 0.0, 9)};
+    const core::StepLengthFit table = core::fitStepLength(four, core::StepLengthSettings{}, 0.0);
+    QVERIFY(table.tabulated);
+    QCOMPARE(table.settings.k_table.size(), std::size_t{3});
+    for (const double f : {1.5, 1.7, 1.8, 1.9, 2.1})
+        BELTNAV_COMPARE_NEAR(core::StepLengthModel(table.settings).gain(f), 0.5, 1e-9);
 }
 
 QTEST_APPLESS_MAIN(TestStepLength)

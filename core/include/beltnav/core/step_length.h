@@ -126,8 +126,8 @@ struct StepLengthFit {
 ///   not positive, the line is fitted instead.
 /// - Two paces: the line K(f) = k + k_per_hz·(f − f_ref) (f_ref decorrelates k from
 ///   k_per_hz).
-/// - One pace (the walks' mean frequencies span less than `min_frequency_spread_hz`): the
-///   slope is not identifiable and a fixed K is fitted.
+/// - One pace (the walks' mean frequencies span less than `min_frequency_spread_hz`, and
+///   always when less than 0.001 Hz): the slope is not identifiable and a fixed K is fitted.
 /// `base` supplies the exponent and the frequency limits.
 StepLengthFit fitStepLength(const std::vector<KnownDistanceWalk>& walks,
                             const StepLengthSettings& base = {},
