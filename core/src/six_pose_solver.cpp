@@ -2,6 +2,7 @@
 #include "beltnav/core/six_pose_solver.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -155,8 +156,7 @@ SixPoseResult SixPoseSolver::solve(std::span<const StaticPose> poses) const {
 
     r.loo_rms_residual_mg.assign(static_cast<std::size_t>(n), kNaN);
     r.loo_predicted_residual_mg.assign(static_cast<std::size_t>(n), kNaN);
-    int best = -1;
-    int second = -1;
+    std::vector<int>& candidates = r.outlier_candidates;
     for (int j = 0; j < n; ++j) {
         const LinearFit loo = fitPoses(poses, g, j);
         if (!loo.ok) {
@@ -175,22 +175,18 @@ SixPoseResult SixPoseSolver::solve(std::span<const StaticPose> poses) const {
         r.loo_predicted_residual_mg[static_cast<std::size_t>(j)] = predicted;
         const bool candidate = r.rms_residual_mg > settings_.outlier_ratio * loo_rms &&
                                predicted >= settings_.outlier_min_residual_mg;
-        if (!candidate) {
-            continue;
-        }
-        const auto lower = [&](int other) {
-            return other < 0 || loo_rms < r.loo_rms_residual_mg[static_cast<std::size_t>(other)];
-        };
-        if (lower(best)) {
-            second = best;
-            best = j;
-        } else if (lower(second)) {
-            second = j;
+        if (candidate) {
+            candidates.push_back(j);
         }
     }
-    r.outlier_index = best;
-    r.outlier_alternative_index = second;
-    r.outlier_ambiguous = second >= 0;
+    // Best first; a stable sort keeps the poses' order among equals.
+    std::stable_sort(candidates.begin(), candidates.end(), [&](int x, int y) {
+        return r.loo_rms_residual_mg[static_cast<std::size_t>(x)] <
+               r.loo_rms_residual_mg[static_cast<std::size_t>(y)];
+    });
+    r.outlier_index = candidates.empty() ? -1 : candidates[0];
+    r.outlier_alternative_index = candidates.size() < 2 ? -1 : candidates[1];
+    r.outlier_ambiguous = candidates.size() >= 2;
     return r;
 }
 

@@ -241,6 +241,7 @@ class TestSixPoseSolver : public QObject {
             QVERIFY(r.ok());
             QCOMPARE(r.outlier_index, wrong);
             QVERIFY(!r.outlier_ambiguous);
+            QCOMPARE(r.outlier_candidates, std::vector<int>{wrong});
             // 3° of 1 g is 52 mg; the fit of the other eleven misses it by about that.
             const double predicted = r.loo_predicted_residual_mg[static_cast<std::size_t>(wrong)];
             QVERIFY2(predicted > 40.0 && predicted < 65.0, qPrintable(QString::number(predicted)));
@@ -282,6 +283,30 @@ class TestSixPoseSolver : public QObject {
         const int hi = std::max(r.outlier_index, r.outlier_alternative_index);
         QCOMPARE(lo, 2);
         QCOMPARE(hi, 3);
+    }
+
+    void aMissingPoseLeavesEveryUniquePoseSuspect() {
+        // −z forgotten and +z taken twice: each of ±x and ±y is then the only pose of its
+        // direction, and leaving out any one of them fits the other five exactly. A wrong +x
+        // reading must name all four, not two picked by rounding at 1e-13 (it named +y and −x,
+        // never +x).
+        const Module m = fixedModule();
+        std::mt19937_64 rng(7);
+        const std::vector<Vec3> six = sixDirections();
+        const std::vector<Vec3> dirs{six[0], six[1], six[2], six[3], six[4], six[4]};
+        std::vector<StaticPose> poses;
+        for (std::size_t k = 0; k < dirs.size(); ++k)
+            poses.push_back(
+                {rawPoseMean(m, k == 0 ? tilted(dirs[k], 3.0 * kDegToRad) : dirs[k], 200, 1.0, rng),
+                 dirs[k]});
+        const SixPoseResult r = SixPoseSolver().solve(poses);
+        QVERIFY(r.ok());
+        QVERIFY(r.outlier_ambiguous);
+        std::vector<int> named = r.outlier_candidates;
+        std::sort(named.begin(), named.end());
+        QCOMPARE(named, (std::vector<int>{0, 1, 2, 3}));
+        QCOMPARE(r.outlier_index, r.outlier_candidates[0]);
+        QCOMPARE(r.outlier_alternative_index, r.outlier_candidates[1]);
     }
 
     void refusals() {
