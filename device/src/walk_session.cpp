@@ -49,6 +49,7 @@ void WalkSession::start() {
     stand_from_s_ = 0.0;
     gaps_seen_ = 0;
     gap_s_seen_ = 0.0;
+    stand_check_ = StandCheck{};
     setState(WalkState::kCountdown);
 }
 
@@ -106,8 +107,14 @@ void WalkSession::onProcessed() {
         stand_from_s_ = d.elapsed_s;
         emit standRestarted(gap_s);
     }
-    if (d.elapsed_s - stand_from_s_ >= settings_.stand_s)
+    if (d.elapsed_s - stand_from_s_ >= settings_.stand_s) {
+        const core::HeadingDiagnostics h = processor_->pipeline().diagnostics().heading;
+        stand_check_.judged = true;
+        stand_check_.bias_measured = h.bias_valid;
+        stand_check_.bias_dps = h.bias_valid ? h.bias_radps.norm() * core::kRadToDeg : 0.0;
+        stand_check_.bias_large = stand_check_.bias_dps > settings_.max_stand_bias_dps;
         setState(WalkState::kWalking);
+    }
 }
 
 void WalkSession::setState(WalkState state) {

@@ -823,6 +823,63 @@ class TestLiveProcessor : public QObject {
         // Walking 5 s after the samples came back at 4 s, not 5 s after the start.
         BELTNAV_COMPARE_NEAR(rig.walking_at_s, 9.0, 0.02);
     }
+
+    // When the countdown ends, the session judges what the stand gave the heading, against
+    // the motion behind the samples: a still stand measures the bias (none left with the
+    // unit's true calibration applied), a walker who moves off at once leaves none measured,
+    // and a steady turn from power-on (a swivel chair) is taken as a bias too large to believe.
+    void theStandIsJudged() {
+        const auto feed = [](LiveProcessor& p, const Scenario& scenario) {
+            ScenarioSimulator sim(scenario);
+            std::vector<LinkSample> batch(1);
+            while (sim.next(batch[0].raw))
+                p.processBatch(batch);  // as the link delivers: `processed` each time
+        };
+        {
+            LiveProcessor p;
+            const Scenario scenario = straightWalkScenario(10.0, 2);
+            p.setCalibration(toCoreCalibration(ScenarioSimulator(scenario).truth().calibration));
+            WalkSession session(&p);
+            session.start();
+            QVERIFY(!session.standCheck().judged);
+            feed(p, scenario);
+            const StandCheck& c = session.standCheck();
+            QVERIFY(c.judged && c.bias_measured && !c.bias_large);
+            QVERIFY2(c.bias_dps < 0.2, qPrintable(QString::number(c.bias_dps)));
+        }
+        {
+            LiveProcessor p;
+            Scenario scenario = straightWalkScenario(10.0, 2);
+            scenario.stand_start_s = 0.3;  // off before the ZARU's 1 s
+            WalkSession session(&p);
+            session.start();
+            feed(p, scenario);
+            QCOMPARE(session.state(), WalkState::kWalking);
+            const StandCheck& c = session.standCheck();
+            QVERIFY(c.judged && !c.bias_measured && !c.bias_large);
+        }
+        {
+            // A level module turning at 247 LSB = 17.2 °/s about its up axis from the first
+            // sample, ITG3200 scale, no calibration: the datasheet scales.
+            LiveProcessor p;
+            WalkSession session(&p);
+            session.start();
+            std::vector<LinkSample> batch(1);
+            for (int i = 0; i < 700; ++i) {
+                core::RawSample& raw = batch[0].raw;
+                raw.t_s = i * 0.01;
+                raw.accel_lsb[2] = 256;  // 1 g at 3.9 mg/LSB
+                raw.gyro_lsb[2] = 247;
+                p.processBatch(batch);
+            }
+            QCOMPARE(session.state(), WalkState::kWalking);
+            const StandCheck& c = session.standCheck();
+            QVERIFY(c.judged && c.bias_measured && c.bias_large);
+            BELTNAV_COMPARE_NEAR(c.bias_dps, 247.0 / 14.375, 1e-6);
+            session.start();  // a new walk is judged anew
+            QVERIFY(!session.standCheck().judged && !session.standCheck().bias_large);
+        }
+    }
 };
 
 QTEST_GUILESS_MAIN(TestLiveProcessor)

@@ -1387,6 +1387,42 @@ class TestWalkPage : public QObject {
     // A link dropped during a walk leaves a hole in the samples (the module walks on, its
     // output lost). The Walk box and the walk report say how long, and the length agrees
     // with the time the cable was out, measured here on the host's clock.
+    // A walk started while the module turns steadily (a swivel chair, here the virtual
+    // module's rate table at 30 °/s about its up axis): the alignment cannot tell the turn
+    // from gyro bias, and the status line says what it took instead of "heading aligned".
+    // Standing still again, the next walk is aligned.
+    void aTurnDuringTheStandIsSaid() {
+        app::Workstation ws(onTheWalkPage());
+        const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
+        QVERIFY(page && virtual_transport);
+        device::VirtualModule* module = virtual_transport->module();
+        module->setRateTable(device::CalibrationPose::ZUp, 30.0);
+        QTest::qWait(500);  // past the table's ramp (200 °/s²)
+        QSignalSpy said(page, &WalkPage::activity);
+        page->startWalk();
+        QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 15000);
+        QVERIFY(!said.isEmpty());
+        const QString text = said.last().at(0).toString();
+        const device::StandCheck& check = page->session()->standCheck();
+        QVERIFY2(check.bias_large && std::abs(check.bias_dps - 30.0) < 3.0,
+                 qPrintable(QString::number(check.bias_dps)));
+        QVERIFY2(
+            text.startsWith(QStringLiteral("Walking, but the gyro read %1 °/s during the stand")
+                                .arg(check.bias_dps, 0, 'f', 1)),
+            qPrintable(text));
+        page->stopWalk();
+
+        module->setPose(device::CalibrationPose::ZUp);
+        QTest::qWait(500);
+        said.clear();
+        page->startWalk();
+        QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 15000);
+        QVERIFY(!said.isEmpty());
+        QCOMPARE(said.last().at(0).toString(),
+                 QStringLiteral("Walking: heading aligned; steps and the path follow as you walk"));
+        page->stopWalk();
+    }
+
     void aDroppedLinkShowsAsAGap() {
         app::Workstation ws(onTheWalkPage());
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);

@@ -200,6 +200,22 @@ WalkPage::~WalkPage() {
     session_->stopRecording();
 }
 
+// What the status line says as the walk begins: whether the stand gave the heading its gyro
+// bias, and whether that bias can be believed.
+QString WalkPage::standText(const device::StandCheck& check) const {
+    if (!check.bias_measured)
+        return tr("Walking, but the walker moved during the stand: no gyro bias was measured and "
+                  "the heading may drift. To align it, Stop and start again, standing still for "
+                  "%1 s")
+            .arg(session_->stand_s(), 0, 'g', 3);
+    if (check.bias_large)
+        return tr("Walking, but the gyro read %1 °/s during the stand and took it as its bias. If "
+                  "the walker was turning, the heading will drift that fast: Stop and start "
+                  "again, standing still. If not, calibrate the module")
+            .arg(check.bias_dps, 0, 'f', 1);
+    return tr("Walking: heading aligned; steps and the path follow as you walk");
+}
+
 QGroupBox* WalkPage::buildSessionBox() {
     auto* box = new QGroupBox(tr("Session"), this);
     auto* grid = new QGridLayout(box);
@@ -229,7 +245,7 @@ QGroupBox* WalkPage::buildSessionBox() {
         updateFigures();
         // The countdown's "stand still" would otherwise stay on the status line all walk.
         if (s == device::WalkState::kWalking && !processor_->replaying())
-            emit activity(tr("Walking: heading aligned; steps and the path follow as you walk"));
+            emit activity(standText(session_->standCheck()));
     });
     connect(session_, &device::WalkSession::standRestarted, this, [this](double gap_s) {
         emit activity(tr("No samples for %1 s during the stand: stand still for %2 s again")

@@ -33,6 +33,19 @@ struct WalkSessionSettings {
     /// Wall time (ms) stop() waits for the samples that finish the walk's last step before it
     /// holds without it: longer than the most sample time finishing takes (3 s by default).
     int finish_timeout_ms = 5000;
+    /// A gyro bias larger than this (°/s) measured at the stand is reported (StandCheck). A
+    /// calibrated ITG3200 keeps well under 1 °/s and the simulator's uncalibrated units 1-3 °/s,
+    /// so more is most likely a steady turn during the stand (a swivel chair, a turntable):
+    /// the alignment cannot tell it from bias, and the heading would drift at that rate all walk.
+    double max_stand_bias_dps = 5.0;
+};
+
+/// What the initial stand gave the heading, judged when the countdown ends.
+struct StandCheck {
+    bool judged = false;         ///< the countdown of this walk has ended
+    bool bias_measured = false;  ///< a still spell of the ZARU's stationary time set the bias
+    double bias_dps = 0.0;       ///< |b| (°/s) as measured, 0 when not
+    bool bias_large = false;     ///< bias_dps above WalkSessionSettings::max_stand_bias_dps
 };
 
 class WalkSession : public QObject {
@@ -68,6 +81,8 @@ class WalkSession : public QObject {
     double stand_s() const { return settings_.stand_s; }
     /// Sample time since start() (s).
     double elapsed_s() const;
+    /// The stand of the walk under way or last walked; judged once it is walking.
+    const StandCheck& standCheck() const { return stand_check_; }
 
     /// Records every good frame of `link` to `path` until stopRecording() or stop(), or a
     /// write fails (recordingFailed; the file keeps what was written).
@@ -103,7 +118,8 @@ class WalkSession : public QObject {
     /// Sample time since start() (s) at which the stand began: 0, or the end of the last hole.
     double stand_from_s_ = 0.0;
     std::int64_t gaps_seen_ = 0;  ///< the processor's time_gaps when the stand began
-    double gap_s_seen_ = 0.0;     ///< and its time_gap_s (s)
+    StandCheck stand_check_;
+    double gap_s_seen_ = 0.0;  ///< and its time_gap_s (s)
     std::unique_ptr<RecordingWriter> writer_;
     DeviceLink* recorded_link_ = nullptr;
     QString recording_path_;

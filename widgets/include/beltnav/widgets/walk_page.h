@@ -31,6 +31,7 @@ class DeviceLink;
 class LiveProcessor;
 class Transport;
 class WalkSession;
+struct StandCheck;
 class VirtualTransport;
 struct ImuImportReport;
 }  // namespace beltnav::device
@@ -134,6 +135,7 @@ class WalkPage : public QWidget {
     /// "Walk stopped: N steps, D m" on the status line.
     void announceStop();
     QGroupBox* buildSessionBox();
+    QString standText(const device::StandCheck& check) const;
     QGroupBox* buildWalkerBox();
     QGroupBox* buildDemoBox();
     QGroupBox* buildExportBox();
