@@ -128,8 +128,4 @@ QString sessionReportHtml(const SessionReport& r) {
     return h;
 }
 
-bool exportSessionReport(const QString& path, const SessionReport& report, QString* error) {
-    return writeText(path, sessionReportHtml(report), error);
-}
-
 }  // namespace beltnav::device

@@ -92,4 +92,23 @@ bool saveFile(const QString& path, const QByteArray& bytes, QString* error) {
     return false;
 }
 
+bool saveFiles(const std::vector<std::pair<QString, QByteArray>>& files, QString* error) {
+    std::vector<std::unique_ptr<FileSaver>> savers;
+    const auto failed = [&](const FileSaver& saver) {
+        if (error)
+            *error = saver.errorString();
+        return false;  // the savers not committed drop their temporaries
+    };
+    for (const auto& [path, bytes] : files) {
+        savers.push_back(std::make_unique<FileSaver>(path));
+        FileSaver& saver = *savers.back();
+        if (!(saver.open() && saver.write(bytes)))
+            return failed(saver);
+    }
+    for (const auto& saver : savers)
+        if (!saver->commit())
+            return failed(*saver);
+    return true;
+}
+
 }  // namespace beltnav::device

@@ -80,6 +80,52 @@ class TestSaveFile : public QObject {
                  QStringList{QStringLiteral("calibration.json")});
     }
 
+    // A set of files that belong together (a report and its figures) is replaced whole or not
+    // at all. The disk filling at the set's last file used to leave the first ones replaced:
+    // the old report showed the new walk's plan, and an empty folder got a stray figure.
+    void aSetIsReplacedTogether() {
+        QTemporaryDir dir;
+        const QStringList names{QStringLiteral("walk-plan.png"), QStringLiteral("walk-steps.png"),
+                                QStringLiteral("walk.html")};
+        const auto set = [&](const QByteArray& tag, int last_size) {
+            std::vector<std::pair<QString, QByteArray>> files;
+            for (const QString& name : names)
+                files.emplace_back(dir.filePath(name), tag + name.toUtf8());
+            files.back().second.append(QByteArray(last_size, 'x'));
+            return files;
+        };
+        const auto read = [&](const QString& name) {
+            QFile f(dir.filePath(name));
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray("(none)");
+        };
+        const auto listing = [&] {
+            return QDir(dir.path()).entryList(QDir::Files | QDir::Hidden | QDir::System);
+        };
+        QString error;
+        // Into an empty folder, failing at the last file: no file of the set appears.
+        QVERIFY(
+            !test::underFileSizeLimit(4096, [&] { return saveFiles(set("new ", 8000), &error); }));
+        QVERIFY2(error.startsWith(QStringLiteral("cannot write ") + dir.filePath(names.last())),
+                 qPrintable(error));
+        QCOMPARE(listing(), QStringList{});
+        // A whole set is written, then a newer one fails at its last file: the old set stays.
+        QVERIFY2(saveFiles(set("old ", 0), &error), qPrintable(error));
+        for (const QString& name : names)
+            QCOMPARE(read(name), QByteArray("old ") + name.toUtf8());
+        QVERIFY(
+            !test::underFileSizeLimit(4096, [&] { return saveFiles(set("new ", 8000), &error); }));
+        for (const QString& name : names)
+            QCOMPARE(read(name), QByteArray("old ") + name.toUtf8());
+        QStringList sorted = names;
+        sorted.sort();
+        QCOMPARE(listing(), sorted);
+        // And a set that fits replaces every file.
+        QVERIFY2(saveFiles(set("new ", 100), &error), qPrintable(error));
+        QCOMPARE(read(names[0]), QByteArray("new ") + names[0].toUtf8());
+        QCOMPARE(read(names[2]), QByteArray("new ") + names[2].toUtf8() + QByteArray(100, 'x'));
+        QCOMPARE(listing(), sorted);
+    }
+
     // Made in pieces: nothing reaches the target before commit(), a saver dropped without one
     // leaves the old file, and a disk that fills in a later piece says how far it got.
     void aFileSaverReplacesOnlyOnCommit() {

@@ -23,15 +23,24 @@ bool failed(const QString& path, const QString& why, QString* error) {
 
 }  // namespace
 
-bool savePng(const QImage& image, const QString& path, QString* error) {
-    if (image.isNull())
-        return failed(path, QStringLiteral("the picture is empty"), error);
+QByteArray encodePng(const QImage& image, const QString& path, QString* error) {
+    if (image.isNull()) {
+        failed(path, QStringLiteral("the picture is empty"), error);
+        return {};
+    }
     QBuffer buffer;
     buffer.open(QIODevice::WriteOnly);
     QImageWriter writer(&buffer, "png");
-    if (!writer.write(image))
-        return failed(path, writer.errorString(), error);
-    return device::saveFile(path, buffer.data(), error);
+    if (!writer.write(image)) {
+        failed(path, writer.errorString(), error);
+        return {};
+    }
+    return buffer.data();
+}
+
+bool savePng(const QImage& image, const QString& path, QString* error) {
+    const QByteArray png = encodePng(image, path, error);
+    return !png.isEmpty() && device::saveFile(path, png, error);
 }
 
 bool savePng(const QPixmap& pixmap, const QString& path, QString* error) {

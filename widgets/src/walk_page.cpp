@@ -985,33 +985,38 @@ bool WalkPage::exportReport(const QString& path, QString* error) {
         r.rms_error_m = rmsErrorAgainstTruth();
         r.true_distance_m = truth_->distance_m;
     }
-    // The views as images beside the report, each saved whole. A figure that cannot be
-    // saved fails the report: a report without its figures would read as complete.
+    // The views as images beside the report. The report and its figures are replaced together
+    // or not at all: a figure that cannot be saved fails the report (a report without its
+    // figures would read as complete), and leaves the old report with its own figures.
     const QFileInfo info(path);
     const QString plan_png = info.completeBaseName() + QStringLiteral("-plan.png");
     const QString plots_png = info.completeBaseName() + QStringLiteral("-signals.png");
     const QString steps_png = info.completeBaseName() + QStringLiteral("-steps.png");
     const QString dir = info.path() + QLatin1Char('/');
-    if (!floor_plan_->exportPng(dir + plan_png, error))
-        return false;
-    r.figures.push_back({plan_png, tr("The dead-reckoned path")});
+    std::vector<std::pair<QString, QByteArray>> files;
+    const auto figure = [&](const QImage& image, const QString& name, const QString& caption) {
+        files.emplace_back(dir + name, encodePng(image, dir + name, error));
+        r.figures.push_back({name, caption});
+        return !files.back().second.isEmpty();
+    };
     // The whole walk step by step; the signals only as the plot's window shows them.
     const auto& steps = processor_->pipeline().steps();
-    if (!savePng(
+    if (!figure(floor_plan_->renderImage(2.0), plan_png, tr("The dead-reckoned path")) ||
+        !figure(
             walkOverviewFigure(steps, processor_->envelope(), processor_->settings().envelope_bin_s,
-                               std::isfinite(d.first_t_s) ? d.first_t_s : 0.0),
-            dir + steps_png, error))
+                               std::isfinite(d.first_t_s) ? d.first_t_s : 0.0)
+                .toImage(),
+            steps_png,
+            tr("The whole walk: the filtered a3D's range every %1 s, and each step's "
+               "length, cadence and heading")
+                .arg(processor_->settings().envelope_bin_s)) ||
+        !figure(plots_->figure().toImage(), plots_png,
+                tr("The signals of the last %1 s (the live plots' window): filtered a3D with "
+                   "the thresholds, peaks and steps; ω3D; heading")
+                    .arg(std::min(plots_->window_s(), d.elapsed_s), 0, 'f', 0)))
         return false;
-    r.figures.push_back({steps_png, tr("The whole walk: the filtered a3D's range every "
-                                       "%1 s, and each step's length, cadence and heading")
-                                        .arg(processor_->settings().envelope_bin_s)});
-    if (!savePng(plots_->figure(), dir + plots_png, error))
-        return false;
-    r.figures.push_back(
-        {plots_png, tr("The signals of the last %1 s (the live plots' window): filtered a3D with "
-                       "the thresholds, peaks and steps; ω3D; heading")
-                        .arg(std::min(plots_->window_s(), d.elapsed_s), 0, 'f', 0)});
-    return device::exportSessionReport(path, r, error);
+    files.emplace_back(path, device::sessionReportHtml(r).toUtf8());
+    return device::saveFiles(files, error);
 }
 
 void WalkPage::updateFigures() {

@@ -63,7 +63,5 @@ struct SessionReport {
 };
 
 QString sessionReportHtml(const SessionReport& report);
-bool exportSessionReport(const QString& path, const SessionReport& report,
-                         QString* error = nullptr);
 
 }  // namespace beltnav::device

@@ -5,6 +5,8 @@
 #include <QByteArray>
 #include <QString>
 #include <memory>
+#include <utility>
+#include <vector>
 
 class QFileDevice;
 class QSaveFile;
@@ -17,6 +19,14 @@ namespace beltnav::device {
 /// renaming over it would replace a device node with a plain file. False with `error` set to
 /// "cannot write PATH: why" when a byte cannot be written.
 bool saveFile(const QString& path, const QByteArray& bytes, QString* error = nullptr);
+
+/// Files that belong together (a report and its figures), each saved as saveFile() saves
+/// one, and replaced together: every file is written out beside its target first, and the
+/// targets are replaced only once all of them were. A full disk leaves the old set as it was
+/// and no new file of it (a report whose figures were another walk's, or a figure without
+/// its report). What can still fail after that is the renames (and a special file, written
+/// in place). False with `error` as saveFile()'s, naming the file that failed.
+bool saveFiles(const std::vector<std::pair<QString, QByteArray>>& files, QString* error = nullptr);
 
 /// saveFile() for an output made piece by piece, too large to hold at once (a CSV of a long
 /// walk): open(), write() as often as needed, commit(). The same guarantees: a regular target

@@ -2,6 +2,7 @@
 // encoded in memory first, then written beside the target and renamed over it.
 #pragma once
 
+#include <QByteArray>
 #include <QString>
 
 class QImage;
@@ -15,6 +16,9 @@ namespace beltnav::widgets {
 /// "cannot write PATH: why" (nothing is written when the image cannot be encoded).
 bool savePng(const QImage& image, const QString& path, QString* error = nullptr);
 bool savePng(const QPixmap& pixmap, const QString& path, QString* error = nullptr);
+/// The PNG bytes of `image`, for a file saved with others (device::saveFiles); empty, with
+/// `error` naming `path`, when the image cannot be encoded.
+QByteArray encodePng(const QImage& image, const QString& path, QString* error = nullptr);
 
 /// Prints `document` to an A4 PDF (1200 dpi) and saves it as savePng() does.
 bool savePdf(QTextDocument& document, const QString& path, QString* error = nullptr);
