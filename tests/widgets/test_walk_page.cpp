@@ -817,6 +817,34 @@ class TestWalkPage : public QObject {
             html.contains(
                 QStringLiteral("<tr><th>Step-length model</th><td>K %1,").arg(k_walk, 0, 'f', 4)),
             qPrintable(QString::number(k_walk)));
+
+        // A disk that fills during the next export, of a narrower window (a 64 KiB file-size
+        // limit stands in for it: the plan, written first, fits; the whole-walk figure, 79 KB,
+        // does not) fails it whole: the report and its three figures are the ones written
+        // before, byte for byte, and nothing else of the set is left beside them. Before, the
+        // new plan replaced the old report's.
+        const QDir folder(dir_.path());
+        const QStringList set_filter{QStringLiteral("profile-switch*")};
+        const QStringList set_files = folder.entryList(set_filter, QDir::Files | QDir::Hidden);
+        QCOMPARE(set_files.size(), 4);
+        QMap<QString, QByteArray> before;
+        for (const QString& name : set_files) {
+            QFile file(folder.filePath(name));
+            QVERIFY(file.open(QIODevice::ReadOnly));
+            before[name] = file.readAll();
+            qInfo("%s %lld", qPrintable(name), static_cast<long long>(before[name].size()));
+        }
+        ws.window()->resize(ws.window()->width() - 120, ws.window()->height());
+        QTest::qWait(100);
+        QVERIFY(!test::underFileSizeLimit(64 * 1024,
+                                          [&] { return page->exportReport(report, &error); }));
+        QVERIFY2(error.startsWith(QStringLiteral("cannot write ")), qPrintable(error));
+        QCOMPARE(folder.entryList(set_filter, QDir::Files | QDir::Hidden), set_files);
+        for (const QString& name : set_files) {
+            QFile file(folder.filePath(name));
+            QVERIFY(file.open(QIODevice::ReadOnly));
+            QVERIFY2(file.readAll() == before[name], qPrintable(name));
+        }
         page->setProfile(device::WalkerProfile{});  // the stored current walker as it starts
     }
 
