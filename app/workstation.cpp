@@ -238,11 +238,24 @@ void Workstation::setCalibration(const core::Calibration& calibration) {
 void Workstation::setCalibrationFile(const device::CalibrationFile& file) {
     calibration_file_ = file;
     calibration_ = file.calibration;
-    if (calibration_.validate().empty())
-        QSettings().setValue(QLatin1String(kCalibrationKey), device::toJson(file, true));
+    QString not_kept;  // the settings file, when the calibration could not be stored in it
+    if (calibration_.validate().empty()) {
+        QSettings settings;
+        settings.setValue(QLatin1String(kCalibrationKey), device::toJson(file, true));
+        settings.sync();
+        if (settings.status() != QSettings::NoError)
+            not_kept = settings.fileName();
+    }
     updateCalibrationMatch(false);
     emit calibrationFileChanged(calibration_file_);
     emit calibrationChanged(calibration_);
+    // In effect all the same; only the next start would silently go back to the old one.
+    if (!not_kept.isEmpty())
+        window_->setActivity(
+            tr("The calibration is in effect, but it could not be kept for the next start: %1 "
+               "cannot be written (a full disk or a read-only folder), so a start now would go "
+               "back to the one before. Export it to keep it (File ▸ Export Calibration…)")
+                .arg(not_kept));
 }
 
 void Workstation::showWelcome() {

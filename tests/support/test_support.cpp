@@ -3,6 +3,7 @@
 
 #include <sys/resource.h>
 
+#include <QCoreApplication>
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
@@ -13,6 +14,19 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+
+namespace {
+
+// What main() names too. Without an organisation QSettings reports every access as failed
+// (status() is AccessError even when the file was written), and the workstation tells the
+// operator when the calibration in effect could not be kept.
+void nameTheOrganisation() {
+    QCoreApplication::setOrganizationName(QStringLiteral("beltnav"));
+}
+
+}  // namespace
+
+Q_COREAPP_STARTUP_FUNCTION(nameTheOrganisation)
 
 namespace beltnav::test {
 

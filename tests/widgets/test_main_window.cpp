@@ -53,6 +53,7 @@ class TestMainWindow : public QObject {
     void aLongMessageEndsInAnEllipsis();
     void importingABadFileThroughTheMenuKeepsTheCalibration();
     void helpOpensTheUserGuide();
+    void aCalibrationThatCannotBeKeptSaysSo();
 
   public slots:
     /// Stands in for the desktop's file opener (QDesktopServices), for helpOpensTheUserGuide.
@@ -224,6 +225,55 @@ void TestMainWindow::aLongMessageEndsInAnEllipsis() {
     QApplication::processEvents();
     QVERIFY(!activity->isElided());
     QCOMPARE(activity->shownText(), brief);
+}
+
+// A calibration set while its settings file cannot be written (a file-size limit of one byte
+// stands in for the full disk) is in effect, and the status line says it was not kept: the
+// file still holds the one before, which a start would take. Once the disk has room again it
+// is written, and nothing is said.
+void TestMainWindow::aCalibrationThatCannotBeKeptSaysSo() {
+    app::Workstation ws(app::Workstation::Options{});
+    ws.show();
+    const auto stored = [] {
+        return QSettings().value(QStringLiteral("calibration/current")).toByteArray();
+    };
+    device::CalibrationFile before;
+    before.calibration.accel_bias_mps2 = core::Vec3(0.01, 0.02, 0.03);
+    ws.setCalibrationFile(before);
+    QVERIFY(stored().contains("0.03"));
+    const QString settings_file = QSettings().fileName();
+    const auto on_disk = [&settings_file] {
+        QFile f(settings_file);
+        return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+    };
+    auto* activity =
+        ws.window()->findChild<widgets::ElidingLabel*>(QStringLiteral("activityStatus"));
+    QVERIFY(activity);
+    QVERIFY2(!activity->text().contains(QStringLiteral("could not be kept")),
+             qPrintable(activity->text()));
+
+    device::CalibrationFile next = before;
+    next.calibration.accel_bias_mps2 = core::Vec3(0.07, 0.08, 0.09);
+    test::underFileSizeLimit(1, [&] {
+        ws.setCalibrationFile(next);
+        return true;
+    });
+    QCOMPARE(ws.calibrationFile().calibration.accel_bias_mps2, next.calibration.accel_bias_mps2);
+    QVERIFY2(activity->text().startsWith(QStringLiteral(
+                 "The calibration is in effect, but it could not be kept for the next start: ")),
+             qPrintable(activity->text()));
+    QVERIFY2(activity->text().contains(settings_file), qPrintable(activity->text()));
+    // The file, as a start now would read it, still holds the one before (read directly: a
+    // QSettings would write what is pending as it goes).
+    QVERIFY(on_disk().contains("0.03") && !on_disk().contains("0.09"));
+
+    // Qt keeps what it could not write and writes it at the next chance: the next
+    // calibration set, or any setting saved (the window's state when it closes).
+    ws.window()->setActivity(QString());
+    ws.setCalibrationFile(next);
+    QVERIFY(stored().contains("0.09") && on_disk().contains("0.09"));
+    QVERIFY2(!activity->text().contains(QStringLiteral("could not be kept")),
+             qPrintable(activity->text()));
 }
 
 // Import Calibration from the menu, driven through its file dialog, with a file from the
