@@ -50,7 +50,8 @@ constexpr const char* kHelp =
     "      the workstation's replay. The header carries the identity calibration.\n"
     "\n"
     "Options: --help, --version. Exit status 0 on success, 1 for an unusable input,\n"
-    "2 for wrong arguments, 130 for an import stopped by Ctrl-C. See docs/cli.md.\n";
+    "2 for wrong arguments, 130 for an import or simulate stopped by Ctrl-C or\n"
+    "SIGTERM. See docs/cli.md.\n";
 
 int run(const QString& command, const QStringList& args) {
     if (command == QLatin1String("track"))

@@ -204,6 +204,9 @@ void TestCli::helpAndVersion() {
     QCOMPARE(h.code, 0);
     for (const char* cmd : {"track", "fit-k", "calibrate", "simulate", "evaluate"})
         QVERIFY2(h.out.contains(cmd), cmd);
+    // The exit status as docs/cli.md and the man page give it (the help once named import only).
+    QVERIFY2(h.out.contains("130 for an import or simulate stopped by Ctrl-C or\nSIGTERM"),
+             h.out.constData());
     const Run v = cli({QStringLiteral("--version")});
     QCOMPARE(v.code, 0);
     QCOMPARE(v.out.trimmed(), QByteArray("beltnav-cli ") + QByteArray(BELTNAV_TEST_VERSION));
