@@ -3,6 +3,7 @@
 #include <QFileInfo>
 #include <QJsonObject>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -28,15 +29,16 @@ int runImport(const QStringList& argv) {
     settings.temperature_degc =
         args.number(QStringLiteral("temperature"), settings.temperature_degc);
     // The ITG3200's operating range (-40 to 85 degC) as far as its temperature register holds
-    // it: below about -34.9 degC TEMP_OUT is at its limit, and a colder value would be stored
-    // as that without a word.
+    // it: below about -34.886 degC TEMP_OUT is at its limit, and a colder value would be stored
+    // as that without a word. The message rounds the limit inwards (-34.88), to a value that is
+    // taken: -34.9, the limit rounded to one decimal, is refused.
     const double coldest_degc = std::max(-40.0, settings.scales.temperatureDegc(-32768));
     if (!(settings.temperature_degc >= coldest_degc && settings.temperature_degc <= 85.0))
         throw CliError(kExitUsage,
                        QStringLiteral("--temperature must lie in %1 to 85 degC: the gyroscope's "
                                       "operating range, as far as its temperature register "
                                       "holds it")
-                           .arg(coldest_degc, 0, 'f', 1)
+                           .arg(std::ceil(coldest_degc * 100.0) / 100.0, 0, 'f', 2)
                            .toStdString());
     settings.software = QStringLiteral("beltnav-cli %1").arg(QStringLiteral(BELTNAV_VERSION));
     device::ImuImportReport rep;

@@ -1297,12 +1297,23 @@ void TestCli::badInputsFailClearly_data() {
         << QStringList{QStringLiteral("import"), QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"), QStringLiteral("@OUT@")}
         << 1 << "garbage.bin";
-    // The register holds down to about -34.9 degC: -36 was stored as that without a word.
+    // The register holds down to about -34.886 degC: -36 was stored as that without a word.
     QTest::newRow("import too cold")
         << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"),         QStringLiteral("@OUT@"),
                        QStringLiteral("--temperature"), QStringLiteral("-36")}
-        << 2 << "--temperature must lie in -34.9 to 85 degC";
+        << 2 << "--temperature must lie in -34.88 to 85 degC";
+    // The limit as printed is taken (the message said -34.9, which is refused).
+    QTest::newRow("import coldest printed, in range")
+        << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"),         QStringLiteral("@OUT@"),
+                       QStringLiteral("--temperature"), QStringLiteral("-34.88")}
+        << 1 << "garbage.bin";
+    QTest::newRow("import just too cold")
+        << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
+                       QStringLiteral("--out"),         QStringLiteral("@OUT@"),
+                       QStringLiteral("--temperature"), QStringLiteral("-34.9")}
+        << 2 << "--temperature must lie in -34.88 to 85 degC";
     QTest::newRow("import cold, in range")
         << QStringList{QStringLiteral("import"),        QStringLiteral("@GARBAGE@"),
                        QStringLiteral("--out"),         QStringLiteral("@OUT@"),
