@@ -4,7 +4,6 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonDocument>
-#include <QTimeZone>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -98,8 +97,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
         QStringLiteral("imported from %1: %2")
             .arg(settings.source.isEmpty() ? QStringLiteral("SI samples") : settings.source,
                  QLatin1String(kImportedNote));
+    // Never computed: its time is not known either (null, not 1970).
     CalibrationFile identity;
-    identity.created_utc = QDateTime::fromSecsSinceEpoch(0, QTimeZone::utc());
     identity.quality.reason = QStringLiteral("imported SI samples: no calibration applies");
     header.calibration = QJsonDocument::fromJson(toJson(identity)).object();
 

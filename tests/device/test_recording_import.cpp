@@ -88,6 +88,11 @@ class TestRecordingImport : public QObject {
         const auto cal = parseCalibrationFile(QJsonDocument(header.calibration).toJson(), &perr);
         QVERIFY2(cal, qPrintable(perr));
         QVERIFY(cal->calibration == core::Calibration{});
+        // It was never computed: its time is not known, null as docs/calibration-file.md says
+        // (it was written as 1970-01-01T00:00:00Z).
+        QVERIFY(header.calibration.contains(QStringLiteral("created_utc")));
+        QVERIFY(header.calibration.value(QStringLiteral("created_utc")).isNull());
+        QVERIFY(!cal->created_utc.isValid());
         // And it says it is an import, which a recording of the module does not.
         QVERIFY(isImportedFromSi(header));
         RecordingHeader module_header;
