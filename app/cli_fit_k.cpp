@@ -59,6 +59,15 @@ int runFitK(const QStringList& argv) {
             {QStringLiteral("step_frequency_hz"), std::isfinite(pace_hz) ? pace_hz : 0.0}});
         walks.push_back(std::move(w));
     }
+    // A distance no walk of those steps covers, checked before any fit: the message names the
+    // walk's mean step, the likely cause (metres typed as centimetres), where the fit's K, out
+    // of bounds too, would only say that K is.
+    for (qsizetype i = 0; i < inputs.size(); ++i)
+        if (const QString problem = device::distanceProblem(walks[static_cast<std::size_t>(i)]);
+            !problem.isEmpty())
+            throw CliError(kExitInput, QStringLiteral("%1: %2 (--distance)")
+                                           .arg(QFileInfo(inputs[i]).fileName(), problem)
+                                           .toStdString());
     core::StepLengthSettings base = settings.step_length;
     core::StepLengthFit fit;
     std::optional<core::ExponentFit> exponent_fit;
@@ -91,12 +100,6 @@ int runFitK(const QStringList& argv) {
         check.speed_adaptive = fit.adaptive;
         if (const QString problem = device::fitProblem(check); !problem.isEmpty())
             throw CliError(kExitInput, (problem + QStringLiteral(" (--distance)")).toStdString());
-        for (qsizetype i = 0; i < inputs.size(); ++i)
-            if (const QString problem = device::distanceProblem(walks[static_cast<std::size_t>(i)]);
-                !problem.isEmpty())
-                throw CliError(kExitInput, QStringLiteral("%1: %2 (--distance)")
-                                               .arg(QFileInfo(inputs[i]).fileName(), problem)
-                                               .toStdString());
     }
     // Per-walk distance with the fitted model, as track gives it.
     const core::StepLengthModel model(fit.settings);

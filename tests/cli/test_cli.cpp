@@ -496,13 +496,21 @@ void TestCli::misleadingProfilesAreRefused() {
     QCOMPARE(as_profile.code, 1);
     QVERIFY2(as_profile.err.contains("--profile-out"), as_profile.err.constData());
 
-    const Run far =
-        cli({QStringLiteral("fit-k"), QStringLiteral("--distance"), QStringLiteral("400"),
-             QStringLiteral("--profile-out"), path("far-walker.json"), path("line1.bnrec")});
-    QCOMPARE(far.code, 1);
-    QVERIFY2(far.err.contains("at most 10") && far.err.contains("--distance"), far.err.constData());
-    QVERIFY(!QFileInfo::exists(path("far-walker.json")));
-    QVERIFY(far.out.isEmpty());
+    // 400 m, or the walk's 14.7 m typed in centimetres, over its 21 steps: the K fitted would
+    // be over 10 too, but the refusal names the mean step, the likely cause (it said only that
+    // K is at most 10).
+    for (const char* distance : {"400", "1470"}) {
+        const Run far = cli({QStringLiteral("fit-k"), QStringLiteral("--distance"),
+                             QString::fromLatin1(distance), QStringLiteral("--profile-out"),
+                             path("far-walker.json"), path("line1.bnrec")});
+        QCOMPARE(far.code, 1);
+        QVERIFY2(far.err.contains(QByteArray("line1.bnrec: ") + distance + " m over") &&
+                     far.err.contains("m a step") && far.err.contains("--distance") &&
+                     !far.err.contains("at most 10"),
+                 far.err.constData());
+        QVERIFY(!QFileInfo::exists(path("far-walker.json")));
+        QVERIFY(far.out.isEmpty());
+    }
     // 1 mm over the walk's 21 steps: a K inside its bounds, and no walk. Refused with the mean
     // step and the walk it is about.
     const Run tiny =
