@@ -55,8 +55,10 @@ int runImport(const QStringList& argv) {
     stop.reset();
     if (!ok && interrupted)
         throw CliError(kExitInterrupted, "interrupted; " + out->toStdString() + " was not written");
-    if (!ok)
-        throw CliError(kExitInput, error.toStdString());
+    if (!ok)  // about the recording (a full disk) or about the CSV
+        throw CliError(
+            kExitInput,
+            (error.contains(recording.path()) ? recording.explain(error) : error).toStdString());
 
     QJsonObject o{
         {QStringLiteral("input"), in},

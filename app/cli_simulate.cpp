@@ -109,7 +109,7 @@ int runSimulate(const QStringList& argv) {
     QString err;
     PartFile recording(*out);  // an existing file stays until the new one is whole
     if (!writer.open(recording.path(), header, &err))
-        fail(kExitInput, aboutFile(*out, err));
+        fail(kExitInput, recording.explain(err));
     core::RawSample raw;
     device::SampleFrame frame;
     const auto samples_csv = args.value(QStringLiteral("samples-csv"));
@@ -130,9 +130,11 @@ int runSimulate(const QStringList& argv) {
         }
         frame.temperature_lsb = raw.temperature_lsb;
         if (!writer.appendMessage(frame))
-            fail(kExitInput, aboutFile(*out, writer.lastError()));
+            fail(kExitInput, recording.explain(writer.lastError()));
     }
-    writer.close();
+    writer.close();  // its last flush may be what fails: then the recording is not whole
+    if (writer.diagnostics().write_errors > 0)
+        fail(kExitInput, recording.explain(writer.lastError()));
     if (writer.diagnostics().write_errors > 0)
         fail(kExitInput, QStringLiteral("%1: write errors").arg(*out));
 

@@ -2,8 +2,11 @@
 // protocol's own FrameDecoder, so a damaged file is resynchronised exactly like a noisy link.
 #include "beltnav/device/recording.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <QCoreApplication>
+#include <QFileInfo>
 #include <QJsonDocument>
 #include <QJsonValue>
 #include <algorithm>
@@ -190,9 +193,26 @@ bool RecordingWriter::open(const QString& path, const RecordingHeader& header, Q
         if (error)
             *error = last_error_;
         file_.close();
+        // Not even the header went in (a full disk): no empty recording is left behind. A
+        // device node or FIFO given as the path is not ours to remove.
+        const QFileInfo info(path);
+        if (info.isFile() && !info.isSymLink())
+            QFile::remove(path);
         return false;
     }
     return true;
+}
+
+QString RecordingWriter::writeFailure() const {
+    // A short write (a full disk, a file size limit) sets no errno for Qt to report: its
+    // error string is then QIODevice's "Unknown error". Say what it most likely is instead.
+    const bool unknown =
+        file_.error() == QFileDevice::NoError ||
+        file_.errorString() == QCoreApplication::translate("QIODevice", "Unknown error");
+    return QStringLiteral("write to %1 failed: %2")
+        .arg(file_.fileName(), unknown ? QStringLiteral("not all bytes could be written (is the "
+                                                        "disk full?)")
+                                       : file_.errorString());
 }
 
 bool RecordingWriter::writeAll(const char* data, qint64 n) {
@@ -200,8 +220,7 @@ bool RecordingWriter::writeAll(const char* data, qint64 n) {
         const qint64 w = file_.write(data, n);
         if (w <= 0) {
             ++diag_.write_errors;
-            last_error_ =
-                QStringLiteral("write to %1 failed: %2").arg(file_.fileName(), file_.errorString());
+            last_error_ = writeFailure();
             return false;
         }
         data += w;
@@ -246,15 +265,37 @@ bool RecordingWriter::appendMessage(const Message& message) {
     return appendFrame(std::span<const std::uint8_t>(buffer, n));
 }
 
+bool RecordingWriter::stillAtItsPath() {
+    // Removed (rm, a cleaner) or replaced (mv over it) while open: the writes would go on into
+    // a file no one can reach, and the recording would be lost without a word.
+    struct stat open_file {};
+    struct stat at_path {};
+    if (::fstat(file_.handle(), &open_file) != 0)
+        return true;  // nothing known: the writes themselves will tell
+    QString why;
+    const bool named = ::stat(QFile::encodeName(file_.fileName()).constData(), &at_path) == 0;
+    if (named && (at_path.st_dev != open_file.st_dev || at_path.st_ino != open_file.st_ino))
+        why = QStringLiteral("another file took its name while it was being recorded");
+    else if (!named || open_file.st_nlink == 0)
+        why = QStringLiteral("it was removed while being recorded");
+    if (why.isEmpty())
+        return true;
+    ++diag_.write_errors;
+    last_error_ =
+        QStringLiteral("%1: %2; nothing after that is on disk").arg(file_.fileName(), why);
+    return false;
+}
+
 bool RecordingWriter::flush() {
     if (!file_.isOpen())
+        return false;
+    if (!stillAtItsPath())
         return false;
     frames_since_sync_ = 0;
     since_sync_.start();
     if (!settings_.write_through && !file_.flush()) {
         ++diag_.write_errors;
-        last_error_ =
-            QStringLiteral("write to %1 failed: %2").arg(file_.fileName(), file_.errorString());
+        last_error_ = writeFailure();
         return false;
     }
     if (!settings_.sync_to_disk)

@@ -165,8 +165,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
                          (sc.gyroSi(frame.gyro_lsb) - s.gyro_radps).cwiseAbs().maxCoeff());
         ok = writer.appendMessage(frame);
     }
+    writer.close();  // its last flush may be what fails
     const QString write_error = writer.lastError();
-    writer.close();
     if (!cancelled && progress && !progress(1.0))
         cancelled = true;
     // What was written is removed, but only a file of our own: a FIFO or a device node
@@ -182,8 +182,8 @@ bool writeImportedRecording(const QString& path, std::span<const core::ImuSample
     }
     if (!ok || writer.diagnostics().write_errors > 0) {
         discard();
-        return failWith(QStringLiteral("%1: %2").arg(
-            path, write_error.isEmpty() ? QStringLiteral("write error") : write_error));
+        return failWith(write_error.isEmpty() ? QStringLiteral("cannot write %1").arg(path)
+                                              : write_error);  // it names the file
     }
     if (report)
         *report = rep;
@@ -219,8 +219,10 @@ bool importCsvAsRecording(const QString& csv_path, const QString& recording_path
         s.source = QFileInfo(csv_path).fileName();
     QString werr;
     if (!writeImportedRecording(recording_path, samples, s, report, &werr, writing)) {
+        // A sample the recording cannot hold is the CSV's; a failed write is the recording's.
         if (error)
-            *error = QStringLiteral("%1: %2").arg(csv_path, werr);
+            *error =
+                werr.contains(recording_path) ? werr : QStringLiteral("%1: %2").arg(csv_path, werr);
         return false;
     }
     return true;

@@ -163,6 +163,7 @@ class TestCli : public QObject {
     void simulateStopsOnCtrlC();
     void anImportedWalkStartsAtZero();
     void importSaysWhereItClipped();
+    void aFullDiskIsNamedAsTheOutput();
     void evaluateRulesAndTurns();
     void fitExponentFromTwoPaces();
     void fitKThroughThreePaces();
@@ -795,6 +796,44 @@ void TestCli::simulateStopsOnCtrlC() {
 // Readings beyond the registers are clipped and the warning gives the registers' limits:
 // ±16.4 g (13 bits at 4 mg) and ±2279 °/s (16 bits at 14.375 LSB per °/s). It said ±2000 °/s,
 // the datasheet's range, while 2000-2279 °/s went through unclipped and unreported.
+// A disk that fills while import or simulate writes its recording (a 64 KiB file-size limit,
+// inherited by the command, stands in for it): the error names the output as given, not its
+// .part file nor the CSV, says what most likely happened (not Qt's "Unknown error"), and the
+// earlier output is left byte for byte, with no part file beside it.
+void TestCli::aFullDiskIsNamedAsTheOutput() {
+    const QString csv = test::mobgapDir() + QStringLiteral("/HA001_Test11_Trial1.csv");
+    const QString out = path("full-disk.bnrec");
+    const Run good = cli({QStringLiteral("import"), csv, QStringLiteral("--out"), out});
+    QVERIFY2(good.code == 0, good.err.constData());
+    QFile f(out);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QByteArray before = f.readAll();
+    f.close();
+    QVERIFY(before.size() > 64 * 1024);
+    const QList<QStringList> commands{
+        {QStringLiteral("import"), csv, QStringLiteral("--out"), out},
+        {QStringLiteral("simulate"), QStringLiteral("line"), QStringLiteral("--out"), out}};
+    for (const QStringList& command : commands) {
+        Run r;
+        test::underFileSizeLimit(64 * 1024, [&] {
+            r = cli(command);
+            return r.code == 0;
+        });
+        const QString err = QString::fromUtf8(r.err);
+        QVERIFY2(r.code == 1, r.err.constData());
+        QVERIFY2(
+            err.startsWith(
+                QStringLiteral("beltnav-cli %1: write to %2 failed: ").arg(command.first(), out)) &&
+                !err.contains(QStringLiteral(".part")) &&
+                !err.contains(QStringLiteral("Unknown error")) && !err.contains(csv),
+            r.err.constData());
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QVERIFY(f.readAll() == before);
+        f.close();
+        QVERIFY(!QFileInfo::exists(out + QStringLiteral(".part")));
+    }
+}
+
 void TestCli::importSaysWhereItClipped() {
     const QString csv = path("spin.csv");
     {

@@ -11,6 +11,7 @@
 #include <QTest>
 #include <QTimeZone>
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -425,6 +426,46 @@ class TestRecording : public QObject {
         QVERIFY(!w.open(QStringLiteral("/dev/full"), exampleHeader(), &error));
         QVERIFY2(error.contains(QStringLiteral("/dev/full")), qPrintable(error));
         QCOMPARE(w.diagnostics().write_errors, 1u);
+    }
+
+    // A recording removed (rm, a cleaner) or replaced (mv over it) while it is written: the
+    // writes went on into a file no one could reach, and the walk's recording was lost without
+    // a word. The next sync point now fails, counted, saying what happened; a header that
+    // cannot be written (a full disk) leaves no empty recording behind.
+    void aRecordingThatLeavesItsPathFails() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("walk.bnrec"));
+        for (const bool replace : {false, true}) {
+            RecordingWriter w;
+            QString error;
+            QVERIFY2(w.open(path, exampleHeader(), &error), qPrintable(error));
+            QVERIFY(w.appendMessage(recordingSampleAt(0)) && w.flush());
+            if (replace) {
+                const QString other = dir.filePath(QStringLiteral("other"));
+                QFile f(other);
+                QVERIFY(f.open(QIODevice::WriteOnly) && f.write("not a recording") > 0);
+                f.close();
+                QVERIFY(std::rename(QFile::encodeName(other).constData(),
+                                    QFile::encodeName(path).constData()) == 0);
+            } else {
+                QVERIFY(QFile::remove(path));
+            }
+            QVERIFY(!w.flush());
+            QCOMPARE(w.diagnostics().write_errors, 1u);
+            QVERIFY2(
+                w.lastError().startsWith(path + QStringLiteral(": ")) &&
+                    w.lastError().contains(replace ? QStringLiteral("another file took its name")
+                                                   : QStringLiteral("it was removed")),
+                qPrintable(w.lastError()));
+            w.close();
+            QFile::remove(path);
+        }
+        RecordingWriter w;
+        QString error;
+        QVERIFY(!beltnav::test::underFileSizeLimit(
+            16, [&] { return w.open(path, exampleHeader(), &error); }));
+        QVERIFY2(error.contains(path), qPrintable(error));
+        QVERIFY(!QFileInfo::exists(path));
     }
 
     void writerKilledWhileWriting() {

@@ -230,6 +230,31 @@ class TestRecordingImport : public QObject {
         QVERIFY(!QFileInfo::exists(path));
     }
 
+    // A disk that fills during the import (a 64 KiB file-size limit stands in for it): the
+    // error names the recording and what most likely happened, not Qt's "Unknown error" for a
+    // short write or a bare "write error" for a failed last flush, and no file is left.
+    void aFullDiskIsSaidToBeOne() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("long.bnrec"));
+        std::vector<core::ImuSample> samples;
+        for (int lap = 0; lap < 60; ++lap)  // 6000 samples, some 180 KB of frames
+            for (core::ImuSample s : motion()) {
+                s.t_s += lap;
+                samples.push_back(s);
+            }
+        for (const int limit : {8 * 1024, 64 * 1024}) {
+            QString err;
+            QVERIFY(!test::underFileSizeLimit(
+                limit, [&] { return writeImportedRecording(path, samples, {}, nullptr, &err); }));
+            // The OS's reason ("File too large" here, "No space left on device" on a full
+            // disk) or, for a short write that sets none, "is the disk full?".
+            QVERIFY2(err.startsWith(QStringLiteral("write to %1 failed: ").arg(path)) &&
+                         !err.contains(QStringLiteral("Unknown error")),
+                     qPrintable(err));
+            QVERIFY(!QFileInfo::exists(path));
+        }
+    }
+
     // A long CSV import tells its progress and can be cancelled: the fractions rise from 0 to
     // 1 (reading the CSV, then writing the recording), the result is the same file as without
     // a callback, and a cancel in either part fails with "cancelled" and leaves no file.

@@ -80,7 +80,8 @@ class RecordingWriter {
     bool appendFrame(std::span<const std::uint8_t> frame);
     /// Encodes and appends a message (tests, and tools that synthesise recordings).
     bool appendMessage(const Message& message);
-    /// Puts everything appended so far on the disk (fdatasync).
+    /// Puts everything appended so far on the disk (fdatasync). Fails, counted as a write
+    /// error, once the file was removed or another took its name while open.
     bool flush();
     /// Flushes and closes; safe to call twice.
     void close();
@@ -91,6 +92,8 @@ class RecordingWriter {
     const RecordingWriterSettings& settings() const { return settings_; }
 
   private:
+    QString writeFailure() const;
+    bool stillAtItsPath();
     bool writeAll(const char* data, qint64 n);
 
     RecordingWriterSettings settings_;
