@@ -141,6 +141,48 @@ std::size_t flushPty(const std::string& slave_path) {
     return waiting > 0 ? static_cast<std::size_t>(waiting) : 0;
 }
 
+// At the scenario's end with --exit-at-end: what the host has not read would go with the pty
+// (the master's close hangs the slave up, which discards its input), the run's last samples
+// and its ScenarioEnded event among it. Writes out the queue and waits until the host has read
+// the pty's input, for at most `timeout_s`.
+void handOver(const Pty& pty, TransmitQueue& queue, double timeout_s) {
+    const double end_s = monotonic_s() + timeout_s;
+    while (!queue.pending().empty() && monotonic_s() < end_s) {
+        const ssize_t n = ::write(pty.master, queue.pending().data(), queue.pending().size());
+        if (n > 0) {
+            queue.consume(static_cast<std::size_t>(n));
+        } else if (n < 0 && errno != EAGAIN) {
+            return;  // EIO: the host left
+        } else {
+            pollfd p{pty.master, POLLOUT, 0};
+            poll(&p, 1, 10);
+        }
+    }
+    const int fd = ::open(pty.slave_path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd < 0) {
+        return;
+    }
+    // The bytes written reach the slave's input through the kernel's flip buffer, a moment
+    // later: it counts as read once it has held nothing for 200 ms.
+    double empty_since_s = -1.0;
+    while (monotonic_s() < end_s) {
+        int waiting = 0;
+        if (::ioctl(fd, FIONREAD, &waiting) != 0) {
+            break;
+        }
+        const double now_s = monotonic_s();
+        if (waiting > 0) {
+            empty_since_s = -1.0;
+        } else if (empty_since_s < 0.0) {
+            empty_since_s = now_s;
+        } else if (now_s - empty_since_s >= 0.2) {
+            break;
+        }
+        sleep_s(0.005);
+    }
+    ::close(fd);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -351,6 +393,9 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "beltnav-sim: scenario ended (%llu)\n",
                          static_cast<unsigned long long>(ends_seen));
             if (parser.isSet(exit_opt) && !loop) {
+                if (connected) {
+                    handOver(pty, queue, 2.0);
+                }
                 break;
             }
         }

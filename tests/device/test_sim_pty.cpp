@@ -14,11 +14,13 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <algorithm>
 #include <memory>
 
 #include "beltnav/device/frame_decoder.h"
 #include "beltnav/device/frame_encoder.h"
 #include "beltnav/device/serial_transport.h"
+#include "beltnav/device/sim_commands.h"
 #include "beltnav/device/truth.h"
 #include "test_support.h"
 
@@ -63,6 +65,7 @@ struct PosixHost {
     std::vector<SampleFrame> samples;
     std::vector<DeviceInfo> infos;
     std::vector<Ack> acks;
+    std::vector<SimScenarioEnded> ends;
     FrameDecoder decoder{[this](const Frame& f) {
         const auto m = parseMessage(f);
         if (!m) {
@@ -74,6 +77,9 @@ struct PosixHost {
             infos.push_back(*i);
         } else if (const auto* a = std::get_if<Ack>(&*m)) {
             acks.push_back(*a);
+        } else if (const auto* e = std::get_if<SimEvent>(&*m)) {
+            if (const auto ended = parseSimEvent(e->payload))
+                ends.push_back(*ended);
         }
     }};
 
@@ -199,6 +205,39 @@ class TestSimPty : public QObject {
         QVERIFY2(lost > 0.17 && lost < 0.33, qPrintable(QString::number(lost)));
         QVERIFY(host.decoder.diagnostics().sequence_gaps > 0);
         QCOMPARE(host.decoder.diagnostics().crc_errors, 0u);
+    }
+
+    // --exit-at-end: the host gets the scenario's every sample and its ScenarioEnded event
+    // before the simulator goes. It exited at once, and closing the pty discarded what the
+    // host had not read yet (the last sample and the event).
+    void exitAtEndHandsOverTheLastSamples() {
+        QTemporaryDir dir;
+        const QString file = dir.filePath(QStringLiteral("short.json"));
+        {
+            QFile f(file);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(R"({"kind": "poses", "rate_hz": 100, "errors": {"preset": "perfect"},
+                        "poses": [{"up": "+z", "duration_s": 2}]})");
+        }
+        QString pty;
+        auto sim = startSim(
+            {QStringLiteral("--scenario-file"), file, QStringLiteral("--exit-at-end")}, &pty);
+        QVERIFY(sim);
+        PosixHost host;
+        QVERIFY(host.open(pty));
+        QVERIFY(host.send(StartStreaming{}));
+        host.readUntil([&] { return !host.ends.empty(); }, 15000);
+        QVERIFY(sim->waitForFinished(10000));
+        QCOMPARE(sim->exitCode(), 0);
+        QCOMPARE(host.ends.size(), std::size_t{1});
+        const SimScenarioEnded& end = host.ends.front();
+        QVERIFY2(end.samples >= 200, qPrintable(QString::number(end.samples)));
+        // Every instant of the run (the stream and the scenario start together), none lost
+        // ("perfect" errors, a host that keeps up).
+        const auto in_run =
+            std::count_if(host.samples.begin(), host.samples.end(),
+                          [&](const SampleFrame& f) { return f.sequence < end.samples; });
+        QCOMPARE(static_cast<std::size_t>(in_run), static_cast<std::size_t>(end.samples));
     }
 
     void streamsTenSecondsWithoutGaps() {
