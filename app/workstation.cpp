@@ -15,6 +15,7 @@
 #include <QSettings>
 #include <QTabWidget>
 #include <QUrl>
+#include <cstdio>
 
 #include "beltnav/device/device_link.h"
 #include "beltnav/device/example_files.h"
@@ -145,13 +146,25 @@ Workstation::Workstation(const Options& options, QObject* parent)
             });
     updateCalibrationMatch(false);
 
+    example_dirs_ = device::exampleDirectories();
+    // A bundled example given to --replay plays as File ▸ Open Example plays it, with the
+    // plan, calibration and walker it was made with: tools/run.sh replays one headless, and
+    // replayed plainly its path came out some 8 % long on the default walker.
+    QString replay = options_.replay;
+    if (!replay.isEmpty()) {
+        const QString example = device::findExample(example_dirs_, QFileInfo(replay).fileName());
+        if (!example.isEmpty() &&
+            QFileInfo(example).canonicalFilePath() == QFileInfo(replay).canonicalFilePath())
+            replay.clear();  // opened below, once the walk page is there
+    }
+
     // BEGIN walk page
     {
         // Declared here so the walk wiring stays in this block; defined beside the page.
         QWidget* installWalkPage(widgets::MainWindow*, device::DeviceLink*, QObject*,
                                  const device::CalibrationFile&, const QString&);
         QWidget* walk =
-            installWalkPage(window_.get(), link_.get(), this, calibration_file_, options_.replay);
+            installWalkPage(window_.get(), link_.get(), this, calibration_file_, replay);
         walk_page_ = qobject_cast<widgets::WalkPage*>(walk);
         // The Device box names the calibration the live samples are corrected with, the
         // demo's borrowed one included.
@@ -171,8 +184,16 @@ Workstation::Workstation(const Options& options, QObject* parent)
     // Closing the window ends what runs: the operator confirms it first.
     window_->setCloseGuard([this] { return runningWork().join(QStringLiteral("; ")); });
 
-    example_dirs_ = device::exampleDirectories();
     populateExampleMenu();
+    if (replay.isEmpty() && !options_.replay.isEmpty())
+        QTimer::singleShot(0, this, [this] {
+            QString error;
+            if (!openExample(options_.replay, &error)) {
+                window_->setActivity(error);
+                std::fprintf(stderr, "beltnav: --replay %s: %s\n", qPrintable(options_.replay),
+                             qPrintable(error));
+            }
+        });
     connect(actions.welcome, &QAction::triggered, this, &Workstation::showWelcome);
     connect(actions.user_guide, &QAction::triggered, this, &Workstation::openUserGuide);
 

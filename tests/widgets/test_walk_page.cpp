@@ -183,6 +183,41 @@ class TestWalkPage : public QObject {
                  on_calibrate.calibrationPageIndex());
     }
 
+    // A bundled example given to --replay (what tools/run.sh does headless) plays as File ▸
+    // Open Example plays it, with the walker it brings; the same recording copied elsewhere is
+    // the operator's own and plays plainly, with their walker.
+    void anExampleFromTheCommandLinePlaysAsTheMenuPlaysIt() {
+        QJsonObject o;
+        device::WalkerProfile brought;
+        QString error;
+        QVERIFY2(
+            device::readJsonObjectFile(device::findExample(device::exampleDirectories(),
+                                                           QStringLiteral("example-walker.json")),
+                                       o, &error) &&
+                device::fromJson(o, brought, &error),
+            qPrintable(error));
+        const QString example =
+            device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
+        QVERIFY(!example.isEmpty());
+        const QString copy = dir_.filePath(QStringLiteral("walk-line.bnrec"));
+        QFile::remove(copy);
+        QVERIFY(QFile::copy(example, copy));
+        for (const QString& path : {example, copy}) {
+            app::Workstation::Options options;
+            options.force_virtual = true;
+            options.replay = path;
+            app::Workstation ws(options);
+            ws.show();
+            auto* page = ws.window()->findChild<WalkPage*>();
+            QVERIFY(page);
+            page->setProfile(device::WalkerProfile{});  // the unfitted Default walker
+            QTRY_VERIFY(page->processor()->replaying());
+            const QString walker = page->findChild<QLabel*>(QStringLiteral("replayWalker"))->text();
+            QVERIFY2(walker.contains(brought.name) == (path == example), qPrintable(walker));
+            page->stopReplay();
+        }
+    }
+
     void rectangleReplayThroughTheGui() {
         const app::Workstation::Options options = onTheWalkPage();
         app::Workstation ws(options);
