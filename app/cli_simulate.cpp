@@ -132,11 +132,9 @@ int runSimulate(const QStringList& argv) {
         if (!writer.appendMessage(frame))
             fail(kExitInput, recording.explain(writer.lastError()));
     }
-    writer.close();  // its last flush may be what fails: then the recording is not whole
+    writer.close();  // its last flush may be what fails, with a reason
     if (writer.diagnostics().write_errors > 0)
         fail(kExitInput, recording.explain(writer.lastError()));
-    if (writer.diagnostics().write_errors > 0)
-        fail(kExitInput, QStringLiteral("%1: write errors").arg(*out));
 
     // Every output is written before any is committed: a failed one replaces nothing.
     std::optional<PartFile> csv_part;

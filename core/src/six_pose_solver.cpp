@@ -179,11 +179,19 @@ SixPoseResult SixPoseSolver::solve(std::span<const StaticPose> poses) const {
             candidates.push_back(j);
         }
     }
-    // Best first; a stable sort keeps the poses' order among equals.
-    std::stable_sort(candidates.begin(), candidates.end(), [&](int x, int y) {
-        return r.loo_rms_residual_mg[static_cast<std::size_t>(x)] <
-               r.loo_rms_residual_mg[static_cast<std::size_t>(y)];
-    });
+    // Best first. Those that tie with the best (leaving them out fits the rest exactly, to
+    // rounding at 1e-13 mg, or as well within a millionth) come in the poses' order, so that
+    // rounding does not pick which is named.
+    const auto loo = [&](int k) { return r.loo_rms_residual_mg[static_cast<std::size_t>(k)]; };
+    std::sort(candidates.begin(), candidates.end(),
+              [&](int x, int y) { return loo(x) < loo(y) || (loo(x) == loo(y) && x < y); });
+    if (!candidates.empty()) {
+        const double best = loo(candidates.front());
+        const auto tied_end = std::find_if(candidates.begin(), candidates.end(), [&](int k) {
+            return loo(k) > best + 1e-6 * (1.0 + best);
+        });
+        std::sort(candidates.begin(), tied_end);
+    }
     r.outlier_index = candidates.empty() ? -1 : candidates[0];
     r.outlier_alternative_index = candidates.size() < 2 ? -1 : candidates[1];
     r.outlier_ambiguous = candidates.size() >= 2;

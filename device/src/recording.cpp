@@ -10,6 +10,7 @@
 #include <QJsonDocument>
 #include <QJsonValue>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <limits>
 
@@ -162,6 +163,7 @@ RecordingWriter::~RecordingWriter() {
 bool RecordingWriter::open(const QString& path, const RecordingHeader& header, QString* error) {
     close();
     diag_ = {};
+    lost_ = false;
     // A header its own reader would refuse as corrupt is refused here, before the file is
     // touched (notes of a megabyte: the reader's bound on a damaged length field).
     const QByteArray bytes = encodeRecordingHeader(header);
@@ -267,19 +269,20 @@ bool RecordingWriter::appendMessage(const Message& message) {
 
 bool RecordingWriter::stillAtItsPath() {
     // Removed (rm, a cleaner) or replaced (mv over it) while open: the writes would go on into
-    // a file no one can reach, and the recording would be lost without a word.
+    // a file no one can reach, and the recording would be lost without a word. A file only
+    // moved (its folder renamed) still has a name: it is written on.
+    if (lost_)
+        return false;  // said once
     struct stat open_file {};
+    if (::fstat(file_.handle(), &open_file) != 0 || open_file.st_nlink > 0)
+        return true;  // nothing known (the writes themselves will tell), or still reachable
     struct stat at_path {};
-    if (::fstat(file_.handle(), &open_file) != 0)
-        return true;  // nothing known: the writes themselves will tell
-    QString why;
     const bool named = ::stat(QFile::encodeName(file_.fileName()).constData(), &at_path) == 0;
-    if (named && (at_path.st_dev != open_file.st_dev || at_path.st_ino != open_file.st_ino))
-        why = QStringLiteral("another file took its name while it was being recorded");
-    else if (!named || open_file.st_nlink == 0)
-        why = QStringLiteral("it was removed while being recorded");
-    if (why.isEmpty())
-        return true;
+    const QString why = named ? QStringLiteral(
+                                    "another file took its name while it was being "
+                                    "recorded")
+                              : QStringLiteral("it was removed while being recorded");
+    lost_ = true;
     ++diag_.write_errors;
     last_error_ =
         QStringLiteral("%1: %2; nothing after that is on disk").arg(file_.fileName(), why);
@@ -301,9 +304,11 @@ bool RecordingWriter::flush() {
     if (!settings_.sync_to_disk)
         return true;
     ++diag_.syncs;
-    if (::fdatasync(file_.handle()) != 0) {
+    // EINVAL: a file that cannot be synced (/dev/null, a FIFO) has nothing to put on a disk.
+    if (::fdatasync(file_.handle()) != 0 && errno != EINVAL) {
         ++diag_.write_errors;
-        last_error_ = QStringLiteral("fdatasync of %1 failed").arg(file_.fileName());
+        last_error_ = QStringLiteral("fdatasync of %1 failed: %2")
+                          .arg(file_.fileName(), QString::fromLocal8Bit(std::strerror(errno)));
         return false;
     }
     return true;

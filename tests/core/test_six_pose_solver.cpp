@@ -307,6 +307,16 @@ class TestSixPoseSolver : public QObject {
         QCOMPARE(named, (std::vector<int>{0, 1, 2, 3}));
         QCOMPARE(r.outlier_index, r.outlier_candidates[0]);
         QCOMPARE(r.outlier_alternative_index, r.outlier_candidates[1]);
+
+        // Noise-free, leaving any of the four out fits the rest to rounding (1e-13 mg): they
+        // tie, and come in the poses' order, not in the order rounding put them.
+        std::vector<StaticPose> exact = exactPoses(m, dirs);
+        exact[0].mean_reading_mps2.x() += 0.2;
+        const SixPoseResult e = SixPoseSolver().solve(exact);
+        QVERIFY(e.ok() && e.outlier_ambiguous);
+        QCOMPARE(e.outlier_candidates, (std::vector<int>{0, 1, 2, 3}));
+        QCOMPARE(e.outlier_index, 0);
+        QCOMPARE(e.outlier_alternative_index, 1);
     }
 
     void refusals() {

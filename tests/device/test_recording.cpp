@@ -451,6 +451,7 @@ class TestRecording : public QObject {
                 QVERIFY(QFile::remove(path));
             }
             QVERIFY(!w.flush());
+            QVERIFY(!w.flush());  // said once
             QCOMPARE(w.diagnostics().write_errors, 1u);
             QVERIFY2(
                 w.lastError().startsWith(path + QStringLiteral(": ")) &&
@@ -459,6 +460,20 @@ class TestRecording : public QObject {
                 qPrintable(w.lastError()));
             w.close();
             QFile::remove(path);
+        }
+        {
+            // Only moved (its folder renamed): it still has a name, and is written on whole.
+            QDir(dir.path()).mkdir(QStringLiteral("walks"));
+            const QString in_folder = dir.filePath(QStringLiteral("walks/walk.bnrec"));
+            RecordingWriter w;
+            QString error;
+            QVERIFY2(w.open(in_folder, exampleHeader(), &error), qPrintable(error));
+            QVERIFY(w.appendMessage(recordingSampleAt(0)) && w.flush());
+            QVERIFY(QDir(dir.path()).rename(QStringLiteral("walks"), QStringLiteral("moved")));
+            QVERIFY2(w.appendMessage(recordingSampleAt(1)) && w.flush(), qPrintable(w.lastError()));
+            w.close();
+            QCOMPARE(w.diagnostics().write_errors, 0u);
+            QCOMPARE(w.diagnostics().frames_written, 2u);
         }
         RecordingWriter w;
         QString error;

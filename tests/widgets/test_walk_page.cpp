@@ -90,6 +90,16 @@ QString reportRow(const QString& path, const QString& key) {
     const QRegularExpressionMatch m = re.match(QString::fromUtf8(f.readAll()));
     return m.hasMatch() ? m.captured(1) : QStringLiteral("(no row)");
 }
+/// The walker the bundled examples bring (example-walker.json); false with `error` set when
+/// it cannot be read.
+bool exampleWalker(device::WalkerProfile& walker, QString* error) {
+    QJsonObject o;
+    return device::readJsonObjectFile(device::findExample(device::exampleDirectories(),
+                                                          QStringLiteral("example-walker.json")),
+                                      o, error) &&
+           device::fromJson(o, walker, error);
+}
+
 /// The workstation on the virtual module, opened on the walk page.
 app::Workstation::Options onTheWalkPage() {
     app::Workstation::Options options;
@@ -187,15 +197,9 @@ class TestWalkPage : public QObject {
     // Open Example plays it, with the walker it brings; the same recording copied elsewhere is
     // the operator's own and plays plainly, with their walker.
     void anExampleFromTheCommandLinePlaysAsTheMenuPlaysIt() {
-        QJsonObject o;
         device::WalkerProfile brought;
         QString error;
-        QVERIFY2(
-            device::readJsonObjectFile(device::findExample(device::exampleDirectories(),
-                                                           QStringLiteral("example-walker.json")),
-                                       o, &error) &&
-                device::fromJson(o, brought, &error),
-            qPrintable(error));
+        QVERIFY2(exampleWalker(brought, &error), qPrintable(error));
         const QString example =
             device::findExample(device::exampleDirectories(), QStringLiteral("walk-line.bnrec"));
         QVERIFY(!example.isEmpty());
@@ -891,15 +895,9 @@ class TestWalkPage : public QObject {
         const auto [page, virtual_transport] = showOnTheVirtualModule(ws);
         QVERIFY(page && virtual_transport);
         page->setProfile(device::WalkerProfile{});  // the unfitted Default walker
-        QJsonObject o;
         device::WalkerProfile brought;
         QString error;
-        QVERIFY2(
-            device::readJsonObjectFile(device::findExample(device::exampleDirectories(),
-                                                           QStringLiteral("example-walker.json")),
-                                       o, &error) &&
-                device::fromJson(o, brought, &error),
-            qPrintable(error));
+        QVERIFY2(exampleWalker(brought, &error), qPrintable(error));
         QVERIFY(brought.name != page->profile().name);
         QVERIFY(std::abs(brought.step_length.k - page->profile().step_length.k) > 1e-3);
         const QString line =

@@ -59,7 +59,8 @@ struct SixPoseResult {
     bool outlier_ambiguous = false;
     int outlier_alternative_index = -1;
     /// Every pose whose removal passes the outlier test, best first (outlier_index and
-    /// outlier_alternative_index are its first two). More than two when the poses leave no
+    /// outlier_alternative_index are its first two; those tying with the best, within a
+    /// millionth, in the poses' order). More than two when the poses leave no
     /// redundancy to tell them apart: with +z twice and no −z, leaving out any one of ±x and
     /// ±y fits the rest exactly, so a wrong +x reading names all four.
     std::vector<int> outlier_candidates;

@@ -80,8 +80,9 @@ class RecordingWriter {
     bool appendFrame(std::span<const std::uint8_t> frame);
     /// Encodes and appends a message (tests, and tools that synthesise recordings).
     bool appendMessage(const Message& message);
-    /// Puts everything appended so far on the disk (fdatasync). Fails, counted as a write
-    /// error, once the file was removed or another took its name while open.
+    /// Puts everything appended so far on the disk (fdatasync). Fails, counted once as a
+    /// write error, once the file was removed or another took its name while open (a file
+    /// moved, its folder renamed, is written on).
     bool flush();
     /// Flushes and closes; safe to call twice.
     void close();
@@ -101,6 +102,7 @@ class RecordingWriter {
     QFile file_;
     QElapsedTimer since_sync_;
     int frames_since_sync_ = 0;
+    bool lost_ = false;  ///< the file lost its last name while open (said once)
     QString last_error_;
 };
 
