@@ -151,12 +151,16 @@ Workstation::Workstation(const Options& options, QObject* parent)
     // plan, calibration and walker it was made with: tools/run.sh replays one headless, and
     // replayed plainly its path came out some 8 % long on the default walker.
     QString replay = options_.replay;
-    if (!replay.isEmpty()) {
-        const QString example = device::findExample(example_dirs_, QFileInfo(replay).fileName());
-        if (!example.isEmpty() &&
-            QFileInfo(example).canonicalFilePath() == QFileInfo(replay).canonicalFilePath())
-            replay.clear();  // opened below, once the walk page is there
-    }
+    QString replay_example;  // the bundled example --replay names, by any path to it
+    if (const QString wanted = QFileInfo(replay).canonicalFilePath(); !wanted.isEmpty())
+        for (const QString& dir : example_dirs_) {  // each folder, not only the first with it
+            const QFileInfo example(QDir(dir).filePath(QFileInfo(wanted).fileName()));
+            if (example.isFile() && example.canonicalFilePath() == wanted) {
+                replay_example = example.absoluteFilePath();
+                replay.clear();  // opened below, once the walk page is there
+                break;
+            }
+        }
 
     // BEGIN walk page
     {
@@ -185,10 +189,10 @@ Workstation::Workstation(const Options& options, QObject* parent)
     window_->setCloseGuard([this] { return runningWork().join(QStringLiteral("; ")); });
 
     populateExampleMenu();
-    if (replay.isEmpty() && !options_.replay.isEmpty())
-        QTimer::singleShot(0, this, [this] {
+    if (!replay_example.isEmpty())
+        QTimer::singleShot(0, this, [this, replay_example] {
             QString error;
-            if (!openExample(options_.replay, &error)) {
+            if (!openExample(replay_example, &error)) {
                 window_->setActivity(error);
                 std::fprintf(stderr, "beltnav: --replay %s: %s\n", qPrintable(options_.replay),
                              qPrintable(error));

@@ -206,7 +206,11 @@ class TestWalkPage : public QObject {
         const QString copy = dir_.filePath(QStringLiteral("walk-line.bnrec"));
         QFile::remove(copy);
         QVERIFY(QFile::copy(example, copy));
-        for (const QString& path : {example, copy}) {
+        // A link by another name to the example is the example.
+        const QString link = dir_.filePath(QStringLiteral("my-walk.bnrec"));
+        QFile::remove(link);
+        QVERIFY(QFile::link(example, link));
+        for (const QString& path : {example, link, copy}) {
             app::Workstation::Options options;
             options.force_virtual = true;
             options.replay = path;
@@ -217,7 +221,7 @@ class TestWalkPage : public QObject {
             page->setProfile(device::WalkerProfile{});  // the unfitted Default walker
             QTRY_VERIFY(page->processor()->replaying());
             const QString walker = page->findChild<QLabel*>(QStringLiteral("replayWalker"))->text();
-            QVERIFY2(walker.contains(brought.name) == (path == example), qPrintable(walker));
+            QVERIFY2(walker.contains(brought.name) == (path != copy), qPrintable(walker));
             page->stopReplay();
         }
     }
