@@ -144,15 +144,15 @@ std::size_t flushPty(const std::string& slave_path) {
 // At the scenario's end with --exit-at-end: what the host has not read would go with the pty
 // (the master's close hangs the slave up, which discards its input), the run's last samples
 // and its ScenarioEnded event among it. Writes out the queue and waits until the host has read
-// the pty's input, for at most `timeout_s`.
-void handOver(const Pty& pty, TransmitQueue& queue, double timeout_s) {
+// the pty's input, for at most `timeout_s`. Returns the bytes the host did not get.
+std::size_t handOver(const Pty& pty, TransmitQueue& queue, double timeout_s) {
     const double end_s = monotonic_s() + timeout_s;
     while (!queue.pending().empty() && monotonic_s() < end_s) {
         const ssize_t n = ::write(pty.master, queue.pending().data(), queue.pending().size());
         if (n > 0) {
             queue.consume(static_cast<std::size_t>(n));
         } else if (n < 0 && errno != EAGAIN) {
-            return;  // EIO: the host left
+            return queue.pending().size();  // EIO: the host left
         } else {
             pollfd p{pty.master, POLLOUT, 0};
             poll(&p, 1, 10);
@@ -160,7 +160,7 @@ void handOver(const Pty& pty, TransmitQueue& queue, double timeout_s) {
     }
     const int fd = ::open(pty.slave_path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
     if (fd < 0) {
-        return;
+        return queue.pending().size();
     }
     // The bytes written reach the slave's input through the kernel's flip buffer, a moment
     // later: it counts as read once it has held nothing for 200 ms.
@@ -181,6 +181,7 @@ void handOver(const Pty& pty, TransmitQueue& queue, double timeout_s) {
         sleep_s(0.005);
     }
     ::close(fd);
+    return queue.pending().size() + flushPty(pty.slave_path);
 }
 
 }  // namespace
@@ -394,7 +395,7 @@ int main(int argc, char** argv) {
                          static_cast<unsigned long long>(ends_seen));
             if (parser.isSet(exit_opt) && !loop) {
                 if (connected) {
-                    handOver(pty, queue, 2.0);
+                    dropped_while_away += handOver(pty, queue, 2.0);
                 }
                 break;
             }
