@@ -100,6 +100,14 @@ bool exampleWalker(device::WalkerProfile& walker, QString* error) {
            device::fromJson(o, walker, error);
 }
 
+/// The workstation on the virtual module, replaying `path` as `--replay` does.
+app::Workstation::Options replayingOnTheVirtualModule(const QString& path) {
+    app::Workstation::Options options;
+    options.force_virtual = true;
+    options.replay = path;
+    return options;
+}
+
 /// The workstation on the virtual module, opened on the walk page.
 app::Workstation::Options onTheWalkPage() {
     app::Workstation::Options options;
@@ -170,9 +178,7 @@ class TestWalkPage : public QObject {
             ws.window()->close();  // which keeps the page for the next start
         }
         QSettings().setValue(QStringLiteral("walk/replaySpeed"), 4.0);
-        app::Workstation::Options options;
-        options.force_virtual = true;
-        options.replay = path;
+        app::Workstation::Options options = replayingOnTheVirtualModule(path);
         app::Workstation ws(options);
         ws.show();
         auto* page = ws.window()->findChild<WalkPage*>();
@@ -211,10 +217,7 @@ class TestWalkPage : public QObject {
         QFile::remove(link);
         QVERIFY(QFile::link(example, link));
         for (const QString& path : {example, link, copy}) {
-            app::Workstation::Options options;
-            options.force_virtual = true;
-            options.replay = path;
-            app::Workstation ws(options);
+            app::Workstation ws(replayingOnTheVirtualModule(path));
             ws.show();
             auto* page = ws.window()->findChild<WalkPage*>();
             QVERIFY(page);
