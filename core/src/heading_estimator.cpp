@@ -27,6 +27,10 @@ double HeadingEstimator::yawRate(const AttitudeTrig& c, const Vec3& w) {
     return (c.sin_roll * w.y() + c.cos_roll * w.z()) / c.cos_pitch;
 }
 
+double HeadingEstimator::verticalRate(const AttitudeTrig& c, const Vec3& w) {
+    return -c.sin_pitch * w.x() + c.cos_pitch * (c.sin_roll * w.y() + c.cos_roll * w.z());
+}
+
 const Vec3& HeadingEstimator::updateRate(double t_s, const Vec3& gyro_radps) {
     if (!started_) {
         started_ = true;
@@ -84,7 +88,10 @@ const Vec3& HeadingEstimator::updateRate(double t_s, const Vec3& gyro_radps) {
 }
 
 void HeadingEstimator::integrate(const AttitudeTrig& attitude) {
-    const double rate = diag_.stationary ? 0.0 : yawRate(attitude, corrected_);
+    double rate = 0.0;
+    if (!diag_.stationary)
+        rate = settings_.yaw_rate == YawRateMode::kVertical ? verticalRate(attitude, corrected_)
+                                                            : yawRate(attitude, corrected_);
     // Trapezoid: exact for rates linear in time, so ramps into and out of a turn add no error.
     const double dpsi = 0.5 * (diag_.yaw_rate_radps + rate) * dt_s_;
     heading_unwrapped_ += dpsi;

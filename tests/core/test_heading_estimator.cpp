@@ -1,4 +1,5 @@
-// Tests of the gyro heading: Euler yaw kinematics, integration, ZARU bias removal, alignment.
+// Tests of the gyro heading: Euler yaw kinematics and the rate about the vertical, integration,
+// ZARU bias removal, alignment.
 #include <QtTest>
 #include <random>
 
@@ -38,20 +39,28 @@ class TestHeadingEstimator : public QObject {
     void pureTurnIntegratesTo90_data() {
         QTest::addColumn<double>("roll_deg");
         QTest::addColumn<double>("pitch_deg");
-        QTest::newRow("level") << 0.0 << 0.0;
-        QTest::newRow("tilted like the mobgap sensor") << 6.0 << -9.0;
-        QTest::newRow("strongly tilted") << -35.0 << 40.0;
+        QTest::addColumn<bool>("euler");
+        for (const bool euler : {false, true}) {
+            const char* name = euler ? "Euler" : "vertical";
+            QTest::addRow("level, %s", name) << 0.0 << 0.0 << euler;
+            QTest::addRow("tilted like the mobgap sensor, %s", name) << 6.0 << -9.0 << euler;
+            QTest::addRow("strongly tilted, %s", name) << -35.0 << 40.0 << euler;
+        }
     }
 
     void pureTurnIntegratesTo90() {
         QFETCH(double, roll_deg);
         QFETCH(double, pitch_deg);
+        QFETCH(bool, euler);
         const double roll = roll_deg * kDegToRad;
         const double pitch = pitch_deg * kDegToRad;
         // 5 s stand (alignment), a 90° left turn at 45°/s (2 s), then 3 s still, with sensor
-        // noise and a constant bias the alignment must remove.
+        // noise and a constant bias the alignment must remove. With the attitude exact both
+        // rates are the turn's.
         const Vec3 bias = Vec3(0.4, -0.3, 0.6) * kDegToRad;
-        HeadingEstimator est;
+        HeadingEstimatorSettings settings;
+        settings.yaw_rate = euler ? YawRateMode::kEuler : YawRateMode::kVertical;
+        HeadingEstimator est(settings);
         GyroNoise noise;
         const double rate = 45.0 * kDegToRad;
         for (int i = 0; i < 1000; ++i) {
@@ -89,6 +98,30 @@ class TestHeadingEstimator : public QObject {
         for (int i = 0; i <= 200; ++i)
             est.update(i * kDt, bodyRateForYaw(0.0, pitch, 45.0 * kDegToRad), 0.0, pitch);
         BELTNAV_COMPARE_NEAR(est.heading_rad() * kRadToDeg, 90.0, 1e-6);
+    }
+
+    // The paper's ψ̇ (eq. 9's third row) is exact with an exact attitude; with the attitude
+    // off by δ in pitch it errs to first order in δ·tan θ, the rate about the vertical only
+    // to second order (cos δ). Closed forms for a body at roll 0 turning at r about nav z.
+    void yawRateAgainstAttitudeErrors() {
+        const double r = 0.8;
+        for (double pitch_deg : {0.0, 30.0, -60.0, 85.0}) {
+            const double pitch = pitch_deg * kDegToRad;
+            const Vec3 w = bodyRateForYaw(0.0, pitch, r);
+            for (double err_deg : {0.0, 3.0, -5.0}) {
+                const double est = pitch + err_deg * kDegToRad;
+                const AttitudeTrig c = attitudeTrig(0.0, est);
+                BELTNAV_COMPARE_NEAR(HeadingEstimator::verticalRate(c, w),
+                                     r * std::cos(err_deg * kDegToRad), 1e-12);
+                BELTNAV_COMPARE_NEAR(HeadingEstimator::yawRate(c, w),
+                                     r * std::cos(pitch) / std::cos(est), 1e-12);
+            }
+        }
+        // On end (x up) only ω_x is about the vertical, as in the Euler rule's gimbal lock.
+        const Vec3 w(0.3, -0.2, 0.1);
+        BELTNAV_COMPARE_NEAR(HeadingEstimator::verticalRate(attitudeTrig(0.4, -kPi / 2), w), 0.3,
+                             1e-12);
+        BELTNAV_COMPARE_NEAR(HeadingEstimator::yawRate(attitudeTrig(0.4, -kPi / 2), w), 0.3, 1e-12);
     }
 
     void zaruRemovesConstantBias() {

@@ -278,6 +278,47 @@ class TestPipeline : public QObject {
         QVERIFY(d.heading.stationary);
     }
 
+    // A belt module is seldom level: a pitched module is how a belt sits on a belly, and a
+    // fixed mounting that leaves it on end is an operator's slip (the real walks' sensor
+    // tracked with +z up). The turn and the path do not depend on how the module sits.
+    void tiltedBodyWalksTheSamePath_data() {
+        QTest::addColumn<double>("roll_deg");
+        QTest::addColumn<double>("pitch_deg");
+        QTest::addColumn<bool>("fixed");
+        QTest::newRow("pitch 30 deg") << 0.0 << 30.0 << false;
+        QTest::newRow("pitch -40 deg, roll 20 deg") << 20.0 << -40.0 << false;
+        QTest::newRow("on end (pitch 89.5 deg), fixed mounting") << 0.0 << 89.5 << true;
+    }
+
+    void tiltedBodyWalksTheSamePath() {
+        QFETCH(double, roll_deg);
+        QFETCH(double, pitch_deg);
+        QFETCH(bool, fixed);
+        SyntheticWalk walk;
+        walk.roll_rad = roll_deg * kDegToRad;
+        walk.pitch_rad = pitch_deg * kDegToRad;
+        PipelineSettings settings = settingsFor(walk);
+        if (fixed) {
+            // Auto would turn the module's nearest axis up; this keeps the body on end.
+            settings.mounting_mode = MountingMode::kFixed;
+            settings.mounting = walk.mounting;
+        }
+        Pipeline p(settings);
+        for (const ImuSample& s : walk.samples())
+            p.update(s);
+        const auto& steps = p.steps();
+        QCOMPARE(static_cast<int>(steps.size()), walk.steps);
+        // Tolerances as for the nearly level walk above (noise and bias alone: 0.5° of
+        // heading, 1σ), which the rate about the vertical keeps at any tilt.
+        const Eigen::Vector2d end = walk.position(walk.moveEnd());
+        qInfo("end: DR (%.3f, %.3f) m, truth (%.3f, %.3f) m, heading %.2f deg, turned %.2f deg",
+              p.pose().x_m, p.pose().y_m, end.x(), end.y(), p.pose().heading_rad * kRadToDeg,
+              p.diagnostics().heading.integrated_yaw_rad * kRadToDeg);
+        BELTNAV_COMPARE_NEAR(p.pose().heading_rad * kRadToDeg, 90.0, 1.5);
+        BELTNAV_COMPARE_NEAR(p.pose().x_m, end.x(), 0.5);
+        BELTNAV_COMPARE_NEAR(p.pose().y_m, end.y(), 0.3);
+    }
+
     void unwrappedStepHeadingCountsWholeTurns() {
         // One and a half turns to the left (540° over 8 s, about 68°/s, as a walker circling
         // a table): the unwrapped step headings differ by the whole turn, while the wrapped

@@ -1,6 +1,7 @@
 // LiveProcessor against the simulator's truth: a 25.2 m × 7 m rectangle through the live chain
 // (with K fitted on a separate known-distance walk), bounded rings, the recording replayed
 // through the same chain giving the same steps, and the walk session's countdown.
+#include <Eigen/Geometry>
 #include <QEventLoop>
 #include <QFile>
 #include <QSignalSpy>
@@ -161,6 +162,49 @@ class TestLiveProcessor : public QObject {
         QCOMPARE(r.back(), 4);
         r.clear();
         QCOMPARE(r.size(), std::size_t(0));
+    }
+
+    // A belt module sits as the belt does, often pitched on a belly or a hip. The auto mounting
+    // keeps such a tilt (it turns the nearest axis up, no more), so the heading must hold at it:
+    // the rectangle's path and its closure as with the level module.
+    void pitchedModuleFollowsTheTruth_data() {
+        QTest::addColumn<double>("roll_deg");
+        QTest::addColumn<double>("pitch_deg");
+        QTest::newRow("level") << 0.0 << 0.0;
+        QTest::newRow("pitched 30 deg") << 0.0 << 30.0;
+        QTest::newRow("pitched -40 deg, rolled 15 deg") << 15.0 << -40.0;
+    }
+
+    void pitchedModuleFollowsTheTruth() {
+        QFETCH(double, roll_deg);
+        QFETCH(double, pitch_deg);
+        Scenario scenario = rectangleWalkScenario(25.2, 7.0, 3);
+        scenario.body_from_sensor = (Eigen::AngleAxisd(pitch_deg * core::kDegToRad, Vec3::UnitY()) *
+                                     Eigen::AngleAxisd(roll_deg * core::kDegToRad, Vec3::UnitX()))
+                                        .toRotationMatrix();
+        ScenarioSimulator probe(scenario);
+        const core::Calibration cal = toCoreCalibration(probe.unitErrors());
+        Truth truth = probe.truth();
+        LiveProcessorSettings settings = alignedTo(truth);
+        settings.pipeline.step_length.k = fittedK(cal);
+        LiveProcessor p(settings);
+        p.setCalibration(cal);
+        truth = runDirect(p, scenario);
+        const LiveProcessorDiagnostics d = p.diagnostics();
+        const double rms = independentRms_m(p, truth);
+        const double closure = std::hypot(d.x_m - truth.trajectory.back().position_m.x(),
+                                          d.y_m - truth.trajectory.back().position_m.y());
+        const double turned_deg =
+            p.pipeline().diagnostics().heading.integrated_yaw_rad * core::kRadToDeg;
+        qInfo("%d of %zu steps, RMS %.3f m, end error %.3f m, turned %.1f deg (path: 270)",
+              int(d.steps), truth.steps.size(), rms, closure, turned_deg);
+        QCOMPARE(int(d.steps), int(truth.steps.size()));
+        // The level module's figures (end 0.27 m, turned 269.3°) with room for the noise; at
+        // 30° and −40° the paper's Euler rate ended 1.25 and 1.47 m off, having turned 265.5°
+        // and 273.9°. The RMS is mostly the fitted K's 2 % short walk, as for the level one.
+        BELTNAV_COMPARE_NEAR(turned_deg, 270.0, 2.0);
+        QVERIFY2(closure <= 0.6, qPrintable(QString::number(closure)));
+        QVERIFY2(rms <= 0.02 * truth.distance_m, qPrintable(QString::number(rms)));
     }
 
     void rectangleWalkFollowsTheTruth() {

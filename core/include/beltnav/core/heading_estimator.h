@@ -1,12 +1,23 @@
-// Heading ψ from the gyro, eq. (11)-(12) of the paper: yaw rate from the body rates through
-// the third row of C⁻¹, integrated, with a zero-angular-rate update (ZARU) that zeroes the yaw
-// rate while stationary and turns the mean rate of each stationary period into the gyro bias.
+// Heading ψ from the gyro, eq. (11)-(12) of the paper: a yaw rate from the body rates,
+// integrated, with a zero-angular-rate update (ZARU) that zeroes the yaw rate while stationary
+// and turns the mean rate of each stationary period into the gyro bias.
 //
 // Conventions: body x forward, y left, z up; ψ counter-clockwise from nav x (a left turn
-// increases ψ), Z-Y-X Euler angles as in attitude_filter.h:
+// increases ψ), Z-Y-X Euler angles as in attitude_filter.h. Two yaw rates (YawRateMode):
+// - kVertical (default), the rate about the vertical: ψ̇ = ω·u, with
+//   u = (−sin θ, sin φ·cos θ, cos φ·cos θ) the body-frame up of the attitude. An attitude off
+//   by δ changes it by a factor cos δ (second order), at any tilt, and it has no singularity.
+// - kEuler, the paper's: the third row of C⁻¹ in eq. (9),
 //   ψ̇ = (sin φ·ω_y + cos φ·ω_z) / cos θ.
-// In gimbal lock (|cos θ| < kGimbalLockCos) the attitude filter holds roll, and the first row
-// of eq. (9), φ̇ = ω_x + sin θ·ψ̇, then gives ψ̇ = −ω_x / sin θ.
+//   Exact with an exact attitude, but a pitch off by δ scales it by cos θ / cos(θ + δ), to
+//   first order 1 + δ·tan θ: the complementary filter's pitch errs by a few degrees while
+//   walking (its accelerometer angles carry the gait's accelerations), so a module pitched 30°
+//   on the belt turned the simulator's rectangle's 270° as 265.5° (1.25 m off at the end;
+//   the vertical rate: 269.0°, 0.27 m). In gimbal lock (|cos θ| < kGimbalLockCos) the attitude
+//   filter holds roll, and the first row of eq. (9), φ̇ = ω_x + sin θ·ψ̇, then gives
+//   ψ̇ = −ω_x / sin θ.
+// The two differ by sin θ·φ̇ (ψ̇_Euler = ω·u + sin θ·φ̇): on a level module only the gait's
+// roll sway, which integrates to no turn.
 //
 // ZARU: ω3D = |ω − b| (b the current bias; eq. (11) on the bias-corrected rate so a known bias
 // does not hide rest). Stationary once ω3D < Ω_ω3D has held for Ω_ω; the stationary period
@@ -26,6 +37,15 @@
 
 namespace beltnav::core {
 
+/// Which body-rate combination is integrated as ψ̇.
+enum class YawRateMode : std::uint8_t {
+    /// ψ̇ of eq. (9), third row: (sin φ·ω_y + cos φ·ω_z) / cos θ, the Euler yaw rate.
+    kEuler,
+    /// The rate about the vertical, ω·u with u = (−sin θ, sin φ·cos θ, cos φ·cos θ) the
+    /// body-frame up of the attitude (default).
+    kVertical,
+};
+
 struct HeadingEstimatorSettings {
     /// Ω_ω3D (rad/s). Default 0.05 rad/s (2.9 °/s): 4× the ITG3200's 3-axis noise magnitude
     /// (0.38 °/s RMS per axis) and above the sway of a person standing still (the mobgap MS001
@@ -41,6 +61,8 @@ struct HeadingEstimatorSettings {
     double initial_heading_rad = 0.0;
     /// A gap longer than this between samples (s) is not integrated.
     double max_dt_s = 0.5;
+    /// ψ̇ integrated between the ZARU's still spells. Default kVertical, see the file comment.
+    YawRateMode yaw_rate = YawRateMode::kVertical;
 };
 
 struct HeadingDiagnostics {
@@ -80,6 +102,8 @@ class HeadingEstimator {
 
     /// ψ̇ of eq. (9), third row (with the gimbal-lock rule above).
     static double yawRate(const AttitudeTrig& attitude, const Vec3& w);
+    /// The rate about the vertical, ω·u (u the body-frame up of the attitude), rad/s.
+    static double verticalRate(const AttitudeTrig& attitude, const Vec3& w);
 
   private:
     HeadingEstimatorSettings settings_;
