@@ -603,6 +603,11 @@ QJsonObject settingsToJson(const core::PipelineSettings& s) {
         {QStringLiteral("step_heading"), s.step_heading == core::StepHeadingMode::kStepAverage
                                              ? QStringLiteral("step-average")
                                              : QStringLiteral("instantaneous")},
+        {QStringLiteral("yaw_rate"), s.heading.yaw_rate == core::YawRateMode::kVertical
+                                         ? QStringLiteral("vertical")
+                                         : QStringLiteral("euler")},
+        {QStringLiteral("max_accel_mps2"), s.max_accel_mps2},
+        {QStringLiteral("max_rate_radps"), s.max_rate_radps},
     };
 }
 

@@ -22,6 +22,7 @@
 #include <set>
 
 #include "beltnav/core/metrics.h"
+#include "beltnav/core/pipeline.h"
 #include "beltnav/device/calibration_capture.h"
 #include "beltnav/device/calibration_file.h"
 #include "beltnav/device/frame_decoder.h"
@@ -321,6 +322,13 @@ void TestCli::lineWalkMatchesTruth() {
                  .value(QStringLiteral("k"))
                  .toDouble(),
              k);
+    // The settings name the heading's rate and the bounds the samples were checked against.
+    const QJsonObject settings = res.value(QStringLiteral("settings")).toObject();
+    QCOMPARE(settings.value(QStringLiteral("yaw_rate")).toString(), QStringLiteral("vertical"));
+    QCOMPARE(settings.value(QStringLiteral("max_accel_mps2")).toDouble(),
+             core::PipelineSettings{}.max_accel_mps2);
+    QCOMPARE(settings.value(QStringLiteral("max_rate_radps")).toDouble(),
+             core::PipelineSettings{}.max_rate_radps);
     double sum = 0.0;
     for (const auto& v : steps)
         sum += v.toObject().value(QStringLiteral("length_m")).toDouble();
