@@ -111,13 +111,14 @@ struct HeadingTrace {
     }
 };
 
-std::vector<core::PdrStep> track(const std::vector<core::ImuSample>& samples,
-                                 const core::StepLengthSettings& sl,
-                                 const core::StepDetectorSettings& sd = {},
-                                 HeadingTrace* trace = nullptr) {
+std::vector<core::PdrStep> track(
+    const std::vector<core::ImuSample>& samples, const core::StepLengthSettings& sl,
+    const core::StepDetectorSettings& sd = {}, HeadingTrace* trace = nullptr,
+    core::YawRateMode yaw_rate = core::HeadingEstimatorSettings{}.yaw_rate) {
     core::PipelineSettings ps;
     ps.step_length = sl;
     ps.step_detector = sd;
+    ps.heading.yaw_rate = yaw_rate;
     core::Pipeline p(ps);
     for (const auto& s : samples) {
         p.update(s);
@@ -887,6 +888,41 @@ int main(int argc, char** argv) {
             "each time): %s. The simulator's walkers make their first and last step %.2f of "
             "a steady one.",
             sens.c_str(), device::WalkerSettings{}.initiation_step_fraction));
+    line("");
+
+    // The module's tilt on the belt: the auto mounting turns its nearest axis up and keeps the
+    // rest of the tilt, which the heading has to hold through.
+    line(
+        "**A tilted module** (the ten trials again, the module turned on the belt by the "
+        "roll and pitch given; the auto mounting keeps any tilt under 45°): mean RMS position "
+        "and closure error (m), the heading integrating the rate about the vertical (the "
+        "default) or the paper's Euler yaw rate (eq. 9, third row).");
+    line("");
+    line("| roll, pitch | RMS, vertical | closure, vertical | RMS, Euler | closure, Euler |");
+    line("|---|---|---|---|---|");
+    for (const auto& [roll_deg, pitch_deg] :
+         {std::pair{0.0, 0.0}, std::pair{0.0, 15.0}, std::pair{0.0, 30.0}, std::pair{0.0, -30.0},
+          std::pair{15.0, 30.0}, std::pair{30.0, 0.0}}) {
+        Stats rms[2], clo[2];
+        for (int t = 0; t < 10; ++t) {
+            device::Scenario sc =
+                walk(leg, kNormal, 0.0, static_cast<std::uint64_t>(5000 + t), kRectangle);
+            sc.body_from_sensor =
+                (Eigen::AngleAxisd(pitch_deg * core::kDegToRad, core::Vec3::UnitY()) *
+                 Eigen::AngleAxisd(roll_deg * core::kDegToRad, core::Vec3::UnitX()))
+                    .toRotationMatrix();
+            const Sim s = simulate(sc);
+            int i = 0;
+            for (const auto mode : {core::YawRateMode::kVertical, core::YawRateMode::kEuler}) {
+                const Score sc_mode = score(track(s.samples, k_normal, {}, nullptr, mode), s.truth);
+                rms[i].add(sc_mode.rms_m);
+                clo[i].add(sc_mode.closure_m);
+                ++i;
+            }
+        }
+        line(fmt("| %.0f°, %.0f° | %.3f | %.3f | %.3f | %.3f |", roll_deg, pitch_deg, rms[0].mean(),
+                 clo[0].mean(), rms[1].mean(), clo[1].mean()));
+    }
     line("");
 
     // ---- Real walkers ----------------------------------------------------------------------
