@@ -43,6 +43,7 @@
 #include "beltnav/device/walk_session.h"
 #include "beltnav/device/walker_profile.h"
 #include "beltnav/widgets/calibration_wizard.h"
+#include "beltnav/widgets/eliding_label.h"
 #include "beltnav/widgets/floor_plan_view.h"
 #include "beltnav/widgets/known_distance_dialog.h"
 #include "beltnav/widgets/live_plots.h"
@@ -155,7 +156,7 @@ class TestWalkPage : public QObject {
     Q_OBJECT
   private slots:
     void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
+        beltnav::test::startWithAFreshProfile();
         QVERIFY(dir_.isValid());
     }
 
@@ -1478,6 +1479,15 @@ class TestWalkPage : public QObject {
             text.startsWith(QStringLiteral("Walking, but the gyro read %1 °/s during the stand")
                                 .arg(check.bias_dps, 0, 'f', 1)),
             qPrintable(text));
+        // The whole message reaches the operator: the status line of the default window shows
+        // it uncut (a long one ended in "…" before "calibrate the module").
+        auto* status =
+            ws.window()->findChild<widgets::ElidingLabel*>(QStringLiteral("activityStatus"));
+        QVERIFY(status);
+        QCOMPARE(status->text(), text);
+        QVERIFY2(!status->isElided(), qPrintable(status->shownText()));
+        QVERIFY(
+            ws.window()->grab().save(beltnav::test::testOutputDir() + "/walk_stand_turning.png"));
         page->stopWalk();
 
         module->setPose(device::CalibrationPose::ZUp);
@@ -1488,6 +1498,21 @@ class TestWalkPage : public QObject {
         QVERIFY(!said.isEmpty());
         QCOMPARE(said.last().at(0).toString(),
                  QStringLiteral("Walking: heading aligned; steps and the path follow as you walk"));
+        page->stopWalk();
+
+        // Turning from half a second into the stand (before the ZARU's 1 s): no bias at all.
+        said.clear();
+        page->startWalk();
+        QTest::qWait(500);
+        module->setRateTable(device::CalibrationPose::ZUp, 30.0);
+        QTRY_COMPARE_WITH_TIMEOUT(page->session()->state(), device::WalkState::kWalking, 15000);
+        QVERIFY(!page->session()->standCheck().bias_measured);
+        QVERIFY(!said.isEmpty());
+        QVERIFY2(said.last().at(0).toString().startsWith(
+                     QStringLiteral("Walking, but the walker moved during the stand")),
+                 qPrintable(said.last().at(0).toString()));
+        QCOMPARE(status->text(), said.last().at(0).toString());
+        QVERIFY2(!status->isElided(), qPrintable(status->shownText()));
         page->stopWalk();
     }
 

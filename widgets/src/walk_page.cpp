@@ -203,15 +203,15 @@ WalkPage::~WalkPage() {
 // What the status line says as the walk begins: whether the stand gave the heading its gyro
 // bias, and whether that bias can be believed.
 QString WalkPage::standText(const device::StandCheck& check) const {
+    // Short enough for the status line of the default window (a test checks it is not cut):
+    // what went wrong and what to do, in one line.
     if (!check.bias_measured)
-        return tr("Walking, but the walker moved during the stand: no gyro bias was measured and "
-                  "the heading may drift. To align it, Stop and start again, standing still for "
-                  "%1 s")
+        return tr("Walking, but the walker moved during the stand: no gyro bias, the heading may "
+                  "drift. Stop and start again, standing still for %1 s")
             .arg(session_->stand_s(), 0, 'g', 3);
     if (check.bias_large)
-        return tr("Walking, but the gyro read %1 °/s during the stand and took it as its bias. If "
-                  "the walker was turning, the heading will drift that fast: Stop and start "
-                  "again, standing still. If not, calibrate the module")
+        return tr("Walking, but the gyro read %1 °/s during the stand, taken as bias. A turn? "
+                  "Stop and start again, standing still. If not, calibrate the module")
             .arg(check.bias_dps, 0, 'f', 1);
     return tr("Walking: heading aligned; steps and the path follow as you walk");
 }
