@@ -10,6 +10,8 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QSettings>
+#include <QStandardPaths>
 #include <QTextStream>
 #include <algorithm>
 #include <cmath>
@@ -44,6 +46,15 @@ QString testOutputDir() {
         dir = QDir::tempPath() + QStringLiteral("/beltnav-test-output");
     QDir().mkpath(dir);
     return dir;
+}
+
+void startWithAFreshProfile() {
+    QStandardPaths::setTestModeEnabled(true);
+    QSettings settings;
+    settings.clear();
+    settings.sync();
+    for (const auto location : {QStandardPaths::AppDataLocation, QStandardPaths::CacheLocation})
+        QDir(QStandardPaths::writableLocation(location)).removeRecursively();
 }
 
 QString testDataDir() {

@@ -19,6 +19,11 @@ QString sharedDataDir();
 QString mobgapDir();
 /// A folder for files a test run leaves for people to look at (screenshots, reports).
 QString testOutputDir();
+/// Qt's test mode (settings and data under ~/.qttest, away from the user's) with nothing left
+/// from an earlier run of this test: its settings cleared, its data and cache folders removed.
+/// A plan, a port or recordings kept by the last run would otherwise reach this one's first
+/// walk (an earlier run's start heading turned the next run's walks).
+void startWithAFreshProfile();
 /// The repository's tests/data folder.
 QString testDataDir();
 

@@ -164,7 +164,7 @@ class TestCalibrationWizard : public QObject {
 };
 
 void TestCalibrationWizard::initTestCase() {
-    QStandardPaths::setTestModeEnabled(true);
+    beltnav::test::startWithAFreshProfile();
     app::Workstation::Options options;
     options.force_virtual = true;
     options.page = QStringLiteral("calibrate");

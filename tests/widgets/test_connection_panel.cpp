@@ -40,10 +40,7 @@ using widgets::ConnectionPanel;
 class TestConnectionPanel : public QObject {
     Q_OBJECT
   private slots:
-    void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
-        QSettings().clear();
-    }
+    void initTestCase() { beltnav::test::startWithAFreshProfile(); }
     void listsVirtualFirstThenPorts();
     void typedPathIsTaken();
     void healthFollowsTheLink();

@@ -23,7 +23,7 @@ class TestFloorPlanView : public QObject {
     Q_OBJECT
   private slots:
     void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
+        beltnav::test::startWithAFreshProfile();
         QVERIFY(dir_.isValid());
     }
 

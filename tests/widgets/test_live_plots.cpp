@@ -28,7 +28,7 @@ struct Rig {
 class TestLivePlots : public QObject {
     Q_OBJECT
   private slots:
-    void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
+    void initTestCase() { beltnav::test::startWithAFreshProfile(); }
 
     void rateAxisShowsTurnsWhole() {
         // The rectangle's corners turn the body faster than the 2 rad/s floor of the ω3D axis:

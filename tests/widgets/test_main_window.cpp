@@ -42,10 +42,7 @@ using namespace beltnav;
 class TestMainWindow : public QObject {
     Q_OBJECT
   private slots:
-    void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
-        QSettings().clear();
-    }
+    void initTestCase() { beltnav::test::startWithAFreshProfile(); }
     void opensOnTheVirtualModule();
     void actionsHaveShortcuts();
     void keepsWindowState();

@@ -122,11 +122,8 @@ class TestUserGuide : public QObject {
 };
 
 void TestUserGuide::initTestCase() {
-    QStandardPaths::setTestModeEnabled(true);
-    QSettings().clear();
     // A first run: no walker profiles saved by an earlier run of this test either.
-    QFile::remove(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
-                  QStringLiteral("/walkers.json"));
+    beltnav::test::startWithAFreshProfile();
     // Only this run's pictures count.
     QDir(shotDir()).removeRecursively();
     QVERIFY(QDir().mkpath(shotDir()));

@@ -76,11 +76,7 @@ void typeInto(QWidget* field, const QString& text) {
 class TestWalkerProfile : public QObject {
     Q_OBJECT
   private slots:
-    void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
-        QFile::remove(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
-                      QStringLiteral("/walkers.json"));
-    }
+    void initTestCase() { beltnav::test::startWithAFreshProfile(); }
     // Each test drives a fresh workstation on its walk page, on the virtual module.
     void init() {
         app::Workstation::Options options;

@@ -70,10 +70,7 @@ core::StepMatchResult boutScore(const device::LiveProcessor& processor, const te
 class TestWelcome : public QObject {
     Q_OBJECT
   private slots:
-    void initTestCase() {
-        QStandardPaths::setTestModeEnabled(true);
-        QSettings().clear();
-    }
+    void initTestCase() { beltnav::test::startWithAFreshProfile(); }
     void cleanupTestCase() { QSettings().clear(); }
 
     void noPanelUnlessAsked() {
