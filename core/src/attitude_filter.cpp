@@ -79,20 +79,26 @@ void AttitudeFilter::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro
     diag_.accel_roll_defined = roll_defined;
     diag_.accel_gated = !(std::abs(norm - settings_.gravity_mps2) <= settings_.accel_gate_mps2);
 
+    if (diag_.aligned && !(dt >= 0.0 && dt <= settings_.max_dt_s)) {
+        // Nothing is known of the gap (a dropped link; the module may have been moved): align
+        // again on the mean of what follows, as at the start. One sample of a walk carries the
+        // gait's accelerations (10° off at 0.8 m/s); the mean over a stride cancels them.
+        diag_.aligned = false;
+        accel_sum_.setZero();
+        diag_.alignment_samples = 0;
+        t0_s_ = t_s;
+        ++diag_.realignments;
+    }
     if (!diag_.aligned) {
         accel_sum_ += accel_mps2;
         ++diag_.alignment_samples;
-        if (t_s - t0_s_ >= settings_.alignment_s) {
-            align();
-            diag_.aligned = true;
-        }
+        // The mean so far is the attitude meanwhile: the heading integrates with it, so a turn
+        // in the first second (a recording that starts mid-turn) sees the module's tilt.
+        align();
+        diag_.aligned = t_s - t0_s_ >= settings_.alignment_s;
         diag_.gimbal_lock = std::abs(trig_.cos_pitch) < kGimbalLockCos;
         return;
     }
-
-    const bool gap = !(dt >= 0.0 && dt <= settings_.max_dt_s);
-    if (gap)
-        dt = 0.0;
 
     double roll_rate = 0.0;
     double pitch_rate = 0.0;
@@ -114,7 +120,7 @@ void AttitudeFilter::update(double t_s, const Vec3& accel_mps2, const Vec3& gyro
         // tau ≤ 0 (or NaN) is the accelerometer alone; a repeated time stamp (dt = 0) then
         // must not make 0/0.
         const double tau = std::max(0.0, settings_.tau_s);
-        const double k = gap || !(tau + dt > 0.0) ? 1.0 : dt / (tau + dt);
+        const double k = !(tau + dt > 0.0) ? 1.0 : dt / (tau + dt);
         if (roll_defined)
             roll_ += k * wrapAngle_rad(diag_.accel_roll_rad - roll_);
         pitch_ += k * (diag_.accel_pitch_rad - pitch_);

@@ -284,6 +284,48 @@ class TestAttitudeFilter : public QObject {
         BELTNAV_COMPARE_NEAR(filter.pitch_rad() * kRadToDeg, 6.0, 0.5);
     }
 
+    // Until the alignment ends, the angles are the mean so far (the heading integrates with
+    // them), not level.
+    void anglesBeforeTheAlignmentAreTheMeanSoFar() {
+        AttitudeFilter filter;
+        const Vec3 f = restForce(8.0 * kDegToRad, -30.0 * kDegToRad);
+        filter.update(0.0, f, Vec3::Zero());
+        QVERIFY(!filter.diagnostics().aligned);
+        BELTNAV_COMPARE_NEAR(filter.roll_rad() * kRadToDeg, 8.0, 1e-9);
+        BELTNAV_COMPARE_NEAR(filter.pitch_rad() * kRadToDeg, -30.0, 1e-9);
+        BELTNAV_COMPARE_NEAR(filter.trig().sin_pitch, std::sin(-30.0 * kDegToRad), 1e-12);
+    }
+
+    // After a gap (a dropped link) the filter aligns again on the mean of the next second,
+    // not on the first sample: a walk's samples carry the gait's accelerations.
+    void aGapAlignsAgainOnTheMean() {
+        AttitudeFilter filter;
+        const double roll = 10.0 * kDegToRad;
+        const double pitch = 20.0 * kDegToRad;
+        const Vec3 f = restForce(roll, pitch);
+        for (int i = 0; i < 300; ++i)
+            filter.update(i / kRate_hz, f, Vec3::Zero());
+        QVERIFY(filter.diagnostics().aligned);
+        // After a 1 s gap, a 2 Hz forward sway of ±3 m/s² in the body frame (whole periods
+        // average to zero); the first sample after the gap is at its crest.
+        const double t_back = 4.0;
+        for (int i = 0; i <= 100; ++i) {
+            const double t = t_back + i / kRate_hz;
+            const Vec3 sway(3.0 * std::cos(2.0 * kPi * 2.0 * (t - t_back)), 0.0, 0.0);
+            filter.update(t, f + sway, Vec3::Zero());
+            if (i == 0) {
+                QVERIFY(!filter.diagnostics().aligned);
+                QCOMPARE(filter.diagnostics().realignments, 1);
+            }
+        }
+        QVERIFY(filter.diagnostics().aligned);
+        QCOMPARE(filter.diagnostics().alignment_samples, 101);
+        // The mean of 101 samples of two whole periods (and one more crest) is off by at most
+        // 3/101 m/s² forward: under 0.2°. Snapping to the first sample was 18° off in pitch.
+        BELTNAV_COMPARE_NEAR(angleDiff(filter.roll_rad(), roll) * kRadToDeg, 0.0, 0.2);
+        BELTNAV_COMPARE_NEAR(angleDiff(filter.pitch_rad(), pitch) * kRadToDeg, 0.0, 0.2);
+    }
+
     void replaysBitForBit() {
         auto run = [] {
             AttitudeFilter filter;

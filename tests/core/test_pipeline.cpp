@@ -319,6 +319,32 @@ class TestPipeline : public QObject {
         BELTNAV_COMPARE_NEAR(p.pose().y_m, end.y(), 0.3);
     }
 
+    // A recording that starts with a turn, the module pitched 30°: the heading has the
+    // module's tilt from the first sample, not a level attitude until the attitude's 1 s
+    // alignment ends (the turn read 84.4°).
+    void aTurnInTheFirstSecondSeesTheTilt() {
+        const double pitch = 30.0 * kDegToRad;
+        const double rate = 60.0 * kDegToRad;
+        PipelineSettings settings;
+        settings.mounting_mode = MountingMode::kFixed;  // sensor axes are body axes
+        Pipeline p(settings);
+        const Mat3 nav_from_body = Eigen::AngleAxisd(pitch, Vec3::UnitY()).toRotationMatrix();
+        // 0.3 s still (too short for a bias: the turn is motion, not a steady rate), 1.5 s at
+        // 60 °/s about the vertical, then 3 s still.
+        for (int i = 0; i <= 480; ++i) {
+            const double t = i / 100.0;
+            const double r = t > 0.3 - 1e-9 && t < 1.8 - 1e-9 ? rate : 0.0;
+            p.update(t, nav_from_body.transpose() * Vec3(0, 0, kG),
+                     nav_from_body.transpose() * Vec3(0, 0, r));
+        }
+        QVERIFY(!p.diagnostics().heading.bias_valid ||
+                p.diagnostics().heading.bias_radps.norm() < 1e-12);
+        // Noise-free and exact: the trapezoid's half rates at the turn's two ends add up.
+        const double turned = p.diagnostics().heading.integrated_yaw_rad * kRadToDeg;
+        qInfo("turned %.3f deg", turned);
+        BELTNAV_COMPARE_NEAR(turned, 90.0, 0.01);
+    }
+
     void unwrappedStepHeadingCountsWholeTurns() {
         // One and a half turns to the left (540° over 8 s, about 68°/s, as a walker circling
         // a table): the unwrapped step headings differ by the whole turn, while the wrapped

@@ -29,15 +29,16 @@ struct AttitudeFilterSettings {
     /// angles alone.
     double tau_s = 2.0;
     /// Initial alignment: roll/pitch from the mean specific force over this long (s) from the
-    /// first sample; the gyro is not used meanwhile. 0 aligns on the first sample.
+    /// first sample, and again after a gap; the gyro is not used meanwhile, and the angles are
+    /// the mean so far. 0 aligns on the first sample.
     double alignment_s = 1.0;
     /// The accelerometer correction is skipped while ||f| − g| exceeds this (m/s²): the
     /// specific force then carries too much linear acceleration to indicate the vertical.
     double accel_gate_mps2 = 2.0;
     /// Magnitude of gravity used by the gate (m/s²).
     double gravity_mps2 = kStandardGravity_mps2;
-    /// A gap longer than this between samples (s) is not integrated; the angles snap to the
-    /// accelerometer instead (when it is not gated).
+    /// A gap longer than this between samples (s) is not integrated: the filter aligns again
+    /// (alignment_s) on the samples after it.
     double max_dt_s = 0.5;
     /// Also integrate the gyro alone from the alignment (diagnostic; costs two sin/cos).
     bool track_gyro_only = true;
@@ -60,9 +61,10 @@ struct AttitudeDiagnostics {
     double gyro_pitch_rad = 0.0;
     double accel_norm_mps2 = 0.0;  ///< |f| of the last sample
     bool accel_gated = false;      ///< the last sample's accelerometer correction was skipped
-    bool aligned = false;          ///< the initial alignment is complete
-    int alignment_samples = 0;
-    bool gimbal_lock = false;  ///< |cos θ| < kGimbalLockCos
+    bool aligned = false;          ///< the alignment (initial, or after a gap) is complete
+    int alignment_samples = 0;     ///< samples of the last alignment
+    int realignments = 0;          ///< alignments after a gap (max_dt_s)
+    bool gimbal_lock = false;      ///< |cos θ| < kGimbalLockCos
 };
 
 class AttitudeFilter {
