@@ -249,7 +249,9 @@ class TestAttitudeFilter : public QObject {
     }
 
     void gatesLinearAcceleration() {
-        AttitudeFilter filter;
+        AttitudeFilterSettings gated;  // no gate by default (see the next test)
+        gated.accel_gate_mps2 = 2.0;
+        AttitudeFilter filter(gated);
         for (int i = 0; i < 200; ++i)
             filter.update(i / kRate_hz, Vec3(0, 0, kG), Vec3::Zero());
         // 0.5 s of an 8 m/s² sideways push: |f| = 12.7 m/s², beyond the 2 m/s² gate.
@@ -265,6 +267,37 @@ class TestAttitudeFilter : public QObject {
         for (int i = 0; i < 250; ++i)
             ungated.update(i / kRate_hz, Vec3(0, i < 200 ? 0.0 : 8.0, kG), Vec3::Zero());
         QVERIFY(ungated.roll_rad() > 3.0 * kDegToRad);
+    }
+
+    // A gait swings |f| past g ± 2 m/s² at fixed points of each step. Here the forward
+    // acceleration averages zero but is positive where the vertical one peaks (a_x = −1.5·cos 2ωt,
+    // a_z = 3·sin ωt): a gate on ||f| − g| skips those samples and biases pitch by degrees; the
+    // default filter (no gate) sees every sample and settles on the true level.
+    void noStrideLockedBiasByDefault() {
+        const auto meanPitch_deg = [](const AttitudeFilterSettings& settings) {
+            AttitudeFilter filter(settings);
+            const double w = 2.0 * kPi * 2.0;
+            double sum = 0.0;
+            int n = 0;
+            for (int i = 0; i < 3000; ++i) {
+                const double t = i / kRate_hz;
+                const Vec3 f(-1.5 * std::cos(2.0 * w * t), 0.0, kG + 3.0 * std::sin(w * t));
+                filter.update(t, f, Vec3::Zero());
+                if (t >= 20.0) {
+                    sum += filter.pitch_rad();
+                    ++n;
+                }
+            }
+            return sum / n * kRadToDeg;
+        };
+        const double open = meanPitch_deg(AttitudeFilterSettings{});
+        AttitudeFilterSettings gated;
+        gated.accel_gate_mps2 = 2.0;
+        const double with_gate = meanPitch_deg(gated);
+        qInfo("mean pitch over the last 10 s: %.2f deg without a gate, %.2f deg with 2 m/s^2", open,
+              with_gate);
+        BELTNAV_COMPARE_NEAR(open, 0.0, 0.3);
+        QVERIFY(std::abs(with_gate) > 2.0);
     }
 
     void alignmentUsesTheMeanOfTheStand() {

@@ -199,8 +199,8 @@ class TestLiveProcessor : public QObject {
         qInfo("%d of %zu steps, RMS %.3f m, end error %.3f m, turned %.1f deg (path: 270)",
               int(d.steps), truth.steps.size(), rms, closure, turned_deg);
         QCOMPARE(int(d.steps), int(truth.steps.size()));
-        // The level module's figures (end 0.27 m, turned 269.3°) with room for the noise; at
-        // 30° and −40° the paper's Euler rate ended 1.25 and 1.47 m off, having turned 265.5°
+        // The level module's figures (end 0.27 m, turned 269.2°) with room for the noise; at
+        // 30° and −40° the paper's Euler rate ended 1.33 and 1.35 m off, having turned 265.1°
         // and 273.9°. The RMS is mostly the fitted K's 2 % short walk, as for the level one.
         BELTNAV_COMPARE_NEAR(turned_deg, 270.0, 2.0);
         QVERIFY2(closure <= 0.6, qPrintable(QString::number(closure)));

@@ -14,6 +14,8 @@
 // vertical body x axis to yaw (see HeadingEstimator).
 #pragma once
 
+#include <limits>
+
 #include "beltnav/core/types.h"
 
 namespace beltnav::core {
@@ -32,9 +34,14 @@ struct AttitudeFilterSettings {
     /// first sample, and again after a gap; the gyro is not used meanwhile, and the angles are
     /// the mean so far. 0 aligns on the first sample.
     double alignment_s = 1.0;
-    /// The accelerometer correction is skipped while ||f| − g| exceeds this (m/s²): the
-    /// specific force then carries too much linear acceleration to indicate the vertical.
-    double accel_gate_mps2 = 2.0;
+    /// The accelerometer correction is skipped while ||f| − g| exceeds this (m/s²), as carrying
+    /// too much linear acceleration to indicate the vertical. Default infinity (no gate):
+    /// walking makes |f| swing by more than 2 m/s² at a fixed point of every stride, so a gate
+    /// skips a stride-locked part of the gait and the filter settles on the mean of the rest,
+    /// which is not the vertical. With a 2 m/s² gate the simulator's walkers' pitch was 2.2° off
+    /// at 1.3 m/s and 4.1° at 1.6 m/s (86 % of samples gated); without it 0.1° (docs/decisions.md,
+    /// session 25). A gate still suits a carrier with long non-gait pushes.
+    double accel_gate_mps2 = std::numeric_limits<double>::infinity();
     /// Magnitude of gravity used by the gate (m/s²).
     double gravity_mps2 = kStandardGravity_mps2;
     /// A gap longer than this between samples (s) is not integrated: the filter aligns again

@@ -10,12 +10,12 @@
 // - kEuler, the paper's: the third row of C⁻¹ in eq. (9),
 //   ψ̇ = (sin φ·ω_y + cos φ·ω_z) / cos θ.
 //   Exact with an exact attitude, but a pitch off by δ scales it by cos θ / cos(θ + δ), to
-//   first order 1 + δ·tan θ: the complementary filter's pitch errs by a few degrees while
-//   walking (its accelerometer angles carry the gait's accelerations), so a module pitched 30°
-//   on the belt turned the simulator's rectangle's 270° as 265.5° (1.25 m off at the end;
-//   the vertical rate: 269.0°, 0.27 m). In gimbal lock (|cos θ| < kGimbalLockCos) the attitude
-//   filter holds roll, and the first row of eq. (9), φ̇ = ω_x + sin θ·ψ̇, then gives
-//   ψ̇ = −ω_x / sin θ.
+//   first order 1 + δ·tan θ: the complementary filter's angles err by degrees while walking
+//   and turning (its accelerometer angles carry the gait's and the turn's accelerations), so
+//   a module pitched 30° on the belt turned the simulator's rectangle's 270° as 265.1° (1.33 m
+//   off at the end; the vertical rate: 268.8°, 0.29 m). In gimbal lock (|cos θ| < kGimbalLockCos)
+//   the attitude filter holds roll, and the first row of eq. (9), φ̇ = ω_x + sin θ·ψ̇, then gives ψ̇ =
+//   −ω_x / sin θ.
 // The two differ by sin θ·φ̇ (ψ̇_Euler = ω·u + sin θ·φ̇): on a level module only the gait's
 // roll sway, which integrates to no turn.
 //
